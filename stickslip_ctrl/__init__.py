@@ -1,0 +1,21 @@
+"""stickslip-ctrl: analysis and control of torsional stick-slip in rotary drilling with drag bits.
+
+The analysis and controller synthesis of Besselink, Vromen, Kremers and van de Wouw,
+"Analysis and control of stick-slip oscillations in drilling systems", IEEE Transactions
+on Control Systems Technology 24(5), 2016.
+"""
+
+__version__ = "0.1.0"
+
+from .dde import LinearDDE, characteristic_roots, spectral_abscissa  # noqa: E402
+from .params import DrillingParameters, PhysicalDrillingSystem, besselink2016  # noqa: E402
+
+__all__ = [
+    "__version__",
+    "DrillingParameters",
+    "PhysicalDrillingSystem",
+    "besselink2016",
+    "LinearDDE",
+    "characteristic_roots",
+    "spectral_abscissa",
+]

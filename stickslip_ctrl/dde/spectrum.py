@@ -1,0 +1,453 @@
+"""Characteristic roots, spectral abscissa and its gradients for a :class:`LinearDDE`.
+
+The roots of ``det Delta(s) = 0``, ``Delta(s) = s I - A0 - sum_k A_k exp(-s tau_k)``,
+are approximated by the eigenvalues of a Chebyshev collocation of the
+infinitesimal generator of the solution semigroup (Breda, Maset & Vermiglio,
+SIAM J. Sci. Comput. 27, 2005; DDE-BIFTOOL's ``dde_stst_eig_cheb``), then each
+is refined by Newton's method on the bordered system
+``[Delta(s) v; c^H v - 1] = 0`` and kept only if the relative residual
+``sigma_min(Delta(s)) / (|s| + ||A0||_F + sum_k ||A_k||_F |exp(-s tau_k)|)`` is below
+``tol``. The number of collocation nodes grows until the requested roots stop
+changing.
+
+Only the history of ``z = V^T x`` is collocated, where the columns of ``V`` span
+the row spaces of the delayed matrices: a rank-``r`` delay term needs ``r``
+history components instead of ``d``, which makes the design model of the
+paper (one delayed entry) a ``(4 + N)``-sized eigenvalue problem.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.linalg import matrix_balance
+
+from .chebyshev import barycentric_row, differentiation_matrix
+from .system import LinearDDE, as_real_matrix
+
+__all__ = [
+    "CharacteristicRoots",
+    "SpectrumConvergenceError",
+    "AbscissaGradient",
+    "characteristic_roots",
+    "spectral_abscissa",
+    "state_feedback_abscissa",
+    "observer_abscissa",
+]
+
+_DEFAULT_INITIAL_NODES = 12
+_NODE_GROWTH = 1.5
+_NEWTON_MAX_ITER = 30
+# A Newton iterate that moves farther than this (relative) from its collocation eigenvalue
+# is abandoned: the eigenvalue was spurious, or the root it found belongs to another one.
+_NEWTON_REACH = 0.25
+# A selected root counts as resolved once its collocation eigenvalue lies this close
+# (relative) to the Newton-refined root: the collocation has stopped moving it.
+_MOVE_TOL = 1e-6
+# Refined roots closer than this (relative) are one root, counted with multiplicity.
+_MERGE_TOL = 1e-6
+# Chebyshev collocation resolves exp(s theta) on [-tau, 0] once N exceeds about |s| tau / 2;
+# we ask for a margin over that before trusting that no root of modulus |s| is missed.
+_RESOLUTION_FACTOR = 0.75
+_RESOLUTION_MARGIN = 8
+
+
+class SpectrumConvergenceError(RuntimeError):
+    """The collocation did not converge within ``max_nodes``; ``.partial`` holds the last result."""
+
+    def __init__(self, message: str, partial: "CharacteristicRoots | None"):
+        super().__init__(message)
+        self.partial = partial
+
+
+@dataclass(frozen=True)
+class CharacteristicRoots:
+    """Characteristic roots of a linear DDE, rightmost first.
+
+    Attributes
+    ----------
+    roots : complex array
+        Newton-refined roots, sorted by decreasing real part (then decreasing imaginary part).
+    residuals : float array
+        Relative residual of each root (see the module docstring).
+    multiplicities : int array
+        How many collocation eigenvalues refined onto each root (the algebraic
+        multiplicity for a well-resolved root).
+    nodes : int
+        Chebyshev degree ``N`` of the final collocation (``N + 1`` nodes; 0 for an ODE).
+    discarded : complex array
+        Collocation eigenvalues that were not confirmed as roots (Newton did not converge to
+        a small residual near them): spurious eigenvalues of the discretisation.
+    right_vectors, left_vectors : complex arrays, shape (len(roots), d)
+        Unit null vectors: ``Delta(s) v = 0`` and ``w^H Delta(s) = 0``.
+    collocation_errors : float array
+        Relative distance from each root to its collocation eigenvalue before refinement:
+        how far the discretisation was from converged for that root.
+    """
+
+    roots: np.ndarray
+    residuals: np.ndarray
+    multiplicities: np.ndarray
+    nodes: int
+    discarded: np.ndarray
+    right_vectors: np.ndarray
+    left_vectors: np.ndarray
+    collocation_errors: np.ndarray
+
+    @property
+    def abscissa(self) -> float:
+        """Real part of the rightmost root."""
+        return float(self.roots[0].real)
+
+
+@dataclass(frozen=True)
+class AbscissaGradient:
+    """Spectral abscissa of a closed loop and its gradient with respect to the gain.
+
+    ``gradient[i, j]`` is ``d abscissa / d gain[i, j]``, valid where the rightmost root
+    (or conjugate pair) is simple; ``root`` is that root (the one with ``Im >= 0``).
+    """
+
+    abscissa: float
+    gradient: np.ndarray
+    root: complex
+    nodes: int
+
+
+class _DelayPart:
+    """What depends on the delayed terms only: shared by all systems with the same delays."""
+
+    def __init__(self, delays, d: int):
+        terms = [(Ak, tau) for Ak, tau in delays if tau > 0.0 and np.any(Ak)]
+        self.instant = sum((Ak for Ak, tau in delays if tau == 0.0), np.zeros((d, d)))
+        self.terms = terms
+        self.taus = np.array([tau for _, tau in terms])
+        self.mats = np.array([Ak for Ak, _ in terms]) if terms else np.zeros((0, d, d))
+        self.tau_max = float(self.taus.max()) if terms else 0.0
+        self.norms = np.array([np.linalg.norm(Ak) for Ak, _ in terms])  # Frobenius >= 2-norm
+        self.magnitude = sum((np.abs(Ak) for Ak, _ in terms), np.zeros((d, d)))
+        if terms:
+            _, sv, vh = np.linalg.svd(np.vstack([Ak for Ak, _ in terms]))
+            rank = int(np.sum(sv > sv[0] * d * np.finfo(float).eps * 10))
+            self.V = vh[:rank].T  # d x r, orthonormal, spans the row spaces of all A_k
+        else:
+            self.V = np.zeros((d, 0))
+        self._blocks: dict[int, tuple] = {}
+
+    def blocks(self, N: int):
+        """The A0-independent parts of the collocation matrix at degree N (cached)."""
+        if N not in self._blocks:
+            d, V = self.V.shape[0], self.V
+            r = V.shape[1]
+            D = differentiation_matrix(N, -self.tau_max, 0.0)
+            corner = np.zeros((d, d))
+            top_right = np.zeros((d, r * N))
+            for Ak, tau in self.terms:
+                ell = barycentric_row(N, -self.tau_max, 0.0, -tau)
+                U = Ak @ V  # d x r
+                corner += ell[0] * (U @ V.T)
+                top_right += np.kron(ell[1:], U)
+            bottom = np.hstack([np.kron(D[1:, :1], V.T), np.kron(D[1:, 1:], np.eye(r))])
+            self._blocks[N] = (corner, top_right, bottom)
+        return self._blocks[N]
+
+
+def _delay_part(sys: LinearDDE) -> _DelayPart:
+    part = sys._cache.get("delay_part")
+    if part is None:
+        part = sys._cache["delay_part"] = _DelayPart(sys.delays, sys.dimension)
+    return part
+
+
+class _Prepared:
+    """A LinearDDE split into what the collocation and the Newton step need."""
+
+    def __init__(self, sys: LinearDDE):
+        part = _delay_part(sys)
+        self.part = part
+        self.d = d = sys.dimension
+        self.A0 = A0 = sys.A0 + part.instant
+        self.terms, self.taus, self.mats = part.terms, part.taus, part.mats
+        self.tau_max, self.norms, self.V = part.tau_max, part.norms, part.V
+        self.norm_A0 = float(np.linalg.norm(A0))
+        # The modulus bound holds in any basis: a diagonal balancing makes it much tighter.
+        _, (scaling, _) = matrix_balance(np.abs(A0) + part.magnitude, permute=False, separate=True)
+        T, Tinv = scaling[None, :], 1.0 / scaling[:, None]
+        self.bound_A0 = float(np.linalg.norm(Tinv * A0 * T))
+        self.bound_norms = np.array([np.linalg.norm(Tinv * Ak * T) for Ak, _ in self.terms])
+
+    # ---- collocation -------------------------------------------------------------------
+    def generator(self, N: int) -> np.ndarray:
+        """Collocation matrix of the generator on the state (x, z(theta_1..theta_N))."""
+        corner, top_right, bottom = self.part.blocks(N)
+        return np.vstack([np.hstack([self.A0 + corner, top_right]), bottom])
+
+    def eigenvalues(self, N: int) -> tuple[np.ndarray, float]:
+        """Collocation eigenvalues and the 1-norm of the collocation matrix."""
+        M = self.generator(N) if self.terms else self.A0
+        return np.linalg.eigvals(M), float(np.abs(M).sum(axis=0).max())
+
+    # ---- characteristic matrix ------------------------------------------------------------
+    def delta(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``Delta(s)`` and ``Delta'(s)`` for a vector of ``s`` (shape (m, d, d) each).
+
+        The exponent is clipped so that far-left trial points give huge but finite entries.
+        """
+        eye = np.eye(self.d)
+        Delta = s[:, None, None] * eye - self.A0
+        dDelta = np.broadcast_to(eye.astype(complex), Delta.shape).copy()
+        if self.terms:
+            exponent = -np.outer(s, self.taus)  # (m, K)
+            exponent = np.minimum(exponent.real, 600.0) + 1j * exponent.imag
+            E = np.exp(exponent)
+            Delta = Delta - np.tensordot(E, self.mats, axes=(1, 0))
+            dDelta = dDelta + np.tensordot(E * self.taus, self.mats, axes=(1, 0))
+        return Delta, dDelta
+
+    def scale(self, s: np.ndarray) -> np.ndarray:
+        scale = np.abs(s) + self.norm_A0
+        if self.terms:
+            scale = scale + np.exp(np.minimum(-np.outer(s.real, self.taus), 600.0)) @ self.norms
+        return scale
+
+    def refine(self, s0: np.ndarray):
+        """Newton on the bordered system from each ``s0``; returns (s, residual, v, w)."""
+        s_start = np.asarray(s0, dtype=complex)
+        s = s_start.copy()
+        m, d = s.size, self.d
+        if m == 0:
+            empty = np.zeros((0, d), complex)
+            return s, np.zeros(0), empty, empty
+        Delta, _ = self.delta(s)
+        _, _, vh = np.linalg.svd(Delta)
+        v = vh[:, -1, :].conj()
+        c = v.conj()  # border row: c v = 1 with c = conj(v0)
+        diverged = np.zeros(m, bool)
+        active = np.arange(m)
+        for _ in range(_NEWTON_MAX_ITER):
+            sa, va = s[active], v[active]
+            Delta, dDelta = self.delta(sa)
+            J = np.zeros((active.size, d + 1, d + 1), complex)
+            J[:, :d, :d] = Delta
+            J[:, :d, d] = np.matmul(dDelta, va[:, :, None])[:, :, 0]
+            J[:, d, :d] = c[active]
+            rhs = np.empty((active.size, d + 1), complex)
+            rhs[:, :d] = np.matmul(Delta, va[:, :, None])[:, :, 0]
+            rhs[:, d] = np.sum(c[active] * va, axis=1) - 1.0
+            with np.errstate(all="ignore"):
+                try:
+                    step = np.linalg.solve(J, rhs[..., None])[..., 0]
+                except np.linalg.LinAlgError:
+                    step = np.stack([np.linalg.lstsq(Ji, ri, rcond=None)[0] for Ji, ri in zip(J, rhs)])
+            failed = ~np.all(np.isfinite(step), axis=1)
+            step[failed] = 0.0
+            v[active] = va - step[:, :d]
+            s[active] = sa - step[:, d]
+            small = np.abs(step[:, d]) <= 4 * np.finfo(float).eps * (1.0 + np.abs(s[active]))
+            wandered = np.abs(s[active] - s_start[active]) > _NEWTON_REACH * (1.0 + np.abs(s_start[active]))
+            diverged[active] |= failed | wandered
+            active = active[~(small | wandered | failed)]
+            if active.size == 0:
+                break
+        Delta, _ = self.delta(s)
+        u, sv, vh = np.linalg.svd(Delta)
+        with np.errstate(all="ignore"):
+            residual = sv[:, -1] / self.scale(s)
+        residual = np.where(np.isfinite(residual) & ~diverged, residual, np.inf)
+        return s, residual, vh[:, -1, :].conj(), u[:, :, -1]
+
+    def modulus_bound(self, real_min: float) -> float:
+        """Every root with ``Re s >= real_min`` has ``|s|`` at most this (from ``Delta(s) v = 0``)."""
+        bound = self.bound_A0
+        if self.terms:
+            with np.errstate(over="ignore"):
+                bound += float(np.exp(-real_min * self.taus) @ self.bound_norms)
+        return bound
+
+    def nodes_to_resolve(self, modulus: float) -> int:
+        return int(math.ceil(_RESOLUTION_FACTOR * modulus * self.tau_max)) + _RESOLUTION_MARGIN
+
+
+def _candidates(eigs: np.ndarray, real_min: float | None, count: int | None) -> np.ndarray:
+    """The collocation eigenvalues worth refining for the requested selection."""
+    eigs = eigs[np.argsort(-eigs.real, kind="stable")]
+    if real_min is not None:
+        window = eigs[eigs.real >= real_min - 1e-6 * (1.0 + abs(real_min))]
+        if count is None:
+            return window
+        eigs = window
+    return eigs[: count + 4]
+
+
+def _confirmed(prep: _Prepared, eigs: np.ndarray, tol: float, N: int) -> CharacteristicRoots:
+    """Refine collocation eigenvalues, keep those that reach the residual, merge duplicates."""
+    s, res, v, w = prep.refine(eigs)
+    ok = (res <= tol) & np.isfinite(s)
+    discarded = eigs[~ok]
+    moved = np.abs(s - eigs) / (1.0 + np.abs(s))
+    s, res, v, w, moved = s[ok], res[ok], v[ok], w[ok], moved[ok]
+    # tiny imaginary parts left by round-off on real roots become exactly zero
+    s = np.where(np.abs(s.imag) <= 1e-13 * (1.0 + np.abs(s)), s.real + 0j, s)
+    order = np.lexsort((-s.imag, -s.real))
+    s, res, v, w, moved = s[order], res[order], v[order], w[order], moved[order]
+    keep: list[int] = []
+    mult: list[int] = []
+    error: list[float] = []
+    for i in range(s.size):
+        for j, kept in enumerate(keep):
+            if abs(s[i] - s[kept]) <= _MERGE_TOL * (1.0 + abs(s[kept])):
+                mult[j] += 1
+                error[j] = min(error[j], moved[i])
+                if res[i] < res[kept]:
+                    keep[j] = i
+                break
+        else:
+            keep.append(i)
+            mult.append(1)
+            error.append(moved[i])
+    idx = np.array(keep, dtype=int)
+    return CharacteristicRoots(roots=s[idx], residuals=res[idx], multiplicities=np.array(mult, dtype=int),
+                               nodes=N, discarded=discarded, right_vectors=v[idx], left_vectors=w[idx],
+                               collocation_errors=np.array(error, dtype=float))
+
+
+def _restrict(result: CharacteristicRoots, real_min: float | None, count: int | None) -> CharacteristicRoots:
+    """The roots of ``result`` that the caller asked for."""
+    keep = np.ones(result.roots.size, bool)
+    if real_min is not None:
+        keep &= result.roots.real >= real_min
+    idx = np.flatnonzero(keep)
+    if count is not None:
+        idx = idx[:count]
+    return dataclasses.replace(
+        result, roots=result.roots[idx], residuals=result.residuals[idx],
+        multiplicities=result.multiplicities[idx], right_vectors=result.right_vectors[idx],
+        left_vectors=result.left_vectors[idx], collocation_errors=result.collocation_errors[idx])
+
+
+def _check_options(real_min, count, tol, max_nodes, initial_nodes):
+    if real_min is not None:
+        if isinstance(real_min, bool) or not np.isscalar(real_min) or not math.isfinite(float(real_min)):
+            raise ValueError(f"real_min must be a finite real number or None, got {real_min!r}")
+        real_min = float(real_min)
+    if count is not None:
+        if isinstance(count, bool) or int(count) != count or count < 1:
+            raise ValueError(f"count must be a positive integer or None, got {count!r}")
+        count = int(count)
+    if isinstance(tol, bool) or not np.isscalar(tol) or not (0.0 < float(tol) < 1.0):
+        raise ValueError(f"tol must be in (0, 1), got {tol!r}")
+    if isinstance(max_nodes, bool) or int(max_nodes) != max_nodes or max_nodes < 4:
+        raise ValueError(f"max_nodes must be an integer >= 4, got {max_nodes!r}")
+    if initial_nodes is not None and (isinstance(initial_nodes, bool) or int(initial_nodes) != initial_nodes
+                                      or not 2 <= initial_nodes <= max_nodes):
+        raise ValueError(f"initial_nodes must be an integer in [2, max_nodes={max_nodes}], got {initial_nodes!r}")
+    return real_min, count, float(tol), int(max_nodes), initial_nodes
+
+
+def characteristic_roots(sys: LinearDDE, *, real_min: float | None = None, count: int | None = None,
+                         tol: float = 1e-10, max_nodes: int = 600,
+                         initial_nodes: int | None = None) -> CharacteristicRoots:
+    """Characteristic roots of ``sys``, rightmost first.
+
+    Parameters
+    ----------
+    sys : LinearDDE
+    real_min : float, optional
+        Return every root with ``Re s >= real_min``.
+    count : int, optional
+        Return the ``count`` rightmost roots (with ``real_min`` too: at most ``count`` of them).
+        With neither given, ``count = d`` (the state dimension).
+    tol : float
+        Relative residual a refined root must reach to be kept; also the tolerance of the
+        convergence test on the node count.
+    max_nodes : int
+        Largest Chebyshev degree tried before :class:`SpectrumConvergenceError` is raised.
+    initial_nodes : int, optional
+        Chebyshev degree to start from.
+
+    The Chebyshev degree grows by a factor 1.5 until every selected root has stopped
+    moving: its collocation eigenvalue lies within 1e-6 (relative) of the Newton-refined
+    root. The degree is also never below the one that resolves every root of modulus up to
+    the a-priori bound ``||A0|| + sum_k ||A_k|| exp(-r tau_k)`` (in a balanced basis), which
+    holds for all roots with ``Re s >= r``, ``r`` the smallest real part asked for; so no root
+    to the right of those returned is missed for lack of resolution.
+    """
+    if not isinstance(sys, LinearDDE):
+        raise TypeError(f"sys must be a LinearDDE, got {type(sys).__name__}")
+    real_min, count, tol, max_nodes, initial_nodes = _check_options(real_min, count, tol, max_nodes,
+                                                                    initial_nodes)
+    if real_min is None and count is None:
+        count = sys.dimension
+    prep = _Prepared(sys)
+    if not prep.terms:
+        eigs = _candidates(prep.eigenvalues(0)[0], real_min, count)
+        return _restrict(_confirmed(prep, eigs, tol, 0), real_min, count)
+
+    N = initial_nodes or _DEFAULT_INITIAL_NODES
+    while True:
+        eigs, size = prep.eigenvalues(N)
+        result = _restrict(_confirmed(prep, _candidates(eigs, real_min, count), tol, N), real_min, count)
+        roots = result.roots
+        enough = count is None or roots.size == count
+        # Every root right of the leftmost one asked for must be resolvable at this degree.
+        floor = real_min if real_min is not None else (roots.real.min() if roots.size else None)
+        needed = prep.nodes_to_resolve(prep.modulus_bound(floor)) if floor is not None else N
+        # Rounding alone moves eigenvalues by about eps ||M||: that much movement cannot be
+        # removed by more nodes (it grows with them) and is left to the Newton refinement.
+        rounding = 1e3 * np.finfo(float).eps * size / (1.0 + np.abs(roots))
+        settled = bool(np.all(result.collocation_errors <= np.maximum(_MOVE_TOL, rounding)))
+        if enough and N >= needed and settled:
+            return result
+        next_N = max(int(math.ceil(N * _NODE_GROWTH)), needed)
+        if next_N > max_nodes:
+            why = []
+            if needed > max_nodes:
+                why.append(f"resolving every root with Re s >= {floor:.6g} needs about {needed} nodes")
+            if not enough:
+                why.append(f"only {roots.size} of the {count} requested roots were confirmed")
+            if not settled:
+                why.append(f"the collocation still moves the roots by up to {result.collocation_errors.max():.2e}")
+            raise SpectrumConvergenceError(
+                f"characteristic roots did not converge within max_nodes={max_nodes} "
+                f"(last degree {N}): " + "; ".join(why) + ". The partial result is in .partial.",
+                result)
+        N = next_N
+
+
+def spectral_abscissa(sys: LinearDDE, *, tol: float = 1e-10) -> float:
+    """Largest real part of the characteristic roots of ``sys`` (the paper's (46)-(47))."""
+    return characteristic_roots(sys, count=1, tol=tol).abscissa
+
+
+def _rightmost(sys: LinearDDE, tol: float) -> tuple[CharacteristicRoots, complex, np.ndarray, np.ndarray, complex]:
+    result = characteristic_roots(sys, count=2, tol=tol)
+    s, v, w = result.roots[0], result.right_vectors[0], result.left_vectors[0]
+    prep = _Prepared(sys)
+    _, dDelta = prep.delta(np.array([s]))
+    denominator = w.conj() @ dDelta[0] @ v
+    return result, s, v, w, denominator
+
+
+def state_feedback_abscissa(sys: LinearDDE, F, *, tol: float = 1e-10) -> AbscissaGradient:
+    """Spectral abscissa of ``A0 + B F`` (with the delayed terms) and its gradient in ``F``.
+
+    From ``w^H Delta(s) v = 0``: ``ds = w^H B dF v / (w^H Delta'(s) v)``.
+    """
+    closed = sys.with_state_feedback(F)
+    result, s, v, w, den = _rightmost(closed, tol)
+    grad = np.real(np.outer(w.conj() @ closed.B, v) / den)
+    return AbscissaGradient(abscissa=float(s.real), gradient=grad, root=complex(s), nodes=result.nodes)
+
+
+def observer_abscissa(sys: LinearDDE, G, *, tol: float = 1e-10) -> AbscissaGradient:
+    """Spectral abscissa of ``A0 - G C`` (with the delayed terms) and its gradient in ``G``.
+
+    From ``w^H Delta(s) v = 0``: ``ds = -w^H dG C v / (w^H Delta'(s) v)``.
+    """
+    error = sys.observer_error(G)
+    result, s, v, w, den = _rightmost(error, tol)
+    grad = np.real(-np.outer(w.conj(), error.C @ v) / den)
+    return AbscissaGradient(abscissa=float(s.real), gradient=grad, root=complex(s), nodes=result.nodes)

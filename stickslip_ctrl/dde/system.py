@@ -1,0 +1,128 @@
+"""Linear time-invariant delay differential equations with discrete delays.
+
+    x'(t) = A0 x(t) + sum_k A_k x(t - tau_k) + B u(t),     y(t) = C x(t)
+
+Nothing here knows about drilling.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = ["LinearDDE", "as_real_matrix"]
+
+
+def as_real_matrix(value, name: str, shape: tuple[int | None, int | None] | None = None) -> np.ndarray:
+    """Return ``value`` as a finite real 2-D float array, or raise ``ValueError`` naming ``name``.
+
+    ``shape`` entries that are not ``None`` are required exactly.
+    """
+    try:
+        arr = np.array(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be a real matrix, got {value!r}") from exc
+    if arr.ndim != 2:
+        raise ValueError(f"{name} must be 2-D, got an array of shape {arr.shape}")
+    if shape is not None:
+        for axis, want in enumerate(shape):
+            if want is not None and arr.shape[axis] != want:
+                raise ValueError(
+                    f"{name} must have shape ({'?' if shape[0] is None else shape[0]}, "
+                    f"{'?' if shape[1] is None else shape[1]}), got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite; it contains NaN or inf")
+    arr.setflags(write=False)
+    return arr
+
+
+@dataclass(frozen=True, eq=False)
+class LinearDDE:
+    """``x' = A0 x + sum_k A_k x(t - tau_k) + B u``, ``y = C x``.
+
+    Parameters
+    ----------
+    A0 : (d, d) array
+        Coefficient of the present state.
+    delays : sequence of (A_k, tau_k)
+        Delayed terms, each a (d, d) matrix and a delay ``tau_k >= 0``.
+    B : (d, m) array, optional
+        Input matrix (needed by :meth:`with_state_feedback`).
+    C : (p, d) array, optional
+        Output matrix (needed by :meth:`observer_error`).
+    """
+
+    A0: np.ndarray
+    delays: tuple[tuple[np.ndarray, float], ...] = ()
+    B: np.ndarray | None = None
+    C: np.ndarray | None = None
+    _cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        A0 = as_real_matrix(self.A0, "A0")
+        d = A0.shape[0]
+        if A0.shape != (d, d) or d == 0:
+            raise ValueError(f"A0 must be a non-empty square matrix, got shape {A0.shape}")
+        object.__setattr__(self, "A0", A0)
+        try:
+            terms = list(self.delays)
+        except TypeError as exc:
+            raise ValueError("delays must be a sequence of (A_k, tau_k) pairs") from exc
+        checked = []
+        for k, term in enumerate(terms):
+            try:
+                Ak, tau = term
+            except (TypeError, ValueError) as exc:
+                raise ValueError(f"delays[{k}] must be a pair (A_{k + 1}, tau_{k + 1}), got {term!r}") from exc
+            Ak = as_real_matrix(Ak, f"delays[{k}] matrix", (d, d))
+            if isinstance(tau, bool) or not np.isscalar(tau) or not np.isreal(tau):
+                raise ValueError(f"delays[{k}] delay must be a real number, got {tau!r}")
+            tau = float(tau)
+            if not math.isfinite(tau) or tau < 0.0:
+                raise ValueError(f"delays[{k}] delay must be finite and >= 0 (accepted range [0, inf)), got {tau!r}")
+            checked.append((Ak, tau))
+        object.__setattr__(self, "delays", tuple(checked))
+        if self.B is not None:
+            object.__setattr__(self, "B", as_real_matrix(self.B, "B", (d, None)))
+        if self.C is not None:
+            object.__setattr__(self, "C", as_real_matrix(self.C, "C", (None, d)))
+
+    @property
+    def dimension(self) -> int:
+        """The state dimension ``d``."""
+        return self.A0.shape[0]
+
+    @property
+    def max_delay(self) -> float:
+        """The largest delay (0 for an ODE)."""
+        return max((tau for _, tau in self.delays), default=0.0)
+
+    def with_A0(self, A0) -> "LinearDDE":
+        """The same system with ``A0`` replaced (delays, ``B`` and ``C`` kept)."""
+        new = LinearDDE(A0, self.delays, self.B, self.C)
+        if "delay_part" in self._cache:  # what depends on the delays alone carries over
+            new._cache["delay_part"] = self._cache["delay_part"]
+        return new
+
+    def with_state_feedback(self, F) -> "LinearDDE":
+        """The closed loop under ``u = F x``: ``A0 -> A0 + B F``."""
+        if self.B is None:
+            raise ValueError("with_state_feedback needs an input matrix B; this LinearDDE has B=None")
+        F = as_real_matrix(F, "F", (self.B.shape[1], self.dimension))
+        return self.with_A0(self.A0 + self.B @ F)
+
+    def observer_error(self, G) -> "LinearDDE":
+        """The Luenberger observer error dynamics with gain ``G``: ``A0 -> A0 - G C``."""
+        if self.C is None:
+            raise ValueError("observer_error needs an output matrix C; this LinearDDE has C=None")
+        G = as_real_matrix(G, "G", (self.dimension, self.C.shape[0]))
+        return self.with_A0(self.A0 - G @ self.C)
+
+    def characteristic_matrix(self, s: complex) -> np.ndarray:
+        """``Delta(s) = s I - A0 - sum_k A_k exp(-s tau_k)``."""
+        M = s * np.eye(self.dimension, dtype=complex) - self.A0
+        for Ak, tau in self.delays:
+            M = M - Ak * np.exp(-s * tau)
+        return M

@@ -1,0 +1,271 @@
+"""Parameters of the coupled axial-torsional drill-string model.
+
+Two descriptions of one drilling system:
+
+* :class:`DrillingParameters` -- the scaled, dimensionless parameters of the
+  perturbation model (12)-(17) of Besselink et al. (IEEE TCST 2016). Everything
+  in the package works with these.
+* :class:`PhysicalDrillingSystem` -- the SI quantities of the lumped model (1)-(8);
+  :meth:`PhysicalDrillingSystem.scaled` maps them onto :class:`DrillingParameters`
+  through the scaling (16)-(17).
+
+:func:`besselink2016` returns the package's default parameter set, a
+reconstruction of the paper's lost Table I (see its docstring).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import numbers
+from dataclasses import dataclass
+
+__all__ = ["DrillingParameters", "PhysicalDrillingSystem", "besselink2016"]
+
+
+def _check_real(owner: str, name: str, value, *, positive: bool = False,
+                nonnegative: bool = False) -> float:
+    """Return ``value`` as a float, or raise ``ValueError`` naming the field and its range."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ValueError(f"{owner}.{name} must be a real number, got {value!r}")
+    value = float(value)
+    if not math.isfinite(value):
+        raise ValueError(f"{owner}.{name} must be finite, got {value!r}")
+    if positive and not value > 0.0:
+        raise ValueError(f"{owner}.{name} must be > 0 (accepted range (0, inf)), got {value!r}")
+    if nonnegative and not value >= 0.0:
+        raise ValueError(f"{owner}.{name} must be >= 0 (accepted range [0, inf)), got {value!r}")
+    return value
+
+
+def _check_count(owner: str, name: str, value) -> int:
+    """Return ``value`` as an int if it is a positive whole number."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ValueError(f"{owner}.{name} must be a positive integer, got {value!r}")
+    if not math.isfinite(float(value)) or float(value) != int(value) or int(value) < 1:
+        raise ValueError(
+            f"{owner}.{name} must be a positive integer (accepted range 1, 2, 3, ...), got {value!r}")
+    return int(value)
+
+
+class _Validated:
+    """Mixin: validation rules per field and a validated :meth:`replace`."""
+
+    _POSITIVE: tuple[str, ...] = ()
+    _NONNEGATIVE: tuple[str, ...] = ()
+    _COUNTS: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        owner = type(self).__name__
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if f.name in self._COUNTS:
+                checked = _check_count(owner, f.name, value)
+            else:
+                checked = _check_real(owner, f.name, value,
+                                      positive=f.name in self._POSITIVE,
+                                      nonnegative=f.name in self._NONNEGATIVE)
+            object.__setattr__(self, f.name, checked)
+
+    def replace(self, **changes):
+        """Return a validated copy with ``changes`` applied; unknown names raise ``TypeError``."""
+        names = {f.name for f in dataclasses.fields(self)}
+        unknown = sorted(set(changes) - names)
+        if unknown:
+            raise TypeError(
+                f"{type(self).__name__}.replace() got unknown field(s) {unknown}; "
+                f"valid fields are {sorted(names)}")
+        return dataclasses.replace(self, **changes)
+
+    def as_dict(self) -> dict:
+        """The fields as a plain ``dict`` (for JSON output)."""
+        return dataclasses.asdict(self)
+
+
+@dataclass(frozen=True)
+class DrillingParameters(_Validated):
+    """Scaled parameters of the perturbation model (12)-(15), defined in (16)-(17).
+
+    Attributes
+    ----------
+    n : int
+        Number of blades of the drag bit (> 0).
+    psi : float
+        Drill-string/bit-rock parameter psi of (16) (> 0), typically O(1e2-1e3).
+    eta : float
+        Scaled axial stiffness eta of (16) (> 0), typically O(10).
+    gamma : float
+        Scaled axial damping gamma of (16) (>= 0).
+    lam : float
+        Bluntness lambda of (17) (> 0; zero would be a perfectly sharp bit).
+    beta : float
+        Bit design parameter beta = zeta mu xi of (17) (>= 0).
+    rho : float
+        Inertia ratio I2/I1 of (17) (> 0).
+    omega0 : float
+        Nominal angular speed in scaled time (> 0).
+    v0 : float
+        Nominal axial speed in scaled units (> 0).
+    """
+
+    n: int
+    psi: float
+    eta: float
+    gamma: float
+    lam: float
+    beta: float
+    rho: float
+    omega0: float
+    v0: float
+
+    _POSITIVE = ("psi", "eta", "lam", "rho", "omega0", "v0")
+    _NONNEGATIVE = ("gamma", "beta")
+    _COUNTS = ("n",)
+
+    @property
+    def tau_n0(self) -> float:
+        """Nominal delay ``2 pi/(n omega0)``: the time between two blades at nominal speed (15)."""
+        return 2.0 * math.pi / (self.n * self.omega0)
+
+    @property
+    def sqrt_npsi(self) -> float:
+        """``sqrt(n psi)``: the ratio of the fast axial to the slow torsional time scale (19)."""
+        return math.sqrt(self.n * self.psi)
+
+    @property
+    def eta_bar(self) -> float:
+        """Fast-time stiffness ``eta/sqrt(n psi)`` of (19)."""
+        return self.eta / self.sqrt_npsi
+
+    @property
+    def gamma_bar(self) -> float:
+        """Fast-time damping ``gamma/sqrt(n psi)`` of (19)."""
+        return self.gamma / self.sqrt_npsi
+
+    @property
+    def v0_bar(self) -> float:
+        """Fast-time axial speed ``v0/sqrt(n psi)`` of (19)-(20)."""
+        return self.v0 / self.sqrt_npsi
+
+    @property
+    def tau_n0_bar(self) -> float:
+        """Fast-time nominal delay ``tau_n0 sqrt(n psi)`` of (19)-(20)."""
+        return self.tau_n0 * self.sqrt_npsi
+
+
+@dataclass(frozen=True)
+class PhysicalDrillingSystem(_Validated):
+    """SI description of the lumped drill-string model (1)-(8).
+
+    Attributes (SI units)
+    ---------------------
+    M : bottom-hole mass [kg];  D : axial viscous damping [N s/m];  K : axial stiffness [N/m];
+    C : torsional stiffness [N m/rad];  I1 : bottom inertia [kg m^2];  I2 : top-drive inertia [kg m^2];
+    n : number of blades;  a : bit radius [m];  eps : intrinsic specific energy [Pa];
+    zeta : cutting-face orientation [-];  sigma : contact stress [Pa];  l : wearflat length [m];
+    mu : friction coefficient [-];  xi : wearflat distribution parameter [-];
+    V0 : nominal rate of penetration [m/s];  Omega0 : nominal rotary speed [rad/s].
+    """
+
+    M: float
+    D: float
+    K: float
+    C: float
+    I1: float
+    I2: float
+    n: int
+    a: float
+    eps: float
+    zeta: float
+    sigma: float
+    l: float  # noqa: E741 - the paper's symbol for the wearflat length
+    mu: float
+    xi: float
+    V0: float
+    Omega0: float
+
+    _POSITIVE = ("M", "K", "C", "I1", "I2", "a", "eps", "zeta", "sigma", "l")
+    _NONNEGATIVE = ("D", "mu", "xi")
+    _COUNTS = ("n",)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if not self.nominal_depth_of_cut > 0.0:
+            raise ValueError(
+                "PhysicalDrillingSystem: the nominal depth of cut d0 = 2 pi V0/(n Omega0) of (8) "
+                f"must be > 0, got d0 = {self.nominal_depth_of_cut!r} "
+                f"(V0 = {self.V0!r}, Omega0 = {self.Omega0!r}; both must be > 0)")
+
+    @property
+    def time_scale(self) -> float:
+        """``t* = sqrt(I1/C)`` [s]."""
+        return math.sqrt(self.I1 / self.C)
+
+    @property
+    def length_scale(self) -> float:
+        """``L* = 2 C/(eps a^2)`` [m]."""
+        return 2.0 * self.C / (self.eps * self.a ** 2)
+
+    @property
+    def nominal_delay(self) -> float:
+        """``t_n0 = 2 pi/(n Omega0)`` [s], the time between two blades at nominal speed."""
+        return 2.0 * math.pi / (self.n * self.Omega0)
+
+    @property
+    def nominal_depth_of_cut(self) -> float:
+        """``d0 = V0 t_n0`` [m] of (8)."""
+        return self.V0 * 2.0 * math.pi / (self.n * self.Omega0)
+
+    @property
+    def nominal_torque(self) -> float:
+        """``R0 = n a^2 eps d0/2 + n a^2 xi mu l sigma/2`` [N m], from (8)."""
+        half_na2 = 0.5 * self.n * self.a ** 2
+        return half_na2 * self.eps * self.nominal_depth_of_cut + half_na2 * self.xi * self.mu * self.l * self.sigma
+
+    def scaled(self) -> DrillingParameters:
+        """The dimensionless parameters (16)-(17) of this system."""
+        t_star = self.time_scale
+        return DrillingParameters(
+            n=self.n,
+            psi=self.zeta * self.eps * self.a * self.I1 / (self.M * self.C),
+            eta=math.sqrt(self.K * self.I1 / (self.M * self.C)),
+            gamma=self.D / self.M * t_star,
+            lam=self.a ** 2 * self.l * self.sigma / (2.0 * self.zeta * self.C),
+            beta=self.zeta * self.mu * self.xi,
+            rho=self.I2 / self.I1,
+            omega0=self.Omega0 * t_star,
+            v0=self.V0 * t_star / self.length_scale,
+        )
+
+
+def besselink2016() -> DrillingParameters:
+    """The package's default scaled parameter set: a *reconstruction* of Table I of the paper.
+
+    The paper's Table I did not survive in any copy available to us. The values
+    here are reconstructed from the paper's own numbers (see
+    ``shared/reference/table1.md`` in the project): the torsional design model
+    (32)-(34) depends only on ``c``, ``rho`` and ``tau_n0``, and the three spectral
+    abscissae the paper reports pin them at ``rho = 10``, ``n omega0 = 24`` and
+    ``c = -2.625``. The axial parameters reproduce the fast-time values of
+    Figs. 5-6: ``psi`` is chosen so that ``tau_n0_bar = 10``,
+    ``eta = sqrt(0.1 n psi)`` (``eta_bar**2 = 0.1``) and
+    ``gamma = 0.05 sqrt(n psi)`` (``gamma_bar = 0.05``); these three are
+    computed from their defining relations rather than rounded. ``v0 = 5.408``
+    makes ``c = n v0 (beta A - 1)/omega0`` equal -2.625 with the slope ``A``
+    that the averaging analysis gives; ``beta = 0.6`` (drag bits have beta < 1),
+    ``lam = 7`` (large enough that the axial stick never saturates ``g``).
+    """
+    n, omega0 = 4, 6.0
+    tau_n0 = 2.0 * math.pi / (n * omega0)
+    n_psi = (10.0 / tau_n0) ** 2          # tau_n0_bar = tau_n0 sqrt(n psi) = 10
+    return DrillingParameters(
+        n=n,
+        psi=n_psi / n,                    # 364.756...
+        eta=math.sqrt(0.1 * n_psi),       # 12.079...
+        gamma=0.05 * math.sqrt(n_psi),    # 1.9099...
+        lam=7.0,
+        beta=0.6,
+        rho=10.0,
+        omega0=omega0,
+        v0=5.408,
+    )

@@ -1,0 +1,22 @@
+import math
+
+import numpy as np
+import pytest
+
+from stickslip_ctrl.analysis import design_model_from_coefficients
+
+#: The reconstructed design-model coefficients of shared/reference/table1.md.
+PAPER_C, PAPER_RHO, PAPER_TAU = -2.625, 10.0, 2.0 * math.pi / 24.0
+
+#: Observer gain printed in (50) of the paper.
+PAPER_G_OPT = np.array([[-166.4527, 255.1837],
+                        [-124.9688, -10.9861],
+                        [8.0638, 112.3690],
+                        [-0.9717, 52.3055]])
+#: State-feedback gain printed in (50); conventions.md: it reproduces the paper as R_fb = -F_opt x.
+PAPER_F_OPT = 1e3 * np.array([[2.9832, 1.5919, 0.4945, 0.0720]])
+
+
+@pytest.fixture
+def design_model():
+    return design_model_from_coefficients(PAPER_C, PAPER_RHO, PAPER_TAU)

@@ -1,0 +1,190 @@
+"""Characteristic roots of linear DDEs against independent references."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.special import lambertw
+
+from stickslip_ctrl.dde import (
+    LinearDDE,
+    SpectrumConvergenceError,
+    characteristic_roots,
+    observer_abscissa,
+    spectral_abscissa,
+    state_feedback_abscissa,
+)
+
+from conftest import PAPER_F_OPT, PAPER_G_OPT
+
+
+def lambert_roots(a, b, tau, real_min):
+    """Closed form: x' = a x + b x(t - tau) has roots s = a + W_k(b tau exp(-a tau))/tau."""
+    branches = np.arange(-2000, 2001)
+    s = a + lambertw(b * tau * math.exp(-a * tau), k=branches) / tau
+    return s[s.real >= real_min]
+
+
+@pytest.mark.parametrize("a, b, tau, real_min", [
+    (0.0, -1.0, 1.0, -3.0),     # a = 0
+    (0.0, 2.0, 0.5, -4.0),      # a = 0, an unstable real root
+    (-1.0, 0.5, 2.0, -2.5),
+    (0.5, -2.0, 0.7, -4.0),
+    (1.0, -3.0, 0.1, -30.0),    # short delay, roots far out
+])
+def test_scalar_roots_match_lambert_w(a, b, tau, real_min):
+    result = characteristic_roots(LinearDDE([[a]], [([[b]], tau)]), real_min=real_min)
+    expected = lambert_roots(a, b, tau, real_min)
+    assert result.roots.size == expected.size
+    for s in expected:
+        assert np.min(np.abs(result.roots - s)) <= 1e-10 * (1.0 + abs(s))
+    assert np.all(result.residuals <= 1e-10)
+    assert np.all(np.diff(result.roots.real) <= 0.0)  # rightmost first
+
+
+def test_double_root_at_lambert_branch_point():
+    # b tau exp(-a tau) = -1/e is the branch point of W: s = a - 1/tau is a double root.
+    result = characteristic_roots(LinearDDE([[0.0]], [([[-math.exp(-1.0)]], 1.0)]), count=1)
+    assert abs(result.roots[0] - (-1.0)) <= 1e-7
+    assert result.multiplicities[0] == 2
+
+
+def test_design_model_open_loop_abscissa_and_rigid_body_root(design_model):
+    # The paper reports alpha(F = 0) = 0.2814 for the design model of (34).
+    result = characteristic_roots(design_model)
+    assert abs(result.abscissa - 0.2814) <= 5e-4
+    assert abs(spectral_abscissa(design_model) - result.abscissa) <= 1e-12
+    # The rigid-body mode: [1, 0, 1, 0] is in the kernel of A0 + A1, so s = 0 is a root.
+    assert np.min(np.abs(result.roots)) <= 1e-10
+    assert np.allclose((design_model.A0 + design_model.delays[0][0]) @ [1, 0, 1, 0], 0)
+
+
+def test_paper_gains_reproduce_reported_abscissae(design_model):
+    # conventions.md: -F_opt gives alpha = -1.30 (paper -1.3029), G_opt gives beta = -3.28 (-3.2955).
+    alpha = spectral_abscissa(design_model.with_state_feedback(-PAPER_F_OPT))
+    beta = spectral_abscissa(design_model.observer_error(PAPER_G_OPT))
+    assert abs(alpha - (-1.3029)) <= 2e-3
+    assert abs(beta - (-3.2955)) <= 2e-2
+
+
+def _central_difference(function, X, h=1e-6):
+    grad = np.zeros_like(X)
+    for idx in np.ndindex(X.shape):
+        step = np.zeros_like(X)
+        step[idx] = h
+        grad[idx] = (function(X + step) - function(X - step)) / (2 * h)
+    return grad
+
+
+@pytest.mark.parametrize("F", [[[-5.0, -20.0, 3.0, -10.0]], [[0.0, 0.0, 0.0, 0.0]], [[10.0, 4.0, -2.0, 1.0]]])
+def test_state_feedback_gradient_matches_finite_differences(design_model, F):
+    F = np.array(F)
+    result = state_feedback_abscissa(design_model, F)
+    roots = characteristic_roots(design_model.with_state_feedback(F), count=3).roots
+    assert roots[0].real - roots[2].real > 1e-3  # rightmost root (pair) is simple here
+    fd = _central_difference(lambda X: spectral_abscissa(design_model.with_state_feedback(X)), F)
+    assert np.allclose(result.gradient, fd, rtol=1e-5, atol=1e-7)
+    assert result.abscissa == pytest.approx(roots[0].real, abs=1e-12)
+
+
+def test_observer_gradient_matches_finite_differences(design_model):
+    G = np.array([[1.0, 2.0], [3.0, 4.0], [5.0, 6.0], [7.0, 8.0]])
+    result = observer_abscissa(design_model, G)
+    fd = _central_difference(lambda X: spectral_abscissa(design_model.observer_error(X)), G)
+    assert np.allclose(result.gradient, fd, rtol=1e-5, atol=1e-7)
+
+
+def test_zero_delay_is_the_ode_of_the_summed_matrices():
+    A0 = np.array([[1.0, 2.0], [0.0, -1.0]])
+    A1 = np.array([[0.5, 0.0], [0.3, 0.3]])
+    result = characteristic_roots(LinearDDE(A0, [(A1, 0.0)]))
+    expected = np.sort_complex(np.linalg.eigvals(A0 + A1))
+    assert np.allclose(np.sort_complex(result.roots), expected, atol=1e-12)
+    assert result.nodes == 0
+
+
+@pytest.mark.parametrize("tau", [1e-2, 1e-4, 1e-6])
+def test_delay_to_zero_limit(tau):
+    # As tau -> 0 the d rightmost roots tend to eig(A0 + A1) (simple here), with an O(tau) error.
+    A0 = np.array([[0.0, 1.0, 0.0], [-2.0, -0.3, 1.0], [0.5, 0.0, -1.0]])
+    A1 = np.array([[0.0, 0.0, 0.0], [-1.5, 0.0, 0.0], [0.0, 0.4, 0.2]])
+    result = characteristic_roots(LinearDDE(A0, [(A1, tau)]), count=3)
+    limit = np.linalg.eigvals(A0 + A1)
+    errors = [np.min(np.abs(result.roots - s)) for s in limit]
+    assert max(errors) <= 20 * tau
+
+
+def test_several_delays_and_full_rank_history():
+    # x' = -x(t - 1) - x(t - 2) has the root pairs of 1 + s = ... ; check against Newton-free
+    # evaluation: every returned root makes det Delta vanish, and the set agrees with the
+    # two-delay system written as an equivalent block system of twice the size.
+    sys = LinearDDE([[0.0, 1.0], [-1.0, -0.2]], [([[0.0, 0.0], [0.3, 0.0]], 1.0),
+                                                  ([[0.1, 0.0], [0.0, 0.2]], 0.5)])
+    result = characteristic_roots(sys, real_min=-1.5)
+    for s in result.roots:
+        assert abs(np.linalg.det(sys.characteristic_matrix(s))) <= 1e-9 * (1 + abs(s)) ** 2
+    # The same equation with the delays shifted into a 2-block diagonal copy has each root twice.
+    Z = np.zeros((2, 2))
+    big = LinearDDE(np.block([[sys.A0, Z], [Z, sys.A0]]),
+                    [(np.block([[Ak, Z], [Z, Ak]]), tau) for Ak, tau in sys.delays])
+    doubled = characteristic_roots(big, real_min=-1.5)
+    assert np.allclose(doubled.roots, result.roots, atol=1e-8)
+    assert np.all(doubled.multiplicities == 2 * result.multiplicities)
+
+
+def _rightmost(sys, k=4):
+    return characteristic_roots(sys, count=k).roots
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.lists(st.floats(-2.0, 2.0), min_size=4, max_size=4),
+       st.lists(st.floats(-1.0, 1.0), min_size=4, max_size=4))
+def test_similarity_transform_leaves_roots_unchanged(design_entries, transform_entries):
+    A0 = np.array(design_entries).reshape(2, 2)
+    A1 = np.array([[0.5, -0.3], [0.2, 0.1]])
+    T = np.eye(2) + 0.4 * np.array(transform_entries).reshape(2, 2)
+    Tinv = np.linalg.inv(T)
+    original = _rightmost(LinearDDE(A0, [(A1, 0.8)]))
+    transformed = _rightmost(LinearDDE(Tinv @ A0 @ T, [(Tinv @ A1 @ T, 0.8)]))
+    assert np.allclose(original, transformed, atol=1e-8)
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.floats(0.25, 4.0), st.floats(-2.0, 2.0), st.floats(0.2, 2.0), st.sampled_from([-1.0, 1.0]))
+def test_time_rescaling_scales_the_roots(k, a, magnitude, sign):
+    b = sign * magnitude
+    # Substituting t = k t' maps x' = a x + b x(t - tau) to rates a/k, b/k and delay k tau... inversely:
+    # the roots of (a/k, b/k, k tau) are those of (a, b, tau) divided by k.
+    tau = 0.6
+    base = _rightmost(LinearDDE([[a]], [([[b]], tau)]), 3)
+    scaled = _rightmost(LinearDDE([[a / k]], [([[b / k]], k * tau)]), 3)
+    assert np.allclose(scaled, base / k, atol=1e-8)
+
+
+def test_convergence_failure_reports_partial_result():
+    sys = LinearDDE([[0.0]], [([[-1.0]], 1.0)])
+    with pytest.raises(SpectrumConvergenceError, match="max_nodes=20") as info:
+        characteristic_roots(sys, real_min=-8.0, max_nodes=20)
+    assert info.value.partial is not None
+    assert info.value.partial.roots.size > 0
+
+
+@pytest.mark.parametrize("kwargs, field", [
+    ({"count": 0}, "count"),
+    ({"count": 1.5}, "count"),
+    ({"real_min": float("nan")}, "real_min"),
+    ({"tol": 0.0}, "tol"),
+    ({"tol": 2.0}, "tol"),
+    ({"max_nodes": 2}, "max_nodes"),
+    ({"initial_nodes": 1}, "initial_nodes"),
+])
+def test_bad_options_name_the_option(design_model, kwargs, field):
+    with pytest.raises(ValueError, match=field):
+        characteristic_roots(design_model, **kwargs)
+
+
+def test_characteristic_roots_rejects_non_system():
+    with pytest.raises(TypeError, match="LinearDDE"):
+        characteristic_roots(np.eye(2))
