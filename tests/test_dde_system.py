@@ -14,7 +14,7 @@ from stickslip_ctrl.dde import LinearDDE
     ({"A0": np.eye(2), "delays": [(np.eye(2), -1.0)]}, r"delays\[0\] delay"),
     ({"A0": np.eye(2), "delays": [(np.eye(2), float("inf"))]}, r"delays\[0\] delay"),
     ({"A0": np.eye(2), "delays": [(np.eye(2), 1.0), np.eye(2)]}, r"delays\[1\]"),
-    ({"A0": np.eye(2), "delays": [(np.eye(2) * np.inf, 1.0)]}, r"delays\[0\] matrix"),
+    ({"A0": np.eye(2), "delays": [(np.full((2, 2), np.inf), 1.0)]}, r"delays\[0\] matrix"),
     ({"A0": np.eye(2), "B": np.ones((3, 1))}, "B"),
     ({"A0": np.eye(2), "C": np.ones((1, 3))}, "C"),
     ({"A0": np.eye(2), "C": [[1.0, np.nan]]}, "C"),
