@@ -17,35 +17,11 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import numbers
 from dataclasses import dataclass
 
+from ._validation import check_count, check_real
+
 __all__ = ["DrillingParameters", "PhysicalDrillingSystem", "besselink2016"]
-
-
-def _check_real(owner: str, name: str, value, *, positive: bool = False,
-                nonnegative: bool = False) -> float:
-    """Return ``value`` as a float, or raise ``ValueError`` naming the field and its range."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise ValueError(f"{owner}.{name} must be a real number, got {value!r}")
-    value = float(value)
-    if not math.isfinite(value):
-        raise ValueError(f"{owner}.{name} must be finite, got {value!r}")
-    if positive and not value > 0.0:
-        raise ValueError(f"{owner}.{name} must be > 0 (accepted range (0, inf)), got {value!r}")
-    if nonnegative and not value >= 0.0:
-        raise ValueError(f"{owner}.{name} must be >= 0 (accepted range [0, inf)), got {value!r}")
-    return value
-
-
-def _check_count(owner: str, name: str, value) -> int:
-    """Return ``value`` as an int if it is a positive whole number."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise ValueError(f"{owner}.{name} must be a positive integer, got {value!r}")
-    if not math.isfinite(float(value)) or float(value) != int(value) or int(value) < 1:
-        raise ValueError(
-            f"{owner}.{name} must be a positive integer (accepted range 1, 2, 3, ...), got {value!r}")
-    return int(value)
 
 
 class _Validated:
@@ -59,12 +35,12 @@ class _Validated:
         owner = type(self).__name__
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
+            label = f"{owner}.{f.name}"
             if f.name in self._COUNTS:
-                checked = _check_count(owner, f.name, value)
+                checked = check_count(label, value)
             else:
-                checked = _check_real(owner, f.name, value,
-                                      positive=f.name in self._POSITIVE,
-                                      nonnegative=f.name in self._NONNEGATIVE)
+                checked = check_real(label, value, positive=f.name in self._POSITIVE,
+                                     nonnegative=f.name in self._NONNEGATIVE)
             object.__setattr__(self, f.name, checked)
 
     def replace(self, **changes):

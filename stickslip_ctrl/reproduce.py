@@ -1,8 +1,8 @@
 """``stickslip-ctrl reproduce``: the paper's computations end to end, written to a folder.
 
-What runs today: the open-loop spectral analysis of the torsional design model (34)
-with the default parameters. Steps that later parts of the package will supply are
-listed in the summary under ``"skipped"`` with the reason.
+Runs, on the default parameters, every step this version of the package has, writes one PNG
+per figure, ``summary.json`` (each reproduced number as ``{"computed": ..., "paper": ...}``)
+and ``report.md``. Steps not available yet are listed under ``"skipped"`` with the reason.
 """
 
 from __future__ import annotations
@@ -14,7 +14,13 @@ from typing import Callable
 
 import numpy as np
 
-from .analysis import design_model_from_coefficients
+from .analysis import axial_limit_cycle, torsional_design_model
+from .analysis.figures import (
+    fig4_stability_chart,
+    fig5_axial_limit_cycle,
+    fig6_averaged_contact,
+    fig7_averaged_torques,
+)
 from .dde import characteristic_roots
 from .params import besselink2016
 
@@ -28,12 +34,8 @@ PAPER_VALUES = {
     "axial_period": 11.95,
 }
 
-#: The design-model coefficient of table1.md, used until the averaging analysis computes it.
-RECONSTRUCTED_C = -2.625
-
 _NOT_YET = "not implemented in this version of stickslip-ctrl"
 _SKIPPED = {
-    "axial stability chart (Fig. 4), limit cycle (Fig. 5), averaging (Fig. 6), Fig. 7": _NOT_YET,
     "state-feedback designs (LMI and spectral) and the output-feedback design": _NOT_YET,
     "full-model simulations (Figs. 3, 8-12)": _NOT_YET,
 }
@@ -43,37 +45,76 @@ def _complex_list(values) -> list[list[float]]:
     return [[float(z.real), float(z.imag)] for z in values]
 
 
+def _pair(computed, paper=None) -> dict:
+    return {"computed": computed, "paper": paper}
+
+
 def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None] = print) -> dict:
-    """Run what the package can reproduce, write ``summary.json`` into ``out`` and return it."""
+    """Run what the package can reproduce; write figures, ``summary.json`` and ``report.md`` into ``out``."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     params = besselink2016()
     started = time.perf_counter()
+    figures: dict[str, str] = {}
 
-    log(f"open-loop spectrum of the design model (34) at the reconstructed c = {RECONSTRUCTED_C} "
-        "(table1.md; the averaging analysis that computes c is not available yet)")
-    model = design_model_from_coefficients(RECONSTRUCTED_C, params.rho, params.tau_n0)
-    spectrum = characteristic_roots(model, count=6)
+    def save(name: str, fig, caption: str) -> None:
+        path = out / f"{name}.png"
+        fig.savefig(path, dpi=110, bbox_inches="tight")
+        figures[name] = caption
+        log(f"  wrote {path}")
+
+    log("axial analysis (Section III): stability chart, limit cycle, averaging")
+    cycle = axial_limit_cycle(params.eta_bar ** 2, params.gamma_bar, params.tau_n0_bar)
+    save("fig04", fig4_stability_chart(points=120 if quick else 300), "Fig. 4: axial stability chart (22)")
+    save("fig05", fig5_axial_limit_cycle(params), "Fig. 5: axial stick-slip limit cycle")
+    gamma_bars = (params.gamma_bar,) if quick else (params.gamma_bar, 0.2, 0.4)
+    save("fig06", fig6_averaged_contact(params.eta_bar ** 2, gamma_bars), "Fig. 6: averaged contact (24)")
+
+    log("averaged torsional model (Section IV) and its open-loop spectrum")
+    model = torsional_design_model(params)
+    spectrum = characteristic_roots(model.system, count=6)
     rigid = spectrum.roots[np.argmin(np.abs(spectrum.roots))]
-    log(f"  alpha(F = 0) = {spectrum.abscissa:.6f} (paper {PAPER_VALUES['alpha_open_loop']}), "
-        f"rigid-body root {abs(rigid):.1e}, {spectrum.nodes} Chebyshev nodes")
+    save("fig07", fig7_averaged_torques(params), "Fig. 7: averaged torque-on-bit")
+    log(f"  A = {model.A:.5f}, tau_n^crit = {model.tau_crit:.5f}, c = {model.c:.5f}, "
+        f"alpha(F = 0) = {spectrum.abscissa:.5f} (paper {PAPER_VALUES['alpha_open_loop']})")
 
     summary = {
         "parameters": params.as_dict(),
         "parameters_note": "besselink2016(): a reconstruction of the paper's lost Table I",
-        "design_model": {"c": RECONSTRUCTED_C, "c_source": "explicit value of table1.md, not computed",
-                         "rho": params.rho, "tau_n0": params.tau_n0},
-        "alpha_open_loop": {"computed": spectrum.abscissa, "paper": PAPER_VALUES["alpha_open_loop"]},
+        "alpha_open_loop": _pair(spectrum.abscissa, PAPER_VALUES["alpha_open_loop"]),
+        "axial_period": _pair(cycle.period, PAPER_VALUES["axial_period"]),
+        "A": _pair(model.A),
+        "tau_n_crit": _pair({"slow": model.tau_crit, "fast": model.tau_crit * params.sqrt_npsi}),
+        "c": _pair(model.c, None),
         "open_loop_roots": _complex_list(spectrum.roots),
-        "open_loop_residuals": [float(r) for r in spectrum.residuals],
         "rigid_body_root": [float(rigid.real), float(rigid.imag)],
-        "chebyshev_nodes": spectrum.nodes,
+        "feedforward_torque": model.feedforward,
         "quick": bool(quick),
+        "figures": figures,
         "skipped": dict(_SKIPPED),
         "wall_time_s": time.perf_counter() - started,
     }
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
-    log(f"wrote {out / 'summary.json'}")
+    (out / "report.md").write_text(_report(summary))
+    log(f"wrote {out / 'summary.json'} and {out / 'report.md'}")
     for step, why in _SKIPPED.items():
         log(f"skipped: {step} ({why})")
     return summary
+
+
+def _report(summary: dict) -> str:
+    lines = ["# stickslip-ctrl reproduce", "",
+             "Default parameters: `besselink2016()`, a reconstruction of the paper's lost Table I.", "",
+             "| quantity | computed | paper |", "|---|---|---|"]
+    for key in ("alpha_open_loop", "axial_period", "A", "tau_n_crit", "c"):
+        entry = summary[key]
+        computed = entry["computed"]
+        text = ", ".join(f"{k} {v:.6g}" for k, v in computed.items()) if isinstance(computed, dict) else f"{computed:.6g}"
+        paper = "" if entry["paper"] is None else entry["paper"]
+        lines.append(f"| `{key}` | {text} | {paper} |")
+    lines.append("")
+    for name, caption in summary["figures"].items():
+        lines += [f"## {caption}", "", f"![{caption}]({name}.png)", ""]
+    if summary["skipped"]:
+        lines += ["## Not run by this version", ""] + [f"- {step}: {why}" for step, why in summary["skipped"].items()]
+    return "\n".join(lines) + "\n"

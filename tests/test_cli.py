@@ -24,17 +24,23 @@ def test_reproduce_requires_out(capsys):
 
 
 def test_reproduce_writes_summary_that_matches_the_api(tmp_path):
-    from stickslip_ctrl.analysis import design_model_from_coefficients
+    from stickslip_ctrl.analysis import torsional_design_model
     from stickslip_ctrl.dde import spectral_abscissa
     from stickslip_ctrl.params import besselink2016
 
-    assert main(["reproduce", "--out", str(tmp_path / "results")]) == 0
-    summary = json.loads((tmp_path / "results" / "summary.json").read_text())
-    p = besselink2016()
-    again = spectral_abscissa(design_model_from_coefficients(summary["design_model"]["c"], p.rho, p.tau_n0))
-    assert summary["alpha_open_loop"]["computed"] == pytest.approx(again, abs=1e-12)
+    out = tmp_path / "results"
+    assert main(["reproduce", "--quick", "--out", str(out)]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    model = torsional_design_model(besselink2016())
+    assert summary["alpha_open_loop"]["computed"] == pytest.approx(spectral_abscissa(model.system), abs=1e-12)
     assert summary["alpha_open_loop"]["paper"] == 0.2814
+    assert summary["A"]["computed"] == model.A
+    assert summary["axial_period"]["paper"] == 11.95
     assert summary["skipped"]  # says plainly what it did not run
+    report = (out / "report.md").read_text()
+    for name in summary["figures"]:
+        assert (out / f"{name}.png").stat().st_size > 0
+        assert f"({name}.png)" in report
 
 
 def test_console_script_entry_point_runs():

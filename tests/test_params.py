@@ -36,7 +36,7 @@ def test_every_field_must_be_finite(field, value):
 
 @pytest.mark.parametrize("value", [0, -2, 2.5, "4", True])
 def test_blade_count_is_a_positive_integer(value):
-    with pytest.raises(ValueError, match=r"DrillingParameters\.n must be a positive integer"):
+    with pytest.raises(ValueError, match=r"DrillingParameters\.n must be an integer >= 1"):
         DrillingParameters(**{**VALID, "n": value})
 
 

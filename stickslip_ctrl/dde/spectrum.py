@@ -25,8 +25,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import matrix_balance
 
+from .._validation import check_count, check_real
 from .chebyshev import barycentric_row, differentiation_matrix
-from .system import LinearDDE, as_real_matrix
+from .system import LinearDDE
 
 __all__ = [
     "CharacteristicRoots",
@@ -168,7 +169,7 @@ class _Prepared:
     def __init__(self, sys: LinearDDE):
         part = _delay_part(sys)
         self.part = part
-        self.d = d = sys.dimension
+        self.d = sys.dimension
         self.A0 = A0 = sys.A0 + part.instant
         self.terms, self.taus, self.mats = part.terms, part.taus, part.mats
         self.tau_max, self.norms, self.V = part.tau_max, part.norms, part.V
@@ -330,21 +331,18 @@ def _restrict(result: CharacteristicRoots, real_min: float | None, count: int | 
 
 def _check_options(real_min, count, tol, max_nodes, initial_nodes):
     if real_min is not None:
-        if isinstance(real_min, bool) or not np.isscalar(real_min) or not math.isfinite(float(real_min)):
-            raise ValueError(f"real_min must be a finite real number or None, got {real_min!r}")
-        real_min = float(real_min)
+        real_min = check_real("real_min", real_min)
     if count is not None:
-        if isinstance(count, bool) or int(count) != count or count < 1:
-            raise ValueError(f"count must be a positive integer or None, got {count!r}")
-        count = int(count)
-    if isinstance(tol, bool) or not np.isscalar(tol) or not (0.0 < float(tol) < 1.0):
+        count = check_count("count", count)
+    tol = check_real("tol", tol, positive=True)
+    if not tol < 1.0:
         raise ValueError(f"tol must be in (0, 1), got {tol!r}")
-    if isinstance(max_nodes, bool) or int(max_nodes) != max_nodes or max_nodes < 4:
-        raise ValueError(f"max_nodes must be an integer >= 4, got {max_nodes!r}")
-    if initial_nodes is not None and (isinstance(initial_nodes, bool) or int(initial_nodes) != initial_nodes
-                                      or not 2 <= initial_nodes <= max_nodes):
-        raise ValueError(f"initial_nodes must be an integer in [2, max_nodes={max_nodes}], got {initial_nodes!r}")
-    return real_min, count, float(tol), int(max_nodes), initial_nodes
+    max_nodes = check_count("max_nodes", max_nodes, minimum=4)
+    if initial_nodes is not None:
+        initial_nodes = check_count("initial_nodes", initial_nodes, minimum=2)
+        if initial_nodes > max_nodes:
+            raise ValueError(f"initial_nodes must be at most max_nodes = {max_nodes}, got {initial_nodes!r}")
+    return real_min, count, tol, max_nodes, initial_nodes
 
 
 def characteristic_roots(sys: LinearDDE, *, real_min: float | None = None, count: int | None = None,

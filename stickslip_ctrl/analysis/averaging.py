@@ -1,0 +1,141 @@
+"""Averaging of the axial limit cycle into an apparent velocity-weakening torque, (23)-(24).
+
+Over one period of the axial limit cycle the contact term ``(lambda/v0b) g`` has the mean
+
+    <(lambda/v0b) g>_a  ~=  A(gammab, etab) (taub_n - taub_n^crit)            (23)-(24)
+
+(fast time; ``v0 tau_n = v0b taub_n`` makes ``A`` the same in slow time). The slope ``A`` is
+fitted to the means computed on a range of delays; the fitted line's zero crossing must fall
+near the critical delay of (22), the paper's own observation, which this module reports.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import numpy as np
+
+from .._validation import check_real
+from ..params import DrillingParameters
+from .axial import axial_critical_delay, axial_limit_cycle
+
+__all__ = [
+    "AveragedCoefficients",
+    "averaged_contact",
+    "averaged_coefficients",
+    "fast_time_averaged_coefficients",
+    "default_fit_delays",
+]
+
+#: Delays of the fit: from 2 to 18 fast-time units above the critical delay, 9 points. The
+#: onset region just above the critical delay bends away from the line (see Fig. 6).
+_FIT_OFFSETS = np.linspace(2.0, 18.0, 9)
+
+
+@dataclass(frozen=True)
+class AveragedCoefficients:
+    """The averaged contact law (24) for one ``(gammab, etab)``.
+
+    Attributes
+    ----------
+    A : slope of the averaged ``(lambda/v0b) g`` against the delay (same in both time scales).
+    tau_bar_crit : critical fast-time delay of (22) (``axial_critical_delay``).
+    tau_crit : the same in slow time, ``tau_bar_crit/sqrt(n psi)``; ``nan`` when unknown.
+    fit_zero : where the fitted line crosses zero (fast time): agrees with ``tau_bar_crit``
+        within a few per cent.
+    delays, mean_contact : the fast-time delays of the fit and the averages found there.
+    periods : the limit-cycle periods at those delays.
+    fit_rms : root-mean-square residual of the linear fit.
+    """
+
+    gamma_bar: float
+    eta_bar: float
+    A: float
+    tau_bar_crit: float
+    fit_zero: float
+    fit_rms: float
+    delays: np.ndarray = field(repr=False)
+    mean_contact: np.ndarray = field(repr=False)
+    periods: np.ndarray = field(repr=False)
+    sqrt_npsi: float = math.nan
+
+    @property
+    def tau_crit(self) -> float:
+        """Critical delay in slow time (needs ``sqrt_npsi``)."""
+        return self.tau_bar_crit / self.sqrt_npsi
+
+    def with_time_scale(self, sqrt_npsi: float) -> "AveragedCoefficients":
+        """The same coefficients with the slow/fast time ratio ``sqrt(n psi)`` attached."""
+        return dataclasses.replace(self, sqrt_npsi=float(sqrt_npsi))
+
+
+@lru_cache(maxsize=256)
+def _fit_delays(gamma_bar: float, eta_bar: float) -> tuple[float, ...]:
+    return tuple(float(d) for d in axial_critical_delay(gamma_bar, eta_bar) + _FIT_OFFSETS)
+
+
+def default_fit_delays(gamma_bar: float, eta_bar: float) -> np.ndarray:
+    """The fast-time delays on which :func:`averaged_coefficients` fits its line."""
+    return np.array(_fit_delays(float(gamma_bar), float(eta_bar)))
+
+
+def averaged_contact(eta_bar2: float, gamma_bar: float, delays, *, step: float = 0.02) -> tuple[np.ndarray, np.ndarray]:
+    """Mean of ``(lambda/v0b) g`` over the limit cycle at each fast-time delay (Fig. 6), and the periods."""
+    delays = np.atleast_1d(np.asarray(delays, dtype=float))
+    if delays.ndim != 1 or delays.size == 0 or not np.all(np.isfinite(delays)):
+        raise ValueError("delays must be a non-empty 1-D array of finite fast-time delays")
+    means, periods = [], []
+    for tau in delays:
+        cycle = axial_limit_cycle(eta_bar2, gamma_bar, float(tau), step=step)
+        means.append(cycle.mean_contact)
+        periods.append(cycle.period)
+    return np.array(means), np.array(periods)
+
+
+@lru_cache(maxsize=64)
+def _coefficients(gamma_bar: float, eta_bar: float, delays: tuple[float, ...], step: float) -> AveragedCoefficients:
+    critical = axial_critical_delay(gamma_bar, eta_bar)
+    x = np.array(delays)
+    means, periods = averaged_contact(eta_bar ** 2, gamma_bar, x, step=step)
+    slope, intercept = np.polyfit(x, means, 1)
+    rms = float(np.sqrt(np.mean((means - (slope * x + intercept)) ** 2)))
+    for arr in (x, means, periods):
+        arr.setflags(write=False)
+    return AveragedCoefficients(gamma_bar=gamma_bar, eta_bar=eta_bar, A=float(slope), tau_bar_crit=critical,
+                                fit_zero=float(-intercept / slope), fit_rms=rms, delays=x,
+                                mean_contact=means, periods=periods)
+
+
+def fast_time_averaged_coefficients(gamma_bar: float, eta_bar: float, *, delays=None,
+                                    step: float = 0.02) -> AveragedCoefficients:
+    """``A`` and the critical delay of (24) from the fast-time ``gammab >= 0``, ``etab > 0`` (cached).
+
+    The slope ``A`` is the least-squares line through the limit-cycle averages at ``delays``
+    (fast time; default :func:`default_fit_delays`), each limit cycle computed with the RK4
+    step ``step``. The slow-time ``tau_crit`` needs :meth:`AveragedCoefficients.with_time_scale`.
+    """
+    gamma_bar = check_real("gamma_bar", gamma_bar, nonnegative=True)
+    eta_bar = check_real("eta_bar", eta_bar, positive=True)
+    step = check_real("step", step, positive=True)
+    if delays is None:
+        delays = _fit_delays(float(gamma_bar), float(eta_bar))
+    else:
+        delays = tuple(float(d) for d in np.atleast_1d(np.asarray(delays, dtype=float)))
+    if len(delays) < 2:
+        raise ValueError("delays must hold at least two fast-time delays to fit a line")
+    return _coefficients(float(gamma_bar), float(eta_bar), delays, float(step))
+
+
+def averaged_coefficients(params: DrillingParameters, *, delays=None, step: float = 0.02) -> AveragedCoefficients:
+    """``A`` and ``tau_n^crit`` of (24) for ``params`` (cached per ``(gammab, etab)``).
+
+    See :func:`fast_time_averaged_coefficients`; the result carries ``sqrt(n psi)`` so that
+    ``tau_crit`` is in slow time.
+    """
+    if not isinstance(params, DrillingParameters):
+        raise TypeError(f"params must be DrillingParameters, got {type(params).__name__}")
+    coefficients = fast_time_averaged_coefficients(params.gamma_bar, params.eta_bar, delays=delays, step=step)
+    return coefficients.with_time_scale(params.sqrt_npsi)

@@ -1,0 +1,69 @@
+"""A growing history of a scalar signal with its derivative, read by cubic Hermite interpolation.
+
+Delay equations need ``x(t - tau)`` between stored steps. Storing the derivative with each
+sample gives the third-order accurate (fourth-order local) piecewise-cubic Hermite interpolant
+that is C1 across samples; a switching instant stored as a sample keeps a kink of ``x'`` out of
+the interior of every interval.
+"""
+
+from __future__ import annotations
+
+from bisect import bisect_right
+
+__all__ = ["HermiteHistory"]
+
+
+class HermiteHistory:
+    """Samples ``(t, x, x')`` at increasing times; :meth:`__call__` interpolates ``x``.
+
+    Before the first sample, ``initial(t)`` (a callable returning ``(x, x')``) is used when it
+    was given; otherwise reading there is an error.
+    """
+
+    __slots__ = ("t", "x", "dx", "initial")
+
+    def __init__(self, initial=None):
+        self.t: list[float] = []
+        self.x: list[float] = []
+        self.dx: list[float] = []
+        self.initial = initial
+
+    def append(self, t: float, x: float, dx: float) -> None:
+        if self.t and t < self.t[-1]:
+            raise ValueError(f"history times must not decrease: {t!r} after {self.t[-1]!r}")
+        if self.t and t == self.t[-1]:  # a restart at the same instant replaces the sample
+            self.x[-1], self.dx[-1] = x, dx
+            return
+        self.t.append(t)
+        self.x.append(x)
+        self.dx.append(dx)
+
+    def __call__(self, t: float) -> float:
+        return self.value_and_slope(t)[0]
+
+    def value_and_slope(self, t: float) -> tuple[float, float]:
+        ts = self.t
+        if not ts or t < ts[0]:
+            if self.initial is None:
+                raise ValueError(f"no history at t = {t!r} (it starts at {ts[0] if ts else 'nothing'!r})")
+            return self.initial(t)
+        i = bisect_right(ts, t) - 1
+        if i >= len(ts) - 1:
+            if t > ts[-1] + 1e-12 * max(1.0, abs(ts[-1])):
+                raise ValueError(f"history read at t = {t!r}, after its last sample {ts[-1]!r}")
+            return self.x[-1], self.dx[-1]
+        t0, t1 = ts[i], ts[i + 1]
+        h = t1 - t0
+        r = (t - t0) / h
+        x0, x1, d0, d1 = self.x[i], self.x[i + 1], self.dx[i] * h, self.dx[i + 1] * h
+        r2 = r * r
+        r3 = r2 * r
+        value = (2 * r3 - 3 * r2 + 1) * x0 + (r3 - 2 * r2 + r) * d0 + (-2 * r3 + 3 * r2) * x1 + (r3 - r2) * d1
+        slope = ((6 * r2 - 6 * r) * x0 + (3 * r2 - 4 * r + 1) * d0 + (-6 * r2 + 6 * r) * x1 + (3 * r2 - 2 * r) * d1) / h
+        return value, slope
+
+    def discard_before(self, t: float) -> None:
+        """Forget samples no longer needed (keeps the last one at or before ``t``)."""
+        i = bisect_right(self.t, t) - 1
+        if i > 0:
+            del self.t[:i], self.x[:i], self.dx[:i]

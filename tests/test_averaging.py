@@ -1,0 +1,109 @@
+"""Averaging (23)-(24) and the averaged torsional model (27)-(35) on the default parameters."""
+
+import math
+
+import numpy as np
+import pytest
+
+from stickslip_ctrl import besselink2016
+from stickslip_ctrl.analysis import (
+    averaged_coefficients,
+    averaged_torques,
+    axial_critical_delay,
+    linearised_torsional_poles,
+    torsional_design_model,
+)
+from stickslip_ctrl.analysis.figures import fig4_stability_chart, fig5_axial_limit_cycle, fig7_averaged_torques
+from stickslip_ctrl.dde import characteristic_roots
+
+
+@pytest.fixture(scope="module")
+def params():
+    return besselink2016()
+
+
+@pytest.fixture(scope="module")
+def model(params):
+    return torsional_design_model(params)
+
+
+def test_fit_zero_crossing_is_the_critical_delay(params):
+    # Sec. III: extrapolating the line to zero gives the critical delay of (22), within 2 %.
+    coefficients = averaged_coefficients(params)
+    critical = axial_critical_delay(params.gamma_bar, params.eta_bar)
+    assert coefficients.tau_bar_crit == critical
+    assert coefficients.fit_zero == pytest.approx(critical, rel=0.02)
+    assert coefficients.tau_crit == pytest.approx(critical / params.sqrt_npsi)
+    # the averages lie on the line: the residual is small against their spread
+    assert coefficients.fit_rms < 0.01 * np.ptp(coefficients.mean_contact)
+
+
+def test_slope_conditions_of_the_paper(params):
+    # Sec. IV: A < 1 and beta A - 1 < 0 for drag bits.
+    A = averaged_coefficients(params).A
+    assert 0.0 < A < 1.0
+    assert params.beta * A - 1.0 < 0.0
+
+
+def test_design_model_reproduces_the_paper(model):
+    # table1.md: c within 0.01 of -2.625; the paper's alpha(F = 0) = 0.2814 within 0.002.
+    assert model.c == pytest.approx(-2.625, abs=0.01)
+    roots = characteristic_roots(model.system)
+    assert roots.abscissa == pytest.approx(0.2814, abs=2e-3)
+    assert np.min(np.abs(roots.roots)) < 1e-10  # rigid-body mode
+
+
+def test_design_model_structure(model, params):
+    A0, (A1, tau) = model.system.A0, model.system.delays[0]
+    assert tau == params.tau_n0
+    assert A1[1, 0] == model.c and np.count_nonzero(A1) == 1
+    assert A0[1, 0] == -(1.0 + model.c)
+    assert model.feedforward == -model.twist_offset
+    expected = params.n * params.v0 * params.beta * model.A * (params.tau_n0 - model.tau_crit)
+    assert model.twist_offset == pytest.approx(expected)
+    x = model.state(model.twist_offset, 0.1, 0.2, 0.3)
+    assert np.allclose(x, [0.0, 0.1, 0.2, 0.3])
+
+
+def test_cache_returns_the_same_result(params):
+    first = averaged_coefficients(params)
+    assert averaged_coefficients(params) == first
+    assert averaged_coefficients(params.replace(v0=3.0)).A == first.A  # cached per (gammab, etab)
+
+
+def test_linearised_poles_are_the_first_order_delay_ode(model, params):
+    # (29) follows from (30) with phi(t) - phi(t - tau_n) ~ tau_n0 phi': A0 + A1 with c x1 -> -c tau x2.
+    A0, (A1, tau) = model.system.A0, model.system.delays[0]
+    M = A0 + A1
+    M[1, 1] -= model.c * tau
+    expected = np.linalg.eigvals(M)
+    poles = linearised_torsional_poles(params)
+    assert np.allclose(np.sort_complex(poles), np.sort_complex(expected), atol=1e-12)
+    assert poles[0].real > 0  # the torsional equilibrium is unstable (Sec. IV)
+
+
+def test_total_torque_is_velocity_weakening(params):
+    # Fig. 7: cutting torque weakens, contact strengthens, the total weakens at the nominal speed.
+    speeds = params.omega0 * np.array([0.99, 1.0, 1.01])
+    torques = averaged_torques(params, speeds)
+    assert np.all(np.diff(torques.cutting) < 0)
+    assert np.all(np.diff(torques.contact) > 0)
+    assert np.all(np.diff(torques.total) < 0)
+    assert torques.cutting[1] == pytest.approx(0.0, abs=1e-12)  # tau_n = tau_n0 at nominal speed
+    # (27) has -total on its right side, so the slope at nominal speed is the negative damping of
+    # (29): d total/d phi' = 2 pi v0 (beta A - 1)/omega0^2 < 0.
+    slope = (torques.total[2] - torques.total[0]) / (0.02 * params.omega0)
+    A = averaged_coefficients(params).A
+    assert slope == pytest.approx(2 * math.pi * params.v0 * (params.beta * A - 1) / params.omega0 ** 2, rel=1e-3)
+
+
+def test_stopped_bit_is_rejected(params):
+    with pytest.raises(ValueError, match="omega0"):
+        averaged_torques(params, [0.0, 1.0])
+
+
+def test_figures_return_figures(params):
+    from matplotlib.figure import Figure
+
+    for fig in (fig4_stability_chart(points=10), fig5_axial_limit_cycle(params), fig7_averaged_torques(params)):
+        assert isinstance(fig, Figure) and fig.axes
