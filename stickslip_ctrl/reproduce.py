@@ -109,7 +109,10 @@ def _report(summary: dict) -> str:
     for key in ("alpha_open_loop", "axial_period", "A", "tau_n_crit", "c"):
         entry = summary[key]
         computed = entry["computed"]
-        text = ", ".join(f"{k} {v:.6g}" for k, v in computed.items()) if isinstance(computed, dict) else f"{computed:.6g}"
+        if isinstance(computed, dict):
+            text = ", ".join(f"{k} {v:.6g}" for k, v in computed.items())
+        else:
+            text = f"{computed:.6g}"
         paper = "" if entry["paper"] is None else entry["paper"]
         lines.append(f"| `{key}` | {text} | {paper} |")
     lines.append("")
