@@ -5,7 +5,8 @@ imaginary axis. At ``s = i w`` the crossing condition ``|q(i w)| = |p(i w)|`` is
 equation in ``w``; each positive solution gives the delays ``tau_k = tau_0 + 2 pi k/w`` at
 which ``exp(-i w tau) = -q(i w)/p(i w)``, and the crossing direction ``sign Re ds/dtau``
 (Cooke & van den Driessche; Michiels & Niculescu, *Stability and Stabilization of Time-Delay
-Systems*, ch. 1). Counting unstable roots at ``tau = 0`` and adding two per destabilising crossing gives the stability intervals.
+Systems*, ch. 1). Counting unstable roots at ``tau = 0`` and adding two per destabilising
+crossing gives the stability intervals.
 Generic: nothing here knows about drilling.
 """
 
