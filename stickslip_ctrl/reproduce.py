@@ -23,6 +23,8 @@ from .analysis.figures import (
 )
 from .dde import characteristic_roots
 from .params import besselink2016
+from .simulate import fig3_initial_conditions, open_loop, simulate
+from .simulate.figures import velocity_figure
 
 __all__ = ["reproduce", "PAPER_VALUES"]
 
@@ -37,7 +39,7 @@ PAPER_VALUES = {
 _NOT_YET = "not implemented in this version of stickslip-ctrl"
 _SKIPPED = {
     "state-feedback designs (LMI and spectral) and the output-feedback design": _NOT_YET,
-    "full-model simulations (Figs. 3, 8-12)": _NOT_YET,
+    "closed-loop simulations (Figs. 8-12)": _NOT_YET,
 }
 
 
@@ -78,6 +80,25 @@ def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None
     log(f"  A = {model.A:.5f}, tau_n^crit = {model.tau_crit:.5f}, c = {model.c:.5f}, "
         f"alpha(F = 0) = {spectrum.abscissa:.5f} (paper {PAPER_VALUES['alpha_open_loop']})")
 
+    log("full model, open loop from the Fig. 3 initial conditions")
+    horizon = 40.0 if quick else 100.0
+    open_run = simulate(params, t_end=horizon, controller=open_loop(model),
+                        initial=fig3_initial_conditions(params, model))
+    save("fig03", velocity_figure(open_run, "Fig. 3: open loop (R - R0 = R_ff)"), "Fig. 3: open loop, full model")
+    events = open_run.events[0]
+    fig3 = {
+        "status": open_run.status[0],
+        "t_end": horizon,
+        "first_torsional_stick": float(events.torsional_stick[0, 0]) if len(events.torsional_stick) else None,
+        "torsional_stick_phases": int(len(events.torsional_stick)),
+        "axial_stick_phases": int(len(events.axial_stick)),
+        "max_bit_speed": float(np.nanmax(open_run.phi_dot) + params.omega0),
+        "min_depth_of_cut": float(np.nanmin(open_run.depth_of_cut)),
+        "torsional_stick_fraction_last_quarter": float(open_run.torsional_stick_fraction()),
+    }
+    log(f"  first torsional stick at {fig3['first_torsional_stick']}, max bit speed {fig3['max_bit_speed']:.3f}, "
+        f"stick fraction over the last quarter {fig3['torsional_stick_fraction_last_quarter']:.3f}")
+
     summary = {
         "parameters": params.as_dict(),
         "parameters_note": "besselink2016(): a reconstruction of the paper's lost Table I",
@@ -89,6 +110,7 @@ def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None
         "open_loop_roots": _complex_list(spectrum.roots),
         "rigid_body_root": [float(rigid.real), float(rigid.imag)],
         "feedforward_torque": model.feedforward,
+        "scenarios": {"fig3": fig3},
         "quick": bool(quick),
         "figures": figures,
         "skipped": dict(_SKIPPED),

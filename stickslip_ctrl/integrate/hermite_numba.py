@@ -1,0 +1,74 @@
+"""Compiled (numba) helpers for a shared-time-grid history of several scalar signals.
+
+Samples ``T[i]`` carry values ``V[i, c]`` and two derivatives: ``DL[i, c]`` (the limit from
+the left, used as the right-end slope of interval ``i - 1``) and ``DR[i, c]`` (from the right,
+the left-end slope of interval ``i``). Both agree where the signal is C1; a jump of the
+derivative (an impact) is stored exactly. Reading is piecewise-cubic Hermite interpolation
+with a cursor, which is O(1) for the nearly monotone queries of a delay equation.
+Generic: nothing here knows about drilling.
+"""
+
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+
+@nb.njit(cache=True, inline="always")
+def locate(T, count, s, cursor):
+    """Index ``i`` with ``T[i] <= s < T[i + 1]`` (``count - 2`` at the end), moving from ``cursor``."""
+    i = cursor
+    if i > count - 2:
+        i = count - 2
+    if i < 0:
+        i = 0
+    while i > 0 and T[i] > s:
+        i -= 1
+    while i < count - 2 and T[i + 1] <= s:
+        i += 1
+    return i
+
+
+@nb.njit(cache=True, inline="always")
+def hermite_value(T, V, DL, DR, i, c, s):
+    """Cubic Hermite value of column ``c`` on interval ``i`` at ``s``."""
+    t0 = T[i]
+    h = T[i + 1] - t0
+    r = (s - t0) / h
+    r2 = r * r
+    r3 = r2 * r
+    return ((2.0 * r3 - 3.0 * r2 + 1.0) * V[i, c] + (r3 - 2.0 * r2 + r) * h * DR[i, c]
+            + (-2.0 * r3 + 3.0 * r2) * V[i + 1, c] + (r3 - r2) * h * DL[i + 1, c])
+
+
+@nb.njit(cache=True, inline="always")
+def hermite_slope(T, V, DL, DR, i, c, s):
+    """Derivative of the cubic Hermite interpolant of column ``c`` on interval ``i`` at ``s``."""
+    t0 = T[i]
+    h = T[i + 1] - t0
+    r = (s - t0) / h
+    r2 = r * r
+    return ((6.0 * r2 - 6.0 * r) * V[i, c] / h + (3.0 * r2 - 4.0 * r + 1.0) * DR[i, c]
+            + (-6.0 * r2 + 6.0 * r) * V[i + 1, c] / h + (3.0 * r2 - 2.0 * r) * DL[i + 1, c])
+
+
+@nb.njit(cache=True)
+def compact(T, V, DL, DR, count, keep_from):
+    """Drop samples before index ``keep_from``; returns the new count."""
+    if keep_from <= 0:
+        return count
+    n = count - keep_from
+    for i in range(n):
+        T[i] = T[i + keep_from]
+        for c in range(V.shape[1]):
+            V[i, c] = V[i + keep_from, c]
+            DL[i, c] = DL[i + keep_from, c]
+            DR[i, c] = DR[i + keep_from, c]
+    return n
+
+
+def hermite_reference(T, V, DL, DR, s):
+    """Plain-numpy evaluation of every column at ``s`` (for tests of the compiled reader)."""
+    T = np.asarray(T)
+    i = int(np.clip(np.searchsorted(T, s, side="right") - 1, 0, len(T) - 2))
+    return np.array([hermite_value.py_func(T, V, DL, DR, i, c, s) for c in range(V.shape[1])])

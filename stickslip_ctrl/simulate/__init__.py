@@ -1,0 +1,16 @@
+"""Time integration of the full coupled model (12)-(15), (18), open or closed loop, single or batched."""
+
+from .controllers import ObserverFeedback, OpenLoop, StateFeedback, observer_feedback, open_loop, state_feedback
+from .core import (
+    STATUS_MESSAGES,
+    Events,
+    InitialConditions,
+    SimulationResult,
+    fig3_initial_conditions,
+    simulate,
+)
+
+__all__ = [
+    "simulate", "SimulationResult", "Events", "InitialConditions", "fig3_initial_conditions", "STATUS_MESSAGES",
+    "OpenLoop", "StateFeedback", "ObserverFeedback", "open_loop", "state_feedback", "observer_feedback",
+]

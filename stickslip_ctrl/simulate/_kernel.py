@@ -1,0 +1,602 @@
+"""Compiled time stepping of the full model (12)-(15), (18) with axial and torsional stick.
+
+One trajectory is advanced by classical RK4 with a fixed step; the switching instants
+(axial stick on/off, torsional stick on/off, bit bounce, controller switch-on) are located
+inside the step by Illinois root finding on the re-integrated step and made step ends, so
+no step straddles a switch. The delayed values come from a cubic Hermite history
+(:mod:`stickslip_ctrl.integrate.hermite_numba`); the state-dependent delay (15) is solved at
+every stage by safeguarded Newton on that history. A batch runs trajectories in parallel,
+each with its own parameters, controller and initial history (``numba.prange``).
+
+Array layouts (all float64):
+
+* ``par``: n, psi, eta, gamma, lam, beta, rho, omega0, v0, tau_n0, model (0 full (12)-(15),
+  1 averaged torsional (30)-(31)), A, tau_crit
+* ``ctrl``: kind (0 open loop, 1 state feedback, 2 observer-based), R_ff, twist offset, switch-on
+  time, F[4], G[4x2 row-major], observer A0[4x4], A1[4x4], B[4], observer delay
+* state ``y``: u, u', phi, phi', theta, theta', xhat[4]
+* history columns: u, phi, xhat[4]
+* output fields: see ``FIELDS``
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from ..integrate.hermite_numba import compact, hermite_value, locate
+
+FIELDS = ("u", "u_dot", "phi", "phi_dot", "theta", "theta_dot", "g", "tau_n", "depth_of_cut", "torque",
+          "torque_on_bit", "xhat1", "xhat2", "xhat3", "xhat4")
+N_FIELDS = len(FIELDS)
+N_STATE = 10
+N_HIST = 6
+N_AUX = 7  # tau_n, g, depth, R - R0, torque on bit, lambda g (Filippov value), stick margin
+N_INFO = 8
+
+AX_SLIP, AX_STICK, AX_UP = 0, 1, 2
+TO_ROLL, TO_STUCK = 0, 1
+
+STATUS_OK, STATUS_BOUNCE, STATUS_DELAY, STATUS_STEP, STATUS_AVERAGED_STICK = 0, 1, 2, 3, 4
+N_PAR = 13
+
+EV_AXIAL_STICK_START, EV_AXIAL_STICK_END = 1, 2
+EV_LIFT_START, EV_LIFT_END = 3, 4
+EV_TORSIONAL_STICK_START, EV_TORSIONAL_STICK_END = 5, 6
+EV_BOUNCE, EV_CONTROLLER_ON = 7, 8
+
+INFO_STATUS, INFO_T_STOP, INFO_STEPS, INFO_EVENTS, INFO_EVENT_OVERFLOW = 0, 1, 2, 3, 4
+INFO_AXIAL_STICK_TIME, INFO_TORSIONAL_STICK_TIME, INFO_MAX_DELAY = 5, 6, 7
+
+_TWO_PI = 2.0 * math.pi
+
+
+@nb.njit(cache=True)
+def _solve_delay(t, phi_now, T, V, DL, DR, count, cursor, guess, omega0, target):
+    """tau with omega0 tau + phi(t) - phi(t - tau) = 2 pi/n (15) by safeguarded Newton on the history.
+
+    Returns (tau, ok, phi(t - tau), interval index of t - tau).
+    """
+    lo, hi = 0.0, math.inf
+    tau = guess
+    earliest = t - T[0]
+    r = math.inf
+    ph = 0.0
+    i = cursor[0]
+    for _ in range(200):
+        if tau > earliest:
+            # the history does not reach back that far: is the root beyond it?
+            if omega0 * earliest + phi_now - V[0, 1] - target < 0.0:
+                return earliest, False, ph, i
+            hi = earliest
+            tau = 0.5 * (lo + hi)
+            continue
+        s = t - tau
+        i = locate(T, count, s, cursor[0])
+        cursor[0] = i
+        t0 = T[i]
+        h = T[i + 1] - t0
+        q = (s - t0) / h
+        q2 = q * q
+        q3 = q2 * q
+        x0, x1, d0, d1 = V[i, 1], V[i + 1, 1], DR[i, 1], DL[i + 1, 1]
+        ph = (2.0 * q3 - 3.0 * q2 + 1.0) * x0 + (q3 - 2.0 * q2 + q) * h * d0 + (-2.0 * q3 + 3.0 * q2) * x1 \
+            + (q3 - q2) * h * d1
+        r = omega0 * tau + phi_now - ph - target
+        if r > 0.0:
+            hi = tau
+        else:
+            lo = tau
+        if abs(r) <= 1e-14 * target:
+            return tau, True, ph, i
+        slope = omega0 + (6.0 * q2 - 6.0 * q) * (x0 - x1) / h + (3.0 * q2 - 4.0 * q + 1.0) * d0 \
+            + (3.0 * q2 - 2.0 * q) * d1
+        new = tau - r / slope if slope > 1e-300 else -1.0
+        if not (new > lo and new < hi):
+            new = 0.5 * (lo + hi) if hi < math.inf else 2.0 * tau + 1e-300
+        if hi - lo <= 4e-16 * tau:
+            return tau, True, ph, i
+        tau = new
+    return tau, abs(r) <= 1e-10 * target, ph, i
+
+
+@nb.njit(cache=True)
+def _rhs(t, y, ax, to, dd_stuck, par, ctrl, T, V, DL, DR, count, cursor, tau_guess, dy, aux):
+    """Right-hand side of (12)-(14) and the observer (42); fills ``dy`` and ``aux``; returns a status."""
+    n, psi, eta, gamma, lam, beta, rho, omega0, v0, tau_n0 = (par[0], par[1], par[2], par[3], par[4],
+                                                               par[5], par[6], par[7], par[8], par[9])
+    npsi = n * psi
+    eta2 = eta * eta
+    u, ud, ph, phd, th, thd = y[0], y[1], y[2], y[3], y[4], y[5]
+    tau, ok, phi_d, i = _solve_delay(t, ph, T, V, DL, DR, count, cursor, tau_guess, omega0, _TWO_PI / n)
+    if not ok:
+        return STATUS_DELAY
+    s = t - tau
+    if s > T[count - 1] + 1e-12 * max(1.0, abs(t)):
+        return STATUS_STEP  # the delay is shorter than the step: the history cannot supply u(t - tau)
+    u_d = hermite_value(T, V, DL, DR, i, 0, s)
+    dd = v0 * (tau - tau_n0) + u - u_d  # depth-of-cut deviation, (12)-(13)
+    depth = v0 * tau + u - u_d          # scaled depth of cut d/L*, (5)
+
+    kind = int(ctrl[0])
+    r_fb = 0.0
+    if t >= ctrl[3]:
+        if kind == 1:
+            r_fb = ctrl[4] * (ph - ctrl[2]) + ctrl[5] * phd + ctrl[6] * th + ctrl[7] * thd
+        elif kind == 2:
+            r_fb = ctrl[4] * y[6] + ctrl[5] * y[7] + ctrl[6] * y[8] + ctrl[7] * y[9]
+    r_pert = ctrl[1] + r_fb
+
+    lam_g = dd + (eta2 * u - gamma * v0) / npsi  # the Filippov value of lambda g at u' = -v0
+    if par[10] == 1.0:
+        # averaged torsional dynamics (30): the axial state is not integrated
+        A, tau_crit = par[11], par[12]
+        dy[0] = 0.0
+        dy[1] = 0.0
+        dy[2] = phd
+        bit_torque = -n * v0 * beta * A * (tau_n0 - tau_crit) + n * v0 / omega0 * (beta * A - 1.0) * (ph - phi_d)
+        dy[3] = -(ph - th) - bit_torque
+        g = 0.0
+    elif to == TO_STUCK:
+        dy[0] = ud
+        dy[1] = 0.0
+        dy[2] = phd
+        dy[3] = 0.0
+        g = 0.0
+        bit_torque = th - ph
+    else:
+        if ax == AX_SLIP:
+            g = 0.0
+            udd = -gamma * ud - eta2 * u - npsi * dd
+        elif ax == AX_STICK:
+            g = min(max(lam_g / lam, 0.0), 1.0)
+            udd = 0.0
+        else:
+            g = 1.0
+            udd = -gamma * ud - eta2 * u + npsi * (lam - dd)
+        bit_torque = n * (dd - beta * lam * g)
+        dy[0] = ud
+        dy[1] = udd
+        dy[2] = phd
+        dy[3] = -(ph - th) - bit_torque
+    dy[4] = thd
+    dy[5] = ((ph - th) + r_pert) / rho
+
+    if kind == 2:
+        so = t - ctrl[52]
+        j = locate(T, count, so, cursor[1])
+        cursor[1] = j
+        for r in range(4):
+            acc = 0.0
+            for c in range(4):
+                acc += ctrl[16 + 4 * r + c] * y[6 + c]
+                acc += ctrl[32 + 4 * r + c] * hermite_value(T, V, DL, DR, j, 2 + c, so)
+            acc += ctrl[48 + r] * r_fb
+            acc += ctrl[8 + 2 * r] * (th - y[8]) + ctrl[9 + 2 * r] * (thd - y[9])
+            dy[6 + r] = acc
+    else:
+        for r in range(4):
+            dy[6 + r] = 0.0
+
+    aux[0] = tau
+    aux[1] = g
+    aux[2] = depth
+    aux[3] = r_pert
+    aux[4] = bit_torque
+    aux[5] = lam_g
+    aux[6] = n * dd_stuck - (th - ph)
+    return STATUS_OK
+
+
+@nb.njit(cache=True)
+def _rk4(t, y, f0, h, ax, to, dd_stuck, par, ctrl, T, V, DL, DR, count, cursor, tau_guess, out, aux, work):
+    """One RK4 step from (t, y) with f0 = f(t, y); the end state goes to ``out``; returns a status."""
+    k2 = work[0]
+    k3 = work[1]
+    k4 = work[2]
+    tmp = work[3]
+    for c in range(N_STATE):
+        tmp[c] = y[c] + 0.5 * h * f0[c]
+    status = _rhs(t + 0.5 * h, tmp, ax, to, dd_stuck, par, ctrl, T, V, DL, DR, count, cursor, tau_guess, k2, aux)
+    if status != STATUS_OK:
+        return status
+    for c in range(N_STATE):
+        tmp[c] = y[c] + 0.5 * h * k2[c]
+    status = _rhs(t + 0.5 * h, tmp, ax, to, dd_stuck, par, ctrl, T, V, DL, DR, count, cursor, aux[0], k3, aux)
+    if status != STATUS_OK:
+        return status
+    for c in range(N_STATE):
+        tmp[c] = y[c] + h * k3[c]
+    status = _rhs(t + h, tmp, ax, to, dd_stuck, par, ctrl, T, V, DL, DR, count, cursor, aux[0], k4, aux)
+    if status != STATUS_OK:
+        return status
+    for c in range(N_STATE):
+        out[c] = y[c] + h / 6.0 * (f0[c] + 2.0 * k2[c] + 2.0 * k3[c] + k4[c])
+    return STATUS_OK
+
+
+@nb.njit(cache=True)
+def _event_values(t, y, aux, ax, to, par, next_jump, e):
+    """Event functions, positive while nothing happens: 0 axial, 1 axial upper bound, 2 torsional,
+    3 bounce, 4 the delayed time ``t - tau_n`` reaching the next derivative jump of the history."""
+    v0, omega0, lam = par[8], par[7], par[4]
+    e[0] = 1.0
+    e[1] = 1.0
+    if par[10] == 1.0:
+        e[2] = y[3] + omega0
+        e[3] = 1.0
+        e[4] = next_jump - (t - aux[0])
+        return
+    if to == TO_ROLL:
+        if ax == AX_SLIP:
+            e[0] = y[1] + v0
+        elif ax == AX_STICK:
+            e[0] = aux[5]
+            e[1] = lam - aux[5]
+        else:
+            e[0] = -(y[1] + v0)
+        e[2] = y[3] + omega0
+    else:
+        e[2] = aux[6]
+    e[3] = aux[2]
+    e[4] = next_jump - (t - aux[0])
+
+
+@nb.njit(cache=True)
+def _axial_mode_at_stick_speed(lam_g, lam):
+    """Filippov at u' = -v0 (18): stick if lambda g in [0, lambda], else the side the field points to."""
+    if lam_g < 0.0:
+        return AX_SLIP
+    if lam_g > lam:
+        return AX_UP
+    return AX_STICK
+
+
+@nb.njit(cache=True)
+def _log(ev_t, ev_c, info, t, code):
+    k = int(info[INFO_EVENTS])
+    if k < ev_t.shape[0]:
+        ev_t[k] = t
+        ev_c[k] = code
+        info[INFO_EVENTS] = k + 1
+    else:
+        info[INFO_EVENT_OVERFLOW] = 1.0
+
+
+@nb.njit(cache=True)
+def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, t_out, out, ev_t, ev_c, info, y_end):
+    """Advance one trajectory from t = 0 to ``t_end``; fills ``out`` (len(t_out) x N_FIELDS)."""
+    m = hist_t.shape[0]
+    cap = max(4096, 4 * m)
+    T = np.empty(cap)
+    V = np.empty((cap, N_HIST))
+    DL = np.empty((cap, N_HIST))
+    DR = np.empty((cap, N_HIST))
+    for i in range(m):
+        T[i] = hist_t[i]
+        for c in range(N_HIST):
+            V[i, c] = hist_v[i, c]
+            DL[i, c] = hist_d[i, c]
+            DR[i, c] = hist_d[i, c]
+    count = m  # the last initial sample is t = 0 and holds the present positions
+    cursor = np.zeros(2, dtype=np.int64)
+    work = np.empty((4, N_STATE))
+    work_root = np.empty((4, N_STATE))
+    y_root = np.empty(N_STATE)
+    f_root = np.empty(N_STATE)
+    e_root = np.empty(5)
+    y = y0.copy()
+    y1 = np.empty(N_STATE)
+    f0 = np.empty(N_STATE)
+    f1 = np.empty(N_STATE)
+    aux0 = np.empty(N_AUX)
+    aux1 = np.empty(N_AUX)
+    aux_tmp = np.empty(N_AUX)
+    N_EV = 5
+    e0 = np.empty(N_EV)
+    e1 = np.empty(N_EV)
+    # Samples where a derivative of the history jumps (t = 0, and the axial stop at each torsional
+    # stick): the state-dependent delay carries them forward as kinks of the right-hand side, so
+    # the time at which t - tau_n passes one is made a step end (event 4).
+    jumps = np.empty(64)
+    jumps[0] = 0.0
+    n_jumps = 1
+    jump_ptr = 0
+    # Fixed breakpoints: the controller switch-on and, for the observer's constant delay, the
+    # times at which it carries the t = 0 and switch-on kinks forward.
+    fixed = np.empty(3)
+    n_fixed = 0
+    if ctrl[0] > 0 and ctrl[3] > 0.0:
+        fixed[n_fixed] = ctrl[3]
+        n_fixed += 1
+    if ctrl[0] == 2:
+        fixed[n_fixed] = ctrl[52]
+        n_fixed += 1
+        if ctrl[3] > 0.0:
+            fixed[n_fixed] = ctrl[3] + ctrl[52]
+            n_fixed += 1
+    fixed[:n_fixed] = np.sort(fixed[:n_fixed])
+    fixed_ptr = 0
+    hold = 0
+    ax, to = ax0, to0
+    omega0, v0, lam = par[7], par[8], par[4]
+    t = 0.0
+    dd_stuck = 0.0
+    n_out = t_out.shape[0]
+    k_out = 0
+    for c in range(N_INFO):
+        info[c] = 0.0
+    info[INFO_STATUS] = STATUS_OK
+    t_on = ctrl[3]
+    on_logged = not (ctrl[0] > 0 and t_on > 0.0)
+
+    status = _rhs(t, y, ax, to, dd_stuck, par, ctrl, T, V, DL, DR, count, cursor, par[9], f0, aux0)
+    if status != STATUS_OK:
+        info[INFO_STATUS] = status
+        info[INFO_T_STOP] = t
+        for c in range(N_STATE):
+            y_end[c] = y[c]
+        return
+    # the present derivatives at t = 0 (a jump against the history is allowed)
+    DR[count - 1, 0] = y[1]
+    DR[count - 1, 1] = y[3]
+    for c in range(4):
+        DR[count - 1, 2 + c] = f0[6 + c]
+    if to == TO_STUCK:
+        dd_stuck = aux0[2] - v0 * par[9]
+    while k_out < n_out and t_out[k_out] <= 0.0:
+        _record(out, k_out, y, f0, y, f0, aux0, aux0, 0.0, 0.0, 0.0, ctrl)
+        k_out += 1
+
+    steps = 0
+    while t < t_end - 1e-13 * max(1.0, t_end):
+        hs = min(h, t_end - t)
+        while fixed_ptr < n_fixed and fixed[fixed_ptr] <= t + 1e-13 * max(1.0, t):
+            fixed_ptr += 1
+        if fixed_ptr < n_fixed and fixed[fixed_ptr] < t + hs:
+            hs = fixed[fixed_ptr] - t
+        next_jump = jumps[jump_ptr] if jump_ptr < n_jumps else math.inf
+        status = _rk4(t, y, f0, hs, ax, to, dd_stuck, par, ctrl, T, V, DL, DR, count, cursor, aux0[0],
+                      y1, aux_tmp, work)
+        if status == STATUS_OK:
+            status = _rhs(t + hs, y1, ax, to, dd_stuck, par, ctrl, T, V, DL, DR, count, cursor, aux0[0], f1, aux1)
+        if status != STATUS_OK:
+            info[INFO_STATUS] = status
+            info[INFO_T_STOP] = t
+            break
+        _event_values(t, y, aux0, ax, to, par, next_jump, e0)
+        _event_values(t + hs, y1, aux1, ax, to, par, next_jump, e1)
+        fired = -1
+        frac = 1.0
+        for k in range(N_EV):
+            if k == 2 and e0[k] <= 0.0 and e1[k] < 0.0 and hold == 0 and par[10] != 1.0:
+                # The torsional switching surface was left into the forbidden side from the very
+                # start of the step (a release whose rolling field points back into stick, or a
+                # stuck bit whose string torque already exceeds the bound): switch at once.
+                frac = 0.0
+                fired = k
+                break
+            if e0[k] > 0.0 and e1[k] <= 0.0:
+                # Illinois on the re-integrated step
+                a, b = 0.0, 1.0
+                fa, fb = e0[k], e1[k]
+                side = 0
+                for _ in range(100):
+                    c_ = (a * fb - b * fa) / (fb - fa)
+                    if not (c_ > a and c_ < b):
+                        c_ = 0.5 * (a + b)
+                    _rk4(t, y, f0, c_ * hs, ax, to, dd_stuck, par, ctrl, T, V, DL, DR, count, cursor,
+                         aux0[0], y_root, aux_tmp, work_root)
+                    _rhs(t + c_ * hs, y_root, ax, to, dd_stuck, par, ctrl, T, V, DL, DR, count, cursor,
+                         aux0[0], f_root, aux_tmp)
+                    _event_values(t + c_ * hs, y_root, aux_tmp, ax, to, par, next_jump, e_root)
+                    fc = e_root[k]
+                    if fc > 0.0:
+                        a, fa = c_, fc
+                        if side == -1:
+                            fb *= 0.5
+                        side = -1
+                    else:
+                        b, fb = c_, fc
+                        if side == 1:
+                            fa *= 0.5
+                        side = 1
+                    if (b - a) * hs <= 1e-13 * max(1.0, t):
+                        break
+                if b < frac:
+                    frac = b
+                    fired = k
+        if hold > 0:
+            hold -= 1
+        if fired == 2 and frac == 0.0:
+            hold = 1  # stay one full step in the new torsional mode: the Filippov sliding at step resolution
+        if fired >= 0:
+            hs = frac * hs
+            _rk4(t, y, f0, hs, ax, to, dd_stuck, par, ctrl, T, V, DL, DR, count, cursor, aux0[0], y1, aux_tmp, work)
+            _rhs(t + hs, y1, ax, to, dd_stuck, par, ctrl, T, V, DL, DR, count, cursor, aux0[0], f1, aux1)
+        t_new = t + hs
+        # outputs inside (t, t_new]
+        while k_out < n_out and t_out[k_out] <= t_new + 1e-12 * max(1.0, t_new):
+            _record(out, k_out, y, f0, y1, f1, aux0, aux1, t, t_new, t_out[k_out], ctrl)
+            k_out += 1
+        # time spent in stick phases
+        if to == TO_STUCK:
+            info[INFO_TORSIONAL_STICK_TIME] += hs
+        elif ax == AX_STICK:
+            info[INFO_AXIAL_STICK_TIME] += hs
+        if aux1[0] > info[INFO_MAX_DELAY]:
+            info[INFO_MAX_DELAY] = aux1[0]
+        # switch modes at the located event
+        jump_u = y1[1]
+        if fired == 3:
+            info[INFO_STATUS] = STATUS_BOUNCE
+            info[INFO_T_STOP] = t_new
+            _log(ev_t, ev_c, info, t_new, EV_BOUNCE)
+            for c in range(N_STATE):
+                y[c] = y1[c]
+            t = t_new
+            break
+        if fired == 2 and par[10] == 1.0:
+            info[INFO_STATUS] = STATUS_AVERAGED_STICK
+            info[INFO_T_STOP] = t_new
+            for c in range(N_STATE):
+                y[c] = y1[c]
+            t = t_new
+            break
+        if fired == 4:
+            jump_ptr += 1
+        elif fired == 2:
+            if to == TO_ROLL:
+                y1[3] = -omega0
+                margin = par[0] * (aux1[2] - v0 * par[9]) - (y1[4] - y1[2])
+                if margin >= 0.0:  # the reaction can hold the string torque: the bit sticks
+                    to = TO_STUCK
+                    y1[1] = -v0  # and it does not advance axially while stuck
+                    dd_stuck = aux1[2] - v0 * par[9]
+                    if n_jumps == jumps.shape[0]:  # forget the jumps already carried past
+                        kept = n_jumps - jump_ptr
+                        jumps[:kept] = jumps[jump_ptr:n_jumps].copy()
+                        n_jumps, jump_ptr = kept, 0
+                    if n_jumps < jumps.shape[0]:
+                        jumps[n_jumps] = t_new
+                        n_jumps += 1
+                    _log(ev_t, ev_c, info, t_new, EV_TORSIONAL_STICK_START)
+            else:
+                to = TO_ROLL
+                y1[1] = -v0
+                y1[3] = -omega0
+                _log(ev_t, ev_c, info, t_new, EV_TORSIONAL_STICK_END)
+                ax = _axial_mode_at_stick_speed(aux1[5], lam)
+                if ax == AX_STICK:
+                    _log(ev_t, ev_c, info, t_new, EV_AXIAL_STICK_START)
+        elif fired == 0 or fired == 1:
+            if ax == AX_SLIP:
+                y1[1] = -v0
+                new = _axial_mode_at_stick_speed(aux1[5], lam)
+                if new == AX_STICK:
+                    _log(ev_t, ev_c, info, t_new, EV_AXIAL_STICK_START)
+                elif new == AX_UP:
+                    _log(ev_t, ev_c, info, t_new, EV_LIFT_START)
+                ax = new
+            elif ax == AX_STICK:
+                _log(ev_t, ev_c, info, t_new, EV_AXIAL_STICK_END)
+                if fired == 0:
+                    ax = AX_SLIP
+                else:
+                    ax = AX_UP
+                    _log(ev_t, ev_c, info, t_new, EV_LIFT_START)
+            else:
+                y1[1] = -v0
+                new = _axial_mode_at_stick_speed(aux1[5], lam)
+                if new != AX_UP:
+                    _log(ev_t, ev_c, info, t_new, EV_LIFT_END)
+                    if new == AX_STICK:
+                        _log(ev_t, ev_c, info, t_new, EV_AXIAL_STICK_START)
+                ax = new
+        switched_on_now = False
+        if not on_logged and t_new >= t_on:
+            on_logged = True
+            switched_on_now = True
+            _log(ev_t, ev_c, info, t_new, EV_CONTROLLER_ON)
+        # append the history sample (left derivative before any switch, right after); a zero-length
+        # step (a switch at the step start) keeps the last sample, whose right derivative is reset below
+        if hs > 0.0:
+            if count == cap:
+                s_min = min(t_new - aux1[0], t_new - ctrl[52]) if ctrl[0] == 2 else t_new - aux1[0]
+                keep = max(0, locate(T, count, s_min, 0) - 2)
+                if keep > cap // 4:
+                    count = compact(T, V, DL, DR, count, keep)
+                    cursor[0] = max(0, cursor[0] - keep)
+                    cursor[1] = max(0, cursor[1] - keep)
+                else:
+                    cap2 = 2 * cap
+                    T2 = np.empty(cap2)
+                    V2 = np.empty((cap2, N_HIST))
+                    DL2 = np.empty((cap2, N_HIST))
+                    DR2 = np.empty((cap2, N_HIST))
+                    T2[:count] = T[:count]
+                    V2[:count] = V[:count]
+                    DL2[:count] = DL[:count]
+                    DR2[:count] = DR[:count]
+                    T, V, DL, DR, cap = T2, V2, DL2, DR2, cap2
+            T[count] = t_new
+            V[count, 0] = y1[0]
+            V[count, 1] = y1[2]
+            DL[count, 0] = jump_u
+            DL[count, 1] = f1[2]
+            for c in range(4):
+                V[count, 2 + c] = y1[6 + c]
+                DL[count, 2 + c] = f1[6 + c]
+            count += 1
+        for c in range(N_STATE):
+            y[c] = y1[c]
+        t = t_new
+        if fired < 0 and not switched_on_now:
+            # no switch: the end-of-step derivative is the next step's first stage (FSAL)
+            for c in range(N_STATE):
+                f0[c] = f1[c]
+            for c in range(N_AUX):
+                aux0[c] = aux1[c]
+        else:
+            status = _rhs(t, y, ax, to, dd_stuck, par, ctrl, T, V, DL, DR, count, cursor, aux1[0], f0, aux0)
+            if status != STATUS_OK:
+                info[INFO_STATUS] = status
+                info[INFO_T_STOP] = t
+                break
+        DR[count - 1, 0] = y[1]
+        DR[count - 1, 1] = y[3]
+        for c in range(4):
+            DR[count - 1, 2 + c] = f0[6 + c]
+        steps += 1
+    else:
+        info[INFO_T_STOP] = t
+    if info[INFO_STATUS] != STATUS_OK and k_out < n_out:
+        # mark the rest of the output as not reached: the caller masks it using t_stop
+        for k in range(k_out, n_out):
+            for c in range(N_FIELDS):
+                out[k, c] = 0.0
+    info[INFO_STEPS] = steps
+    for c in range(N_STATE):
+        y_end[c] = y[c]
+
+
+@nb.njit(cache=True)
+def _record(out, k, ya, fa, yb, fb, auxa, auxb, ta, tb, s, ctrl):
+    """Output at time s in [ta, tb] by cubic Hermite (state) and linear (algebraic) interpolation."""
+    h = tb - ta
+    if h <= 0.0:
+        r = 1.0
+    else:
+        r = (s - ta) / h
+    r2 = r * r
+    r3 = r2 * r
+    c0 = 2.0 * r3 - 3.0 * r2 + 1.0
+    c1 = (r3 - 2.0 * r2 + r) * h
+    c2 = -2.0 * r3 + 3.0 * r2
+    c3 = (r3 - r2) * h
+    for q in range(6):
+        out[k, q] = c0 * ya[q] + c1 * fa[q] + c2 * yb[q] + c3 * fb[q]
+    out[k, 6] = (1.0 - r) * auxa[1] + r * auxb[1]
+    out[k, 7] = (1.0 - r) * auxa[0] + r * auxb[0]
+    out[k, 8] = (1.0 - r) * auxa[2] + r * auxb[2]
+    out[k, 9] = ctrl[1]  # R - R0 from the interpolated state (not interpolated itself)
+    if s >= ctrl[3]:
+        if ctrl[0] == 1:
+            out[k, 9] += (ctrl[4] * (out[k, 2] - ctrl[2]) + ctrl[5] * out[k, 3] + ctrl[6] * out[k, 4]
+                          + ctrl[7] * out[k, 5])
+    out[k, 10] = (1.0 - r) * auxa[4] + r * auxb[4]
+    for q in range(4):
+        out[k, 11 + q] = c0 * ya[6 + q] + c1 * fa[6 + q] + c2 * yb[6 + q] + c3 * fb[6 + q]
+    if ctrl[0] == 2 and s >= ctrl[3]:
+        for q in range(4):
+            out[k, 9] += ctrl[4 + q] * out[k, 11 + q]
+
+
+@nb.njit(cache=True, parallel=True)
+def run_batch(PAR, CTRL, HT, HV, HD, Y0, AX0, TO0, t_end, H, t_out, OUT, EVT, EVC, INFO, YEND):
+    """Advance every trajectory of a batch in parallel (each exactly as :func:`run_one` alone)."""
+    for b in nb.prange(PAR.shape[0]):
+        run_one(PAR[b], CTRL[b], HT[b], HV[b], HD[b], Y0[b], AX0[b], TO0[b], t_end, H[b], t_out, OUT[b],
+                EVT[b], EVC[b], INFO[b], YEND[b])

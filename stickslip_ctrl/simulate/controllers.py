@@ -1,0 +1,149 @@
+"""Top-drive torque laws for the full-model simulation: ``R - R0 = R_ff + R_fb`` (35).
+
+* :class:`OpenLoop`: the feedforward alone (our reading of the paper's open loop: the top
+  drive is torque-driven).
+* :class:`StateFeedback`: ``R_fb = F x`` with ``x`` built from the full state as in (32).
+* :class:`ObserverFeedback`: ``R_fb = F xhat`` with the observer (42), integrated alongside with
+  its constant delay and fed by the surface measurements ``y = C x`` (38) only.
+
+Each can be switched on at a time ``switch_on``; before it the torque is the feedforward. Build
+them from a design model with :func:`open_loop`, :func:`state_feedback` and
+:func:`observer_feedback`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .._validation import check_real
+from ..analysis.torsional import SURFACE_OUTPUTS, TorsionalDesignModel
+from ..dde import LinearDDE
+from ..dde.system import as_real_matrix
+
+__all__ = ["OpenLoop", "StateFeedback", "ObserverFeedback", "open_loop", "state_feedback", "observer_feedback"]
+
+CTRL_SIZE = 53
+
+
+@dataclass(frozen=True)
+class OpenLoop:
+    """``R - R0 = feedforward`` (35) (the feedforward ``R_ff``)."""
+
+    feedforward: float
+
+    def __post_init__(self):
+        object.__setattr__(self, "feedforward", check_real("feedforward", self.feedforward))
+
+    def pack(self) -> np.ndarray:
+        ctrl = np.zeros(CTRL_SIZE)
+        ctrl[1] = self.feedforward
+        return ctrl
+
+    @property
+    def observer_delay(self) -> float:
+        return 0.0
+
+
+@dataclass(frozen=True)
+class StateFeedback:
+    """``R - R0 = R_ff + F x`` for ``t >= switch_on``, ``x = [phi - twist_offset, phi', theta, theta']`` (32)."""
+
+    F: np.ndarray
+    feedforward: float
+    twist_offset: float
+    switch_on: float = 0.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "F", as_real_matrix(self.F, "F", (1, 4)))
+        object.__setattr__(self, "feedforward", check_real("feedforward", self.feedforward))
+        object.__setattr__(self, "twist_offset", check_real("twist_offset", self.twist_offset))
+        object.__setattr__(self, "switch_on", check_real("switch_on", self.switch_on, nonnegative=True))
+
+    def pack(self) -> np.ndarray:
+        ctrl = np.zeros(CTRL_SIZE)
+        ctrl[0] = 1
+        ctrl[1] = self.feedforward
+        ctrl[2] = self.twist_offset
+        ctrl[3] = self.switch_on
+        ctrl[4:8] = self.F[0]
+        return ctrl
+
+    @property
+    def observer_delay(self) -> float:
+        return 0.0
+
+
+@dataclass(frozen=True)
+class ObserverFeedback:
+    """Observer-based output feedback (42): ``R_fb = F xhat`` for ``t >= switch_on``.
+
+    ``xhat' = A0 xhat + A1 xhat(t - tau) + B R_fb + G (y - C xhat)`` with ``y = [theta, theta']``;
+    ``observer`` is the design model (a ``LinearDDE`` with one delay, ``B`` and ``C``).
+    ``observer_initial_error`` scales the initial downhole estimates: ``phihat = (1 + e) phi`` on the
+    whole initial history and ``phihat'(0) = (1 + e) phi'(0)``; the surface ones are exact (Fig. 10).
+    """
+
+    F: np.ndarray
+    G: np.ndarray
+    observer: LinearDDE = field(repr=False)
+    feedforward: float
+    twist_offset: float
+    switch_on: float = 0.0
+    observer_initial_error: float = 0.1
+
+    def __post_init__(self):
+        object.__setattr__(self, "F", as_real_matrix(self.F, "F", (1, 4)))
+        object.__setattr__(self, "G", as_real_matrix(self.G, "G", (4, 2)))
+        if not isinstance(self.observer, LinearDDE) or self.observer.dimension != 4 or len(self.observer.delays) != 1:
+            raise ValueError("observer must be a 4-state LinearDDE with exactly one delay (the design model)")
+        if self.observer.B is None or self.observer.B.shape != (4, 1):
+            raise ValueError("observer must have an input matrix B of shape (4, 1)")
+        if self.observer.C is None or not np.array_equal(self.observer.C, SURFACE_OUTPUTS):
+            raise ValueError("observer must measure the surface outputs C = [[0,0,1,0],[0,0,0,1]] of (38)")
+        object.__setattr__(self, "feedforward", check_real("feedforward", self.feedforward))
+        object.__setattr__(self, "twist_offset", check_real("twist_offset", self.twist_offset))
+        object.__setattr__(self, "switch_on", check_real("switch_on", self.switch_on, nonnegative=True))
+        object.__setattr__(self, "observer_initial_error",
+                           check_real("observer_initial_error", self.observer_initial_error))
+
+    def pack(self) -> np.ndarray:
+        ctrl = np.zeros(CTRL_SIZE)
+        ctrl[0] = 2
+        ctrl[1] = self.feedforward
+        ctrl[2] = self.twist_offset
+        ctrl[3] = self.switch_on
+        ctrl[4:8] = self.F[0]
+        ctrl[8:16] = self.G.ravel()
+        A1, tau = self.observer.delays[0]
+        ctrl[16:32] = self.observer.A0.ravel()
+        ctrl[32:48] = A1.ravel()
+        ctrl[48:52] = self.observer.B[:, 0]
+        ctrl[52] = tau
+        return ctrl
+
+    @property
+    def observer_delay(self) -> float:
+        return self.observer.delays[0][1]
+
+
+Controller = OpenLoop | StateFeedback | ObserverFeedback
+
+
+def open_loop(model: TorsionalDesignModel) -> OpenLoop:
+    """The open loop of ``model``: the feedforward ``R_ff`` of (35) alone."""
+    return OpenLoop(model.feedforward)
+
+
+def state_feedback(model: TorsionalDesignModel, F, *, switch_on: float = 0.0) -> StateFeedback:
+    """State feedback ``R_fb = F x`` (Theorem 1, (44)) on top of the feedforward of ``model``."""
+    return StateFeedback(F=F, feedforward=model.feedforward, twist_offset=model.twist_offset, switch_on=switch_on)
+
+
+def observer_feedback(model: TorsionalDesignModel, F, G, *, switch_on: float = 0.0,
+                      observer_initial_error: float = 0.1) -> ObserverFeedback:
+    """Observer-based output feedback (42) built on the design model of ``model``."""
+    return ObserverFeedback(F=F, G=G, observer=model.system, feedforward=model.feedforward,
+                            twist_offset=model.twist_offset, switch_on=switch_on,
+                            observer_initial_error=observer_initial_error)

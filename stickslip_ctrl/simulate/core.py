@@ -1,0 +1,393 @@
+"""Simulation of the full scaled model (12)-(15), (18), open or closed loop, single or batched.
+
+Model and stick rules (see also :mod:`._kernel`):
+
+* Axial contact (18) is a Filippov sliding mode: at ``u' = -v0`` (the bit standing still axially)
+  ``g`` takes the value in [0, 1] that keeps ``u'' = 0``; the stick ends when that value would
+  leave [0, 1] (to downward slip at 0, to upward motion with ``g = 1`` at 1).
+* Torsional stick, in the spirit of the paper's reference [2]: when the bit speed
+  ``omega0 + phi'`` reaches zero the bit stops rotating (``phi' = -omega0``) and stops
+  penetrating (``u' = -v0``), so the depth of cut is frozen. The rock then supplies whatever
+  reaction torque balances the string, up to the torque-on-bit the frozen cut produces with the
+  wearflat contact fully mobilised (``g = 0``): ``n (d/L* - v0 tau_n0)`` in the scaled
+  perturbation units of (13). The bit slips again when the string torque ``theta - phi`` exceeds
+  that bound; it is then wound up by the top drive, so stick-slip recurs instead of the bit
+  staying stuck. While stuck, ``g`` is reported as 0 and the torque on bit as the reaction.
+* Bit bounce (depth of cut below zero) is outside the model: the trajectory stops there, its time
+  and state are recorded, and the other trajectories of a batch carry on.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .._validation import check_real
+from ..analysis.torsional import TorsionalDesignModel, torsional_design_model
+from ..params import DrillingParameters
+from . import _kernel as K
+from .controllers import ObserverFeedback, OpenLoop, StateFeedback, open_loop
+
+__all__ = ["InitialConditions", "fig3_initial_conditions", "Events", "SimulationResult", "simulate",
+           "STATUS_MESSAGES"]
+
+STATUS_MESSAGES = {
+    K.STATUS_OK: "ok",
+    K.STATUS_BOUNCE: "bit bounce",
+    K.STATUS_DELAY: "delay (15) not solvable from the history",
+    K.STATUS_STEP: "the delay became shorter than the step",
+    K.STATUS_AVERAGED_STICK: "the bit stopped in the averaged model, which has no stick phase",
+}
+
+
+@dataclass(frozen=True)
+class InitialConditions:
+    """Initial state and history (``t <= 0``) of the full model.
+
+    ``history_t`` increases to 0; ``u``, ``u_dot``, ``phi``, ``phi_dot`` give the history with its
+    derivative (for the delayed terms and the delay (15)); their last entries are the positions at
+    ``t = 0``. The present velocities ``u_dot0``, ``phi_dot0`` may differ from the history's last
+    slope. ``theta0``, ``theta_dot0``: the top drive at ``t = 0``.
+    """
+
+    history_t: np.ndarray
+    u: np.ndarray
+    u_dot: np.ndarray
+    phi: np.ndarray
+    phi_dot: np.ndarray
+    u_dot0: float
+    phi_dot0: float
+    theta0: float = 0.0
+    theta_dot0: float = 0.0
+
+    def __post_init__(self):
+        t = np.asarray(self.history_t, dtype=float)
+        if t.ndim != 1 or t.size < 2 or not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0) or t[-1] != 0.0:
+            raise ValueError("history_t must be a finite, strictly increasing 1-D array of at least two "
+                             "times ending at 0")
+        object.__setattr__(self, "history_t", t)
+        for name in ("u", "u_dot", "phi", "phi_dot"):
+            arr = np.asarray(getattr(self, name), dtype=float)
+            if arr.shape != t.shape or not np.all(np.isfinite(arr)):
+                raise ValueError(f"{name} must be a finite array with the shape of history_t {t.shape}, "
+                                 f"got shape {arr.shape}")
+            object.__setattr__(self, name, arr)
+        for name in ("u_dot0", "phi_dot0", "theta0", "theta_dot0"):
+            object.__setattr__(self, name, check_real(name, getattr(self, name)))
+
+    @classmethod
+    def constant(cls, *, u: float, phi: float, u_dot0: float, phi_dot0: float, theta0: float = 0.0,
+                 theta_dot0: float = 0.0, length: float = 2.0) -> "InitialConditions":
+        """Constant histories ``u(t) = u``, ``phi(t) = phi`` on ``[-length, 0]``."""
+        length = check_real("length", length, positive=True)
+        t = np.array([-length, 0.0])
+        return cls(history_t=t, u=np.full(2, float(u)), u_dot=np.zeros(2), phi=np.full(2, float(phi)),
+                   phi_dot=np.zeros(2), u_dot0=u_dot0, phi_dot0=phi_dot0, theta0=theta0, theta_dot0=theta_dot0)
+
+
+def fig3_initial_conditions(params: DrillingParameters, model: TorsionalDesignModel | None = None,
+                            ) -> InitialConditions:
+    """The initial conditions of Figs. 3 and 8: the averaged equilibrium with ``phi'(0) = -2.5``.
+
+    ``phi(t) = n v0 beta A (tau_n0 - tau_crit)`` for ``t <= 0`` (the averaged twist),
+    ``theta(0) = theta'(0) = 0``, ``u'(0) = 0`` and ``u(t) = n psi v0 A (tau_n0 - tau_crit)/eta^2``
+    for ``t <= 0``. The paper prints the last without ``/eta^2``; we take the value that makes it
+    the averaged axial equilibrium of (12) (``eta^2 u = n psi lambda <g>`` with (24)), which is what
+    the printed twist is for the torsional equation. ``model`` defaults to
+    ``torsional_design_model(params)``.
+    """
+    model = model if model is not None else torsional_design_model(params)
+    cut = model.A * (params.tau_n0 - model.tau_crit)
+    u_eq = params.n * params.psi * params.v0 * cut / params.eta ** 2
+    return InitialConditions.constant(u=u_eq, phi=model.twist_offset, u_dot0=0.0, phi_dot0=-2.5,
+                                      length=4.0 * params.tau_n0)
+
+
+@dataclass(frozen=True)
+class Events:
+    """Switching events of one trajectory: intervals as (start, end) rows."""
+
+    axial_stick: np.ndarray
+    lift: np.ndarray
+    torsional_stick: np.ndarray
+    bit_bounce: float | None
+    controller_on: float | None
+    truncated: bool
+
+    @staticmethod
+    def from_log(times: np.ndarray, codes: np.ndarray, t_stop: float, truncated: bool) -> "Events":
+        def intervals(start_codes, end_codes):
+            rows, open_at = [], None
+            for t, c in zip(times, codes):
+                if c in start_codes and open_at is None:
+                    open_at = t
+                elif c in end_codes and open_at is not None:
+                    rows.append((open_at, t))
+                    open_at = None
+            if open_at is not None:
+                rows.append((open_at, t_stop))
+            return np.array(rows, dtype=float).reshape(-1, 2)
+
+        bounce = times[codes == K.EV_BOUNCE]
+        on = times[codes == K.EV_CONTROLLER_ON]
+        return Events(
+            axial_stick=intervals({K.EV_AXIAL_STICK_START},
+                                  {K.EV_AXIAL_STICK_END, K.EV_TORSIONAL_STICK_START, K.EV_BOUNCE}),
+            lift=intervals({K.EV_LIFT_START}, {K.EV_LIFT_END, K.EV_TORSIONAL_STICK_START, K.EV_BOUNCE}),
+            torsional_stick=intervals({K.EV_TORSIONAL_STICK_START}, {K.EV_TORSIONAL_STICK_END, K.EV_BOUNCE}),
+            bit_bounce=float(bounce[0]) if bounce.size else None,
+            controller_on=float(on[0]) if on.size else None,
+            truncated=truncated,
+        )
+
+
+def _time_in(intervals: np.ndarray, a: float, b: float) -> float:
+    if intervals.size == 0:
+        return 0.0
+    return float(np.sum(np.clip(np.minimum(intervals[:, 1], b) - np.maximum(intervals[:, 0], a), 0.0, None)))
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """Trajectories of :func:`simulate`.
+
+    ``t`` is the output grid. Each field (``u, u_dot, phi, phi_dot, theta, theta_dot, g, tau_n,
+    depth_of_cut, torque`` (the top-drive torque ``R - R0``), ``torque_on_bit``, ``xhat``) has shape
+    ``(batch, len(t))`` for a batch and ``(len(t),)`` for a single parameter set (``xhat``: an extra
+    axis of 4). Samples after a trajectory stopped (bit bounce) are NaN; ``status``,
+    ``stop_time`` and ``final_state`` say where and why.
+    """
+
+    t: np.ndarray
+    data: np.ndarray = field(repr=False)          # (batch, len(t), N_FIELDS)
+    status: tuple[str, ...]
+    stop_time: np.ndarray
+    final_state: np.ndarray = field(repr=False)   # (batch, 10)
+    events: tuple[Events, ...]
+    steps: np.ndarray
+    step_size: np.ndarray
+    params: tuple[DrillingParameters, ...] = field(repr=False)
+    batched: bool = True
+
+    def _field(self, name):
+        arr = self.data[:, :, K.FIELDS.index(name)]
+        return arr if self.batched else arr[0]
+
+    def __getattr__(self, name):
+        if name in K.FIELDS:
+            return self._field(name)
+        raise AttributeError(name)
+
+    @property
+    def xhat(self) -> np.ndarray:
+        arr = np.moveaxis(self.data[:, :, 11:15], 2, 1)
+        return arr if self.batched else arr[0]
+
+    @property
+    def ok(self) -> np.ndarray:
+        """True for trajectories that reached ``t_end``."""
+        return np.array([s == "ok" for s in self.status])
+
+    def _window(self, window):
+        t_end = self.t[-1]
+        if window is None:
+            window = (0.75 * t_end, t_end)
+        a, b = (float(w) for w in window)
+        if not (0.0 <= a < b <= t_end + 1e-9):
+            raise ValueError(f"window must satisfy 0 <= start < end <= t_end = {t_end}, got {window!r}")
+        return a, b
+
+    def bit_speed_range(self, window=None) -> np.ndarray | float:
+        """``max - min`` of the bit speed ``omega0 + phi'`` over ``window`` (default: the last quarter)."""
+        a, b = self._window(window)
+        mask = (self.t >= a) & (self.t <= b)
+        phi_dot = self.data[:, mask, K.FIELDS.index("phi_dot")]
+        out = np.nanmax(phi_dot, axis=1) - np.nanmin(phi_dot, axis=1)
+        return out if self.batched else float(out[0])
+
+    def torsional_stick_fraction(self, window=None) -> np.ndarray | float:
+        """Fraction of ``window`` (default: the last quarter) that the bit spends in torsional stick."""
+        a, b = self._window(window)
+        out = np.array([_time_in(ev.torsional_stick, a, b) / (b - a) for ev in self.events])
+        return out if self.batched else float(out[0])
+
+    def axial_stick_fraction(self, window=None) -> np.ndarray | float:
+        """Fraction of ``window`` spent in axial stick (``u' = -v0`` with the bit rotating)."""
+        a, b = self._window(window)
+        out = np.array([_time_in(ev.axial_stick, a, b) / (b - a) for ev in self.events])
+        return out if self.batched else float(out[0])
+
+
+def _as_list(value, n, name, types):
+    if isinstance(value, types):
+        return [value] * n
+    if isinstance(value, Sequence) and not isinstance(value, str):
+        if len(value) != n:
+            raise ValueError(f"{name} must be one value or a sequence of {n} (one per parameter set), "
+                             f"got {len(value)}")
+        for v in value:
+            if not isinstance(v, types):
+                raise TypeError(f"{name} entries must be {types}, got {type(v).__name__}")
+        return list(value)
+    raise TypeError(f"{name} must be {types} or a sequence of them, got {type(value).__name__}")
+
+
+def _history_delay(init: InitialConditions, params: DrillingParameters) -> float:
+    """tau_n(0) from the initial phi history by (15); raises when the history is too short."""
+    t, phi = init.history_t, init.phi
+    absolute = params.omega0 * t + phi  # absolute bit angle (perturbation + nominal)
+    drop = absolute[-1] - absolute
+    target = 2.0 * math.pi / params.n
+    if drop[0] < target:
+        raise ValueError(f"the initial history is shorter than the delay: it covers [{t[0]:.4g}, 0] but the bit "
+                         f"turned only {drop[0]:.4g} rad of the 2 pi/n = {target:.4g} rad that (15) needs; "
+                         "start history_t further back")
+    j = int(np.flatnonzero(drop >= target)[-1])
+    return float(-t[j])
+
+
+_CONTROLLER_TYPES = (OpenLoop, StateFeedback, ObserverFeedback)
+
+
+def simulate(params, *, t_end: float, controller=None, initial=None, step: float | None = None,
+             output_step: float = 0.01, max_events: int | None = None, model: str = "full") -> SimulationResult:
+    """Integrate the full model (12)-(15), (18) with axial and torsional stick (module docstring).
+
+    Parameters
+    ----------
+    params : DrillingParameters or a sequence of them (a batch).
+    t_end : final scaled time (> 0).
+    controller : OpenLoop, StateFeedback or ObserverFeedback, one for all or one per parameter set.
+        Default: ``open_loop(torsional_design_model(p))``, the feedforward of each ``p``.
+    initial : InitialConditions, one or one per parameter set. Default:
+        ``fig3_initial_conditions(p)``. (Both defaults run the averaging analysis per distinct
+        ``(gammab, etab)``; pass both explicitly for large batches of varied parameters.)
+    step : RK4 step in slow time; default the smaller of ``0.08/sqrt(n psi)`` (0.08 in fast time)
+        and ``1/(1 + max|F|/rho + max|G|)``.
+    output_step : spacing of the output grid.
+    max_events : capacity of the event log per trajectory (default from ``t_end``).
+    model : ``"full"`` (12)-(15), (18) with the stick rules, or ``"averaged"``: the averaged
+        torsional dynamics (30)-(31) with the state-dependent delay (15) and no switching (the axial
+        state is not integrated; the run stops if the bit reaches zero speed).
+    """
+    if model not in ("full", "averaged"):
+        raise ValueError(f"model must be 'full' or 'averaged', got {model!r}")
+    batched = not isinstance(params, DrillingParameters)
+    plist = [params] if not batched else list(params)
+    if not plist:
+        raise ValueError("params must be a DrillingParameters or a non-empty sequence of them")
+    for p in plist:
+        if not isinstance(p, DrillingParameters):
+            raise TypeError(f"params entries must be DrillingParameters, got {type(p).__name__}")
+    B = len(plist)
+    t_end = check_real("t_end", t_end, positive=True)
+    output_step = check_real("output_step", output_step, positive=True)
+    if output_step > t_end:
+        raise ValueError(f"output_step must be at most t_end = {t_end}, got {output_step}")
+    controllers = ([open_loop(torsional_design_model(p)) for p in plist] if controller is None
+                   else _as_list(controller, B, "controller", _CONTROLLER_TYPES))
+    inits = ([fig3_initial_conditions(p) for p in plist] if initial is None
+             else _as_list(initial, B, "initial", (InitialConditions,)))
+
+    H = np.empty(B)
+    for b, (p, ctrl) in enumerate(zip(plist, controllers)):
+        if step is None:
+            gain = 0.0 if isinstance(ctrl, OpenLoop) else float(np.max(np.abs(ctrl.F))) / p.rho
+            if isinstance(ctrl, ObserverFeedback):
+                gain = max(gain, float(np.max(np.abs(ctrl.G))))
+            H[b] = min(0.08 / p.sqrt_npsi, 1.0 / (1.0 + gain))
+        else:
+            H[b] = check_real("step", step, positive=True)
+        if H[b] >= p.tau_n0 / 4:
+            raise ValueError(f"step must be below tau_n0/4 = {p.tau_n0 / 4:.4g}, got {H[b]:.4g}")
+
+    # common history grid length: resample every history onto m points
+    m = max(len(init.history_t) for init in inits)
+    HT = np.empty((B, m))
+    HV = np.zeros((B, m, K.N_HIST))
+    HD = np.zeros((B, m, K.N_HIST))
+    Y0 = np.zeros((B, K.N_STATE))
+    AX0 = np.zeros(B, dtype=np.int64)
+    TO0 = np.zeros(B, dtype=np.int64)
+    CTRL = np.zeros((B, 53))
+    PAR = np.zeros((B, K.N_PAR))
+    for b, (p, ctrl, init) in enumerate(zip(plist, controllers, inits)):
+        _history_delay(init, p)
+        if isinstance(ctrl, ObserverFeedback) and init.history_t[0] > -ctrl.observer_delay:
+            raise ValueError(f"the initial history covers [{init.history_t[0]:.4g}, 0], shorter than the "
+                             f"observer delay {ctrl.observer_delay:.4g}")
+        t_h, u_h, ud_h, ph_h, phd_h = _resample(init, m)
+        HT[b] = t_h
+        HV[b, :, 0], HD[b, :, 0] = u_h, ud_h
+        HV[b, :, 1], HD[b, :, 1] = ph_h, phd_h
+        if isinstance(ctrl, ObserverFeedback):
+            scale = 1.0 + ctrl.observer_initial_error
+            HV[b, :, 2], HD[b, :, 2] = scale * ph_h - ctrl.twist_offset, scale * phd_h
+            HV[b, :, 3] = scale * phd_h
+            HV[b, :, 4] = init.theta0
+            HV[b, :, 5] = init.theta_dot0
+            xhat0 = [scale * init.phi[-1] - ctrl.twist_offset, scale * init.phi_dot0, init.theta0, init.theta_dot0]
+        else:
+            xhat0 = [0.0, 0.0, 0.0, 0.0]
+        Y0[b] = [init.u[-1], init.u_dot0, init.phi[-1], init.phi_dot0, init.theta0, init.theta_dot0, *xhat0]
+        if init.phi_dot0 < -p.omega0:
+            raise ValueError(f"phi_dot0 = {init.phi_dot0} is below -omega0 = {-p.omega0}: the bit would turn "
+                             "backwards, outside the model")
+        AX0[b] = K.AX_SLIP if init.u_dot0 > -p.v0 else (K.AX_STICK if init.u_dot0 == -p.v0 else K.AX_UP)
+        TO0[b] = K.TO_STUCK if init.phi_dot0 == -p.omega0 else K.TO_ROLL
+        PAR[b, :10] = [p.n, p.psi, p.eta, p.gamma, p.lam, p.beta, p.rho, p.omega0, p.v0, p.tau_n0]
+        if model == "averaged":
+            design = torsional_design_model(p)
+            PAR[b, 10:] = [1.0, design.A, design.tau_crit]
+        CTRL[b] = ctrl.pack()
+
+    n_out = int(math.floor(t_end / output_step + 1e-9)) + 1
+    t_out = np.arange(n_out) * output_step
+    if max_events is None:
+        cycles = max(t_end * p.sqrt_npsi / (p.tau_n0_bar + 2.0) for p in plist)
+        max_events = int(64 + 16 * cycles)
+    OUT = np.zeros((B, n_out, K.N_FIELDS))
+    EVT = np.zeros((B, max_events))
+    EVC = np.zeros((B, max_events), dtype=np.int64)
+    INFO = np.zeros((B, K.N_INFO))
+    YEND = np.zeros((B, K.N_STATE))
+    K.run_batch(PAR, CTRL, HT, HV, HD, Y0, AX0, TO0, t_end, H, t_out, OUT, EVT, EVC, INFO, YEND)
+
+    status, events = [], []
+    for b in range(B):
+        code = int(INFO[b, K.INFO_STATUS])
+        status.append(STATUS_MESSAGES[code])
+        t_stop = float(INFO[b, K.INFO_T_STOP])
+        if code != K.STATUS_OK:
+            OUT[b, t_out > t_stop] = np.nan
+        count = int(INFO[b, K.INFO_EVENTS])
+        events.append(Events.from_log(EVT[b, :count], EVC[b, :count], t_stop, bool(INFO[b, K.INFO_EVENT_OVERFLOW])))
+    return SimulationResult(t=t_out, data=OUT, status=tuple(status), stop_time=INFO[:, K.INFO_T_STOP].copy(),
+                            final_state=YEND, events=tuple(events), steps=INFO[:, K.INFO_STEPS].astype(int),
+                            step_size=H, params=tuple(plist), batched=batched)
+
+
+def _resample(init: InitialConditions, m: int):
+    """The history on m points (the given grid when it has m points, else cubic Hermite resampling)."""
+    t = init.history_t
+    if t.size == m:
+        return t, init.u, init.u_dot, init.phi, init.phi_dot
+    grid = np.linspace(t[0], 0.0, m)
+    idx = np.clip(np.searchsorted(t, grid, side="right") - 1, 0, t.size - 2)
+    h = t[idx + 1] - t[idx]
+    r = (grid - t[idx]) / h
+
+    def herm(x, dx):
+        r2, r3 = r * r, r * r * r
+        value = ((2 * r3 - 3 * r2 + 1) * x[idx] + (r3 - 2 * r2 + r) * h * dx[idx]
+                 + (-2 * r3 + 3 * r2) * x[idx + 1] + (r3 - r2) * h * dx[idx + 1])
+        slope = ((6 * r2 - 6 * r) * x[idx] / h + (3 * r2 - 4 * r + 1) * dx[idx]
+                 + (-6 * r2 + 6 * r) * x[idx + 1] / h + (3 * r2 - 2 * r) * dx[idx + 1])
+        return value, slope
+
+    u, ud = herm(init.u, init.u_dot)
+    ph, phd = herm(init.phi, init.phi_dot)
+    return grid, u, ud, ph, phd

@@ -1,0 +1,27 @@
+"""Figures of full-model simulations (Figs. 3, 8-10): bit axial and angular velocities."""
+
+from __future__ import annotations
+
+from matplotlib.figure import Figure
+
+from .core import SimulationResult
+
+__all__ = ["velocity_figure"]
+
+
+def velocity_figure(result: SimulationResult, title: str, *, index: int = 0) -> Figure:
+    """The bit's axial velocity ``u'`` and angular velocity ``phi'`` against time (as in Figs. 3, 8-10)."""
+    p = result.params[index]
+    u_dot = result.u_dot if not result.batched else result.u_dot[index]
+    phi_dot = result.phi_dot if not result.batched else result.phi_dot[index]
+    fig = Figure(figsize=(8, 5.5))
+    axes = fig.subplots(2, 1, sharex=True)
+    axes[0].plot(result.t, u_dot, linewidth=0.3)
+    axes[0].axhline(-p.v0, color="0.5", linestyle=":", linewidth=0.8)
+    axes[0].set_ylabel(r"$\dot u$ (dotted: axial stick)")
+    axes[1].plot(result.t, phi_dot, linewidth=0.8)
+    axes[1].axhline(-p.omega0, color="0.5", linestyle=":", linewidth=0.8)
+    axes[1].set_ylabel(r"$\dot\varphi$ (dotted: torsional stick)")
+    axes[1].set_xlabel(r"time $\tau$")
+    axes[0].set_title(title)
+    return fig

@@ -1,0 +1,164 @@
+"""Full-model simulator: stick phases, batching, convergence, input checks."""
+
+import math
+
+import numpy as np
+import pytest
+
+from stickslip_ctrl import besselink2016
+from stickslip_ctrl.analysis import torsional_design_model
+from stickslip_ctrl.simulate import (
+    InitialConditions,
+    OpenLoop,
+    StateFeedback,
+    fig3_initial_conditions,
+    simulate,
+)
+
+
+@pytest.fixture(scope="module")
+def params():
+    return besselink2016()
+
+
+@pytest.fixture(scope="module")
+def model(params):
+    return torsional_design_model(params)
+
+
+@pytest.fixture(scope="module")
+def fig3(params):
+    return simulate(params, t_end=40.0)
+
+
+def test_open_loop_shows_axial_and_torsional_stick(fig3, params):
+    assert fig3.status == "ok" or fig3.status == ("ok",)
+    ev = fig3.events[0]
+    assert len(ev.axial_stick) > 10          # axial stick-slip, the fast limit cycle
+    assert len(ev.torsional_stick) >= 1      # the bit stops turning
+    assert np.nanmin(fig3.phi_dot) == pytest.approx(-params.omega0, abs=1e-9)
+    assert np.nanmax(fig3.phi_dot + params.omega0) > 1.5 * params.omega0
+    assert np.nanmin(fig3.depth_of_cut) > 0.0  # no bit bounce
+    assert ev.bit_bounce is None
+
+
+def test_stick_phases_obey_their_constraints(fig3, params):
+    ev = fig3.events[0]
+    t = fig3.t
+    for a, b in ev.torsional_stick:
+        inside = (t > a + 1e-9) & (t < b - 1e-9)
+        assert np.allclose(fig3.phi_dot[inside], -params.omega0, atol=1e-9)  # bit stopped
+        assert np.allclose(fig3.u_dot[inside], -params.v0, atol=1e-9)        # and not advancing
+    for a, b in ev.axial_stick[:20]:
+        inside = (t > a + 1e-9) & (t < b - 1e-9)
+        assert np.allclose(fig3.u_dot[inside], -params.v0, atol=1e-9)
+        assert np.all((fig3.g[inside] >= 0) & (fig3.g[inside] <= 1))
+
+
+def test_delay_satisfies_the_implicit_equation(fig3, params):
+    # (15): phi(t) - phi(t - tau_n) + omega0 tau_n = 2 pi/n, checked on the output grid by interpolation.
+    t, phi, tau = fig3.t, fig3.phi, fig3.tau_n
+    k = np.arange(200, 1500, 37)
+    behind = np.interp(t[k] - tau[k], t, phi)
+    residual = phi[k] - behind + params.omega0 * tau[k] - 2 * math.pi / params.n
+    assert np.max(np.abs(residual)) < 2e-4  # linear interpolation of phi on a 0.01 grid
+
+
+def test_batch_equals_single_runs(params, model):
+    variants = [params, params.replace(v0=params.v0 * 1.1), params.replace(omega0=params.omega0 * 0.9)]
+    ctrl = OpenLoop(model.feedforward)
+    init = fig3_initial_conditions(params, model)
+    batch = simulate(variants, t_end=5.0, controller=ctrl, initial=init)
+    for b, p in enumerate(variants):
+        single = simulate(p, t_end=5.0, controller=ctrl, initial=init)
+        assert np.max(np.abs(batch.data[b] - single.data[0])) <= 1e-12
+    assert batch.phi_dot.shape == (3, batch.t.size)
+
+
+def test_step_convergence_before_the_first_stick(params, model):
+    # RK4 with located switches: halving the step shrinks the error by about 2^4.
+    init = fig3_initial_conditions(params, model)
+    ctrl = OpenLoop(model.feedforward)
+    h0 = 0.08 / params.sqrt_npsi
+    runs = [simulate(params, t_end=3.0, controller=ctrl, initial=init, step=h0 / 2 ** k) for k in range(3)]
+    e1 = np.max(np.abs(runs[0].phi_dot - runs[2].phi_dot))
+    e2 = np.max(np.abs(runs[1].phi_dot - runs[2].phi_dot))
+    assert e2 < 1e-5
+    assert math.log2(e1 / e2) > 2.5
+
+
+def test_state_feedback_switches_on_at_the_requested_time(params, model):
+    F = np.array([[-5.0, -20.0, 3.0, -10.0]])
+    ctrl = StateFeedback(F=F, feedforward=model.feedforward, twist_offset=model.twist_offset, switch_on=2.0)
+    r = simulate(params, t_end=4.0, controller=ctrl, initial=fig3_initial_conditions(params, model))
+    before, after = r.t < 2.0 - 1e-9, r.t > 2.0 + 1e-9
+    assert np.allclose(r.torque[before], model.feedforward)
+    x = np.stack([r.phi - model.twist_offset, r.phi_dot, r.theta, r.theta_dot])
+    assert np.allclose(r.torque[after], model.feedforward + (F @ x)[0][after], atol=1e-12)
+    assert r.events[0].controller_on == pytest.approx(2.0)
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(t_end=0.0), "t_end"),
+    (dict(t_end=-1.0), "t_end"),
+    (dict(t_end=float("nan")), "t_end"),
+    (dict(t_end=1.0, step=1.0), "step"),
+    (dict(t_end=1.0, output_step=2.0), "output_step"),
+])
+def test_bad_arguments(params, model, kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        simulate(params, controller=OpenLoop(model.feedforward), initial=fig3_initial_conditions(params, model),
+                 **kwargs)
+
+
+def test_bad_gains_and_shapes(model):
+    with pytest.raises(ValueError, match="F"):
+        StateFeedback(F=[[1.0, 2.0, np.inf, 0.0]], feedforward=0.0, twist_offset=0.0)
+    with pytest.raises(ValueError, match="F"):
+        StateFeedback(F=np.ones((1, 3)), feedforward=0.0, twist_offset=0.0)
+    with pytest.raises(ValueError, match="switch_on"):
+        StateFeedback(F=np.ones((1, 4)), feedforward=0.0, twist_offset=0.0, switch_on=-1.0)
+
+
+def test_history_shorter_than_the_delay_is_rejected(params, model):
+    short = InitialConditions.constant(u=0.0, phi=model.twist_offset, u_dot0=0.0, phi_dot0=0.0,
+                                       length=0.5 * params.tau_n0)
+    with pytest.raises(ValueError, match="shorter than the delay"):
+        simulate(params, t_end=1.0, controller=OpenLoop(model.feedforward), initial=short)
+
+
+def test_batch_argument_lengths_must_match(params, model):
+    with pytest.raises(ValueError, match="one per parameter set"):
+        simulate([params, params], t_end=1.0, controller=[OpenLoop(0.0)] * 3,
+                 initial=fig3_initial_conditions(params, model))
+    with pytest.raises(TypeError, match="DrillingParameters"):
+        simulate([params, "p"], t_end=1.0)
+
+
+def test_initial_conditions_validation():
+    with pytest.raises(ValueError, match="history_t"):
+        InitialConditions(history_t=[0.0, -1.0], u=[0, 0], u_dot=[0, 0], phi=[0, 0], phi_dot=[0, 0],
+                          u_dot0=0.0, phi_dot0=0.0)
+    with pytest.raises(ValueError, match="phi must be a finite array"):
+        InitialConditions(history_t=[-1.0, 0.0], u=[0, 0], u_dot=[0, 0], phi=[0, np.nan], phi_dot=[0, 0],
+                          u_dot0=0.0, phi_dot0=0.0)
+
+
+def test_averaged_model_matches_method_of_steps_reference(params, model):
+    # (30)-(31) with the state-dependent delay (15), smooth (no switching): our RK4 with the
+    # delay solved on the Hermite history against solve_ivp(DOP853, 1e-12) by the method of steps.
+    from reference_sdde import MethodOfSteps
+
+    offset = model.twist_offset
+    init = InitialConditions.constant(u=0.0, phi=offset, u_dot0=0.0, phi_dot0=-0.2, length=4 * params.tau_n0)
+    ours = simulate(params, t_end=8.0, controller=OpenLoop(model.feedforward), initial=init, model="averaged",
+                    step=0.2 / params.sqrt_npsi, output_step=0.05)
+    assert ours.status == ("ok",)
+    # the bit speed stays positive, so no stick phase is involved
+    assert np.min(ours.phi_dot) > -params.omega0 + 1.0
+    reference = MethodOfSteps(params, model.A, model.tau_crit, lambda s: offset, 0.0, 0.0, -0.2,
+                              model.feedforward).run(8.0, step=0.15)
+    ref = reference(ours.t)
+    assert np.max(np.abs(ours.phi - ref[:, 0])) < 1e-6
+    assert np.max(np.abs(ours.phi_dot - ref[:, 1])) < 1e-6
+    assert np.max(np.abs(ours.theta_dot - ref[:, 3])) < 1e-6
