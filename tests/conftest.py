@@ -3,7 +3,8 @@ import math
 import numpy as np
 import pytest
 
-from stickslip_ctrl.analysis import design_model_from_coefficients
+from stickslip_ctrl import besselink2016
+from stickslip_ctrl.analysis import design_model_from_coefficients, torsional_design_model
 
 #: The reconstructed design-model coefficients of shared/reference/table1.md.
 PAPER_C, PAPER_RHO, PAPER_TAU = -2.625, 10.0, 2.0 * math.pi / 24.0
@@ -20,3 +21,15 @@ PAPER_F_OPT = 1e3 * np.array([[2.9832, 1.5919, 0.4945, 0.0720]])
 @pytest.fixture
 def design_model():
     return design_model_from_coefficients(PAPER_C, PAPER_RHO, PAPER_TAU)
+
+
+@pytest.fixture(scope="session")
+def params():
+    """The default parameter set."""
+    return besselink2016()
+
+
+@pytest.fixture(scope="session")
+def model(params):
+    """Its torsional design model, from the averaging analysis (cached)."""
+    return torsional_design_model(params)

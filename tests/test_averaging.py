@@ -5,26 +5,14 @@ import math
 import numpy as np
 import pytest
 
-from stickslip_ctrl import besselink2016
 from stickslip_ctrl.analysis import (
     averaged_coefficients,
     averaged_torques,
     axial_critical_delay,
     linearised_torsional_poles,
-    torsional_design_model,
 )
 from stickslip_ctrl.analysis.figures import fig4_stability_chart, fig5_axial_limit_cycle, fig7_averaged_torques
 from stickslip_ctrl.dde import characteristic_roots
-
-
-@pytest.fixture(scope="module")
-def params():
-    return besselink2016()
-
-
-@pytest.fixture(scope="module")
-def model(params):
-    return torsional_design_model(params)
 
 
 def test_fit_zero_crossing_is_the_critical_delay(params):

@@ -5,8 +5,6 @@ import math
 import numpy as np
 import pytest
 
-from stickslip_ctrl import besselink2016
-from stickslip_ctrl.analysis import torsional_design_model
 from stickslip_ctrl.simulate import (
     InitialConditions,
     OpenLoop,
@@ -14,16 +12,6 @@ from stickslip_ctrl.simulate import (
     fig3_initial_conditions,
     simulate,
 )
-
-
-@pytest.fixture(scope="module")
-def params():
-    return besselink2016()
-
-
-@pytest.fixture(scope="module")
-def model(params):
-    return torsional_design_model(params)
 
 
 @pytest.fixture(scope="module")
