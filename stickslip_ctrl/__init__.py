@@ -9,6 +9,7 @@ __version__ = "0.1.0"
 
 from .dde import LinearDDE, characteristic_roots, spectral_abscissa  # noqa: E402
 from .params import DrillingParameters, PhysicalDrillingSystem, besselink2016  # noqa: E402
+from .synthesis import design_output_feedback, design_state_feedback  # noqa: E402
 
 __all__ = [
     "__version__",
@@ -18,4 +19,6 @@ __all__ = [
     "LinearDDE",
     "characteristic_roots",
     "spectral_abscissa",
+    "design_state_feedback",
+    "design_output_feedback",
 ]

@@ -329,6 +329,14 @@ def _restrict(result: CharacteristicRoots, real_min: float | None, count: int | 
         left_vectors=result.left_vectors[idx], collocation_errors=result.collocation_errors[idx])
 
 
+def _same_roots(a: np.ndarray, b: np.ndarray, rel: float) -> bool:
+    """Same number of roots, each of ``b`` within ``rel`` (relative) of one of ``a`` and vice versa."""
+    if a.size != b.size or a.size == 0:
+        return False
+    dist = np.abs(a[:, None] - b[None, :]) / (1.0 + np.abs(a)[:, None])
+    return bool(np.all(dist.min(axis=0) <= rel) and np.all(dist.min(axis=1) <= rel))
+
+
 def _check_options(real_min, count, tol, max_nodes, initial_nodes):
     if real_min is not None:
         real_min = check_real("real_min", real_min)
@@ -347,7 +355,7 @@ def _check_options(real_min, count, tol, max_nodes, initial_nodes):
 
 def characteristic_roots(sys: LinearDDE, *, real_min: float | None = None, count: int | None = None,
                          tol: float = 1e-10, max_nodes: int = 600,
-                         initial_nodes: int | None = None) -> CharacteristicRoots:
+                         initial_nodes: int | None = None, complete: bool = True) -> CharacteristicRoots:
     """Characteristic roots of ``sys``, rightmost first.
 
     Parameters
@@ -365,12 +373,19 @@ def characteristic_roots(sys: LinearDDE, *, real_min: float | None = None, count
         Largest Chebyshev degree tried before :class:`SpectrumConvergenceError` is raised.
     initial_nodes : int, optional
         Chebyshev degree to start from.
+    complete : bool
+        With ``True`` (default) the degree is raised until the a-priori modulus bound below
+        guarantees that no root right of those returned is missed. ``False`` skips that floor and
+        relies on the convergence test alone: much faster for large coefficients, for use inside
+        optimisers whose result is re-checked with ``complete=True``.
 
     The Chebyshev degree grows by a factor 1.5 until every selected root has stopped
     moving: its collocation eigenvalue lies within 1e-6 (relative) of the Newton-refined
-    root. The degree is also never below the one that resolves every root of modulus up to
-    the a-priori bound ``||A0|| + sum_k ||A_k|| exp(-r tau_k)`` (in a balanced basis), which
-    holds for all roots with ``Re s >= r``, ``r`` the smallest real part asked for; so no root
+    root, or (for strongly non-normal problems, where rounding dominates the collocation error)
+    the refined roots are the same at two successive degrees. The degree is also never below
+    the one that resolves every root of modulus up to the a-priori bound
+    ``||A0|| + sum_k ||A_k|| exp(-r tau_k)`` (in a balanced basis), which holds for all roots with
+    ``Re s >= r``, ``r`` the smallest real part asked for; so no root
     to the right of those returned is missed for lack of resolution.
     """
     if not isinstance(sys, LinearDDE):
@@ -385,6 +400,7 @@ def characteristic_roots(sys: LinearDDE, *, real_min: float | None = None, count
         return _restrict(_confirmed(prep, eigs, tol, 0), real_min, count)
 
     N = initial_nodes or _DEFAULT_INITIAL_NODES
+    previous = None
     while True:
         eigs, size = prep.eigenvalues(N)
         result = _restrict(_confirmed(prep, _candidates(eigs, real_min, count), tol, N), real_min, count)
@@ -392,13 +408,18 @@ def characteristic_roots(sys: LinearDDE, *, real_min: float | None = None, count
         enough = count is None or roots.size == count
         # Every root right of the leftmost one asked for must be resolvable at this degree.
         floor = real_min if real_min is not None else (roots.real.min() if roots.size else None)
-        needed = prep.nodes_to_resolve(prep.modulus_bound(floor)) if floor is not None else N
+        needed = prep.nodes_to_resolve(prep.modulus_bound(floor)) if (floor is not None and complete) else N
         # Rounding alone moves eigenvalues by about eps ||M||: that much movement cannot be
         # removed by more nodes (it grows with them) and is left to the Newton refinement.
         rounding = 1e3 * np.finfo(float).eps * size / (1.0 + np.abs(roots))
         settled = bool(np.all(result.collocation_errors <= np.maximum(_MOVE_TOL, rounding)))
-        if enough and N >= needed and settled:
+        # For strongly non-normal problems the collocation eigenvalues carry large rounding
+        # errors at any degree; then "stopped moving" is judged on the refined roots instead:
+        # the same roots at this degree and at the previous one.
+        same = previous is not None and _same_roots(previous, roots, 1e-8)
+        if enough and N >= needed and (settled or same):
             return result
+        previous = roots
         next_N = max(int(math.ceil(N * _NODE_GROWTH)), needed)
         if next_N > max_nodes:
             why = []
@@ -415,13 +436,14 @@ def characteristic_roots(sys: LinearDDE, *, real_min: float | None = None, count
         N = next_N
 
 
-def spectral_abscissa(sys: LinearDDE, *, tol: float = 1e-10) -> float:
+def spectral_abscissa(sys: LinearDDE, *, tol: float = 1e-10, complete: bool = True) -> float:
     """Largest real part of the characteristic roots of ``sys`` (the paper's (46)-(47))."""
-    return characteristic_roots(sys, count=1, tol=tol).abscissa
+    return characteristic_roots(sys, count=1, tol=tol, complete=complete).abscissa
 
 
-def _rightmost(sys: LinearDDE, tol: float) -> tuple[CharacteristicRoots, complex, np.ndarray, np.ndarray, complex]:
-    result = characteristic_roots(sys, count=2, tol=tol)
+def _rightmost(sys: LinearDDE, tol: float, complete: bool,
+               ) -> tuple[CharacteristicRoots, complex, np.ndarray, np.ndarray, complex]:
+    result = characteristic_roots(sys, count=2, tol=tol, complete=complete)
     s, v, w = result.roots[0], result.right_vectors[0], result.left_vectors[0]
     prep = _Prepared(sys)
     _, dDelta = prep.delta(np.array([s]))
@@ -429,23 +451,23 @@ def _rightmost(sys: LinearDDE, tol: float) -> tuple[CharacteristicRoots, complex
     return result, s, v, w, denominator
 
 
-def state_feedback_abscissa(sys: LinearDDE, F, *, tol: float = 1e-10) -> AbscissaGradient:
+def state_feedback_abscissa(sys: LinearDDE, F, *, tol: float = 1e-10, complete: bool = True) -> AbscissaGradient:
     """Spectral abscissa of ``A0 + B F`` (with the delayed terms) and its gradient in ``F``.
 
     From ``w^H Delta(s) v = 0``: ``ds = w^H B dF v / (w^H Delta'(s) v)``.
     """
     closed = sys.with_state_feedback(F)
-    result, s, v, w, den = _rightmost(closed, tol)
+    result, s, v, w, den = _rightmost(closed, tol, complete)
     grad = np.real(np.outer(w.conj() @ closed.B, v) / den)
     return AbscissaGradient(abscissa=float(s.real), gradient=grad, root=complex(s), nodes=result.nodes)
 
 
-def observer_abscissa(sys: LinearDDE, G, *, tol: float = 1e-10) -> AbscissaGradient:
+def observer_abscissa(sys: LinearDDE, G, *, tol: float = 1e-10, complete: bool = True) -> AbscissaGradient:
     """Spectral abscissa of ``A0 - G C`` (with the delayed terms) and its gradient in ``G``.
 
     From ``w^H Delta(s) v = 0``: ``ds = -w^H dG C v / (w^H Delta'(s) v)``.
     """
     error = sys.observer_error(G)
-    result, s, v, w, den = _rightmost(error, tol)
+    result, s, v, w, den = _rightmost(error, tol, complete)
     grad = np.real(-np.outer(w.conj(), error.C @ v) / den)
     return AbscissaGradient(abscissa=float(s.real), gradient=grad, root=complex(s), nodes=result.nodes)

@@ -1,0 +1,209 @@
+"""Razumikhin state-feedback synthesis, Theorem 1 (37), posed in cvxpy and solved by Clarabel.
+
+For ``x' = A0 x + A1 x(t - tau(t)) + B u`` with any bounded delay, ``u = F x`` with
+``F = X S^-1`` is stabilising (Lemma 1, (36)) when ``S = S^T > 0``, ``X`` and ``alpha > 0`` satisfy
+
+    M(S, X; alpha) = [[A0 S + S A0^T + B X + X^T B^T + alpha S,  A1 S],
+                      [S A1^T,                                  -alpha S]]  < 0.          (37)
+
+For fixed ``alpha`` this is an LMI. It is homogeneous in ``(S, X)``, so we normalise ``S >= I``
+and keep the gain moderate by minimising ``mu`` subject to ``[[mu I, X], [X^T, S]] >= 0``, which
+gives ``X S^-1 X^T <= mu I`` and, with ``S >= I``, ``||F||_2^2 <= mu``. A small gain keeps the
+closed loop slow, as Remark 2 asks (the averaging behind the design model needs the torsional
+dynamics slower than the axial limit cycle). ``alpha`` is line-searched: a coarse logarithmic
+grid brackets the best objective, then golden-section search refines it. Any solver status
+other than optimal, or a solver exception, counts as infeasible at that ``alpha``; the returned
+gain is re-verified from the matrices alone.
+
+Generic control mathematics: nothing here knows about drilling.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..dde import LinearDDE
+
+__all__ = ["RazumikhinCertificate", "LMIInfeasibleError", "razumikhin_matrix", "solve_razumikhin_lmi",
+           "razumikhin_state_feedback"]
+
+_MARGIN = 1e-6  # strictness of the LMIs, relative to the scale of the data
+
+
+class LMIInfeasibleError(RuntimeError):
+    """No ``alpha`` tried made (37) feasible; ``tried`` lists ``(alpha, status)`` pairs."""
+
+    def __init__(self, message: str, tried: list[tuple[float, str]]):
+        super().__init__(message)
+        self.tried = tried
+
+
+def razumikhin_matrix(A0, A1, B, S, X, alpha) -> np.ndarray:
+    """The matrix of (37), computed with numpy from the data."""
+    top_left = A0 @ S + S @ A0.T + B @ X + X.T @ B.T + alpha * S
+    return np.block([[top_left, A1 @ S], [S @ A1.T, -alpha * S]])
+
+
+@dataclass(frozen=True)
+class RazumikhinCertificate:
+    """A solution of (37): ``S``, ``X``, ``alpha``, the gain ``F = X S^-1`` and the check.
+
+    ``max_eigenvalue`` is the largest eigenvalue of the (37) matrix recomputed with numpy
+    (negative for a valid certificate); ``min_eigenvalue_S`` that of ``S`` (positive).
+    """
+
+    S: np.ndarray
+    X: np.ndarray
+    alpha: float
+    F: np.ndarray
+    objective: float
+    max_eigenvalue: float
+    min_eigenvalue_S: float
+    A0: np.ndarray = field(repr=False)
+    A1: np.ndarray = field(repr=False)
+    B: np.ndarray = field(repr=False)
+
+    def verify(self, tol: float = 0.0) -> bool:
+        """Recompute (37) and ``S > 0`` from the stored matrices; True if both hold strictly."""
+        M = razumikhin_matrix(self.A0, self.A1, self.B, self.S, self.X, self.alpha)
+        sym = 0.5 * (M + M.T)
+        F_again = np.linalg.solve(self.S.T, self.X.T).T
+        return (bool(np.max(np.linalg.eigvalsh(sym)) < -tol)
+                and bool(np.min(np.linalg.eigvalsh(0.5 * (self.S + self.S.T))) > tol)
+                and bool(np.allclose(F_again, self.F, rtol=1e-9, atol=1e-12)))
+
+    def domain_level(self, direction, bound: float) -> float:
+        """Largest ``c`` with ``{x : x^T S^-1 x <= c}`` inside ``{x : direction^T x > -bound}``.
+
+        The maximum of ``|direction^T x|`` on that ellipsoid is ``sqrt(c direction^T S direction)``.
+        """
+        d = np.asarray(direction, dtype=float)
+        return float(bound ** 2 / (d @ self.S @ d))
+
+    def domain_radius(self, direction, bound: float) -> float:
+        """Radius of the largest ball about 0 inside the certified sublevel set of :meth:`domain_level`."""
+        level = self.domain_level(direction, bound)
+        return float(math.sqrt(level * np.min(np.linalg.eigvalsh(self.S))))
+
+
+def _single_delay(sys: LinearDDE) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    if not isinstance(sys, LinearDDE):
+        raise TypeError(f"the design model must be a LinearDDE, got {type(sys).__name__}")
+    if sys.B is None:
+        raise ValueError("the design model needs an input matrix B")
+    if len(sys.delays) != 1:
+        raise ValueError(f"Theorem 1 is for one delayed term; the model has {len(sys.delays)}")
+    return sys.A0, sys.delays[0][0], sys.B
+
+
+def solve_razumikhin_lmi(sys: LinearDDE, alpha: float, *, input_scale: float = 1.0,
+                         ) -> tuple[RazumikhinCertificate | None, str]:
+    """Solve (37) with the gain bound for one ``alpha``; returns ``(certificate or None, status)``.
+
+    ``input_scale`` ``k`` poses the problem for the scaled input ``u/k`` (``B -> k B``), which keeps
+    the numbers of order one when the gain is large; the certificate is returned unscaled.
+    """
+    import cvxpy as cp
+
+    A0, A1, B_true = _single_delay(sys)
+    B = B_true * input_scale
+    d, m = A0.shape[0], B.shape[1]
+    scale = max(1.0, float(np.linalg.norm(A0)), float(np.linalg.norm(A1)))
+    S = cp.Variable((d, d), symmetric=True)
+    X = cp.Variable((m, d))
+    mu = cp.Variable()
+    top_left = A0 @ S + S @ A0.T + B @ X + X.T @ B.T + alpha * S
+    M = cp.bmat([[top_left, A1 @ S], [S @ A1.T, -alpha * S]])
+    bound = cp.bmat([[mu * np.eye(m), X], [X.T, S]])
+    constraints = [0.5 * (M + M.T) << -_MARGIN * scale * np.eye(2 * d), S >> np.eye(d), 0.5 * (bound + bound.T) >> 0]
+    problem = cp.Problem(cp.Minimize(mu), constraints)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            problem.solve(solver=cp.CLARABEL)
+    except (cp.error.SolverError, ValueError, ArithmeticError) as exc:
+        return None, f"solver error: {type(exc).__name__}: {exc}"
+    if problem.status != cp.OPTIMAL or S.value is None:
+        return None, str(problem.status)
+    S_val = 0.5 * (S.value + S.value.T)
+    X_val = np.array(X.value) * input_scale
+    B = B_true
+    F = np.linalg.solve(S_val.T, X_val.T).T
+    check = razumikhin_matrix(A0, A1, B, S_val, X_val, alpha)
+    max_eig = float(np.max(np.linalg.eigvalsh(0.5 * (check + check.T))))
+    min_s = float(np.min(np.linalg.eigvalsh(S_val)))
+    if not (max_eig < 0 and min_s > 0):
+        return None, f"optimal, but the recomputed (37) fails (max eigenvalue {max_eig:.3e})"
+    cert = RazumikhinCertificate(S=S_val, X=X_val, alpha=float(alpha), F=F,
+                                 objective=float(math.sqrt(max(mu.value, 0.0)) * input_scale),
+                                 max_eigenvalue=max_eig, min_eigenvalue_S=min_s, A0=A0, A1=A1, B=B)
+    return cert, "optimal"
+
+
+def razumikhin_state_feedback(sys: LinearDDE, *, alpha_range=(1e-3, 20.0), grid: int = 12,
+                              golden_iterations: int = 14) -> tuple[RazumikhinCertificate, dict]:
+    """Line search over ``alpha`` for the smallest gain bound; returns the best certificate and a record.
+
+    The objective of a certificate is its bound on ``||F||_2``. A first pass with ``k = 1``, then
+    ``k = 10, 100, ...`` until some ``alpha`` is feasible, sets the input scaling to the bound it
+    finds; the line search then runs with that scaling. The record holds every
+    ``(alpha, input scale, status, objective)`` tried and the wall time.
+    """
+    lo, hi = (float(a) for a in alpha_range)
+    if not (0 < lo < hi and math.isfinite(hi)):
+        raise ValueError(f"alpha_range must be 0 < low < high < inf, got {alpha_range!r}")
+    started = time.perf_counter()
+    tried: list[tuple[float, float, str, float]] = []
+    cache: dict[float, RazumikhinCertificate | None] = {}
+    scale = {"k": 1.0}
+
+    def evaluate(log_alpha: float) -> float:
+        alpha = math.exp(log_alpha)
+        cert, status = solve_razumikhin_lmi(sys, alpha, input_scale=scale["k"])
+        cache[log_alpha] = cert
+        tried.append((alpha, scale["k"], status, cert.objective if cert else math.inf))
+        return cert.objective if cert else math.inf
+
+    logs = np.linspace(math.log(lo), math.log(hi), int(grid))
+    values = [math.inf]
+    for k in (1.0, 10.0, 100.0, 1e3, 1e4, 1e5):
+        scale["k"] = k
+        values = [evaluate(v) for v in logs]
+        if np.any(np.isfinite(values)):
+            break
+    else:
+        raise LMIInfeasibleError(
+            f"the LMI (37) is infeasible for every alpha tried on [{lo:g}, {hi:g}] ({grid} log-spaced values, "
+            f"input scalings 1 to 1e5): statuses {sorted({s for _, _, s, _ in tried})}",
+            [(a, s) for a, _, s, _ in tried])
+    # rescale to the gain found and search again, with numbers of order one
+    scale["k"] = float(np.min(values))
+    cache.clear()
+    values = [evaluate(v) for v in logs]
+    if not np.any(np.isfinite(values)):
+        raise LMIInfeasibleError("the LMI (37) lost feasibility after rescaling the input",
+                                 [(a, s) for a, _, s, _ in tried])
+    k = int(np.argmin(values))
+    a = logs[max(k - 1, 0)]
+    b = logs[min(k + 1, len(logs) - 1)]
+    # golden-section search on log(alpha) inside the bracket
+    ratio = (math.sqrt(5) - 1) / 2
+    c, d = b - ratio * (b - a), a + ratio * (b - a)
+    fc, fd = evaluate(c), evaluate(d)
+    for _ in range(int(golden_iterations)):
+        if fc <= fd:
+            b, d, fd = d, c, fc
+            c = b - ratio * (b - a)
+            fc = evaluate(c)
+        else:
+            a, c, fc = c, d, fd
+            d = a + ratio * (b - a)
+            fd = evaluate(d)
+    best_log = min((v for v in cache if cache[v] is not None), key=lambda v: cache[v].objective)
+    record = {"tried": tried, "seconds": time.perf_counter() - started, "best_alpha": math.exp(best_log)}
+    return cache[best_log], record

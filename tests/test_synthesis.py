@@ -1,0 +1,106 @@
+"""Controller synthesis: Theorem 1 LMI and the spectral designs, on the default parameters."""
+
+import numpy as np
+import pytest
+
+from stickslip_ctrl import design_output_feedback, design_state_feedback
+from stickslip_ctrl.dde import LinearDDE, characteristic_roots, spectral_abscissa
+from stickslip_ctrl.synthesis import LMIInfeasibleError, closed_loop_43, paper_gains
+
+
+@pytest.fixture(scope="module")
+def lmi(params):
+    return design_state_feedback(params, "lmi")
+
+
+@pytest.fixture(scope="module")
+def output_feedback(params):
+    return design_output_feedback(params)
+
+
+def test_lmi_certificate_is_verified(lmi):
+    cert = lmi.certificate
+    assert cert.verify()
+    assert cert.max_eigenvalue < 0 and cert.min_eigenvalue_S > 0
+    assert np.allclose(cert.F, lmi.F)
+    assert lmi.F.shape == (1, 4)
+    assert lmi.domain_level > 0 and lmi.domain_radius > 0
+
+
+def test_lmi_gain_is_stabilising_for_every_constant_delay(lmi, model, params):
+    # Lemma 1 holds for any bounded delay: check the closed loop (44) on a grid over (0, 2 tau_n0].
+    assert lmi.spectral_abscissa < 0
+    A1 = model.system.delays[0][0]
+    A_closed = model.system.A0 + model.system.B @ lmi.F
+    for tau in np.linspace(0.02, 2.0, 12) * params.tau_n0:
+        assert spectral_abscissa(LinearDDE(A_closed, [(A1, tau)])) < 0, tau
+    # (37) implies that A0 + B F + A1 and A0 + B F - A1 are Hurwitz (conventions.md)
+    assert np.max(np.linalg.eigvals(A_closed + A1).real) < 0
+    assert np.max(np.linalg.eigvals(A_closed - A1).real) < 0
+
+
+def test_printed_theorem1_gain_fails_the_necessary_condition(model):
+    # conventions.md: A0 + A1 + B F is not Hurwitz for the printed Theorem 1 gain.
+    F = paper_gains()["F_theorem1"]
+    A = model.system.A0 + model.system.delays[0][0] + model.system.B @ F
+    assert np.max(np.linalg.eigvals(A).real) > 0
+
+
+def test_lmi_line_search_record(lmi):
+    tried = lmi.record["tried"]
+    assert len(tried) > 12
+    objectives = [o for _, _, s, o in tried if s == "optimal"]
+    assert lmi.certificate.objective == pytest.approx(min(objectives))
+    assert np.linalg.norm(lmi.F, 2) <= lmi.certificate.objective * (1 + 1e-6)  # ||F|| <= its certified bound
+
+
+def test_infeasible_lmi_raises_a_clear_error():
+    # no input (B = 0) and an unstable A0: no gain can satisfy (37)
+    sys = LinearDDE(np.diag([1.0, -1.0, -1.0, -1.0]), [(0.1 * np.eye(4), 0.3)], B=np.zeros((4, 1)))
+    with pytest.raises(LMIInfeasibleError, match="infeasible for every alpha") as info:
+        design_state_feedback(sys, "lmi", grid=4)
+    assert info.value.tried
+
+
+def test_spectral_targets_and_separation(output_feedback, model):
+    # Targets on besselink2016(): alpha(F) <= -1.30 and beta(G) <= -3.29 (paper: -1.3029, -3.2955).
+    assert output_feedback.alpha <= -1.30
+    assert output_feedback.beta <= -3.29
+    # the paper's -F_opt on our computed design model still gives about the paper's -1.30
+    # (G_opt sits at a sharp nonsmooth minimum, so its abscissa moves with the 4th digit of c:
+    # it is checked at the table's c = -2.625 in test_dde_spectrum)
+    gains = paper_gains()
+    assert spectral_abscissa(model.system.with_state_feedback(gains["F_spectral"])) == pytest.approx(-1.30, abs=0.01)
+    # separation principle: the roots of (43) are those of (44) together with those of (45);
+    # compare the four rightmost of the joint 8-state system with the four rightmost of the union
+    F, G = output_feedback.F, output_feedback.G
+    joint = characteristic_roots(closed_loop_43(model.system, F, G), count=4).roots
+    union = np.concatenate([characteristic_roots(model.system.with_state_feedback(F), count=4).roots,
+                            characteristic_roots(model.system.observer_error(G), count=4).roots])
+    union = union[np.lexsort((-union.imag, -union.real))][:4]
+    for s in union:
+        assert np.min(np.abs(joint - s)) <= 1e-8 * (1 + abs(s))
+    assert np.allclose(output_feedback.roots, joint, atol=1e-8)
+
+
+def test_spectral_design_reports_its_optimiser(output_feedback):
+    sf = output_feedback.state_feedback
+    assert sf.method == "spectral"
+    assert sf.optimizer.runs and all(r.evaluations > 0 for r in sf.optimizer.runs)
+    assert output_feedback.observer["G"].shape == (4, 2)
+
+
+def test_unknown_options_are_rejected(params):
+    with pytest.raises(TypeError, match="unknown option.*alpha_rnge"):
+        design_state_feedback(params, "lmi", alpha_rnge=(1, 2))
+    with pytest.raises(TypeError, match="unknown option.*grid"):
+        design_state_feedback(params, "spectral", grid=3)
+    with pytest.raises(ValueError, match="method"):
+        design_state_feedback(params, "newton")
+    with pytest.raises(TypeError, match="DrillingParameters or a LinearDDE"):
+        design_state_feedback(np.eye(4))
+
+
+def test_bad_alpha_range(params):
+    with pytest.raises(ValueError, match="alpha_range"):
+        design_state_feedback(params, "lmi", alpha_range=(2.0, 1.0))
