@@ -23,8 +23,10 @@ from .analysis.figures import (
 )
 from .dde import characteristic_roots
 from .params import besselink2016
-from .simulate import fig3_initial_conditions, open_loop, simulate
-from .simulate.figures import velocity_figure
+from .dde import spectral_abscissa
+from .simulate.figures import observer_error_figures, velocity_figure
+from .synthesis import design_output_feedback, design_state_feedback, paper_gains
+from .validation import validate
 
 __all__ = ["reproduce", "PAPER_VALUES"]
 
@@ -35,12 +37,7 @@ PAPER_VALUES = {
     "beta_observer": -3.2955,
     "axial_period": 11.95,
 }
-
-_NOT_YET = "not implemented in this version of stickslip-ctrl"
-_SKIPPED = {
-    "state-feedback designs (LMI and spectral) and the output-feedback design": _NOT_YET,
-    "closed-loop simulations (Figs. 8-12)": _NOT_YET,
-}
+_SKIPPED: dict[str, str] = {}
 
 
 def _complex_list(values) -> list[list[float]]:
@@ -80,24 +77,42 @@ def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None
     log(f"  A = {model.A:.5f}, tau_n^crit = {model.tau_crit:.5f}, c = {model.c:.5f}, "
         f"alpha(F = 0) = {spectrum.abscissa:.5f} (paper {PAPER_VALUES['alpha_open_loop']})")
 
-    log("full model, open loop from the Fig. 3 initial conditions")
-    horizon = 40.0 if quick else 100.0
-    open_run = simulate(params, t_end=horizon, controller=open_loop(model),
-                        initial=fig3_initial_conditions(params, model))
-    save("fig03", velocity_figure(open_run, "Fig. 3: open loop (R - R0 = R_ff)"), "Fig. 3: open loop, full model")
-    events = open_run.events[0]
-    fig3 = {
-        "status": open_run.status[0],
-        "t_end": horizon,
-        "first_torsional_stick": float(events.torsional_stick[0, 0]) if len(events.torsional_stick) else None,
-        "torsional_stick_phases": int(len(events.torsional_stick)),
-        "axial_stick_phases": int(len(events.axial_stick)),
-        "max_bit_speed": float(np.nanmax(open_run.phi_dot) + params.omega0),
-        "min_depth_of_cut": float(np.nanmin(open_run.depth_of_cut)),
-        "torsional_stick_fraction_last_quarter": float(open_run.torsional_stick_fraction()),
+    log("controller synthesis (Section V): Theorem 1 LMI, spectral state feedback, observer")
+    budget = {"max_evaluations": 600} if quick else {}
+    lmi = design_state_feedback(params, "lmi")
+    log(f"  LMI: alpha* = {lmi.certificate.alpha:.4f}, alpha(F) = {lmi.spectral_abscissa:.4f}, "
+        f"certificate max eigenvalue {lmi.certificate.max_eigenvalue:.2e} ({lmi.seconds:.1f} s)")
+    spectral = design_state_feedback(params, "spectral", **budget)
+    log(f"  spectral F: alpha(F) = {spectral.spectral_abscissa:.4f} (paper -1.3029) ({spectral.seconds:.1f} s)")
+    output = design_output_feedback(params, state_feedback_options={"starts": [spectral.F]}, **budget)
+    log(f"  observer G: beta(G) = {output.beta:.4f} (paper -3.2955) ({output.optimizer.seconds:.1f} s)")
+    gains = paper_gains()
+    paper_alpha = spectral_abscissa(model.system.with_state_feedback(gains["F_spectral"]))
+    paper_beta = spectral_abscissa(model.system.observer_error(gains["G_spectral"]))
+
+    log("full model (12)-(15), (18): the scenarios of Figs. 3 and 8-12")
+    horizon = 50.0 if quick else 100.0
+    runs = {
+        "fig3": validate(params, None, "fig3", t_end=horizon),
+        "fig8_lmi": validate(params, lmi, "fig8", t_end=horizon),
+        "fig8_spectral": validate(params, spectral, "fig8", t_end=horizon),
+        "fig9": validate(params, lmi, "fig9", t_end=horizon),
+        "fig10": validate(params, output, "fig10", t_end=horizon),
     }
-    log(f"  first torsional stick at {fig3['first_torsional_stick']}, max bit speed {fig3['max_bit_speed']:.3f}, "
-        f"stick fraction over the last quarter {fig3['torsional_stick_fraction_last_quarter']:.3f}")
+    for name, v in runs.items():
+        log(f"  {name}: {v.status}, torsional stick fraction (last quarter) {v.torsional_stick_fraction:.3f}, "
+            f"bit-speed range {v.bit_speed_range:.4f}, eliminated: {v.stick_slip_eliminated}")
+    save("fig03", velocity_figure(runs["fig3"].simulation, "Fig. 3: open loop (R - R0 = R_ff)"),
+         "Fig. 3: open loop, full model")
+    save("fig08", velocity_figure(runs["fig8_lmi"].simulation, "Fig. 8: Theorem 1 state feedback"),
+         "Fig. 8: state feedback (LMI gain)")
+    save("fig09", velocity_figure(runs["fig9"].simulation, "Fig. 9: state feedback switched on at 25"),
+         "Fig. 9: state feedback switched on at tau = 25")
+    save("fig10", velocity_figure(runs["fig10"].simulation, "Fig. 10: observer-based output feedback"),
+         "Fig. 10: observer-based output feedback")
+    fig11, fig12 = observer_error_figures(runs["fig10"].simulation, model)
+    save("fig11", fig11, "Fig. 11: observer errors in theta, theta'")
+    save("fig12", fig12, "Fig. 12: observer errors in phi, phi'")
 
     summary = {
         "parameters": params.as_dict(),
@@ -110,7 +125,21 @@ def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None
         "open_loop_roots": _complex_list(spectrum.roots),
         "rigid_body_root": [float(rigid.real), float(rigid.imag)],
         "feedforward_torque": model.feedforward,
-        "scenarios": {"fig3": fig3},
+        "alpha_state_feedback_spectral": _pair(spectral.spectral_abscissa,
+                                               PAPER_VALUES["alpha_state_feedback_spectral"]),
+        "beta_observer": _pair(output.beta, PAPER_VALUES["beta_observer"]),
+        "paper_gains_on_this_model": {"alpha(-F_opt)": paper_alpha, "beta(G_opt)": paper_beta},
+        "designs": {
+            "lmi": {"F": lmi.F.tolist(), "alpha": lmi.spectral_abscissa, "lmi_alpha": lmi.certificate.alpha,
+                    "gain_bound": lmi.certificate.objective,
+                    "certificate_max_eigenvalue": lmi.certificate.max_eigenvalue,
+                    "certificate_verified": lmi.certificate.verify(), "domain_level": lmi.domain_level,
+                    "domain_radius": lmi.domain_radius},
+            "spectral_state_feedback": {"F": spectral.F.tolist(), "alpha": spectral.spectral_abscissa},
+            "output_feedback": {"F": output.F.tolist(), "G": output.G.tolist(), "alpha": output.alpha,
+                                "beta": output.beta},
+            "scenarios": {name: v.as_dict() for name, v in runs.items()},
+        },
         "quick": bool(quick),
         "figures": figures,
         "skipped": dict(_SKIPPED),
@@ -128,7 +157,8 @@ def _report(summary: dict) -> str:
     lines = ["# stickslip-ctrl reproduce", "",
              "Default parameters: `besselink2016()`, a reconstruction of the paper's lost Table I.", "",
              "| quantity | computed | paper |", "|---|---|---|"]
-    for key in ("alpha_open_loop", "axial_period", "A", "tau_n_crit", "c"):
+    for key in ("alpha_open_loop", "alpha_state_feedback_spectral", "beta_observer", "axial_period", "A",
+                "tau_n_crit", "c"):
         entry = summary[key]
         computed = entry["computed"]
         if isinstance(computed, dict):
@@ -137,6 +167,11 @@ def _report(summary: dict) -> str:
             text = f"{computed:.6g}"
         paper = "" if entry["paper"] is None else entry["paper"]
         lines.append(f"| `{key}` | {text} | {paper} |")
+    lines += ["", "| scenario | status | torsional stick fraction (last quarter) | bit-speed range (last quarter) "
+              "| eliminated |", "|---|---|---|---|---|"]
+    for name, v in summary["designs"]["scenarios"].items():
+        lines.append(f"| {name} | {v['status']} | {v['torsional_stick_fraction']:.3f} | {v['bit_speed_range']:.4f} "
+                     f"| {v['stick_slip_eliminated']} |")
     lines.append("")
     for name, caption in summary["figures"].items():
         lines += [f"## {caption}", "", f"![{caption}]({name}.png)", ""]

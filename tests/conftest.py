@@ -33,3 +33,19 @@ def params():
 def model(params):
     """Its torsional design model, from the averaging analysis (cached)."""
     return torsional_design_model(params)
+
+
+@pytest.fixture(scope="session")
+def lmi_design(params):
+    """Theorem 1 state feedback for the default parameters."""
+    from stickslip_ctrl import design_state_feedback
+
+    return design_state_feedback(params, "lmi")
+
+
+@pytest.fixture(scope="session")
+def output_design(params):
+    """Spectral state feedback and observer for the default parameters (about a minute)."""
+    from stickslip_ctrl import design_output_feedback
+
+    return design_output_feedback(params)

@@ -23,24 +23,42 @@ def test_reproduce_requires_out(capsys):
     assert "--out" in capsys.readouterr().err
 
 
-def test_reproduce_writes_summary_that_matches_the_api(tmp_path):
-    from stickslip_ctrl.analysis import torsional_design_model
+def test_reproduce_quick_writes_everything_and_matches_the_api(tmp_path, model):
+    import numpy as np
+
     from stickslip_ctrl.dde import spectral_abscissa
-    from stickslip_ctrl.params import besselink2016
 
     out = tmp_path / "results"
     assert main(["reproduce", "--quick", "--out", str(out)]) == 0
     summary = json.loads((out / "summary.json").read_text())
-    model = torsional_design_model(besselink2016())
+    for key, paper in (("alpha_open_loop", 0.2814), ("alpha_state_feedback_spectral", -1.3029),
+                       ("beta_observer", -3.2955), ("axial_period", 11.95), ("A", None), ("tau_n_crit", None)):
+        assert set(summary[key]) == {"computed", "paper"} and summary[key]["paper"] == paper
+    # the numbers are those the package computes: re-derive some through the API
     assert summary["alpha_open_loop"]["computed"] == pytest.approx(spectral_abscissa(model.system), abs=1e-12)
-    assert summary["alpha_open_loop"]["paper"] == 0.2814
     assert summary["A"]["computed"] == model.A
-    assert summary["axial_period"]["paper"] == 11.95
-    assert summary["skipped"]  # says plainly what it did not run
+    designs = summary["designs"]
+    F = np.array(designs["lmi"]["F"])
+    assert designs["lmi"]["alpha"] == pytest.approx(spectral_abscissa(model.system.with_state_feedback(F)), abs=1e-9)
+    G = np.array(designs["output_feedback"]["G"])
+    assert summary["beta_observer"]["computed"] == pytest.approx(spectral_abscissa(model.system.observer_error(G)),
+                                                                 abs=1e-9)
+    assert set(designs["scenarios"]) == {"fig3", "fig8_lmi", "fig8_spectral", "fig9", "fig10"}
+    assert designs["scenarios"]["fig8_lmi"]["stick_slip_eliminated"] is True
+    names = {f"fig{k:02d}" for k in range(3, 13)}
+    assert set(summary["figures"]) == names
     report = (out / "report.md").read_text()
-    for name in summary["figures"]:
+    for name in names:
         assert (out / f"{name}.png").stat().st_size > 0
         assert f"({name}.png)" in report
+    assert "| fig8_lmi | ok |" in report
+
+
+def test_reproduce_failure_gives_nonzero_exit(tmp_path, capsys):
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    assert main(["reproduce", "--quick", "--out", str(blocker / "sub")]) == 1
+    assert "reproduce failed" in capsys.readouterr().err
 
 
 def test_console_script_entry_point_runs():

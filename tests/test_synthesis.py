@@ -3,19 +3,19 @@
 import numpy as np
 import pytest
 
-from stickslip_ctrl import design_output_feedback, design_state_feedback
+from stickslip_ctrl import design_state_feedback
 from stickslip_ctrl.dde import LinearDDE, characteristic_roots, spectral_abscissa
 from stickslip_ctrl.synthesis import LMIInfeasibleError, closed_loop_43, paper_gains
 
 
 @pytest.fixture(scope="module")
-def lmi(params):
-    return design_state_feedback(params, "lmi")
+def lmi(lmi_design):
+    return lmi_design
 
 
 @pytest.fixture(scope="module")
-def output_feedback(params):
-    return design_output_feedback(params)
+def output_feedback(output_design):
+    return output_design
 
 
 def test_lmi_certificate_is_verified(lmi):

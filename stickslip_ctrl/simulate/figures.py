@@ -6,7 +6,7 @@ from matplotlib.figure import Figure
 
 from .core import SimulationResult
 
-__all__ = ["velocity_figure"]
+__all__ = ["velocity_figure", "observer_error_figures"]
 
 
 def velocity_figure(result: SimulationResult, title: str, *, index: int = 0) -> Figure:
@@ -25,3 +25,25 @@ def velocity_figure(result: SimulationResult, title: str, *, index: int = 0) -> 
     axes[1].set_xlabel(r"time $\tau$")
     axes[0].set_title(title)
     return fig
+
+
+def observer_error_figures(result: SimulationResult, model, *, index: int = 0) -> tuple[Figure, Figure]:
+    """Figs. 11 and 12: observer errors ``xhat - x`` in the surface (theta, theta') and downhole (phi, phi') states."""
+    phi, phi_dot, theta, theta_dot = (getattr(result, name) if not result.batched else getattr(result, name)[index]
+                                      for name in ("phi", "phi_dot", "theta", "theta_dot"))
+    xhat = result.xhat if not result.batched else result.xhat[index]
+    error = xhat - model.state(phi, phi_dot, theta, theta_dot)
+    figures = []
+    for rows, labels, title in (((2, 3), (r"$\hat\theta - \theta$", r"$\hat{\dot\theta} - \dot\theta$"),
+                                 "Fig. 11: observer errors, surface"),
+                                ((0, 1), (r"$\hat\varphi - \varphi$", r"$\hat{\dot\varphi} - \dot\varphi$"),
+                                 "Fig. 12: observer errors, downhole")):
+        fig = Figure(figsize=(8, 5))
+        axes = fig.subplots(2, 1, sharex=True)
+        for ax, row, label in zip(axes, rows, labels):
+            ax.plot(result.t, error[row], linewidth=0.6)
+            ax.set_ylabel(label)
+        axes[1].set_xlabel(r"time $\tau$")
+        axes[0].set_title(title)
+        figures.append(fig)
+    return figures[0], figures[1]

@@ -1,0 +1,132 @@
+"""Closed-loop validation: any gain on the full nonlinear model (12)-(15), (18) (Section V's figures).
+
+``validate(params, design, scenario=...)`` simulates one of the paper's scenarios and returns
+the metrics that decide whether torsional stick-slip is gone:
+
+* ``"fig3"``: open loop (``R - R0 = R_ff``), the Fig. 3 initial conditions;
+* ``"fig8"``: state feedback from the same initial conditions;
+* ``"fig9"``: state feedback switched on at ``tau = 25``, during the open-loop stick-slip;
+* ``"fig10"``: observer-based output feedback, 10 % initial observer error in the downhole
+  variables and none in the surface ones (Figs. 11-12 are its observer errors).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .analysis import axial_limit_cycle, torsional_design_model
+from .dde import spectral_abscissa
+from .params import DrillingParameters
+from .simulate import SimulationResult, fig3_initial_conditions, observer_feedback, open_loop, simulate, state_feedback
+from .synthesis import OutputFeedbackDesign, StateFeedbackDesign
+
+__all__ = ["SCENARIOS", "ValidationResult", "validate"]
+
+#: scenario -> (controller kind, switch-on time)
+SCENARIOS = {"fig3": ("open", 0.0), "fig8": ("state", 0.0), "fig9": ("state", 25.0), "fig10": ("output", 0.0)}
+
+
+@dataclass(frozen=True)
+class ValidationResult:
+    """Metrics of one closed-loop (or open-loop) run on the full model.
+
+    Windows: ``final_window`` is the last quarter of the run. ``stick_slip_eliminated`` means the
+    run reached its end without bit bounce and spent no time in torsional stick in the final window.
+    ``bit_speed_range_after_first_stick`` is the open-loop reference: the bit-speed range from the
+    first torsional stick to the end. ``time_scale_ratio`` is the axial limit-cycle frequency over
+    the closed-loop torsional decay rate ``-alpha`` of (44) (large: the time scales stay separated,
+    Remark 2). ``observer_error_envelope``: the largest ``|xhat - x|`` per state over the final window.
+    """
+
+    scenario: str
+    status: str
+    t_end: float
+    final_window: tuple[float, float]
+    torsional_stick_fraction: float
+    bit_speed_range: float
+    bit_speed_range_after_first_stick: float
+    first_torsional_stick: float | None
+    axial_amplitude: float
+    peak_controller_torque: float
+    time_scale_ratio: float | None
+    observer_error_envelope: np.ndarray | None
+    bit_bounce: float | None
+    stick_slip_eliminated: bool
+    simulation: SimulationResult = field(repr=False)
+
+    def as_dict(self) -> dict:
+        """JSON-ready metrics."""
+        return {
+            "status": self.status, "t_end": self.t_end, "final_window": list(self.final_window),
+            "torsional_stick_fraction": self.torsional_stick_fraction,
+            "bit_speed_range": self.bit_speed_range,
+            "bit_speed_range_after_first_stick": self.bit_speed_range_after_first_stick,
+            "first_torsional_stick": self.first_torsional_stick,
+            "axial_amplitude": self.axial_amplitude,
+            "peak_controller_torque": self.peak_controller_torque,
+            "time_scale_ratio": self.time_scale_ratio,
+            "observer_error_envelope": (None if self.observer_error_envelope is None
+                                        else [float(v) for v in self.observer_error_envelope]),
+            "bit_bounce": self.bit_bounce,
+            "stick_slip_eliminated": self.stick_slip_eliminated,
+        }
+
+
+def validate(params: DrillingParameters, design=None, scenario: str = "fig8", *, t_end: float = 100.0,
+             switch_on: float | None = None, output_step: float = 0.01) -> ValidationResult:
+    """Run ``design`` (``None`` for the open loop) in ``scenario`` on the full model and measure it."""
+    if scenario not in SCENARIOS:
+        raise ValueError(f"scenario must be one of {sorted(SCENARIOS)}, got {scenario!r}")
+    kind, default_on = SCENARIOS[scenario]
+    on = default_on if switch_on is None else float(switch_on)
+    model = torsional_design_model(params)
+    if kind == "open":
+        controller, F = open_loop(model), None
+    elif kind == "state":
+        if not isinstance(design, (StateFeedbackDesign, OutputFeedbackDesign)):
+            raise TypeError(f"scenario {scenario!r} needs a StateFeedbackDesign (or an OutputFeedbackDesign's F), "
+                            f"got {type(design).__name__}")
+        F = design.F
+        controller = state_feedback(model, F, switch_on=on)
+    else:
+        if not isinstance(design, OutputFeedbackDesign):
+            raise TypeError(f"scenario {scenario!r} needs an OutputFeedbackDesign, got {type(design).__name__}")
+        F = design.F
+        controller = observer_feedback(model, design.F, design.G, switch_on=on)
+    if not (math.isfinite(t_end) and t_end > max(on, 0.0)):
+        raise ValueError(f"t_end must be finite and after the switch-on time {on}, got {t_end!r}")
+    run = simulate(params, t_end=t_end, controller=controller, initial=fig3_initial_conditions(params, model),
+                   output_step=output_step)
+    window = (0.75 * t_end, t_end)
+    events = run.events[0]
+    first_stick = float(events.torsional_stick[0, 0]) if len(events.torsional_stick) else None
+    speed = run.phi_dot + params.omega0
+    mask_final = (run.t >= window[0]) & (run.t <= window[1])
+    after = run.t >= (first_stick if first_stick is not None else window[0])
+    range_after = float(np.nanmax(speed[after]) - np.nanmin(speed[after]))
+    feedback_torque = np.abs(run.torque - model.feedforward)
+    peak = float(np.nanmax(feedback_torque)) if kind != "open" else 0.0
+    ratio = None
+    if F is not None:
+        cycle = axial_limit_cycle(params.eta_bar ** 2, params.gamma_bar, params.tau_n0_bar)
+        axial_frequency = 2.0 * math.pi / (cycle.period / params.sqrt_npsi)
+        decay = -spectral_abscissa(model.system.with_state_feedback(F))
+        ratio = axial_frequency / decay if decay > 0 else None
+    envelope = None
+    if kind == "output":
+        x = model.state(run.phi, run.phi_dot, run.theta, run.theta_dot)
+        envelope = np.nanmax(np.abs(run.xhat - x)[:, mask_final], axis=1)
+    stick_fraction = float(run.torsional_stick_fraction(window))
+    ok = run.status[0] == "ok"
+    return ValidationResult(
+        scenario=scenario, status=run.status[0], t_end=float(t_end), final_window=window,
+        torsional_stick_fraction=stick_fraction, bit_speed_range=float(run.bit_speed_range(window)),
+        bit_speed_range_after_first_stick=range_after, first_torsional_stick=first_stick,
+        axial_amplitude=float(np.nanmax(run.u_dot[mask_final]) - np.nanmin(run.u_dot[mask_final])),
+        peak_controller_torque=peak, time_scale_ratio=ratio, observer_error_envelope=envelope,
+        bit_bounce=events.bit_bounce, stick_slip_eliminated=bool(ok and stick_fraction == 0.0
+                                                                  and events.bit_bounce is None),
+        simulation=run)

@@ -1,0 +1,86 @@
+"""Closed-loop validation on the full nonlinear model (the paper's Figs. 3 and 8-12)."""
+
+import numpy as np
+import pytest
+
+from stickslip_ctrl.simulate import InitialConditions, observer_feedback, simulate
+from stickslip_ctrl.validation import validate
+
+
+@pytest.fixture(scope="module")
+def open_loop_run(params):
+    return validate(params, None, "fig3")
+
+
+def test_open_loop_shows_torsional_stick_slip(open_loop_run):
+    assert open_loop_run.status == "ok"
+    assert open_loop_run.first_torsional_stick is not None
+    assert open_loop_run.torsional_stick_fraction > 0
+    assert open_loop_run.bit_speed_range_after_first_stick > 5.0  # the bit stops and spins up again
+    assert not open_loop_run.stick_slip_eliminated
+
+
+@pytest.mark.parametrize("which", ["lmi", "spectral", "output"])
+def test_designs_eliminate_torsional_stick_slip(which, params, lmi_design, output_design, open_loop_run):
+    if which == "lmi":
+        v = validate(params, lmi_design, "fig8")
+    elif which == "spectral":
+        v = validate(params, output_design.state_feedback, "fig8")
+    else:
+        v = validate(params, output_design, "fig10")
+    assert v.status == "ok" and v.bit_bounce is None
+    assert v.torsional_stick_fraction == 0.0
+    assert v.stick_slip_eliminated
+    # at least 10x smaller than the open loop's bit-speed range once its stick-slip has begun
+    # (the open loop ends stalled, so its own final-window range is no reference)
+    assert v.bit_speed_range * 10 <= open_loop_run.bit_speed_range_after_first_stick
+    assert v.time_scale_ratio > 1  # the closed loop stays slower than the axial limit cycle (Remark 2)
+
+
+def test_switching_on_during_stick_slip_removes_it(params, lmi_design):
+    v = validate(params, lmi_design, "fig9")
+    assert v.first_torsional_stick is not None and v.first_torsional_stick < 25.0  # stick-slip was running
+    assert v.stick_slip_eliminated
+    assert v.simulation.events[0].controller_on == pytest.approx(25.0)
+
+
+def test_observer_errors_settle_into_the_band_of_the_unmodelled_torque(params, model, output_design):
+    # The observer (42) uses the averaged design model; the full model's bit torque differs from it by
+    # d(t) (the axial vibrations and the delay variation). Then e = xhat - x obeys
+    # e' = (A0 - G C) e + A1 e(t - tau) - e2 d(t): once the initial error has decayed (at rate |beta|),
+    # each |e_i| is at most about ||T_i||_inf sup|d|, T_i the transfer from d to e_i.
+    v = validate(params, output_design, "fig10")
+    run = v.simulation
+    A1, tau = model.system.delays[0]
+    x1 = run.phi - model.twist_offset
+    delayed = np.interp(run.t - tau, run.t, x1, left=x1[0])
+    d = (-(run.phi - run.theta) - run.torque_on_bit) - (-(1 + model.c) * x1 + run.theta + model.c * delayed)
+    final = run.t >= v.final_window[0]
+    A = model.system.A0 - output_design.G @ model.system.C
+    omegas = np.linspace(0.0, 300.0, 6001)
+    gains = np.array([np.abs(np.linalg.solve(1j * w * np.eye(4) - A - A1 * np.exp(-1j * w * tau), [0, 1, 0, 0.0]))
+                      for w in omegas]).max(axis=0)
+    band = gains * np.max(np.abs(d[final]))
+    assert np.all(v.observer_error_envelope <= band)
+    assert np.all(v.observer_error_envelope > 0)  # the axial vibrations do keep exciting it
+
+
+def test_observer_errors_vanish_without_axial_vibrations(params, model, output_design):
+    # On the averaged model (30)-(31), with no axial vibrations, the error tends to zero at rate |beta|.
+    init = InitialConditions.constant(u=0.0, phi=model.twist_offset, u_dot0=0.0, phi_dot0=-1.0,
+                                      length=4 * params.tau_n0)
+    ctrl = observer_feedback(model, output_design.F, output_design.G)
+    run = simulate(params, t_end=20.0, controller=ctrl, initial=init, model="averaged")
+    assert run.status == ("ok",)
+    x = model.state(run.phi, run.phi_dot, run.theta, run.theta_dot)
+    error = np.abs(run.xhat - x)[:, run.t >= 15.0]
+    assert error.max() < 1e-6
+
+
+def test_bad_scenarios(params, lmi_design):
+    with pytest.raises(ValueError, match="scenario"):
+        validate(params, lmi_design, "fig99")
+    with pytest.raises(TypeError, match="OutputFeedbackDesign"):
+        validate(params, lmi_design, "fig10")
+    with pytest.raises(TypeError, match="StateFeedbackDesign"):
+        validate(params, None, "fig8")
