@@ -150,3 +150,26 @@ def test_averaged_model_matches_method_of_steps_reference(params, model):
     assert np.max(np.abs(ours.phi - ref[:, 0])) < 1e-6
     assert np.max(np.abs(ours.phi_dot - ref[:, 1])) < 1e-6
     assert np.max(np.abs(ours.theta_dot - ref[:, 3])) < 1e-6
+
+
+def test_axial_model_limit_cycle_period_and_convergence(params):
+    # The fast axial model (19) with a constant delay: the default parameters have etab^2 = 0.1,
+    # gammab = 0.05, taub_n0 = 10, the case of Fig. 5 (period 11.95 in the paper). Reference: the
+    # independent event-driven integrator of stickslip_ctrl.analysis.axial at a fine step.
+    from stickslip_ctrl.analysis import axial_limit_cycle
+
+    reference = axial_limit_cycle(0.1, 0.05, 10.0, step=0.005).period
+    init = InitialConditions.constant(u=0.0, phi=0.0, u_dot0=-0.5 * params.v0, phi_dot0=0.0, length=2 * params.tau_n0)
+    errors = []
+    for fast_step in (0.16, 0.08, 0.04):
+        run = simulate(params, t_end=60.0, controller=OpenLoop(0.0), initial=init, model="axial",
+                       step=fast_step / params.sqrt_npsi)
+        onsets = run.events[0].axial_stick[:, 0]
+        periods = np.diff(onsets)[-10:] * params.sqrt_npsi  # in fast time
+        assert np.ptp(periods) < 1e-9  # converged onto the limit cycle
+        assert periods.mean() == pytest.approx(11.95, rel=5e-3)
+        errors.append(abs(periods.mean() - reference))
+    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    print("axial period errors", errors, "observed orders", orders)
+    assert errors[-1] < 1e-7
+    assert orders[0] > 2.5

@@ -11,7 +11,8 @@ each with its own parameters, controller and initial history (``numba.prange``).
 Array layouts (all float64):
 
 * ``par``: n, psi, eta, gamma, lam, beta, rho, omega0, v0, tau_n0, model (0 full (12)-(15),
-  1 averaged torsional (30)-(31)), A, tau_crit
+  1 averaged torsional (30)-(31), 2 axial (12) alone at the nominal bit speed: the constant delay
+  of the fast axial model (19)), A, tau_crit
 * ``ctrl``: kind (0 open loop, 1 state feedback, 2 observer-based), R_ff, twist offset, switch-on
   time, F[4], G[4x2 row-major], observer A0[4x4], A1[4x4], B[4], observer delay
 * state ``y``: u, u', phi, phi', theta, theta', xhat[4]
@@ -161,6 +162,9 @@ def _rhs(t, y, ax, to, dd_stuck, par, ctrl, T, V, DL, DR, count, cursor, tau_gue
         dy[1] = udd
         dy[2] = phd
         dy[3] = -(ph - th) - bit_torque
+        if par[10] == 2.0:  # torsion frozen at the nominal speed: tau_n = tau_n0 exactly
+            dy[2] = 0.0
+            dy[3] = 0.0
     dy[4] = thd
     dy[5] = ((ph - th) + r_pert) / rho
 

@@ -271,10 +271,12 @@ def simulate(params, *, t_end: float, controller=None, initial=None, step: float
     max_events : capacity of the event log per trajectory (default from ``t_end``).
     model : ``"full"`` (12)-(15), (18) with the stick rules, or ``"averaged"``: the averaged
         torsional dynamics (30)-(31) with the state-dependent delay (15) and no switching (the axial
-        state is not integrated; the run stops if the bit reaches zero speed).
+        state is not integrated; the run stops if the bit reaches zero speed), or ``"axial"``: (12)
+        with (18) alone, the bit turning at exactly the nominal speed, so that the delay is the
+        constant ``tau_n0`` of the fast axial model (19) (set ``phi_dot0 = 0``).
     """
-    if model not in ("full", "averaged"):
-        raise ValueError(f"model must be 'full' or 'averaged', got {model!r}")
+    if model not in ("full", "averaged", "axial"):
+        raise ValueError(f"model must be 'full', 'averaged' or 'axial', got {model!r}")
     batched = not isinstance(params, DrillingParameters)
     plist = [params] if not batched else list(params)
     if not plist:
@@ -342,6 +344,10 @@ def simulate(params, *, t_end: float, controller=None, initial=None, step: float
         if model == "averaged":
             design = torsional_design_model(p)
             PAR[b, 10:] = [1.0, design.A, design.tau_crit]
+        elif model == "axial":
+            if init.phi_dot0 != 0.0:
+                raise ValueError("model='axial' freezes the bit at the nominal speed: phi_dot0 must be 0")
+            PAR[b, 10] = 2.0
         CTRL[b] = ctrl.pack()
 
     n_out = int(math.floor(t_end / output_step + 1e-9)) + 1
