@@ -20,6 +20,18 @@ def _parser() -> argparse.ArgumentParser:
                                           "summary.json (and what else is available) into --out.")
     rep.add_argument("--out", required=True, help="output folder (created if missing)")
     rep.add_argument("--quick", action="store_true", help="a smaller, faster run")
+    sw = commands.add_parser("sweep", help="robustness of designs across parameters (resumable)",
+                             description="Evaluate designs over a parameter grid on the full model; writes "
+                                         "Parquet chunks, table.csv, robustness.csv and map.png into --out.")
+    sw.add_argument("--design", action="append", choices=["open", "lmi", "spectral", "output"], required=True,
+                    help="a design to evaluate (repeatable)")
+    sw.add_argument("--grid", action="append", required=True, metavar="FIELD=START:STOP:COUNT",
+                    help="a grid axis over a DrillingParameters field (repeatable)")
+    sw.add_argument("--out", required=True, help="output folder (an existing one resumes its sweep)")
+    sw.add_argument("--t-end", type=float, default=60.0, help="simulated time per sample (default 60)")
+    sw.add_argument("--backend", choices=["embedded", "dask"], default="embedded")
+    sw.add_argument("--address", default=None, help="Dask scheduler address (default: a LocalCluster)")
+    sw.add_argument("--workers", type=int, default=None, help="worker processes (default: CPU count)")
     return parser
 
 
@@ -38,8 +50,45 @@ def main(argv: list[str] | None = None) -> int:
             print(f"stickslip-ctrl reproduce failed: {type(exc).__name__}: {exc}", file=sys.stderr)
             return 1
         return 0
+    if args.command == "sweep":
+        try:
+            _sweep(args)
+        except Exception as exc:
+            print(f"stickslip-ctrl sweep failed: {type(exc).__name__}: {exc}", file=sys.stderr)
+            return 1
+        return 0
     parser.error(f"unknown command {args.command!r}")
     return 2
+
+
+def _sweep(args) -> None:
+    from pathlib import Path
+
+    from .params import besselink2016
+    from .robustness import parse_grid, sweep
+    from .synthesis import design_output_feedback, design_state_feedback
+
+    grid = dict(parse_grid(text) for text in args.grid)  # parse (and fail) before designing
+    params = besselink2016()
+    designs = {}
+    for name in dict.fromkeys(args.design):
+        print(f"designing {name} ...", flush=True)
+        if name == "open":
+            designs[name] = None
+        elif name in ("lmi", "spectral"):
+            designs[name] = design_state_feedback(params, name)
+        else:
+            designs[name] = design_output_feedback(params)
+    result = sweep(designs, params=params, grid=grid, t_end=args.t_end, out=args.out, backend=args.backend,
+                   address=args.address, workers=args.workers)
+    out = Path(args.out)
+    result.table.to_csv(out / "table.csv", index=False)
+    summary = result.robustness()
+    summary.to_csv(out / "robustness.csv")
+    print(summary.to_string())
+    if len(result.fields) >= 2:
+        result.map_figure(result.fields[0], result.fields[1]).savefig(out / "map.png", dpi=100, bbox_inches="tight")
+    print(f"wrote {out / 'table.csv'}, {out / 'robustness.csv'}" + (", map.png" if len(result.fields) >= 2 else ""))
 
 
 if __name__ == "__main__":

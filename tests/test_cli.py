@@ -64,3 +64,18 @@ def test_reproduce_failure_gives_nonzero_exit(tmp_path, capsys):
 def test_console_script_entry_point_runs():
     result = subprocess.run([sys.executable, "-m", "stickslip_ctrl.cli", "--help"], capture_output=True, text=True)
     assert result.returncode == 0 and "stickslip-ctrl" in result.stdout
+
+
+def test_sweep_command_writes_its_tables(tmp_path):
+    out = tmp_path / "sweep"
+    code = main(["sweep", "--design", "open", "--grid", "omega0=5:7:2", "--grid", "v0=5.408", "--out", str(out),
+                 "--t-end", "10", "--workers", "1"])
+    assert code == 0
+    assert (out / "table.csv").exists() and (out / "robustness.csv").exists() and (out / "map.png").exists()
+    assert len(list(out.glob("chunk-*.parquet"))) >= 1
+
+
+def test_sweep_command_rejects_a_bad_grid_before_designing(tmp_path, capsys):
+    code = main(["sweep", "--design", "open", "--grid", "omega=1:2:3", "--out", str(tmp_path / "s")])
+    assert code == 1
+    assert "unknown or fixed parameter field 'omega'" in capsys.readouterr().err
