@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 
@@ -75,6 +76,12 @@ class ValidationResult:
         }
 
 
+@lru_cache(maxsize=64)
+def _axial_period(eta_bar2: float, gamma_bar: float, tau_bar_n: float) -> float:
+    """Fast-time period of the axial limit cycle (cached: validations of one design point share it)."""
+    return axial_limit_cycle(eta_bar2, gamma_bar, tau_bar_n).period
+
+
 def validate(params: DrillingParameters, design=None, scenario: str = "fig8", *, t_end: float = 100.0,
              switch_on: float | None = None, output_step: float = 0.01) -> ValidationResult:
     """Run ``design`` (``None`` for the open loop) in ``scenario`` on the full model and measure it."""
@@ -111,8 +118,8 @@ def validate(params: DrillingParameters, design=None, scenario: str = "fig8", *,
     peak = float(np.nanmax(feedback_torque)) if kind != "open" else 0.0
     ratio = None
     if F is not None:
-        cycle = axial_limit_cycle(params.eta_bar ** 2, params.gamma_bar, params.tau_n0_bar)
-        axial_frequency = 2.0 * math.pi / (cycle.period / params.sqrt_npsi)
+        period = _axial_period(params.eta_bar ** 2, params.gamma_bar, params.tau_n0_bar)
+        axial_frequency = 2.0 * math.pi / (period / params.sqrt_npsi)
         decay = -spectral_abscissa(model.system.with_state_feedback(F))
         ratio = axial_frequency / decay if decay > 0 else None
     envelope = None

@@ -11,7 +11,6 @@ Generic: nothing here knows about drilling.
 from __future__ import annotations
 
 import numba as nb
-import numpy as np
 
 
 @nb.njit(cache=True, inline="always")
@@ -65,10 +64,3 @@ def compact(T, V, DL, DR, count, keep_from):
             DL[i, c] = DL[i + keep_from, c]
             DR[i, c] = DR[i + keep_from, c]
     return n
-
-
-def hermite_reference(T, V, DL, DR, s):
-    """Plain-numpy evaluation of every column at ``s`` (for tests of the compiled reader)."""
-    T = np.asarray(T)
-    i = int(np.clip(np.searchsorted(T, s, side="right") - 1, 0, len(T) - 2))
-    return np.array([hermite_value.py_func(T, V, DL, DR, i, c, s) for c in range(V.shape[1])])

@@ -10,7 +10,23 @@ from __future__ import annotations
 
 from bisect import bisect_right
 
-__all__ = ["HermiteHistory"]
+import numpy as np
+
+__all__ = ["HermiteHistory", "hermite_interpolate"]
+
+
+def hermite_interpolate(t, x, dx, at) -> tuple[np.ndarray, np.ndarray]:
+    """Piecewise-cubic Hermite value and slope at the points ``at`` from samples ``(t, x, x')``."""
+    t, x, dx, at = (np.asarray(a, dtype=float) for a in (t, x, dx, at))
+    i = np.clip(np.searchsorted(t, at, side="right") - 1, 0, t.size - 2)
+    h = t[i + 1] - t[i]
+    r = (at - t[i]) / h
+    r2, r3 = r * r, r * r * r
+    value = ((2 * r3 - 3 * r2 + 1) * x[i] + (r3 - 2 * r2 + r) * h * dx[i] + (-2 * r3 + 3 * r2) * x[i + 1]
+             + (r3 - r2) * h * dx[i + 1])
+    slope = ((6 * r2 - 6 * r) * x[i] / h + (3 * r2 - 4 * r + 1) * dx[i] + (-6 * r2 + 6 * r) * x[i + 1] / h
+             + (3 * r2 - 2 * r) * dx[i + 1])
+    return value, slope
 
 
 class HermiteHistory:

@@ -27,6 +27,7 @@ import numpy as np
 
 from .._validation import check_real
 from ..analysis.torsional import TorsionalDesignModel, torsional_design_model
+from ..integrate import hermite_interpolate
 from ..params import DrillingParameters
 from . import _kernel as K
 from .controllers import ObserverFeedback, OpenLoop, StateFeedback, open_loop
@@ -382,18 +383,6 @@ def _resample(init: InitialConditions, m: int):
     if t.size == m:
         return t, init.u, init.u_dot, init.phi, init.phi_dot
     grid = np.linspace(t[0], 0.0, m)
-    idx = np.clip(np.searchsorted(t, grid, side="right") - 1, 0, t.size - 2)
-    h = t[idx + 1] - t[idx]
-    r = (grid - t[idx]) / h
-
-    def herm(x, dx):
-        r2, r3 = r * r, r * r * r
-        value = ((2 * r3 - 3 * r2 + 1) * x[idx] + (r3 - 2 * r2 + r) * h * dx[idx]
-                 + (-2 * r3 + 3 * r2) * x[idx + 1] + (r3 - r2) * h * dx[idx + 1])
-        slope = ((6 * r2 - 6 * r) * x[idx] / h + (3 * r2 - 4 * r + 1) * dx[idx]
-                 + (-6 * r2 + 6 * r) * x[idx + 1] / h + (3 * r2 - 2 * r) * dx[idx + 1])
-        return value, slope
-
-    u, ud = herm(init.u, init.u_dot)
-    ph, phd = herm(init.phi, init.phi_dot)
+    u, ud = hermite_interpolate(t, init.u, init.u_dot, grid)
+    ph, phd = hermite_interpolate(t, init.phi, init.phi_dot, grid)
     return grid, u, ud, ph, phd
