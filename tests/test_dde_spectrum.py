@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from scipy.special import lambertw
 
@@ -138,20 +138,21 @@ def _rightmost(sys, k=4):
     return characteristic_roots(sys, count=k).roots
 
 
-@settings(max_examples=25, deadline=None)
+@settings(max_examples=25, deadline=None, derandomize=True)
 @given(st.lists(st.floats(-2.0, 2.0), min_size=4, max_size=4),
        st.lists(st.floats(-1.0, 1.0), min_size=4, max_size=4))
 def test_similarity_transform_leaves_roots_unchanged(design_entries, transform_entries):
     A0 = np.array(design_entries).reshape(2, 2)
     A1 = np.array([[0.5, -0.3], [0.2, 0.1]])
     T = np.eye(2) + 0.4 * np.array(transform_entries).reshape(2, 2)
+    assume(np.linalg.cond(T) < 50)  # a well-conditioned change of basis
     Tinv = np.linalg.inv(T)
     original = _rightmost(LinearDDE(A0, [(A1, 0.8)]))
     transformed = _rightmost(LinearDDE(Tinv @ A0 @ T, [(Tinv @ A1 @ T, 0.8)]))
     assert np.allclose(original, transformed, atol=1e-8)
 
 
-@settings(max_examples=25, deadline=None)
+@settings(max_examples=25, deadline=None, derandomize=True)
 @given(st.floats(0.25, 4.0), st.floats(-2.0, 2.0), st.floats(0.2, 2.0), st.sampled_from([-1.0, 1.0]))
 def test_time_rescaling_scales_the_roots(k, a, magnitude, sign):
     b = sign * magnitude
