@@ -98,6 +98,8 @@ def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None
         "fig8_spectral": validate(params, spectral, "fig8", t_end=horizon),
         "fig9": validate(params, lmi, "fig9", t_end=horizon),
         "fig10": validate(params, output, "fig10", t_end=horizon),
+        # the other reading of the paper's open loop: the nominal torque R0, no feedforward
+        "fig3_nominal_torque": validate(params, None, "fig3", t_end=horizon, open_loop_torque="nominal"),
     }
     for name, v in runs.items():
         log(f"  {name}: {v.status}, torsional stick fraction (last quarter) {v.torsional_stick_fraction:.3f}, "

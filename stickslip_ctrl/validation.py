@@ -21,7 +21,15 @@ import numpy as np
 from .analysis import axial_limit_cycle, torsional_design_model
 from .dde import spectral_abscissa
 from .params import DrillingParameters
-from .simulate import SimulationResult, fig3_initial_conditions, observer_feedback, open_loop, simulate, state_feedback
+from .simulate import (
+    OpenLoop,
+    SimulationResult,
+    fig3_initial_conditions,
+    observer_feedback,
+    open_loop,
+    simulate,
+    state_feedback,
+)
 from .synthesis import OutputFeedbackDesign, StateFeedbackDesign
 
 __all__ = ["SCENARIOS", "ValidationResult", "validate"]
@@ -83,15 +91,23 @@ def _axial_period(eta_bar2: float, gamma_bar: float, tau_bar_n: float) -> float:
 
 
 def validate(params: DrillingParameters, design=None, scenario: str = "fig8", *, t_end: float = 100.0,
-             switch_on: float | None = None, output_step: float = 0.01) -> ValidationResult:
-    """Run ``design`` (``None`` for the open loop) in ``scenario`` on the full model and measure it."""
+             switch_on: float | None = None, output_step: float = 0.01,
+             open_loop_torque: str = "feedforward") -> ValidationResult:
+    """Run ``design`` (``None`` for the open loop) in ``scenario`` on the full model and measure it.
+
+    ``open_loop_torque`` (scenario ``"fig3"``): ``"feedforward"``, ``R - R0 = R_ff`` (the package's
+    reading of the paper's open loop), or ``"nominal"``, ``R = R0``.
+    """
+    if open_loop_torque not in ("feedforward", "nominal"):
+        raise ValueError(f"open_loop_torque must be 'feedforward' or 'nominal', got {open_loop_torque!r}")
     if scenario not in SCENARIOS:
         raise ValueError(f"scenario must be one of {sorted(SCENARIOS)}, got {scenario!r}")
     kind, default_on = SCENARIOS[scenario]
     on = default_on if switch_on is None else float(switch_on)
     model = torsional_design_model(params)
     if kind == "open":
-        controller, F = open_loop(model), None
+        controller = open_loop(model) if open_loop_torque == "feedforward" else OpenLoop(0.0)
+        F = None
     elif kind == "state":
         if not isinstance(design, (StateFeedbackDesign, OutputFeedbackDesign)):
             raise TypeError(f"scenario {scenario!r} needs a StateFeedbackDesign (or an OutputFeedbackDesign's F), "

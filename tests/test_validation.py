@@ -77,7 +77,17 @@ def test_observer_errors_vanish_without_axial_vibrations(params, model, output_d
     assert error.max() < 1e-6
 
 
+def test_nominal_torque_open_loop_recurs(params):
+    # The other reading, R = R0 (no feedforward): recurring stick-slip over the last quarter.
+    v = validate(params, None, "fig3", open_loop_torque="nominal")
+    assert v.status == "ok" and v.bit_bounce is None
+    assert 0.0 < v.torsional_stick_fraction < 1.0
+    assert v.bit_speed_range > 1.5 * params.omega0
+
+
 def test_bad_scenarios(params, lmi_design):
+    with pytest.raises(ValueError, match="open_loop_torque"):
+        validate(params, None, "fig3", open_loop_torque="zero")
     with pytest.raises(ValueError, match="scenario"):
         validate(params, lmi_design, "fig99")
     with pytest.raises(TypeError, match="OutputFeedbackDesign"):
