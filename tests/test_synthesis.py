@@ -104,3 +104,13 @@ def test_unknown_options_are_rejected(params):
 def test_bad_alpha_range(params):
     with pytest.raises(ValueError, match="alpha_range"):
         design_state_feedback(params, "lmi", alpha_range=(2.0, 1.0))
+
+
+def test_spectral_search_stays_within_the_gain_limit(model):
+    from stickslip_ctrl.synthesis.spectral import minimize_feedback_abscissa
+
+    design = minimize_feedback_abscissa(model.system, starts=[np.zeros((1, 4))], gain_limit=50.0, max_evaluations=200)
+    assert np.linalg.norm(design.gain) <= 50.0
+    assert design.abscissa < spectral_abscissa(model.system)  # it still improves on the open loop
+    with pytest.raises(ValueError, match="gain_limit"):
+        minimize_feedback_abscissa(model.system, starts=[np.full((1, 4), 100.0)], gain_limit=50.0)

@@ -29,7 +29,7 @@ __all__ = [
 ]
 
 _LMI_OPTIONS = {"alpha_range", "grid", "golden_iterations"}
-_SPECTRAL_OPTIONS = {"starts", "n_starts", "start_scale", "seed", "tol", "time_limit", "max_evaluations",
+_SPECTRAL_OPTIONS = {"starts", "n_starts", "start_scale", "seed", "tol", "time_limit", "max_evaluations", "gain_limit",
                      "start_from_lmi",
                      "bfgs_max_iter", "radii", "samples", "stationarity_tol", "sampling_max_iter"}
 

@@ -33,8 +33,10 @@ class SpectralDesign:
     seconds: float
 
 
-def _objective(evaluate, shape, tol):
+def _objective(evaluate, shape, tol, gain_limit):
     def f(z):
+        if float(np.linalg.norm(z)) > gain_limit:
+            return math.inf, np.zeros(z.size)  # outside the admissible gains: the line searches back off
         try:
             result = evaluate(z.reshape(shape), tol)
         except SpectrumConvergenceError:
@@ -43,9 +45,15 @@ def _objective(evaluate, shape, tol):
     return f
 
 
-def _minimize(evaluate, shape, starts, *, seed, tol, time_limit, max_evaluations, **options) -> SpectralDesign:
+def _minimize(evaluate, shape, starts, *, seed, tol, time_limit, max_evaluations, gain_limit,
+              **options) -> SpectralDesign:
     started = time.perf_counter()
-    f = _objective(evaluate, shape, tol)
+    if not (isinstance(gain_limit, (int, float)) and gain_limit > 0):
+        raise ValueError(f"gain_limit must be a positive number, got {gain_limit!r}")
+    f = _objective(evaluate, shape, tol, float(gain_limit))
+    for k, start in enumerate(starts):
+        if np.linalg.norm(np.asarray(start, float)) > gain_limit:
+            raise ValueError(f"start {k} has norm {np.linalg.norm(start):.4g}, above gain_limit = {gain_limit:g}")
     runs = []
     for k, start in enumerate(starts):
         remaining = None if time_limit is None else max(1.0, time_limit - (time.perf_counter() - started))
@@ -66,25 +74,29 @@ def _starts(shape, given, count, scale, seed):
 
 def minimize_feedback_abscissa(sys: LinearDDE, *, starts=None, n_starts: int = 3, start_scale: float = 10.0,
                                seed: int = 0, tol: float = 1e-10, max_evaluations: int | None = 2500,
-                               time_limit: float | None = None,
+                               time_limit: float | None = None, gain_limit: float = 1e4,
                                **options) -> SpectralDesign:
-    """Minimise ``alpha(F)`` of (46) over ``F`` (shape ``(m, d)``); (48)."""
+    """Minimise ``alpha(F)`` of (46) over ``F`` (shape ``(m, d)``) with ``||F||_F <= gain_limit``; (48).
+
+    Without a bound the search can drift along flat directions to gains of 1e8 and more, where the
+    closed loop is far too fast for the averaged model (Remark 2) and its spectrum is costly to certify.
+    """
     if sys.B is None:
         raise ValueError("the design model needs an input matrix B")
     shape = (sys.B.shape[1], sys.dimension)
     return _minimize(lambda F, t: state_feedback_abscissa(sys, F, tol=t, complete=False), shape,
                      _starts(shape, starts, n_starts, start_scale, seed), seed=seed, tol=tol,
-                     time_limit=time_limit, max_evaluations=max_evaluations, **options)
+                     time_limit=time_limit, max_evaluations=max_evaluations, gain_limit=gain_limit, **options)
 
 
 def minimize_observer_abscissa(sys: LinearDDE, *, starts=None, n_starts: int = 3, start_scale: float = 10.0,
                                seed: int = 0, tol: float = 1e-10, max_evaluations: int | None = 2500,
-                               time_limit: float | None = None,
+                               time_limit: float | None = None, gain_limit: float = 1e4,
                                **options) -> SpectralDesign:
-    """Minimise ``beta(G)`` of (47) over ``G`` (shape ``(d, p)``); (49)."""
+    """Minimise ``beta(G)`` of (47) over ``G`` (shape ``(d, p)``) with ``||G||_F <= gain_limit``; (49)."""
     if sys.C is None:
         raise ValueError("the design model needs an output matrix C")
     shape = (sys.dimension, sys.C.shape[0])
     return _minimize(lambda G, t: observer_abscissa(sys, G, tol=t, complete=False), shape,
                      _starts(shape, starts, n_starts, start_scale, seed), seed=seed, tol=tol,
-                     time_limit=time_limit, max_evaluations=max_evaluations, **options)
+                     time_limit=time_limit, max_evaluations=max_evaluations, gain_limit=gain_limit, **options)
