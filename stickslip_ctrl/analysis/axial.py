@@ -177,7 +177,7 @@ class _AxialIntegrator:
         k4u, k4w = w + h * k3w, self.accel(t + h, u + h * k3u, w + h * k3w, mode)
         return u + h / 6 * (k1u + 2 * k2u + 2 * k3u + k4u), w + h / 6 * (k1w + 2 * k2w + 2 * k3w + k4w)
 
-    def mode_at_stick_velocity(self, t, u, coming_from):
+    def mode_at_stick_velocity(self, t, u):
         """Filippov: which mode follows when u~' reaches -1."""
         value = self.contact(t, u)
         if 0.0 <= value <= self.L:
@@ -203,7 +203,7 @@ def _simulate_axial(eta_bar2, gamma_bar, tau, L, step, t_end, u0, w0, on_stick=N
     t, u, w = 0.0, u0, w0
     mode = SLIP if w > -1.0 else (STICK if w == -1.0 else SLIP_UP)
     if mode == STICK:
-        mode = sim.mode_at_stick_velocity(t, u, None)
+        mode = sim.mode_at_stick_velocity(t, u)
         if mode != STICK:
             w += 1e-12 if mode == SLIP else -1e-12
     a = sim.accel(t, u, w, mode)
@@ -241,7 +241,7 @@ def _simulate_axial(eta_bar2, gamma_bar, tau, L, step, t_end, u0, w0, on_stick=N
                 if he > 0:
                     u1, _ = sim.rk4(t, u, w, a, he, mode)
                 t, u, w = te, u1, -1.0
-                new_mode = sim.mode_at_stick_velocity(t, u, mode)
+                new_mode = sim.mode_at_stick_velocity(t, u)
                 if new_mode == mode:  # grazing: keep the mode, step off the switching surface
                     w = -1.0 + (1e-14 if mode == SLIP else -1e-14)
                 a = sim.accel(t, u, w, new_mode)

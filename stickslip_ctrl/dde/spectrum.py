@@ -445,9 +445,7 @@ def _rightmost(sys: LinearDDE, tol: float, complete: bool,
                ) -> tuple[CharacteristicRoots, complex, np.ndarray, np.ndarray, complex]:
     result = characteristic_roots(sys, count=2, tol=tol, complete=complete)
     s, v, w = result.roots[0], result.right_vectors[0], result.left_vectors[0]
-    prep = _Prepared(sys)
-    _, dDelta = prep.delta(np.array([s]))
-    denominator = w.conj() @ dDelta[0] @ v
+    denominator = w.conj() @ sys.characteristic_matrix_derivative(s) @ v
     return result, s, v, w, denominator
 
 

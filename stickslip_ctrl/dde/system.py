@@ -126,3 +126,10 @@ class LinearDDE:
         for Ak, tau in self.delays:
             M = M - Ak * np.exp(-s * tau)
         return M
+
+    def characteristic_matrix_derivative(self, s: complex) -> np.ndarray:
+        """``Delta'(s) = I + sum_k tau_k A_k exp(-s tau_k)``."""
+        M = np.eye(self.dimension, dtype=complex)
+        for Ak, tau in self.delays:
+            M = M + tau * Ak * np.exp(-s * tau)
+        return M

@@ -27,6 +27,23 @@ __all__ = ["OpenLoop", "StateFeedback", "ObserverFeedback", "open_loop", "state_
 CTRL_SIZE = 53
 
 
+def _header(kind: int, feedforward: float, twist_offset: float = 0.0, switch_on: float = 0.0, F=None) -> np.ndarray:
+    """The kernel's controller array with the fields every law shares (layout in ``_kernel``)."""
+    ctrl = np.zeros(CTRL_SIZE)
+    ctrl[:4] = kind, feedforward, twist_offset, switch_on
+    if F is not None:
+        ctrl[4:8] = F[0]
+    return ctrl
+
+
+def _check_feedback_fields(law) -> None:
+    """Validate, in place, the fields state feedback and observer-based feedback share."""
+    object.__setattr__(law, "F", as_real_matrix(law.F, "F", (1, 4)))
+    object.__setattr__(law, "feedforward", check_real("feedforward", law.feedforward))
+    object.__setattr__(law, "twist_offset", check_real("twist_offset", law.twist_offset))
+    object.__setattr__(law, "switch_on", check_real("switch_on", law.switch_on, nonnegative=True))
+
+
 @dataclass(frozen=True)
 class OpenLoop:
     """``R - R0 = feedforward`` (35) (the feedforward ``R_ff``)."""
@@ -37,13 +54,7 @@ class OpenLoop:
         object.__setattr__(self, "feedforward", check_real("feedforward", self.feedforward))
 
     def pack(self) -> np.ndarray:
-        ctrl = np.zeros(CTRL_SIZE)
-        ctrl[1] = self.feedforward
-        return ctrl
-
-    @property
-    def observer_delay(self) -> float:
-        return 0.0
+        return _header(0, self.feedforward)
 
 
 @dataclass(frozen=True)
@@ -56,23 +67,10 @@ class StateFeedback:
     switch_on: float = 0.0
 
     def __post_init__(self):
-        object.__setattr__(self, "F", as_real_matrix(self.F, "F", (1, 4)))
-        object.__setattr__(self, "feedforward", check_real("feedforward", self.feedforward))
-        object.__setattr__(self, "twist_offset", check_real("twist_offset", self.twist_offset))
-        object.__setattr__(self, "switch_on", check_real("switch_on", self.switch_on, nonnegative=True))
+        _check_feedback_fields(self)
 
     def pack(self) -> np.ndarray:
-        ctrl = np.zeros(CTRL_SIZE)
-        ctrl[0] = 1
-        ctrl[1] = self.feedforward
-        ctrl[2] = self.twist_offset
-        ctrl[3] = self.switch_on
-        ctrl[4:8] = self.F[0]
-        return ctrl
-
-    @property
-    def observer_delay(self) -> float:
-        return 0.0
+        return _header(1, self.feedforward, self.twist_offset, self.switch_on, self.F)
 
 
 @dataclass(frozen=True)
@@ -94,7 +92,7 @@ class ObserverFeedback:
     observer_initial_error: float = 0.1
 
     def __post_init__(self):
-        object.__setattr__(self, "F", as_real_matrix(self.F, "F", (1, 4)))
+        _check_feedback_fields(self)
         object.__setattr__(self, "G", as_real_matrix(self.G, "G", (4, 2)))
         if not isinstance(self.observer, LinearDDE) or self.observer.dimension != 4 or len(self.observer.delays) != 1:
             raise ValueError("observer must be a 4-state LinearDDE with exactly one delay (the design model)")
@@ -102,19 +100,11 @@ class ObserverFeedback:
             raise ValueError("observer must have an input matrix B of shape (4, 1)")
         if self.observer.C is None or not np.array_equal(self.observer.C, SURFACE_OUTPUTS):
             raise ValueError("observer must measure the surface outputs C = [[0,0,1,0],[0,0,0,1]] of (38)")
-        object.__setattr__(self, "feedforward", check_real("feedforward", self.feedforward))
-        object.__setattr__(self, "twist_offset", check_real("twist_offset", self.twist_offset))
-        object.__setattr__(self, "switch_on", check_real("switch_on", self.switch_on, nonnegative=True))
         object.__setattr__(self, "observer_initial_error",
                            check_real("observer_initial_error", self.observer_initial_error))
 
     def pack(self) -> np.ndarray:
-        ctrl = np.zeros(CTRL_SIZE)
-        ctrl[0] = 2
-        ctrl[1] = self.feedforward
-        ctrl[2] = self.twist_offset
-        ctrl[3] = self.switch_on
-        ctrl[4:8] = self.F[0]
+        ctrl = _header(2, self.feedforward, self.twist_offset, self.switch_on, self.F)
         ctrl[8:16] = self.G.ravel()
         A1, tau = self.observer.delays[0]
         ctrl[16:32] = self.observer.A0.ravel()
@@ -126,9 +116,6 @@ class ObserverFeedback:
     @property
     def observer_delay(self) -> float:
         return self.observer.delays[0][1]
-
-
-Controller = OpenLoop | StateFeedback | ObserverFeedback
 
 
 def open_loop(model: TorsionalDesignModel) -> OpenLoop:

@@ -30,7 +30,7 @@ from ..analysis.torsional import TorsionalDesignModel, torsional_design_model
 from ..integrate import hermite_interpolate
 from ..params import DrillingParameters
 from . import _kernel as K
-from .controllers import ObserverFeedback, OpenLoop, StateFeedback, open_loop
+from .controllers import CTRL_SIZE, ObserverFeedback, OpenLoop, StateFeedback, open_loop
 
 __all__ = ["InitialConditions", "fig3_initial_conditions", "Events", "SimulationResult", "simulate",
            "STATUS_MESSAGES"]
@@ -315,7 +315,7 @@ def simulate(params, *, t_end: float, controller=None, initial=None, step: float
     Y0 = np.zeros((B, K.N_STATE))
     AX0 = np.zeros(B, dtype=np.int64)
     TO0 = np.zeros(B, dtype=np.int64)
-    CTRL = np.zeros((B, 53))
+    CTRL = np.zeros((B, CTRL_SIZE))
     PAR = np.zeros((B, K.N_PAR))
     for b, (p, ctrl, init) in enumerate(zip(plist, controllers, inits)):
         _history_delay(init, p)
