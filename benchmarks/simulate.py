@@ -5,6 +5,7 @@
 (c) the smooth averaged torsional case (30)-(31) against jitcdde at the same accuracy:
     throughput ratio of our batch to jitcdde                                    [>= 5x]
 (d) what the default step costs in accuracy (printed between (a) and (b))
+(e) the release rule: stick phases per torsional cycle, and events and cycle at event_tol 1e-13 vs 1e-10
 
 Run: python benchmarks/simulate.py [--quick]   (jitcdde comes with the `bench` extra)
 """
@@ -88,6 +89,16 @@ def main(quick=False):
           f"max bit speed {np.nanmax(r.phi_dot) + params.omega0:.3f} (nominal {params.omega0})")
 
     init = fig3_initial_conditions(params, model)
+    for tol in (1e-13, 1e-10):
+        run = simulate(params, t_end=300.0, event_tol=tol)
+        ev = run.events[0]
+        late = ev.torsional_stick[ev.torsional_stick[:, 0] > 60.0]
+        speed = (run.phi_dot + params.omega0)[run.t > 60.0]
+        cycles = int(np.sum((speed[:-1] < params.omega0) & (speed[1:] >= params.omega0)))
+        events = 2 * (len(ev.axial_stick) + len(ev.torsional_stick) + len(ev.lift))
+        print(f"(e) event_tol {tol:g}, tau in [0, 300]: {events} events, {len(late)} torsional stick phases in "
+              f"{cycles} cycles after tau = 60 [at most one per cycle], cycle period "
+              f"{np.mean(np.diff(late[:, 0])):.5f}, peak bit speed {np.max(speed):.4f}")
     print("    the open loop's limit cycle against the speed-loop gain k (tau in [120, 240]; k = 0 is a "
           "constant torque R_ff):")
     for k in (0.0, 50.0, RIG_SPEED_GAIN, 1000.0, 5000.0):
@@ -127,10 +138,11 @@ def main(quick=False):
         rb = simulate(batch, t_end=100.0, controller=ctrl, initial=init, output_step=0.05)
         wall = time.perf_counter() - start
         statuses = {s: rb.status.count(s) for s in set(rb.status)}
-        events = int(sum(len(ev.torsional_stick) + len(ev.axial_stick) for ev in rb.events))
+        torsional = sum(len(ev.torsional_stick) for ev in rb.events)
+        events = 2 * sum(len(ev.torsional_stick) + len(ev.axial_stick) + len(ev.lift) for ev in rb.events)
         print(f"(b) {count} trajectories, parameters +-20 %, tau in [0, 100], {label}: {wall:.2f} s wall "
-              f"[<= 60 s for 1000 on 2 cores]; {events / count:.0f} stick phases per trajectory; "
-              f"statuses {statuses}")
+              f"[<= 60 s for 1000 on 2 cores]; per trajectory {events / count:.0f} events, "
+              f"{torsional / count:.1f} torsional stick phases; statuses {statuses}")
 
     try:
         import jitcdde  # noqa: F401

@@ -28,7 +28,9 @@ def _parser() -> argparse.ArgumentParser:
     sw.add_argument("--grid", action="append", required=True, metavar="FIELD=START:STOP:COUNT",
                     help="a grid axis over a DrillingParameters field (repeatable)")
     sw.add_argument("--out", required=True, help="output folder (an existing one resumes its sweep)")
-    sw.add_argument("--t-end", type=float, default=60.0, help="simulated time per sample (default 60)")
+    sw.add_argument("--t-end", type=float, default=60.0,
+                    help="simulated time per sample (default 60; the verdict window needs at least three torsional "
+                         "periods after each design's transient, and the sweep says the minimum)")
     sw.add_argument("--backend", choices=["embedded", "dask"], default="embedded")
     sw.add_argument("--address", default=None, help="Dask scheduler address (default: a LocalCluster)")
     sw.add_argument("--workers", type=int, default=None, help="worker processes (default: CPU count)")
@@ -51,8 +53,13 @@ def main(argv: list[str] | None = None) -> int:
             return 1
         return 0
     if args.command == "sweep":
+        if args.workers is not None and args.workers < 1:
+            parser.error(f"argument --workers: must be a whole number >= 1, got {args.workers}")
         try:
             _sweep(args)
+        except KeyboardInterrupt:
+            print("interrupted; rerun the same command to resume", file=sys.stderr)
+            return 130
         except Exception as exc:
             print(f"stickslip-ctrl sweep failed: {type(exc).__name__}: {exc}", file=sys.stderr)
             return 1
@@ -65,11 +72,13 @@ def _sweep(args) -> None:
     from pathlib import Path
 
     from .params import besselink2016
-    from .robustness import parse_grid, sweep
+    from .robustness import parse_grid, plan_sweep, sweep
     from .synthesis import design_output_feedback, design_state_feedback
 
-    grid = dict(parse_grid(text) for text in args.grid)  # parse (and fail) before designing
+    grid = dict(parse_grid(text) for text in args.grid)
     params = besselink2016()
+    # the grid, the horizon and the folder are checked before any design work
+    plan_sweep(params=params, grid=grid, t_end=args.t_end, out=args.out, open_loop="open" in args.design)
     designs = {}
     for name in dict.fromkeys(args.design):
         print(f"designing {name} ...", flush=True)

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-__all__ = ["StickSlipError", "BitBounceError", "ConvergenceError"]
+__all__ = ["StickSlipError", "BitBounceError", "ConvergenceError", "NoAxialLimitCycleError"]
 
 
 class StickSlipError(RuntimeError):
@@ -27,3 +27,19 @@ class ConvergenceError(StickSlipError):
     def __init__(self, message: str, *, partial=None):
         super().__init__(message)
         self.partial = partial
+
+
+class NoAxialLimitCycleError(StickSlipError, ValueError):
+    """The axial dynamics (22) have no stick-slip limit cycle, so the averaging of Section III has nothing to average.
+
+    Raised for parameters whose axial equilibrium is stable at every delay (strong axial damping
+    ``gamma_bar`` for its ``eta_bar``): the bit does not vibrate axially at any rotation speed, the
+    averaged contact (23)-(24) and with it the design model (32)-(35) are undefined. ``gamma_bar``
+    and ``eta_bar`` are the values concerned. (A ``ValueError`` too: it is the parameters that
+    fall outside the analysis.)
+    """
+
+    def __init__(self, message: str, *, gamma_bar: float, eta_bar: float):
+        super().__init__(message)
+        self.gamma_bar = gamma_bar
+        self.eta_bar = eta_bar

@@ -4,12 +4,17 @@
 variations, a grid over named fields or seeded random samples within bounds. Per sample and
 design it records
 
-* the linear verdict: the spectral abscissa of the closed-loop design model *at that sample*
-  ((44) for state feedback, the larger of (44) and (45) for output feedback by the separation
-  principle, the open loop's for ``None``);
+* the linear verdict: the spectral abscissa of the linear model of the loop that is simulated,
+  *at that sample* (:func:`stickslip_ctrl.verdict.loop_system`): the rig's speed loop for the
+  open loop (``None``), (44) for state feedback, and for output feedback the coupled 8-state loop
+  of the sample's plant with the nominal observer (off the design point the separation principle
+  does not hold). Where the sample has no averaged model (no axial limit cycle), the abscissa is
+  NaN and ``linear_status`` says why;
 * the nonlinear verdict: the full model from the Fig. 3 initial conditions with the controller
   as built on the nominal design model (feedforward, twist offset and observer of the design
-  point), through the batched simulator: stick-slip eliminated or not, bit bounce, metrics.
+  point), through the batched simulator: stick-slip eliminated or not on the verdict window
+  (:mod:`stickslip_ctrl.verdict`, the same window for every design), bit bounce, metrics. The
+  full model needs no averaging, so those columns are filled even where the linear ones are not.
 
 Work is split into chunks of samples; each chunk is one batched simulation. The embedded
 backend runs chunks in a local process pool; ``backend="dask"`` runs the same chunks on a Dask
@@ -26,15 +31,22 @@ import json
 import math
 import multiprocessing
 import os
-from concurrent.futures import ProcessPoolExecutor
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from ._validation import check_count, check_real
 from .params import DrillingParameters, besselink2016
 
-__all__ = ["SweepSpec", "SweepResult", "sweep", "parse_grid"]
+__all__ = ["SweepSpec", "SweepPlan", "SweepResult", "sweep", "plan_sweep", "parse_grid", "DEFAULT_T_END"]
+
+#: default simulated time per sample: the verdict window (:mod:`stickslip_ctrl.verdict`) of the
+#: default open loop needs at least 36.9; 60 leaves its window [39.2, 60] after the transient
+DEFAULT_T_END = 60.0
+#: spacing of the simulated output in a sweep (the verdicts come from the events, not from it)
+SWEEP_OUTPUT_STEP = 0.05
 
 _FIELDS = tuple(f.name for f in dataclasses.fields(DrillingParameters))
 _VARIABLE = tuple(f for f in _FIELDS if f != "n")
@@ -125,13 +137,21 @@ class SweepResult:
     out: Path | None = None
     chunks_run: int = 0
     chunks_reused: int = 0
+    window: tuple[float, float] | None = None  # the verdict window every design was judged on
 
     def robustness(self):
-        """Per design: the fraction of samples where stick-slip is eliminated, and linearly stable."""
-        t = self.table
+        """Per design: the fraction of samples where stick-slip is eliminated, and where the loop is linearly stable.
+
+        ``linearly_stable`` is the fraction among the samples that have a linear verdict;
+        ``linear_unknown`` counts those that have none (``linear_status``), ``not_simulated`` those
+        the full model refused (``message``).
+        """
+        t = self.table.assign(linear_unknown=self.table["linear_stable"].isna(),
+                              not_simulated=self.table["status"] == "not simulated")
         grouped = t.groupby("design", sort=False)
         return grouped.agg(eliminated=("stick_slip_eliminated", "mean"), linearly_stable=("linear_stable", "mean"),
-                           bit_bounce=("bit_bounce", "mean"), samples=("sample", "count"))
+                           bit_bounce=("bit_bounce", "mean"), samples=("sample", "count"),
+                           linear_unknown=("linear_unknown", "sum"), not_simulated=("not_simulated", "sum"))
 
     def map_figure(self, x: str, y: str):
         """Robustness maps over two swept fields, one panel per design: stable / stick-slip / bit bounce."""
@@ -152,7 +172,7 @@ class SweepResult:
         return fig
 
 
-def _design_entries(designs: dict, nominal: DrillingParameters):
+def _design_entries(designs: dict):
     """name -> (kind, F, G) with plain arrays, for pickling to workers."""
     from .synthesis import OutputFeedbackDesign, StateFeedbackDesign
 
@@ -170,57 +190,161 @@ def _design_entries(designs: dict, nominal: DrillingParameters):
     return entries
 
 
+def _controller(kind, F, G, nominal_model):
+    from .simulate import observer_feedback, open_loop, state_feedback
+
+    if kind == "open":
+        return open_loop(nominal_model)
+    if kind == "state":
+        return state_feedback(nominal_model, F)
+    return observer_feedback(nominal_model, F, G)
+
+
+def _linear_verdict(sample, kind, F, G, nominal_model):
+    """(abscissa, status) of the simulated loop's linear model at ``sample`` (:mod:`.verdict`)."""
+    from .analysis import torsional_design_model
+    from .dde import SpectrumConvergenceError
+    from .errors import NoAxialLimitCycleError
+    from .verdict import loop_abscissa
+
+    try:
+        model = torsional_design_model(sample)
+        return loop_abscissa(model, kind, F=F, G=G, observer_model=nominal_model), "ok"
+    except NoAxialLimitCycleError:
+        return math.nan, "no axial limit cycle"
+    except SpectrumConvergenceError:
+        return math.nan, "spectrum did not converge"
+
+
+def _simulate_each(samples, controller, init, t_end):
+    """The batch in one run; if a sample is refused (``ValueError``), each sample alone, the refused
+    ones reported by their message (batch = single runs, so the others are unchanged)."""
+    from .simulate import simulate
+
+    kwargs = dict(t_end=t_end, controller=controller, initial=init, output_step=SWEEP_OUTPUT_STEP)
+    try:
+        run = simulate(samples, **kwargs)
+        return [(run, k, "") for k in range(len(samples))]
+    except ValueError:
+        pass
+    results = []
+    for p in samples:
+        try:
+            results.append((simulate([p], **kwargs), 0, ""))
+        except ValueError as exc:
+            results.append((None, 0, str(exc)))
+    return results
+
+
 def run_chunk(task: dict):
     """Evaluate one chunk of samples for every design; returns a pandas DataFrame (picklable task)."""
     import pandas as pd
 
     from .analysis import torsional_design_model
-    from .dde import spectral_abscissa
-    from .simulate import fig3_initial_conditions, observer_feedback, open_loop, simulate, state_feedback
+    from .simulate import fig3_initial_conditions
 
-    if task.get("threads"):
-        import numba
-
-        numba.set_num_threads(task["threads"])
     nominal = DrillingParameters(**task["nominal"])
     fields, rows, first = task["fields"], np.asarray(task["rows"]), task["first"]
     samples = [nominal.replace(**dict(zip(fields, row))) for row in rows]
     nominal_model = torsional_design_model(nominal)
     init = fig3_initial_conditions(nominal, nominal_model)
+    window = tuple(task["window"])
     records = []
     for name, (kind, F, G) in task["designs"].items():
-        if kind == "open":
-            controller = open_loop(nominal_model)
-        elif kind == "state":
-            controller = state_feedback(nominal_model, F)
-        else:
-            controller = observer_feedback(nominal_model, F, G)
-        run = simulate(samples, t_end=task["t_end"], controller=controller, initial=init, output_step=0.05)
-        window = (0.75 * task["t_end"], task["t_end"])
-        stick = run.torsional_stick_fraction(window)
-        speed_range = run.bit_speed_range(window)
-        for k, p in enumerate(samples):
-            model = torsional_design_model(p).system
-            if kind == "open":
-                linear = spectral_abscissa(model)
-            elif kind == "state":
-                linear = spectral_abscissa(model.with_state_feedback(F))
+        runs = _simulate_each(samples, _controller(kind, F, G, nominal_model), init, task["t_end"])
+        for k, (p, (run, b, refused)) in enumerate(zip(samples, runs)):
+            linear, linear_status = _linear_verdict(p, kind, F, G, nominal_model)
+            row = {"sample": first + k, **{f: float(v) for f, v in zip(fields, rows[k])}, "design": name,
+                   "linear_abscissa": float(linear), "linear_stable": bool(linear < 0) if linear == linear else None,
+                   "linear_status": linear_status}
+            if run is None:
+                row.update(status="not simulated", message=refused, bit_bounce=False,
+                           torsional_stick_fraction=math.nan, bit_speed_range=math.nan, stick_slip_eliminated=False)
             else:
-                linear = max(spectral_abscissa(model.with_state_feedback(F)),
-                             spectral_abscissa(model.observer_error(G)))
-            ok = run.status[k] == "ok"
-            bounce = run.events[k].bit_bounce is not None
-            records.append({"sample": first + k, **{f: float(v) for f, v in zip(fields, rows[k])}, "design": name,
-                            "linear_abscissa": float(linear), "linear_stable": bool(linear < 0),
-                            "status": run.status[k], "bit_bounce": bool(bounce),
-                            "torsional_stick_fraction": float(stick[k]),
-                            "bit_speed_range": float(speed_range[k]) if ok else math.nan,
-                            "stick_slip_eliminated": bool(ok and stick[k] == 0.0 and not bounce)})
-    return pd.DataFrame.from_records(records)
+                ok = run.status[b] == "ok"
+                bounce = run.events[b].bit_bounce is not None
+                reached = run.stop_time[b] >= window[0]
+                stick = float(run.torsional_stick_fraction(window)[b]) if reached else math.nan
+                row.update(status=run.status[b], message="", bit_bounce=bool(bounce), torsional_stick_fraction=stick,
+                           bit_speed_range=float(run.bit_speed_range(window)[b]) if ok else math.nan,
+                           stick_slip_eliminated=bool(ok and stick == 0.0 and not bounce))
+            records.append(row)
+    frame = pd.DataFrame.from_records(records)
+    frame["linear_stable"] = frame["linear_stable"].astype("boolean")  # NA where no linear verdict exists
+    return frame
+
+
+@dataclass(frozen=True)
+class SweepPlan:
+    """A sweep's samples, verdict window and output folder, checked before any work (:func:`plan_sweep`)."""
+
+    spec: SweepSpec
+    nominal: DrillingParameters
+    t_end: float
+    torsional_period: float
+    chunk_size: int
+    out: Path | None
+
+    def window(self, transient: float):
+        """The verdict window for a loop whose transient ends at ``transient`` (ValueError if too short)."""
+        from .verdict import verdict_window
+
+        return verdict_window(self.t_end, period=self.torsional_period, transient=transient)
+
+
+def plan_sweep(*, params: DrillingParameters | None = None, grid=None, samples=None, bounds=None, seed: int = 0,
+               t_end: float = DEFAULT_T_END, out=None, chunk_size: int = 50, open_loop: bool = False) -> SweepPlan:
+    """Check a sweep's samples, horizon and folder before any design work (what :func:`sweep` checks first).
+
+    ``t_end`` must leave room for the verdict window after the transient (:mod:`stickslip_ctrl.verdict`):
+    at least three torsional periods for any design, and, with ``open_loop=True``, the open loop's
+    transient besides. ``out``: not a file, and not the folder of a different sweep.
+    """
+    plan = _plan(params, grid, samples, bounds, seed, t_end, out, chunk_size)
+    if open_loop:
+        from .analysis import torsional_design_model
+        from .verdict import loop_abscissa, transient_end
+
+        plan.window(transient_end(loop_abscissa(torsional_design_model(plan.nominal), "open")))
+    else:
+        plan.window(0.0)
+    return plan
+
+
+def _plan(params, grid, samples, bounds, seed, t_end, out, chunk_size) -> SweepPlan:
+    from .analysis import torsional_design_model
+    from .verdict import torsional_period
+
+    t_end = check_real("t_end", t_end, positive=True)
+    chunk_size = check_count("chunk_size", chunk_size)
+    nominal = params if params is not None else besselink2016()
+    if not isinstance(nominal, DrillingParameters):
+        raise TypeError(f"params must be DrillingParameters, got {type(nominal).__name__}")
+    spec = SweepSpec.build(grid=grid, samples=samples, bounds=bounds, seed=seed)
+    for p in spec.parameters(nominal):  # validates every sample before any work starts
+        _ = p.tau_n0
+    plan = SweepPlan(spec=spec, nominal=nominal, t_end=t_end,
+                     torsional_period=torsional_period(torsional_design_model(nominal)), chunk_size=chunk_size,
+                     out=Path(out) if out is not None else None)
+    if plan.out is not None:
+        if plan.out.exists() and not plan.out.is_dir():
+            raise ValueError(f"out = {str(plan.out)!r} is a file, not a folder")
+        manifest = plan.out / "sweep.json"
+        if manifest.exists() and _read_manifest(manifest).get("samples") != _sample_fingerprint(plan):
+            raise ValueError(f"{plan.out} holds a different sweep (other samples, horizon, parameters or "
+                             "package version); use another folder to start a new one")
+    return plan
+
+
+def _read_manifest(path: Path) -> dict:
+    try:
+        return json.loads(path.read_text())
+    except (OSError, ValueError) as exc:
+        raise ValueError(f"{path} cannot be read as a sweep manifest ({exc}); remove it or use another folder") from exc
 
 
 def sweep(designs: dict, *, params: DrillingParameters | None = None, grid=None, samples=None, bounds=None,
-          seed: int = 0, t_end: float = 60.0, out=None, chunk_size: int = 50, backend: str = "embedded",
+          seed: int = 0, t_end: float = DEFAULT_T_END, out=None, chunk_size: int = 50, backend: str = "embedded",
           address: str | None = None, workers: int | None = None, progress: bool = True) -> SweepResult:
     """Evaluate ``designs`` (name -> design, ``None`` for the open loop) over parameter variations.
 
@@ -228,7 +352,16 @@ def sweep(designs: dict, *, params: DrillingParameters | None = None, grid=None,
     field -> (low, high), seeded uniform). ``out``: a folder for the Parquet chunks (resumable).
     ``backend``: ``"embedded"`` (a local process pool of ``workers``, default the CPU count) or
     ``"dask"`` (``address`` of a scheduler, or None for a ``LocalCluster`` of ``workers``). Worker
-    processes are spawned, so a script that calls this needs the ``if __name__ == "__main__":`` guard.
+    processes are spawned, so a script that calls this needs the ``if __name__ == "__main__":`` guard;
+    they exit if this process dies.
+
+    Every design is judged on one verdict window (:mod:`stickslip_ctrl.verdict`), checked with
+    each design's nominal transient before any sample runs: a ``t_end`` too short raises
+    ``ValueError`` naming the minimum. A sample that cannot be evaluated does not stop the sweep:
+    its row says why (``linear_status``, ``status`` and ``message``). A chunk in ``out`` whose rows
+    are not the samples this sweep assigns it, or that cannot be read, is computed again (with a
+    warning). On Ctrl-C the pool is stopped and ``KeyboardInterrupt`` propagates; the chunks already
+    written stay, so the same call resumes.
     """
     import pandas as pd
 
@@ -236,89 +369,170 @@ def sweep(designs: dict, *, params: DrillingParameters | None = None, grid=None,
         raise ValueError("designs must be a non-empty dict name -> design (None for the open loop)")
     if backend not in ("embedded", "dask"):
         raise ValueError(f"backend must be 'embedded' or 'dask', got {backend!r}")
-    if not (isinstance(t_end, (int, float)) and math.isfinite(t_end) and t_end > 0):
-        raise ValueError(f"t_end must be finite and > 0, got {t_end!r}")
-    if isinstance(chunk_size, bool) or int(chunk_size) != chunk_size or chunk_size < 1:
-        raise ValueError(f"chunk_size must be a positive integer, got {chunk_size!r}")
-    nominal = params if params is not None else besselink2016()
-    spec = SweepSpec.build(grid=grid, samples=samples, bounds=bounds, seed=seed)
-    for p in spec.parameters(nominal):  # validates every sample before any work starts
-        _ = p.tau_n0
-    entries = _design_entries(designs, nominal)
-    workers = int(workers) if workers else (os.cpu_count() or 1)
+    workers = check_count("workers", workers) if workers is not None else (os.cpu_count() or 1)
+    entries = _design_entries(designs)
+    plan = _plan(params, grid, samples, bounds, seed, t_end, out, chunk_size)
+    window = _common_window(plan, entries)
     tasks = []
-    for k, first in enumerate(range(0, len(spec.values), int(chunk_size))):
-        rows = spec.values[first:first + int(chunk_size)]
-        tasks.append({"index": k, "first": first, "rows": rows, "fields": spec.fields, "nominal": nominal.as_dict(),
-                      "designs": entries, "t_end": float(t_end), "threads": 1})
-    out_dir = Path(out) if out is not None else None
+    for k, first in enumerate(range(0, len(plan.spec.values), plan.chunk_size)):
+        rows = plan.spec.values[first:first + plan.chunk_size]
+        tasks.append({"index": k, "first": first, "rows": rows, "fields": plan.spec.fields,
+                      "nominal": plan.nominal.as_dict(), "designs": entries, "t_end": plan.t_end,
+                      "window": window})
     done: dict[int, "pd.DataFrame"] = {}
-    if out_dir is not None:
-        out_dir.mkdir(parents=True, exist_ok=True)
-        fingerprint = _fingerprint(spec, entries, nominal, t_end, chunk_size)
-        manifest = out_dir / "sweep.json"
-        if manifest.exists():
-            if json.loads(manifest.read_text()).get("fingerprint") != fingerprint:
-                raise ValueError(f"{out_dir} holds a different sweep; use another folder to start a new one")
-        else:
-            manifest.write_text(json.dumps({"fingerprint": fingerprint, "fields": spec.fields,
-                                            "designs": list(entries), "chunks": len(tasks)}, indent=2))
+    if plan.out is not None:
+        _write_manifest(plan, entries, len(tasks))
         for task in tasks:
-            path = out_dir / f"chunk-{task['index']:05d}.parquet"
-            if path.exists():
-                done[task["index"]] = pd.read_parquet(path)
+            frame = _reuse_chunk(plan.out, task)
+            if frame is not None:
+                done[task["index"]] = frame
     todo = [t for t in tasks if t["index"] not in done]
     reused = len(done)
 
     def store(task, frame):
         done[task["index"]] = frame
-        if out_dir is not None:
-            tmp = out_dir / f"chunk-{task['index']:05d}.parquet.part"
+        if plan.out is not None:
+            tmp = _chunk_path(plan.out, task["index"]).with_suffix(".parquet.part")
             frame.to_parquet(tmp, index=False)
-            tmp.replace(out_dir / f"chunk-{task['index']:05d}.parquet")
+            tmp.replace(_chunk_path(plan.out, task["index"]))
 
     bar = _progress(len(tasks), reused, progress)
-    if todo:
-        if backend == "embedded":
-            if workers == 1:
-                for task in todo:
-                    store(task, run_chunk(task))
-                    bar.update(1)
-            else:
-                # spawn, not fork: the parent may already run numba's OpenMP threads
-                with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as pool:
-                    futures = {pool.submit(run_chunk, task): task for task in todo}
-                    from concurrent.futures import as_completed
-
-                    for future in as_completed(futures):
-                        store(futures[future], future.result())
-                        bar.update(1)
-        else:
-            from dask.distributed import Client, LocalCluster, as_completed
-
-            cluster = None
-            if address is None:
-                cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                       dashboard_address=None)
-                client = Client(cluster)
-            else:
-                client = Client(address)
-            try:
-                futures = client.map(run_chunk, todo, pure=False)
-                index = {f.key: t for f, t in zip(futures, todo)}
-                for future in as_completed(futures):
-                    store(index[future.key], future.result())
-                    bar.update(1)
-            finally:
-                client.close()
-                if cluster is not None:
-                    cluster.close()
-    bar.close()
+    try:
+        if todo:
+            _execute(todo, store, bar, backend, address, workers)
+    finally:
+        bar.close()
     table = pd.concat([done[k] for k in sorted(done)], ignore_index=True)
     table = table.sort_values(["sample", "design"], kind="stable", key=_design_order(list(entries)))
     table = table.reset_index(drop=True)
-    return SweepResult(table=table, fields=spec.fields, designs=tuple(entries), out=out_dir,
-                       chunks_run=len(todo), chunks_reused=reused)
+    return SweepResult(table=table, fields=plan.spec.fields, designs=tuple(entries), out=plan.out,
+                       chunks_run=len(todo), chunks_reused=reused, window=tuple(window))
+
+
+def _common_window(plan: SweepPlan, entries: dict) -> tuple[float, float]:
+    """The verdict window, checked against every design's transient at the nominal point."""
+    from .analysis import torsional_design_model
+    from .verdict import loop_abscissa, transient_end
+
+    model = torsional_design_model(plan.nominal)
+    transients = {name: transient_end(loop_abscissa(model, kind, F=F, G=G)) for name, (kind, F, G) in entries.items()}
+    slowest = max(transients, key=transients.get)
+    try:
+        return plan.window(transients[slowest]).bounds
+    except ValueError as exc:
+        raise ValueError(f"design {slowest!r}: {exc}") from None
+
+
+def _execute(todo, store, bar, backend, address, workers):
+    if backend == "dask":
+        _execute_dask(todo, store, bar, address, workers)
+    elif workers == 1:
+        for task in todo:
+            store(task, run_chunk(task))
+            bar.update(1)
+    else:
+        _execute_pool(todo, store, bar, workers)
+
+
+def _execute_pool(todo, store, bar, workers):
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    # spawn, not fork: the parent may already run numba's threads
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
+                               initializer=_worker_init, initargs=(os.getpid(),))
+    try:
+        futures = {pool.submit(run_chunk, task): task for task in todo}
+        for future in as_completed(futures):
+            store(futures[future], future.result())
+            bar.update(1)
+    except BaseException:
+        # Ctrl-C or a failed chunk: stop the workers now instead of letting them finish their chunks
+        for process in list(getattr(pool, "_processes", {}).values()):
+            process.terminate()
+        pool.shutdown(wait=True, cancel_futures=True)
+        raise
+    pool.shutdown(wait=True)
+
+
+def _execute_dask(todo, store, bar, address, workers):
+    from dask.distributed import Client, LocalCluster, as_completed
+
+    cluster = None
+    if address is None:
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
+        client = Client(cluster)
+    else:
+        client = Client(address)
+    try:
+        futures = client.map(run_chunk, todo, pure=False)
+        index = {f.key: t for f, t in zip(futures, todo)}
+        for future in as_completed(futures):
+            store(index[future.key], future.result())
+            bar.update(1)
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def _worker_init(parent_pid: int) -> None:
+    """In each pool worker: one numba thread, Ctrl-C left to the parent, and exit when the parent is gone."""
+    import signal
+    import threading
+    import time
+
+    import numba
+
+    numba.set_num_threads(1)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+    def watch():
+        while True:
+            if os.getppid() != parent_pid:
+                os._exit(1)
+            time.sleep(0.5)
+
+    threading.Thread(target=watch, daemon=True, name="parent-watch").start()
+
+
+def _chunk_path(out: Path, index: int) -> Path:
+    return out / f"chunk-{index:05d}.parquet"
+
+
+def _reuse_chunk(out: Path, task: dict):
+    """The stored chunk if it holds exactly this task's rows, else None (with a warning if it was there)."""
+    import pandas as pd
+
+    path = _chunk_path(out, task["index"])
+    if not path.exists():
+        return None
+    try:
+        frame = pd.read_parquet(path)
+    except Exception as exc:  # noqa: BLE001 - any unreadable file is recomputed
+        warnings.warn(f"{path} cannot be read ({type(exc).__name__}: {exc}); computing it again", stacklevel=3)
+        return None
+    if not _chunk_matches(frame, task):
+        warnings.warn(f"{path} does not hold the samples this sweep assigns to chunk {task['index']}; "
+                      "computing it again", stacklevel=3)
+        return None
+    return frame
+
+
+def _chunk_matches(frame, task) -> bool:
+    designs = list(task["designs"])
+    rows = np.asarray(task["rows"])
+    expected = [(task["first"] + k, name) for k in range(len(rows)) for name in designs]
+    needed = {"sample", "design", *task["fields"]}
+    if not needed.issubset(frame.columns) or len(frame) != len(expected):
+        return False
+    if sorted(zip(frame["sample"].tolist(), frame["design"].tolist())) != sorted(expected):
+        return False
+    for j, name in enumerate(task["fields"]):
+        values = frame[name].to_numpy(dtype=float)
+        wanted = rows[frame["sample"].to_numpy() - task["first"], j]
+        if not np.array_equal(values, wanted):
+            return False
+    return True
 
 
 def _design_order(names):
@@ -329,16 +543,42 @@ def _design_order(names):
     return key
 
 
-def _fingerprint(spec, entries, nominal, t_end, chunk_size) -> str:
+def _sample_fingerprint(plan: SweepPlan) -> str:
+    """What fixes the samples and their verdicts, apart from the designs' gains."""
+    from . import __version__
+
     h = hashlib.sha256()
-    h.update(json.dumps([spec.fields, nominal.as_dict(), float(t_end), int(chunk_size)]).encode())
-    h.update(np.ascontiguousarray(spec.values).tobytes())
+    h.update(json.dumps([__version__, plan.spec.fields, plan.nominal.as_dict(), plan.t_end,
+                         plan.chunk_size]).encode())
+    h.update(np.ascontiguousarray(plan.spec.values).tobytes())
+    return h.hexdigest()
+
+
+def _design_fingerprint(entries: dict) -> str:
+    h = hashlib.sha256()
     for name, (kind, F, G) in entries.items():
         h.update(name.encode() + kind.encode())
         for arr in (F, G):
             if arr is not None:
-                h.update(np.ascontiguousarray(arr).tobytes())
+                h.update(np.ascontiguousarray(arr, dtype=float).tobytes())
     return h.hexdigest()
+
+
+def _write_manifest(plan: SweepPlan, entries: dict, chunks: int) -> None:
+    from . import __version__
+
+    plan.out.mkdir(parents=True, exist_ok=True)
+    manifest = plan.out / "sweep.json"
+    designs = _design_fingerprint(entries)
+    if manifest.exists():
+        held = _read_manifest(manifest)
+        if held.get("samples") != _sample_fingerprint(plan) or held.get("designs") != designs:
+            raise ValueError(f"{plan.out} holds a different sweep (other samples, horizon, designs or package "
+                             "version); use another folder to start a new one")
+        return
+    manifest.write_text(json.dumps({"samples": _sample_fingerprint(plan), "designs": designs,
+                                    "version": __version__, "fields": plan.spec.fields,
+                                    "design_names": list(entries), "t_end": plan.t_end, "chunks": chunks}, indent=2))
 
 
 def _progress(total, initial, enabled):

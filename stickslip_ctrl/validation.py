@@ -39,6 +39,7 @@ from .simulate import (
     state_feedback,
 )
 from .synthesis import OutputFeedbackDesign, StateFeedbackDesign
+from .verdict import loop_abscissa, torsional_period, transient_end, verdict_window
 
 __all__ = ["SCENARIOS", "BASELINES", "ValidationResult", "validate"]
 
@@ -53,8 +54,12 @@ BASELINES = ("speed_loop", "constant_torque", "nominal_torque")
 class ValidationResult:
     """Metrics of one closed-loop (or open-loop) run on the full model.
 
-    Windows: ``final_window`` is the last quarter of the run. ``stick_slip_eliminated`` means the
-    run reached its end without bit bounce and spent no time in torsional stick in the final window.
+    Windows: ``final_window`` is the verdict window of :mod:`stickslip_ctrl.verdict`,
+    ``[t_end - W, t_end]`` with ``W = max(3 T, t_end/4)`` (``T`` the torsional period), which begins
+    after the loop's transient ``switch_on + 5/|loop_abscissa|``. ``stick_slip_eliminated`` means the
+    run reached its end without bit bounce and spent no time in torsional stick in that window.
+    ``loop_abscissa``: the spectral abscissa of the simulated loop's linear model
+    (:func:`~stickslip_ctrl.verdict.loop_system`).
     ``bit_speed_range_after_first_stick``: the bit-speed range from the first torsional stick to
     the end. ``peak_controller_torque``: the largest ``|R_fb|`` of the design from its switch-on.
     ``time_scale_ratio`` is the axial limit-cycle frequency over
@@ -76,6 +81,7 @@ class ValidationResult:
     observer_error_envelope: np.ndarray | None
     bit_bounce: float | None
     stick_slip_eliminated: bool
+    loop_abscissa: float
     simulation: SimulationResult = field(repr=False)
 
     def as_dict(self) -> dict:
@@ -93,6 +99,7 @@ class ValidationResult:
                                         else [float(v) for v in self.observer_error_envelope]),
             "bit_bounce": self.bit_bounce,
             "stick_slip_eliminated": self.stick_slip_eliminated,
+            "loop_abscissa": self.loop_abscissa,
         }
 
 
@@ -110,6 +117,9 @@ def validate(params: DrillingParameters, design=None, scenario: str = "fig8", *,
     ``baseline``: the open loop of scenario ``"fig3"`` and the torque law before the switch-on of
     the others (module docstring): ``"speed_loop"`` (``R - R0 = R_ff - speed_gain theta'``),
     ``"constant_torque"`` (``R - R0 = R_ff``) or, for ``"fig3"`` only, ``"nominal_torque"`` (``R = R0``).
+
+    Raises ``ValueError`` when ``t_end`` is too short for the verdict window
+    (:mod:`stickslip_ctrl.verdict`); the message names the minimum ``t_end``.
     """
     if baseline not in BASELINES:
         raise ValueError(f"baseline must be one of {BASELINES}, got {baseline!r}")
@@ -124,22 +134,26 @@ def validate(params: DrillingParameters, design=None, scenario: str = "fig8", *,
     if kind == "open":
         controller = OpenLoop(0.0) if baseline == "nominal_torque" else open_loop(model, speed_gain=k)
         F = None
+        alpha = loop_abscissa(model, "open", speed_gain=k)
     elif kind == "state":
         if not isinstance(design, (StateFeedbackDesign, OutputFeedbackDesign)):
             raise TypeError(f"scenario {scenario!r} needs a StateFeedbackDesign (or an OutputFeedbackDesign's F), "
                             f"got {type(design).__name__}")
         F = design.F
         controller = state_feedback(model, F, switch_on=on, baseline_speed_gain=k)
+        alpha = loop_abscissa(model, "state", F=F)
     else:
         if not isinstance(design, OutputFeedbackDesign):
             raise TypeError(f"scenario {scenario!r} needs an OutputFeedbackDesign, got {type(design).__name__}")
         F = design.F
         controller = observer_feedback(model, design.F, design.G, switch_on=on, baseline_speed_gain=k)
+        alpha = loop_abscissa(model, "output", F=design.F, G=design.G)
     if not (math.isfinite(t_end) and t_end > max(on, 0.0)):
         raise ValueError(f"t_end must be finite and after the switch-on time {on}, got {t_end!r}")
+    window = verdict_window(t_end, period=torsional_period(model, speed_gain),
+                            transient=transient_end(alpha, on if kind != "open" else 0.0)).bounds
     run = simulate(params, t_end=t_end, controller=controller, initial=fig3_initial_conditions(params, model),
                    output_step=output_step)
-    window = (0.75 * t_end, t_end)
     events = run.events[0]
     first_stick = float(events.torsional_stick[0, 0]) if len(events.torsional_stick) else None
     speed = run.phi_dot + params.omega0
@@ -168,4 +182,4 @@ def validate(params: DrillingParameters, design=None, scenario: str = "fig8", *,
         peak_controller_torque=peak, time_scale_ratio=ratio, observer_error_envelope=envelope,
         bit_bounce=events.bit_bounce, stick_slip_eliminated=bool(ok and stick_fraction == 0.0
                                                                   and events.bit_bounce is None),
-        simulation=run)
+        loop_abscissa=float(alpha), simulation=run)

@@ -70,7 +70,7 @@ def test_console_script_entry_point_runs():
 def test_sweep_command_writes_its_tables(tmp_path):
     out = tmp_path / "sweep"
     code = main(["sweep", "--design", "open", "--grid", "omega0=5:7:2", "--grid", "v0=5.408", "--out", str(out),
-                 "--t-end", "10", "--workers", "1"])
+                 "--t-end", "40", "--workers", "1"])
     assert code == 0
     assert (out / "table.csv").exists() and (out / "robustness.csv").exists() and (out / "map.png").exists()
     assert len(list(out.glob("chunk-*.parquet"))) >= 1
@@ -80,3 +80,77 @@ def test_sweep_command_rejects_a_bad_grid_before_designing(tmp_path, capsys):
     code = main(["sweep", "--design", "open", "--grid", "omega=1:2:3", "--out", str(tmp_path / "s")])
     assert code == 1
     assert "unknown or fixed parameter field 'omega'" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--t-end", "10"], "t_end >= 36.9"),
+    (["--workers", "-1"], "argument --workers"),
+])
+def test_sweep_command_rejects_bad_options_before_designing(tmp_path, capsys, argv, message):
+    try:
+        code = main(["sweep", "--design", "open", "--design", "lmi", "--grid", "omega0=5:7:2", "--out",
+                     str(tmp_path / "s"), *argv])
+    except SystemExit as stop:  # argparse's own errors
+        code = stop.code
+    captured = capsys.readouterr()
+    assert code in (1, 2) and message in captured.err
+    assert "designing" not in captured.out
+
+
+def test_sweep_command_refuses_a_file_as_its_folder(tmp_path, capsys):
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    assert main(["sweep", "--design", "open", "--grid", "omega0=6", "--out", str(blocker)]) == 1
+    assert "is a file, not a folder" in capsys.readouterr().err
+
+
+def _children(pid):
+    try:
+        return [int(c) for c in open(f"/proc/{pid}/task/{pid}/children").read().split()]
+    except OSError:
+        return []
+
+
+def _alive(pid):
+    try:
+        state = open(f"/proc/{pid}/stat").read().split(")")[-1].split()[0]
+    except OSError:
+        return False
+    return state != "Z"
+
+
+@pytest.mark.parametrize("signame", ["SIGINT", "SIGKILL"])
+def test_sweep_interrupted_or_killed_leaves_no_workers_and_resumes(tmp_path, signame):
+    # Ctrl-C (SIGINT to the terminal's process group) ends with exit 130 and a message; a killed
+    # parent (SIGKILL to it alone) takes its workers with it; the same command then resumes.
+    import os
+    import signal
+    import time
+
+    out = tmp_path / "s"
+    argv = [sys.executable, "-m", "stickslip_ctrl.cli", "sweep", "--design", "open", "--grid", "omega0=3:9:24",
+            "--grid", "v0=3:8:20", "--out", str(out), "--workers", "2"]
+    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    deadline = time.monotonic() + 120
+    while not list(out.glob("chunk-*.parquet")) and time.monotonic() < deadline and proc.poll() is None:
+        time.sleep(0.2)
+    workers = _children(proc.pid)
+    assert proc.poll() is None and workers, "the sweep ended before it could be interrupted"
+    if signame == "SIGINT":
+        os.killpg(proc.pid, signal.SIGINT)
+    else:
+        os.kill(proc.pid, signal.SIGKILL)
+    _, err = proc.communicate(timeout=60)
+    deadline = time.monotonic() + 10
+    while any(_alive(w) for w in workers) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert not any(_alive(w) for w in workers)
+    if signame == "SIGINT":
+        assert proc.returncode == 130
+        assert "interrupted; rerun the same command to resume" in err and "Traceback" not in err
+    finished = len(list(out.glob("chunk-*.parquet")))
+    assert 1 <= finished < 10
+    resumed = subprocess.run(argv, capture_output=True, text=True, timeout=300)
+    assert resumed.returncode == 0, resumed.stderr
+    assert len(list(out.glob("chunk-*.parquet"))) == 10

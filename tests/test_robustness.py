@@ -1,49 +1,151 @@
 """Robustness sweeps: resumable, backend-independent, consistent with the designs."""
 
+import math
+import warnings
+
 import numpy as np
 import pandas as pd
 import pytest
+from reference_roots import count_roots_right_of
 
 from stickslip_ctrl.robustness import SweepSpec, parse_grid, sweep
 
 GRID = {"omega0": [5.0, 6.0, 7.0], "v0": [5.0, 5.408]}
+#: the shortest horizon whose verdict window follows the open loop's transient is 36.9 (verdict.py)
+T_END = 40.0
 
 
 @pytest.fixture(scope="module")
 def reference(lmi_design):
-    return sweep({"open": None, "lmi": lmi_design}, grid=GRID, t_end=15.0, chunk_size=2, workers=1, progress=False)
+    return sweep({"open": None, "lmi": lmi_design}, grid=GRID, t_end=T_END, chunk_size=2, workers=1, progress=False)
 
 
-def test_table_shape_and_linear_verdict_at_the_design_point(reference, lmi_design, params):
+def _assert_rightmost(sys, abscissa):
+    """A second method: no root right of the abscissa, and some root within 1e-3 of it (argument principle)."""
+    assert count_roots_right_of(sys, abscissa + 1e-3) == 0
+    assert count_roots_right_of(sys, abscissa - 1e-3) >= 1
+
+
+def test_table_shape_and_linear_verdict_at_the_design_point(reference, lmi_design, params, model):
+    from stickslip_ctrl.verdict import loop_system
+
     table = reference.table
     assert len(table) == 6 * 2 and set(table.design) == {"open", "lmi"}
     at_design = table[(table.omega0 == params.omega0) & (table.v0 == params.v0)]
     lmi_row = at_design[at_design.design == "lmi"].iloc[0]
     assert lmi_row.linear_abscissa == pytest.approx(lmi_design.spectral_abscissa, abs=1e-12)
+    # the open rows judge the loop that is simulated: the rig's speed loop, not F = 0
     open_row = at_design[at_design.design == "open"].iloc[0]
-    assert open_row.linear_abscissa == pytest.approx(0.2813, abs=1e-3)
+    _assert_rightmost(loop_system(model, "open"), open_row.linear_abscissa)
+    assert open_row.linear_abscissa > 0.3  # F = 0 has 0.2813: a different system
     summary = reference.robustness()
     assert summary.loc["lmi", "eliminated"] == 1.0 and summary.loc["lmi", "samples"] == 6
+    assert summary.loc["open", "eliminated"] == 0.0
+    assert reference.window == pytest.approx((T_END - 3 * 6.929, T_END), abs=1e-3)
+
+
+def test_output_rows_judge_the_coupled_loop_of_the_sample(params, model, output_design):
+    # At the design point the coupled 8-state loop has the spectra of (44) and (45) together (the
+    # separation principle); off it, the nominal observer runs against the sample's plant, and the
+    # abscissa is checked by the argument principle on the 8 x 8 characteristic matrix.
+    from stickslip_ctrl.analysis import torsional_design_model
+    from stickslip_ctrl.robustness import _linear_verdict
+    from stickslip_ctrl.verdict import loop_system
+
+    F, G = output_design.F, output_design.G
+    nominal, status = _linear_verdict(params, "output", F, G, model)
+    separated = max(output_design.alpha, output_design.beta)
+    assert status == "ok" and nominal == pytest.approx(separated, abs=1e-8)
+    sample = params.replace(omega0=3.5, v0=1.4 * params.v0)
+    abscissa, _ = _linear_verdict(sample, "output", F, G, model)
+    plant = torsional_design_model(sample)
+    _assert_rightmost(loop_system(plant, "output", F=F, G=G, observer_model=model), abscissa)
+    # the old verdict, max(alpha, beta) of the sample's own model, describes another system
+    from stickslip_ctrl.dde import spectral_abscissa
+
+    separated_here = max(spectral_abscissa(plant.system.with_state_feedback(F)),
+                         spectral_abscissa(plant.system.observer_error(G)))
+    assert abs(abscissa - separated_here) > 1e-3
 
 
 def test_interrupted_sweep_resumes_to_the_same_table(tmp_path, reference, lmi_design):
     designs = {"open": None, "lmi": lmi_design}
-    first = sweep(designs, grid=GRID, t_end=15.0, chunk_size=2, workers=1, out=tmp_path, progress=False)
+    first = sweep(designs, grid=GRID, t_end=T_END, chunk_size=2, workers=1, out=tmp_path, progress=False)
     assert first.chunks_run == 3
     (tmp_path / "chunk-00001.parquet").unlink()  # as if the sweep had stopped before this chunk
-    again = sweep(designs, grid=GRID, t_end=15.0, chunk_size=2, workers=1, out=tmp_path, progress=False)
+    again = sweep(designs, grid=GRID, t_end=T_END, chunk_size=2, workers=1, out=tmp_path, progress=False)
     assert (again.chunks_reused, again.chunks_run) == (2, 1)
     pd.testing.assert_frame_equal(again.table, reference.table)
     with pytest.raises(ValueError, match="different sweep"):
-        sweep(designs, grid=GRID, t_end=20.0, chunk_size=2, workers=1, out=tmp_path, progress=False)
+        sweep(designs, grid=GRID, t_end=T_END + 5, chunk_size=2, workers=1, out=tmp_path, progress=False)
 
 
 def test_process_pool_and_dask_backends_give_the_same_table(reference, lmi_design):
     designs = {"open": None, "lmi": lmi_design}
-    pooled = sweep(designs, grid=GRID, t_end=15.0, chunk_size=2, workers=2, progress=False)
+    pooled = sweep(designs, grid=GRID, t_end=T_END, chunk_size=2, workers=2, progress=False)
     pd.testing.assert_frame_equal(pooled.table, reference.table)
-    dasked = sweep(designs, grid=GRID, t_end=15.0, chunk_size=2, workers=2, backend="dask", progress=False)
+    dasked = sweep(designs, grid=GRID, t_end=T_END, chunk_size=2, workers=2, backend="dask", progress=False)
     pd.testing.assert_frame_equal(dasked.table, reference.table)
+
+
+def test_a_horizon_too_short_for_the_verdict_is_refused_before_any_work(lmi_design, tmp_path):
+    with pytest.raises(ValueError, match=r"t_end >= 36\.9"):
+        sweep({"open": None, "lmi": lmi_design}, grid=GRID, t_end=10.0, out=tmp_path / "s", progress=False)
+    assert not (tmp_path / "s").exists()  # nothing was written
+    # the LMI loop decays fast: its own transient 5/|alpha| needs only 3 T + 3.4
+    lmi_only = sweep({"lmi": lmi_design}, grid={"omega0": [6.0]}, t_end=25.0, workers=1, progress=False)
+    assert lmi_only.window[0] >= 5.0 / abs(lmi_design.spectral_abscissa)
+
+
+def test_samples_that_cannot_be_evaluated_do_not_stop_the_sweep():
+    # gamma = 100: no axial limit cycle, so no averaged model and no linear verdict, while the full
+    # model still runs; omega0 = 0.5: the nominal initial history is shorter than that sample's delay.
+    result = sweep({"open": None}, grid={"gamma": [100.0], "omega0": [6.0, 0.5]}, t_end=T_END, workers=1,
+                   progress=False)
+    rows = result.table.set_index("omega0")
+    damped = rows.loc[6.0]
+    assert damped.linear_status == "no axial limit cycle" and math.isnan(damped.linear_abscissa)
+    assert pd.isna(damped.linear_stable)
+    assert damped.status == "ok" and 0.0 <= damped.torsional_stick_fraction <= 1.0
+    slow = rows.loc[0.5]
+    assert slow.status == "not simulated" and "shorter than the delay" in slow.message
+    assert not slow.stick_slip_eliminated
+    summary = result.robustness()
+    assert summary.loc["open", "linear_unknown"] == 2 and summary.loc["open", "not_simulated"] == 1
+
+
+def test_a_sample_that_would_take_too_many_steps_gets_its_status(lmi_design):
+    # rho = 0.001 makes the default step 1/(1 + max|F|/rho) about 5e-7: 8.7e7 steps for t_end = 40
+    result = sweep({"lmi": lmi_design}, grid={"rho": [10.0, 0.001]}, t_end=T_END, workers=1, progress=False)
+    stiff = result.table.set_index("rho").loc[0.001]
+    assert stiff.status == "not simulated" and "max_steps" in stiff.message
+    assert result.table.set_index("rho").loc[10.0].stick_slip_eliminated
+
+
+def test_foreign_or_broken_chunks_are_computed_again(tmp_path, reference, lmi_design):
+    designs = {"open": None, "lmi": lmi_design}
+    mine, other = tmp_path / "mine", tmp_path / "other"
+    sweep(designs, grid=GRID, t_end=T_END, chunk_size=2, workers=1, out=mine, progress=False)
+    sweep(designs, grid={"omega0": [4.0, 4.5], "v0": [5.0]}, t_end=T_END, chunk_size=2, workers=1, out=other,
+          progress=False)
+    (mine / "chunk-00001.parquet").write_bytes((other / "chunk-00000.parquet").read_bytes())
+    (mine / "chunk-00002.parquet").write_bytes(b"not parquet")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        again = sweep(designs, grid=GRID, t_end=T_END, chunk_size=2, workers=1, out=mine, progress=False)
+    messages = " ".join(str(w.message) for w in caught)
+    assert "does not hold the samples" in messages and "cannot be read" in messages
+    assert (again.chunks_reused, again.chunks_run) == (1, 2)
+    pd.testing.assert_frame_equal(again.table, reference.table)
+
+
+def test_the_manifest_knows_the_package_version(tmp_path, monkeypatch):
+    import stickslip_ctrl
+
+    sweep({"open": None}, grid={"omega0": [6.0]}, t_end=T_END, workers=1, out=tmp_path, progress=False)
+    monkeypatch.setattr(stickslip_ctrl, "__version__", "0.0.0-other")
+    with pytest.raises(ValueError, match="different sweep"):
+        sweep({"open": None}, grid={"omega0": [6.0]}, t_end=T_END, workers=1, out=tmp_path, progress=False)
 
 
 def test_random_samples_are_seeded():

@@ -23,7 +23,7 @@ def fig3(params):
 
 def test_open_loop_shows_axial_and_torsional_stick(fig3, params):
     # The default open loop: R_ff and the rig's top-drive speed loop (simulate.controllers).
-    assert fig3.status == "ok" or fig3.status == ("ok",)
+    assert fig3.status == ("ok",)
     ev = fig3.events[0]
     assert len(ev.axial_stick) > 10          # axial stick-slip, the fast limit cycle
     assert len(ev.torsional_stick) >= 1      # the bit stops turning
@@ -71,17 +71,98 @@ def test_constant_torque_open_loop_has_no_stable_mean_speed(params, model):
     assert late > 3.0 * early > 3.0 * params.omega0
 
 
+def _rolling_torque(run, params):
+    """n (d/L* - v0 tau_n0 - beta lambda g) of (13) from the output fields: the torque on the bit if it turns."""
+    return params.n * (run.depth_of_cut - params.v0 * params.tau_n0 - params.beta * params.lam * run.g)
+
+
 def test_stick_phases_obey_their_constraints(fig3, params):
+    # The torsional stick rule (simulate.core): while stuck the bit stands still and the rock's
+    # reaction carries the string torque, which stays below the torque the turning bit would feel
+    # (slip would turn it backwards); the stick ends when the two meet, and the bit then accelerates.
+    # The axial contact (18) keeps acting: in axial stick u' = -v0 with g in [0, 1].
     ev = fig3.events[0]
     t = fig3.t
+    twist = fig3.theta - fig3.phi
+    rolling = _rolling_torque(fig3, params)
     for a, b in ev.torsional_stick:
         inside = (t > a + 1e-9) & (t < b - 1e-9)
         assert np.allclose(fig3.phi_dot[inside], -params.omega0, atol=1e-9)  # bit stopped
-        assert np.allclose(fig3.u_dot[inside], -params.v0, atol=1e-9)        # and not advancing
-    for a, b in ev.axial_stick[:20]:
+        # the reaction (torque_on_bit is interpolated linearly between steps: h^2/8 |twist''| ~ 1e-6)
+        assert np.allclose(fig3.torque_on_bit[inside], twist[inside], atol=1e-6)
+        assert np.all(rolling[inside] >= twist[inside] - 1e-9)  # the rock can hold it
+        if b < t[-1] - 0.1:
+            k = np.searchsorted(t, b)  # first output after the release
+            assert rolling[k - 1] - twist[k - 1] < 0.05  # they met (to the output spacing)
+            assert np.all(np.diff(fig3.phi_dot[k:k + 5]) > 0)  # and the bit accelerates
+    for a, b in ev.axial_stick[:40]:
         inside = (t > a + 1e-9) & (t < b - 1e-9)
         assert np.allclose(fig3.u_dot[inside], -params.v0, atol=1e-9)
         assert np.all((fig3.g[inside] >= 0) & (fig3.g[inside] <= 1))
+
+
+def test_one_stick_phase_per_torsional_cycle_at_any_event_tolerance(params):
+    # The release rule has no creep: after the transient, every torsional cycle (an upward crossing
+    # of the nominal bit speed, read off the output grid) holds exactly one stick phase, and the
+    # events and the cycle do not depend on the tolerance the switches are located to.
+    runs = {tol: simulate(params, t_end=300.0, event_tol=tol) for tol in (1e-13, 1e-10)}
+    periods = {}
+    for tol, run in runs.items():
+        sticks = run.events[0].torsional_stick
+        late = sticks[sticks[:, 0] > 60.0]
+        speed = (run.phi_dot + params.omega0)[run.t > 60.0]
+        cycles = np.sum((speed[:-1] < params.omega0) & (speed[1:] >= params.omega0))
+        assert abs(len(late) - cycles) <= 1 and cycles >= 25  # the window may cut one cycle
+        periods[tol] = np.mean(np.diff(late[:, 0]))
+        # the cycle of the rule before the change (8.21, peak 15.0): the same to 1 %
+        assert periods[tol] == pytest.approx(8.21, rel=0.01)
+        assert np.max(speed) == pytest.approx(15.0, rel=0.01)
+    counts = [sum(len(ev) for ev in (r.events[0].axial_stick, r.events[0].torsional_stick)) for r in runs.values()]
+    assert counts[1] == pytest.approx(counts[0], rel=0.01)
+    assert periods[1e-10] == pytest.approx(periods[1e-13], rel=5e-4)
+
+
+def test_stick_metrics_do_not_depend_on_the_log_or_the_batch(params, model):
+    # The uncapped reference: the sign of phi' + omega0 on a fine output grid. Every sample of a
+    # 3 x 3 grid, alone and in one batch, with a tiny event log and the default one: the stick
+    # fraction from the events equals the fraction of output samples where the bit stands still,
+    # to the grid's resolution (two samples per stick phase).
+    grid = [params.replace(omega0=w, v0=v) for w in (3.0, 6.0, 9.0) for v in (3.0, 5.5, 8.0)]
+    ctrl, init = open_loop(model), fig3_initial_conditions(params, model)
+    kwargs = dict(t_end=40.0, controller=ctrl, initial=init, output_step=0.002)
+    window = (20.0, 40.0)
+    batch = simulate(grid, **kwargs)
+    tiny = simulate(grid, max_events=4, **kwargs)
+    assert np.array_equal(batch.data, tiny.data, equal_nan=True)
+    for b, p in enumerate(grid):
+        alone = simulate(p, max_events=4, **kwargs)
+        assert alone.status == (batch.status[b],)
+        stuck = np.abs(batch.phi_dot[b] + p.omega0) <= 1e-9
+        inside = (batch.t >= window[0]) & (batch.t <= window[1]) & (batch.t <= batch.stop_time[b])
+        if not inside.any():
+            continue
+        reference = np.mean(stuck[inside]) * inside.sum() / np.sum((batch.t >= window[0]) & (batch.t <= window[1]))
+        phases = len(batch.events[b].torsional_stick)
+        resolution = (2 * phases + 2) * 0.002 / (window[1] - window[0])
+        for run in (batch, tiny):
+            assert run.torsional_stick_fraction(window)[b] == pytest.approx(reference, abs=resolution)
+        assert alone.torsional_stick_fraction(window) == pytest.approx(batch.torsional_stick_fraction(window)[b],
+                                                                       abs=1e-12)
+        # the kernel's own accumulated stick time agrees with the event log
+        total = np.sum(np.diff(batch.events[b].torsional_stick, axis=1))
+        assert batch.stick_time[b] == pytest.approx(total, abs=1e-9)
+
+
+def test_runaway_step_counts_are_refused_before_running(params, model):
+    huge = state_feedback(model, np.array([[0.0, 0.0, 0.0, -1e9]]))
+    with pytest.raises(ValueError, match=r"max_steps.*larger max_steps"):
+        simulate(params, t_end=10.0, controller=huge)
+    with pytest.raises(ValueError, match="max_steps"):
+        simulate(params, t_end=10.0, max_steps=100)
+    with pytest.raises(ValueError, match="max_events"):
+        simulate(params, t_end=1.0, max_events=-5)
+    with pytest.raises(ValueError, match="event_tol"):
+        simulate(params, t_end=1.0, event_tol=0.0)
 
 
 def test_delay_satisfies_the_implicit_equation(fig3, params):

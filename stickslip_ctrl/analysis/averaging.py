@@ -19,6 +19,7 @@ from functools import lru_cache
 import numpy as np
 
 from .._validation import check_real
+from ..errors import NoAxialLimitCycleError
 from ..params import DrillingParameters
 from .axial import axial_critical_delay, axial_limit_cycle
 
@@ -121,6 +122,12 @@ def fast_time_averaged_coefficients(gamma_bar: float, eta_bar: float, *, delays=
     eta_bar = check_real("eta_bar", eta_bar, positive=True)
     step = check_real("step", step, positive=True)
     if delays is None:
+        if math.isinf(axial_critical_delay(gamma_bar, eta_bar)):
+            raise NoAxialLimitCycleError(
+                f"no axial stick-slip limit cycle at gamma_bar = {gamma_bar:.4g}, eta_bar = {eta_bar:.4g}: the axial "
+                "equilibrium (22) is stable at every delay (the axial damping is too strong for the bit to vibrate "
+                "axially at any rotation speed), so the averaging of Section III has nothing to average and the "
+                "design model (32)-(35) is undefined here", gamma_bar=gamma_bar, eta_bar=eta_bar)
         delays = _fit_delays(float(gamma_bar), float(eta_bar))
     else:
         delays = tuple(float(d) for d in np.atleast_1d(np.asarray(delays, dtype=float)))

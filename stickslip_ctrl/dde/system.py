@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["LinearDDE", "as_real_matrix"]
+__all__ = ["LinearDDE", "as_real_matrix", "observer_based_loop"]
 
 
 def as_real_matrix(value, name: str, shape: tuple[int | None, int | None] | None = None) -> np.ndarray:
@@ -133,3 +133,42 @@ class LinearDDE:
         for Ak, tau in self.delays:
             M = M + tau * Ak * np.exp(-s * tau)
         return M
+
+
+def observer_based_loop(plant: LinearDDE, observer: LinearDDE, F, G) -> LinearDDE:
+    """The closed loop of ``plant`` under observer-based feedback built on the model ``observer``.
+
+    With ``u = F xhat`` and the observer ``xhat' = Ah0 xhat + sum_j Ah_j xhat(t - th_j) + Bh u
+    + G (y - Ch xhat)`` fed by the plant's output ``y = C x``, the loop is returned in the
+    coordinates ``[x; e]``, ``e = xhat - x`` (a constant similarity transform of ``[x; xhat]``, so
+    the same spectrum):
+
+    ``x' = (A0 + B F) x + B F e + sum_k A_k x(t - tau_k)``,
+    ``e' = (Ah0 + Bh F - G Ch - B F + G C - A0) x + (Ah0 + Bh F - G Ch - B F) e
+    + sum_j Ah_j (x + e)(t - th_j) - sum_k A_k x(t - tau_k)``.
+
+    Where ``observer`` equals ``plant`` the matrices are block-triangular and the spectrum is that
+    of ``A0 + B F`` together with that of ``A0 - G C`` (the separation principle); elsewhere it is
+    not. A delay both share is one term.
+    """
+    for name, sys in (("plant", plant), ("observer", observer)):
+        if not isinstance(sys, LinearDDE) or sys.B is None or sys.C is None:
+            raise ValueError(f"{name} must be a LinearDDE with an input matrix B and an output matrix C")
+    d = plant.dimension
+    if observer.dimension != d or observer.B.shape != plant.B.shape or observer.C.shape != plant.C.shape:
+        raise ValueError(f"observer must have the plant's dimensions (d = {d}, B {plant.B.shape}, C {plant.C.shape})")
+    F = as_real_matrix(F, "F", (plant.B.shape[1], d))
+    G = as_real_matrix(G, "G", (d, plant.C.shape[0]))
+    BF = plant.B @ F
+    error_part = observer.A0 + observer.B @ F - G @ observer.C - BF
+    A0 = np.block([[plant.A0 + BF, BF], [error_part + G @ plant.C - plant.A0, error_part]])
+    terms: dict[float, np.ndarray] = {}
+    for Ak, tau in plant.delays:
+        term = terms.setdefault(tau, np.zeros((2 * d, 2 * d)))
+        term[:d, :d] += Ak
+        term[d:, :d] -= Ak
+    for Ak, tau in observer.delays:
+        term = terms.setdefault(tau, np.zeros((2 * d, 2 * d)))
+        term[d:, :d] += Ak
+        term[d:, d:] += Ak
+    return LinearDDE(A0, [(Ak, tau) for tau, Ak in terms.items()])

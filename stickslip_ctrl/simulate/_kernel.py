@@ -105,7 +105,7 @@ def _solve_delay(t, phi_now, T, V, DL, DR, count, cursor, guess, omega0, target)
 
 
 @nb.njit(cache=True)
-def _rhs(t, y, ax, to, dd_stuck, par, ctrl, T, V, DL, DR, count, cursor, tau_guess, dy, aux):
+def _rhs(t, y, ax, to, par, ctrl, T, V, DL, DR, count, cursor, tau_guess, dy, aux):
     """Right-hand side of (12)-(14) and the observer (42); fills ``dy`` and ``aux``; returns a status."""
     n, psi, eta, gamma, lam, beta, rho, omega0, v0, tau_n0 = (par[0], par[1], par[2], par[3], par[4],
                                                                par[5], par[6], par[7], par[8], par[9])
@@ -132,6 +132,7 @@ def _rhs(t, y, ax, to, dd_stuck, par, ctrl, T, V, DL, DR, count, cursor, tau_gue
     r_pert = ctrl[1] + r_fb
 
     lam_g = dd + (eta2 * u - gamma * v0) / npsi  # the Filippov value of lambda g at u' = -v0
+    slip_margin = 0.0
     if par[10] == 1.0:
         # averaged torsional dynamics (30): the axial state is not integrated
         A, tau_crit = par[11], par[12]
@@ -141,13 +142,6 @@ def _rhs(t, y, ax, to, dd_stuck, par, ctrl, T, V, DL, DR, count, cursor, tau_gue
         bit_torque = -n * v0 * beta * A * (tau_n0 - tau_crit) + n * v0 / omega0 * (beta * A - 1.0) * (ph - phi_d)
         dy[3] = -(ph - th) - bit_torque
         g = 0.0
-    elif to == TO_STUCK:
-        dy[0] = ud
-        dy[1] = 0.0
-        dy[2] = phd
-        dy[3] = 0.0
-        g = 0.0
-        bit_torque = th - ph
     else:
         if ax == AX_SLIP:
             g = 0.0
@@ -158,11 +152,19 @@ def _rhs(t, y, ax, to, dd_stuck, par, ctrl, T, V, DL, DR, count, cursor, tau_gue
         else:
             g = 1.0
             udd = -gamma * ud - eta2 * u + npsi * (lam - dd)
-        bit_torque = n * (dd - beta * lam * g)
+        rolling_torque = n * (dd - beta * lam * g)  # (13): the torque on the bit if it turns
         dy[0] = ud
         dy[1] = udd
         dy[2] = phd
-        dy[3] = -(ph - th) - bit_torque
+        if to == TO_STUCK:
+            # the rock holds the bit (phi' = -omega0) with the reaction theta - phi; the axial
+            # contact (18) goes on acting, so the stopped bit settles into the rock under its weight
+            dy[3] = 0.0
+            bit_torque = th - ph
+        else:
+            dy[3] = -(ph - th) - rolling_torque
+            bit_torque = rolling_torque
+        slip_margin = rolling_torque - (th - ph)  # -phi'' that slip would have: > 0 while the rock holds
         if par[10] == 2.0:  # torsion frozen at the nominal speed: tau_n = tau_n0 exactly
             dy[2] = 0.0
             dy[3] = 0.0
@@ -193,7 +195,7 @@ def _rhs(t, y, ax, to, dd_stuck, par, ctrl, T, V, DL, DR, count, cursor, tau_gue
     aux[3] = r_pert
     aux[4] = bit_torque
     aux[5] = lam_g
-    aux[6] = n * dd_stuck - (th - ph)
+    aux[6] = slip_margin
     return STATUS_OK
 
 
@@ -205,7 +207,7 @@ def _predict(tau, rate, dt):
 
 
 @nb.njit(cache=True)
-def _rk4(t, y, f0, h, ax, to, dd_stuck, par, ctrl, T, V, DL, DR, count, cursor, tau_guess, tau_rate, out, aux,
+def _rk4(t, y, f0, h, ax, to, par, ctrl, T, V, DL, DR, count, cursor, tau_guess, tau_rate, out, aux,
          work):
     """One RK4 step from (t, y) with f0 = f(t, y); the end state goes to ``out``; returns a status.
 
@@ -217,18 +219,18 @@ def _rk4(t, y, f0, h, ax, to, dd_stuck, par, ctrl, T, V, DL, DR, count, cursor, 
     tmp = work[3]
     for c in range(N_STATE):
         tmp[c] = y[c] + 0.5 * h * f0[c]
-    status = _rhs(t + 0.5 * h, tmp, ax, to, dd_stuck, par, ctrl, T, V, DL, DR, count, cursor,
+    status = _rhs(t + 0.5 * h, tmp, ax, to, par, ctrl, T, V, DL, DR, count, cursor,
                   _predict(tau_guess, tau_rate, 0.5 * h), k2, aux)
     if status != STATUS_OK:
         return status
     for c in range(N_STATE):
         tmp[c] = y[c] + 0.5 * h * k2[c]
-    status = _rhs(t + 0.5 * h, tmp, ax, to, dd_stuck, par, ctrl, T, V, DL, DR, count, cursor, aux[0], k3, aux)
+    status = _rhs(t + 0.5 * h, tmp, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux[0], k3, aux)
     if status != STATUS_OK:
         return status
     for c in range(N_STATE):
         tmp[c] = y[c] + h * k3[c]
-    status = _rhs(t + h, tmp, ax, to, dd_stuck, par, ctrl, T, V, DL, DR, count, cursor,
+    status = _rhs(t + h, tmp, ax, to, par, ctrl, T, V, DL, DR, count, cursor,
                   _predict(aux[0], aux[7], 0.5 * h), k4, aux)
     if status != STATUS_OK:
         return status
@@ -239,8 +241,9 @@ def _rk4(t, y, f0, h, ax, to, dd_stuck, par, ctrl, T, V, DL, DR, count, cursor, 
 
 @nb.njit(cache=True)
 def _event_values(t, y, aux, ax, to, par, next_jump, e):
-    """Event functions, positive while nothing happens: 0 axial, 1 axial upper bound, 2 torsional,
-    3 bounce, 4 the delayed time ``t - tau_n`` reaching the next derivative jump of the history."""
+    """Event functions, positive while nothing happens: 0 axial, 1 axial upper bound, 2 torsional
+    (rolling: the bit speed ``omega0 + phi'``; stuck: the slip margin, ``-phi''`` that slip would
+    have), 3 bounce, 4 the delayed time ``t - tau_n`` reaching the next derivative jump of the history."""
     v0, omega0, lam = par[8], par[7], par[4]
     e[0] = 1.0
     e[1] = 1.0
@@ -249,40 +252,37 @@ def _event_values(t, y, aux, ax, to, par, next_jump, e):
         e[3] = 1.0
         e[4] = next_jump - (t - aux[0])
         return
-    if to == TO_ROLL:
-        if ax == AX_SLIP:
-            e[0] = y[1] + v0
-        elif ax == AX_STICK:
-            e[0] = aux[5]
-            e[1] = lam - aux[5]
-        else:
-            e[0] = -(y[1] + v0)
-        e[2] = y[3] + omega0
+    if ax == AX_SLIP:
+        e[0] = y[1] + v0
+    elif ax == AX_STICK:
+        e[0] = aux[5]
+        e[1] = lam - aux[5]
     else:
-        e[2] = aux[6]
+        e[0] = -(y[1] + v0)
+    e[2] = y[3] + omega0 if to == TO_ROLL else aux[6]
     e[3] = aux[2]
     e[4] = next_jump - (t - aux[0])
 
 
 @nb.njit(cache=True)
-def _event_on_step(c_, k, t, y, f0, hs, ax, to, dd_stuck, par, ctrl, T, V, DL, DR, count, cursor, tau_guess,
+def _event_on_step(c_, k, t, y, f0, hs, ax, to, par, ctrl, T, V, DL, DR, count, cursor, tau_guess,
                    tau_rate, next_jump, y_root, f_root, aux_tmp, work_root, e_root):
     """Event function ``k`` at ``t + c_ hs`` on the RK4 step re-integrated from ``t`` to there."""
-    _rk4(t, y, f0, c_ * hs, ax, to, dd_stuck, par, ctrl, T, V, DL, DR, count, cursor, tau_guess, tau_rate, y_root,
+    _rk4(t, y, f0, c_ * hs, ax, to, par, ctrl, T, V, DL, DR, count, cursor, tau_guess, tau_rate, y_root,
          aux_tmp, work_root)
-    _rhs(t + c_ * hs, y_root, ax, to, dd_stuck, par, ctrl, T, V, DL, DR, count, cursor, aux_tmp[0], f_root, aux_tmp)
+    _rhs(t + c_ * hs, y_root, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux_tmp[0], f_root, aux_tmp)
     _event_values(t + c_ * hs, y_root, aux_tmp, ax, to, par, next_jump, e_root)
     return e_root[k]
 
 
 @nb.njit(cache=True)
-def _event_on_dense_output(c_, k, t, y, f0, y1, f1, hs, ax, to, dd_stuck, par, ctrl, T, V, DL, DR, count, cursor,
+def _event_on_dense_output(c_, k, t, y, f0, y1, f1, hs, ax, to, par, ctrl, T, V, DL, DR, count, cursor,
                            tau_guess, tau_rate, next_jump, y_root, f_root, aux_tmp, e_root):
     """Event function ``k`` at ``t + c_ hs`` on the cubic Hermite interpolant of the step."""
     h00, h10, h01, h11 = hermite_weights(c_, hs)
     for q in range(N_STATE):
         y_root[q] = h00 * y[q] + h10 * f0[q] + h01 * y1[q] + h11 * f1[q]
-    _rhs(t + c_ * hs, y_root, ax, to, dd_stuck, par, ctrl, T, V, DL, DR, count, cursor,
+    _rhs(t + c_ * hs, y_root, ax, to, par, ctrl, T, V, DL, DR, count, cursor,
          _predict(tau_guess, tau_rate, c_ * hs), f_root, aux_tmp)
     _event_values(t + c_ * hs, y_root, aux_tmp, ax, to, par, next_jump, e_root)
     return e_root[k]
@@ -300,17 +300,20 @@ def _axial_mode_at_stick_speed(lam_g, lam):
 
 @nb.njit(cache=True)
 def _log(ev_t, ev_c, info, t, code):
+    """Append an event; past the log's capacity it is only counted (``INFO_EVENTS`` is the true count
+    and ``INFO_EVENT_OVERFLOW`` is set), so the caller can run the trajectory again with room for all."""
     k = int(info[INFO_EVENTS])
     if k < ev_t.shape[0]:
         ev_t[k] = t
         ev_c[k] = code
-        info[INFO_EVENTS] = k + 1
     else:
         info[INFO_EVENT_OVERFLOW] = 1.0
+    info[INFO_EVENTS] = k + 1
 
 
 @nb.njit(cache=True)
-def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, t_out, out, ev_t, ev_c, info, y_end):
+def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol, t_out, out, ev_t, ev_c, info,
+            y_end):
     """Advance one trajectory from t = 0 to ``t_end``; fills ``out`` (len(t_out) x N_FIELDS)."""
     m = hist_t.shape[0]
     cap = max(4096, 4 * m)
@@ -341,13 +344,11 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, t_out, ou
     N_EV = 5
     e0 = np.empty(N_EV)
     e1 = np.empty(N_EV)
-    # Samples where a derivative of the history jumps (t = 0, and the axial stop at each torsional
-    # stick): the state-dependent delay carries them forward as kinks of the right-hand side, so
-    # the time at which t - tau_n passes one is made a step end (event 4).
-    jumps = np.empty(64)
-    jumps[0] = 0.0
-    n_jumps = 1
-    jump_ptr = 0
+    # The derivatives of the initial history may jump at t = 0 (``u_dot0``, ``phi_dot0`` against its
+    # last slope); the state-dependent delay carries that kink forward as a kink of the right-hand
+    # side, so the time at which t - tau_n passes 0 is made a step end (event 4). The state's
+    # first derivatives are continuous after t = 0 (the torsional stick stops the bit smoothly).
+    kink_passed = False
     # Fixed breakpoints: the controller switch-on and, for the observer's constant delay, the
     # times at which it carries the t = 0 and switch-on kinks forward.
     fixed = np.empty(3)
@@ -367,7 +368,6 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, t_out, ou
     ax, to = ax0, to0
     omega0, v0, lam = par[7], par[8], par[4]
     t = 0.0
-    dd_stuck = 0.0
     n_out = t_out.shape[0]
     k_out = 0
     for c in range(N_INFO):
@@ -376,7 +376,7 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, t_out, ou
     t_on = ctrl[3]
     on_logged = not (ctrl[0] > 0 and t_on > 0.0)
 
-    status = _rhs(t, y, ax, to, dd_stuck, par, ctrl, T, V, DL, DR, count, cursor, par[9], f0, aux0)
+    status = _rhs(t, y, ax, to, par, ctrl, T, V, DL, DR, count, cursor, par[9], f0, aux0)
     if status != STATUS_OK:
         info[INFO_STATUS] = status
         info[INFO_T_STOP] = t
@@ -388,8 +388,6 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, t_out, ou
     DR[count - 1, 1] = y[3]
     for c in range(4):
         DR[count - 1, 2 + c] = f0[6 + c]
-    if to == TO_STUCK:
-        dd_stuck = aux0[2] - v0 * par[9]
     while k_out < n_out and t_out[k_out] <= 0.0:
         _record(out, k_out, y, f0, y, f0, aux0, aux0, 0.0, 0.0, 0.0, ctrl)
         k_out += 1
@@ -401,11 +399,11 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, t_out, ou
             fixed_ptr += 1
         if fixed_ptr < n_fixed and fixed[fixed_ptr] < t + hs:
             hs = fixed[fixed_ptr] - t
-        next_jump = jumps[jump_ptr] if jump_ptr < n_jumps else math.inf
-        status = _rk4(t, y, f0, hs, ax, to, dd_stuck, par, ctrl, T, V, DL, DR, count, cursor, aux0[0], aux0[7],
+        next_jump = math.inf if kink_passed else 0.0
+        status = _rk4(t, y, f0, hs, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux0[0], aux0[7],
                       y1, aux_tmp, work)
         if status == STATUS_OK:
-            status = _rhs(t + hs, y1, ax, to, dd_stuck, par, ctrl, T, V, DL, DR, count, cursor, aux_tmp[0], f1, aux1)
+            status = _rhs(t + hs, y1, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux_tmp[0], f1, aux1)
         if status != STATUS_OK:
             info[INFO_STATUS] = status
             info[INFO_T_STOP] = t
@@ -436,10 +434,10 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, t_out, ou
                         dense = False
                         side = 0
                         ta = e0[k] if a == 0.0 else _event_on_step(
-                            a, k, t, y, f0, hs, ax, to, dd_stuck, par, ctrl, T, V, DL, DR, count, cursor, aux0[0],
+                            a, k, t, y, f0, hs, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux0[0],
                             aux0[7], next_jump, y_root, f_root, aux_tmp, work_root, e_root)
                         tb = e1[k] if b == 1.0 else _event_on_step(
-                            b, k, t, y, f0, hs, ax, to, dd_stuck, par, ctrl, T, V, DL, DR, count, cursor, aux0[0],
+                            b, k, t, y, f0, hs, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux0[0],
                             aux0[7], next_jump, y_root, f_root, aux_tmp, work_root, e_root)
                         if ta > 0.0 and tb <= 0.0:
                             fa, fb = ta, tb
@@ -449,11 +447,11 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, t_out, ou
                     if not (c_ > a and c_ < b):
                         c_ = 0.5 * (a + b)
                     if dense:
-                        fc = _event_on_dense_output(c_, k, t, y, f0, y1, f1, hs, ax, to, dd_stuck, par, ctrl, T, V,
+                        fc = _event_on_dense_output(c_, k, t, y, f0, y1, f1, hs, ax, to, par, ctrl, T, V,
                                                     DL, DR, count, cursor, aux0[0], aux0[7], next_jump, y_root,
                                                     f_root, aux_tmp, e_root)
                     else:
-                        fc = _event_on_step(c_, k, t, y, f0, hs, ax, to, dd_stuck, par, ctrl, T, V, DL, DR, count,
+                        fc = _event_on_step(c_, k, t, y, f0, hs, ax, to, par, ctrl, T, V, DL, DR, count,
                                             cursor, aux0[0], aux0[7], next_jump, y_root, f_root, aux_tmp, work_root,
                                             e_root)
                     if fc > 0.0:
@@ -466,7 +464,7 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, t_out, ou
                         if side == 1:
                             fa *= 0.5
                         side = 1
-                    if not dense and (b - a) * hs <= 1e-13 * max(1.0, t):
+                    if not dense and (b - a) * hs <= event_tol * max(1.0, t):
                         break
                 if b < frac:
                     frac = b
@@ -477,9 +475,9 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, t_out, ou
             hold = 1  # stay one full step in the new torsional mode: the Filippov sliding at step resolution
         if fired >= 0:
             hs = frac * hs
-            _rk4(t, y, f0, hs, ax, to, dd_stuck, par, ctrl, T, V, DL, DR, count, cursor, aux0[0], aux0[7], y1, aux_tmp,
+            _rk4(t, y, f0, hs, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux0[0], aux0[7], y1, aux_tmp,
                  work)
-            _rhs(t + hs, y1, ax, to, dd_stuck, par, ctrl, T, V, DL, DR, count, cursor, aux_tmp[0], f1, aux1)
+            _rhs(t + hs, y1, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux_tmp[0], f1, aux1)
         t_new = t + hs
         # outputs inside (t, t_new]
         while k_out < n_out and t_out[k_out] <= t_new + 1e-12 * max(1.0, t_new):
@@ -488,7 +486,7 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, t_out, ou
         # time spent in stick phases
         if to == TO_STUCK:
             info[INFO_TORSIONAL_STICK_TIME] += hs
-        elif ax == AX_STICK:
+        if ax == AX_STICK:
             info[INFO_AXIAL_STICK_TIME] += hs
         if aux1[0] > info[INFO_MAX_DELAY]:
             info[INFO_MAX_DELAY] = aux1[0]
@@ -510,31 +508,17 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, t_out, ou
             t = t_new
             break
         if fired == 4:
-            jump_ptr += 1
+            kink_passed = True
         elif fired == 2:
+            y1[3] = -omega0
             if to == TO_ROLL:
-                y1[3] = -omega0
-                margin = par[0] * (aux1[2] - v0 * par[9]) - (y1[4] - y1[2])
-                if margin >= 0.0:  # the reaction can hold the string torque: the bit sticks
+                if aux1[6] >= 0.0:  # slip would turn the bit backwards: the rock holds it
                     to = TO_STUCK
-                    y1[1] = -v0  # and it does not advance axially while stuck
-                    dd_stuck = aux1[2] - v0 * par[9]
-                    if n_jumps == jumps.shape[0]:  # forget the jumps already carried past
-                        kept = n_jumps - jump_ptr
-                        jumps[:kept] = jumps[jump_ptr:n_jumps].copy()
-                        n_jumps, jump_ptr = kept, 0
-                    if n_jumps < jumps.shape[0]:
-                        jumps[n_jumps] = t_new
-                        n_jumps += 1
                     _log(ev_t, ev_c, info, t_new, EV_TORSIONAL_STICK_START)
-            else:
+                # else the bit only touched zero speed and accelerates again at once
+            else:  # slip would accelerate the bit: it turns again
                 to = TO_ROLL
-                y1[1] = -v0
-                y1[3] = -omega0
                 _log(ev_t, ev_c, info, t_new, EV_TORSIONAL_STICK_END)
-                ax = _axial_mode_at_stick_speed(aux1[5], lam)
-                if ax == AX_STICK:
-                    _log(ev_t, ev_c, info, t_new, EV_AXIAL_STICK_START)
         elif fired == 0 or fired == 1:
             if ax == AX_SLIP:
                 y1[1] = -v0
@@ -604,7 +588,7 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, t_out, ou
             for c in range(N_AUX):
                 aux0[c] = aux1[c]
         else:
-            status = _rhs(t, y, ax, to, dd_stuck, par, ctrl, T, V, DL, DR, count, cursor, aux1[0], f0, aux0)
+            status = _rhs(t, y, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux1[0], f0, aux0)
             if status != STATUS_OK:
                 info[INFO_STATUS] = status
                 info[INFO_T_STOP] = t
@@ -655,8 +639,8 @@ def _record(out, k, ya, fa, yb, fb, auxa, auxb, ta, tb, s, ctrl):
 
 
 @nb.njit(cache=True, parallel=True)
-def run_batch(PAR, CTRL, HT, HV, HD, Y0, AX0, TO0, t_end, H, t_out, OUT, EVT, EVC, INFO, YEND):
+def run_batch(PAR, CTRL, HT, HV, HD, Y0, AX0, TO0, t_end, H, event_tol, t_out, OUT, EVT, EVC, INFO, YEND):
     """Advance every trajectory of a batch in parallel (each exactly as :func:`run_one` alone)."""
     for b in nb.prange(PAR.shape[0]):
-        run_one(PAR[b], CTRL[b], HT[b], HV[b], HD[b], Y0[b], AX0[b], TO0[b], t_end, H[b], t_out, OUT[b],
+        run_one(PAR[b], CTRL[b], HT[b], HV[b], HD[b], Y0[b], AX0[b], TO0[b], t_end, H[b], event_tol, t_out, OUT[b],
                 EVT[b], EVC[b], INFO[b], YEND[b])

@@ -5,17 +5,25 @@ Model and stick rules (see also :mod:`._kernel`):
 * Axial contact (18) is a Filippov sliding mode: at ``u' = -v0`` (the bit standing still axially)
   ``g`` takes the value in [0, 1] that keeps ``u'' = 0``; the stick ends when that value would
   leave [0, 1] (to downward slip at 0, to upward motion with ``g = 1`` at 1).
-* Torsional stick, in the spirit of the paper's reference [2]: when the bit speed
-  ``omega0 + phi'`` reaches zero the bit stops rotating (``phi' = -omega0``) and stops
-  penetrating (``u' = -v0``), so the depth of cut is frozen. The rock then supplies whatever
-  reaction torque balances the string, up to the torque-on-bit the frozen cut produces with the
-  wearflat contact fully mobilised (``g = 0``): ``n (d/L* - v0 tau_n0)`` in the scaled
-  perturbation units of (13). The bit slips again when the string torque ``theta - phi`` exceeds
-  that bound. While stuck, ``g`` is reported as 0 and the torque on bit as the reaction. Whether
-  the string is wound up past the bound depends on the top drive: the rig's speed loop (the
-  default open loop, :mod:`.controllers`) winds it up and stick-slip recurs; a constant top-drive
-  torque ``R_ff`` cannot (its twist only oscillates about ``R_ff``), and the bit, slowed by the
-  model's unstable mean-speed mode, ends in a permanent stick.
+* Torsional stick, in the spirit of the paper's reference [2], decided by the rolling dynamics.
+  When the bit speed ``omega0 + phi'`` reaches zero, the bit sticks (``phi' = -omega0``) if slip
+  would turn it backwards: the string torque ``theta - phi`` is below the torque on bit (13) of
+  the turning bit, ``n (d/L* - v0 tau_n0 - beta lambda g)``, with the current depth of cut and
+  wearflat contact ``g``. Then the rock supplies the reaction ``theta - phi``, reported as the
+  torque on bit. The bit slips again as soon as the string torque exceeds that rolling torque,
+  i.e. where slip would accelerate it. Stick and slip meet where the two torques are equal, so the
+  bit leaves the stick with ``phi'' = 0`` and accelerating: no creep and no chatter of re-sticks,
+  and the switching instants do not depend on the event tolerance (``event_tol``).
+  While stuck the axial contact law (18) goes on acting: under the growing weight on bit (the
+  hook keeps feeding) the stopped bit settles into the rock. The depth of cut, and with it the
+  torque needed to restart the bit, grows, and the restart comes once the string has wound up
+  past it. (The earlier rule froze the cut at the stick and restarted at the ``g = 0`` torque;
+  the digging-in then happened after the release as about 20 micro-sticks. The present rule
+  gives the same cycle (period 8.22 against 8.21, peak bit speed 15.1 against 15.0) with one
+  stick phase per cycle.) Whether the string winds up past the bound depends on the top drive:
+  the rig's speed loop (the default open loop, :mod:`.controllers`) winds it up and stick-slip
+  recurs. A constant top-drive torque ``R_ff`` cannot (its twist only oscillates about ``R_ff``),
+  and the bit, slowed by the model's unstable mean-speed mode, ends in a permanent stick.
 * Bit bounce (depth of cut below zero) is outside the model: the trajectory stops there, its time
   and state are recorded, and the other trajectories of a batch carry on.
 """
@@ -28,7 +36,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._validation import check_real
+from .._validation import check_count, check_real
 from ..analysis.torsional import TorsionalDesignModel, torsional_design_model
 from ..integrate import hermite_interpolate
 from ..params import DrillingParameters
@@ -40,6 +48,10 @@ __all__ = ["InitialConditions", "fig3_initial_conditions", "Events", "Simulation
 
 #: default RK4 step in the fast time of (19) (``simulate(step=None)``)
 DEFAULT_FAST_STEP = 0.1
+#: default tolerance (scaled time, relative to ``max(1, t)``) to which switching instants are located
+DEFAULT_EVENT_TOL = 1e-13
+#: default bound on the RK4 steps of one trajectory (``simulate(max_steps=...)``)
+DEFAULT_MAX_STEPS = 10_000_000
 
 STATUS_MESSAGES = {
     K.STATUS_OK: "ok",
@@ -122,10 +134,9 @@ class Events:
     torsional_stick: np.ndarray
     bit_bounce: float | None
     controller_on: float | None
-    truncated: bool
 
     @staticmethod
-    def from_log(times: np.ndarray, codes: np.ndarray, t_stop: float, truncated: bool) -> "Events":
+    def from_log(times: np.ndarray, codes: np.ndarray, t_stop: float) -> "Events":
         def intervals(start_codes, end_codes):
             rows, open_at = [], None
             for t, c in zip(times, codes):
@@ -141,13 +152,11 @@ class Events:
         bounce = times[codes == K.EV_BOUNCE]
         on = times[codes == K.EV_CONTROLLER_ON]
         return Events(
-            axial_stick=intervals({K.EV_AXIAL_STICK_START},
-                                  {K.EV_AXIAL_STICK_END, K.EV_TORSIONAL_STICK_START, K.EV_BOUNCE}),
-            lift=intervals({K.EV_LIFT_START}, {K.EV_LIFT_END, K.EV_TORSIONAL_STICK_START, K.EV_BOUNCE}),
+            axial_stick=intervals({K.EV_AXIAL_STICK_START}, {K.EV_AXIAL_STICK_END, K.EV_BOUNCE}),
+            lift=intervals({K.EV_LIFT_START}, {K.EV_LIFT_END, K.EV_BOUNCE}),
             torsional_stick=intervals({K.EV_TORSIONAL_STICK_START}, {K.EV_TORSIONAL_STICK_END, K.EV_BOUNCE}),
             bit_bounce=float(bounce[0]) if bounce.size else None,
             controller_on=float(on[0]) if on.size else None,
-            truncated=truncated,
         )
 
 
@@ -178,6 +187,9 @@ class SimulationResult:
     step_size: np.ndarray
     params: tuple[DrillingParameters, ...] = field(repr=False)
     batched: bool = True
+    #: total time each trajectory spent in torsional stick, accumulated step by step in the kernel
+    #: (independent of the event log; equals the summed ``events[b].torsional_stick`` intervals)
+    stick_time: np.ndarray | None = field(default=None, repr=False)
 
     def _field(self, name):
         arr = self.data[:, :, K.FIELDS.index(name)]
@@ -265,7 +277,8 @@ _CONTROLLER_TYPES = (OpenLoop, StateFeedback, ObserverFeedback)
 
 
 def simulate(params, *, t_end: float, controller=None, initial=None, step: float | None = None,
-             output_step: float = 0.01, max_events: int | None = None, model: str = "full") -> SimulationResult:
+             output_step: float = 0.01, max_events: int | None = None, model: str = "full",
+             event_tol: float = DEFAULT_EVENT_TOL, max_steps: int = DEFAULT_MAX_STEPS) -> SimulationResult:
     """Integrate the full model (12)-(15), (18) with axial and torsional stick (module docstring).
 
     Parameters
@@ -283,7 +296,9 @@ def simulate(params, *, t_end: float, controller=None, initial=None, step: float
         ``1/(1 + max(max|F|, k)/rho + max|G|)``, ``k`` the speed gain of the rig's open loop.
         ``benchmarks/simulate.py`` prints what the default step costs in accuracy.
     output_step : spacing of the output grid.
-    max_events : capacity of the event log per trajectory (default from ``t_end``).
+    max_events : initial capacity of the event log per trajectory (default from ``t_end``). The log
+        is never a limit: a trajectory with more events runs again with room for all of them, so
+        no metric depends on this number.
     model : ``"full"`` (12)-(15), (18) with the stick rules, or ``"averaged"``: the averaged
         torsional dynamics (30)-(31) with the state-dependent delay (15) and no switching (the axial
         state is not integrated; the run stops if the bit reaches zero speed), or ``"axial"``: (12)
@@ -302,6 +317,13 @@ def simulate(params, *, t_end: float, controller=None, initial=None, step: float
     B = len(plist)
     t_end = check_real("t_end", t_end, positive=True)
     output_step = check_real("output_step", output_step, positive=True)
+    event_tol = check_real("event_tol", event_tol, positive=True)
+    if event_tol > 1e-6:
+        raise ValueError(f"event_tol must be at most 1e-6 (switching instants located to that fraction of "
+                         f"the time), got {event_tol!r}")
+    max_steps = check_count("max_steps", max_steps)
+    if max_events is not None:
+        max_events = check_count("max_events", max_events)
     if output_step > t_end:
         raise ValueError(f"output_step must be at most t_end = {t_end}, got {output_step}")
     controllers = ([open_loop(torsional_design_model(p)) for p in plist] if controller is None
@@ -323,6 +345,12 @@ def simulate(params, *, t_end: float, controller=None, initial=None, step: float
             H[b] = check_real("step", step, positive=True)
         if H[b] >= p.tau_n0 / 4:
             raise ValueError(f"step must be below tau_n0/4 = {p.tau_n0 / 4:.4g}, got {H[b]:.4g}")
+        needed = math.ceil(t_end / H[b])
+        if needed > max_steps:
+            where = f" (parameter set {b})" if batched else ""
+            raise ValueError(f"the run{where} would need about {needed:.3g} RK4 steps of {H[b]:.3g} to reach "
+                             f"t_end = {t_end:g}, more than max_steps = {max_steps:.3g} (the default step "
+                             "shrinks with the largest gain); pass a larger max_steps to allow it")
 
     # common history grid length: resample every history onto m points
     m = max(len(init.history_t) for init in inits)
@@ -373,13 +401,8 @@ def simulate(params, *, t_end: float, controller=None, initial=None, step: float
     if max_events is None:
         cycles = max(t_end * p.sqrt_npsi / (p.tau_n0_bar + 2.0) for p in plist)
         max_events = int(64 + 16 * cycles)
-    OUT = np.zeros((B, n_out, K.N_FIELDS))
-    EVT = np.zeros((B, max_events))
-    EVC = np.zeros((B, max_events), dtype=np.int64)
-    INFO = np.zeros((B, K.N_INFO))
-    YEND = np.zeros((B, K.N_STATE))
-    K.run_batch(PAR, CTRL, HT, HV, HD, Y0, AX0, TO0, t_end, H, t_out, OUT, EVT, EVC, INFO, YEND)
-
+    OUT, EVT, EVC, INFO, YEND = _run_kernel(PAR, CTRL, HT, HV, HD, Y0, AX0, TO0, t_end, H, event_tol, t_out,
+                                            max_events)
     status, events = [], []
     for b in range(B):
         code = int(INFO[b, K.INFO_STATUS])
@@ -388,10 +411,36 @@ def simulate(params, *, t_end: float, controller=None, initial=None, step: float
         if code != K.STATUS_OK:
             OUT[b, t_out > t_stop] = np.nan
         count = int(INFO[b, K.INFO_EVENTS])
-        events.append(Events.from_log(EVT[b, :count], EVC[b, :count], t_stop, bool(INFO[b, K.INFO_EVENT_OVERFLOW])))
+        events.append(Events.from_log(EVT[b, :count], EVC[b, :count], t_stop))
     return SimulationResult(t=t_out, data=OUT, status=tuple(status), stop_time=INFO[:, K.INFO_T_STOP].copy(),
                             final_state=YEND, events=tuple(events), steps=INFO[:, K.INFO_STEPS].astype(int),
-                            step_size=H, params=tuple(plist), batched=batched)
+                            step_size=H, params=tuple(plist), batched=batched,
+                            stick_time=INFO[:, K.INFO_TORSIONAL_STICK_TIME].copy())
+
+
+def _run_kernel(PAR, CTRL, HT, HV, HD, Y0, AX0, TO0, t_end, H, event_tol, t_out, capacity):
+    """Run the batch; trajectories whose events outgrew the log run again with room for all of them.
+
+    Every trajectory is independent of the others (and deterministic), so the second run of an
+    overflowed one reproduces its first run exactly and only adds the events that did not fit.
+    """
+    B = PAR.shape[0]
+    OUT = np.zeros((B, t_out.size, K.N_FIELDS))
+    EVT = np.zeros((B, capacity))
+    EVC = np.zeros((B, capacity), dtype=np.int64)
+    INFO = np.zeros((B, K.N_INFO))
+    YEND = np.zeros((B, K.N_STATE))
+    K.run_batch(PAR, CTRL, HT, HV, HD, Y0, AX0, TO0, t_end, H, event_tol, t_out, OUT, EVT, EVC, INFO, YEND)
+    full = np.flatnonzero(INFO[:, K.INFO_EVENT_OVERFLOW] > 0)
+    if full.size == 0:
+        return OUT, EVT, EVC, INFO, YEND
+    needed = int(INFO[full, K.INFO_EVENTS].max())
+    sub = [a[full] for a in (PAR, CTRL, HT, HV, HD, Y0, AX0, TO0)]
+    out2, evt2, evc2, info2, yend2 = _run_kernel(*sub, t_end, H[full], event_tol, t_out, needed)
+    EVT = np.concatenate([EVT, np.zeros((B, needed - capacity))], axis=1)
+    EVC = np.concatenate([EVC, np.zeros((B, needed - capacity), dtype=np.int64)], axis=1)
+    OUT[full], EVT[full], EVC[full], INFO[full], YEND[full] = out2, evt2, evc2, info2, yend2
+    return OUT, EVT, EVC, INFO, YEND
 
 
 def _resample(init: InitialConditions, m: int):

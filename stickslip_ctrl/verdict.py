@@ -1,0 +1,140 @@
+"""When a run's stick-slip verdict can be trusted, and the linear verdict of the loop it simulates.
+
+**The verdict window.** "Stick-slip eliminated" is judged on the final window
+``[t_end - W, t_end]`` with ``W = max(3 T, t_end / 4)``. ``T = 2 pi / omega_t`` is the period of
+the torsional mode: ``omega_t`` is the imaginary part of the rightmost oscillatory root of the
+open-loop design model (32)-(34) with the rig's top-drive speed loop (6.93 time units on the
+default parameters). Three periods are long enough for a recurring stick to show (Fig. 3 sticks
+once per period). The window must also begin after the loop's transient,
+``switch_on + 5 / |alpha|``, where ``alpha`` is the spectral abscissa of the simulated loop's
+linear model. For a design (44)-(45), that is the time its initial error needs to decay by
+``e^-5``. For the open loop (the speed loop's ``alpha = +0.31``), it is the time the torsional
+instability needs to grow by ``e^5`` into stick-slip (the first stick of Fig. 3 comes at 14.5,
+before 5/0.31 = 16.1). A horizon too short for both is a ``ValueError`` that names the minimum
+``t_end``, ``max(transient + 3 T, 4 transient / 3)``.
+
+**The linear verdict.** :func:`loop_system` is the linear model of the loop the simulator runs:
+
+* ``"open"``: the rig's speed loop, ``F = [0, 0, 0, -k]`` on the design model;
+* ``"state"``: ``A0 + B F`` (44);
+* ``"output"``: the coupled 8-state loop of a plant model and the observer (42) built on another
+  model (:func:`~stickslip_ctrl.dde.system.observer_based_loop`). Off the design point the
+  separation principle does not hold, and the spectrum is not that of (44) and (45) apart.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._validation import check_real
+from .analysis.torsional import TorsionalDesignModel
+from .dde import LinearDDE, characteristic_roots, spectral_abscissa
+from .dde.system import observer_based_loop
+from .simulate.controllers import RIG_SPEED_GAIN
+
+__all__ = ["LOOP_KINDS", "VerdictWindow", "loop_system", "loop_abscissa", "torsional_period", "transient_end",
+           "verdict_window", "minimum_t_end"]
+
+#: the loops :func:`loop_system` builds: the rig's open loop, state feedback, observer-based feedback
+LOOP_KINDS = ("open", "state", "output")
+#: the window spans at least this many torsional periods ...
+WINDOW_PERIODS = 3.0
+#: ... and at least this fraction of the run
+WINDOW_FRACTION = 0.25
+#: the transient lasts this many time constants ``1 / |alpha|`` of the loop
+TRANSIENT_TIME_CONSTANTS = 5.0
+
+
+def loop_system(model: TorsionalDesignModel, kind: str, *, F=None, G=None, speed_gain: float = RIG_SPEED_GAIN,
+                observer_model: TorsionalDesignModel | None = None) -> LinearDDE:
+    """The linear model (a ``LinearDDE``) of the loop the simulator runs on the plant ``model``.
+
+    Parameters
+    ----------
+    model : TorsionalDesignModel
+        The plant's design model (32)-(34), for example that of a swept parameter sample.
+    kind : {"open", "state", "output"}
+        The rig's open loop with its speed loop of gain ``speed_gain``; state feedback ``F`` (44);
+        observer-based feedback ``F``, ``G`` (42) whose observer is built on ``observer_model``
+        (default ``model``: then the spectrum is that of (44) and (45) together).
+    """
+    if kind not in LOOP_KINDS:
+        raise ValueError(f"kind must be one of {LOOP_KINDS}, got {kind!r}")
+    if kind == "open":
+        speed_gain = check_real("speed_gain", speed_gain, nonnegative=True)
+        return model.system.with_state_feedback([[0.0, 0.0, 0.0, -speed_gain]])
+    if F is None or (kind == "output" and G is None):
+        raise ValueError(f"kind {kind!r} needs F" + (" and G" if kind == "output" else ""))
+    if kind == "state":
+        return model.system.with_state_feedback(F)
+    observer = (observer_model if observer_model is not None else model).system
+    return observer_based_loop(model.system, observer, F, G)
+
+
+def loop_abscissa(model: TorsionalDesignModel, kind: str, **loop) -> float:
+    """The spectral abscissa of :func:`loop_system` (same arguments)."""
+    return spectral_abscissa(loop_system(model, kind, **loop))
+
+
+def torsional_period(model: TorsionalDesignModel, speed_gain: float = RIG_SPEED_GAIN) -> float:
+    """``T = 2 pi / omega_t``: ``omega_t`` the imaginary part of the rightmost oscillatory root of the open loop.
+
+    The open loop is the design model with the rig's speed loop (``loop_system(model, "open")``).
+    """
+    roots = characteristic_roots(loop_system(model, "open", speed_gain=speed_gain), count=6).roots
+    oscillatory = roots[roots.imag > 1e-8 * max(1.0, float(np.max(np.abs(roots))))]
+    if oscillatory.size == 0:
+        raise ValueError("the open-loop design model has no oscillatory root among its six rightmost: "
+                         "no torsional period to judge stick-slip on")
+    return float(2.0 * math.pi / oscillatory[0].imag)
+
+
+def transient_end(abscissa: float, switch_on: float = 0.0) -> float:
+    """``switch_on + 5 / |abscissa|``: when the loop's transient is over (module docstring)."""
+    abscissa = check_real("abscissa", abscissa)
+    if abs(abscissa) < 1e-6:
+        raise ValueError(f"the loop's spectral abscissa {abscissa:.3g} is about 0: its transient never ends, so no "
+                         "finite horizon shows its steady state")
+    return float(switch_on) + TRANSIENT_TIME_CONSTANTS / abs(abscissa)
+
+
+def minimum_t_end(period: float, transient: float) -> float:
+    """The shortest ``t_end`` whose window (``W = max(3 T, t_end/4)``) begins after ``transient``."""
+    return max(transient + WINDOW_PERIODS * period, transient / (1.0 - WINDOW_FRACTION))
+
+
+@dataclass(frozen=True)
+class VerdictWindow:
+    """The final window ``[start, end]`` a stick-slip verdict is read on, and what set it."""
+
+    start: float
+    end: float
+    torsional_period: float
+    transient_end: float
+
+    @property
+    def minimum_t_end(self) -> float:
+        return minimum_t_end(self.torsional_period, self.transient_end)
+
+    @property
+    def bounds(self) -> tuple[float, float]:
+        return (self.start, self.end)
+
+
+def verdict_window(t_end: float, *, period: float, transient: float) -> VerdictWindow:
+    """The window ``[t_end - W, t_end]``, ``W = max(3 T, t_end / 4)``; ``ValueError`` if it starts too early.
+
+    ``period`` is ``T`` (:func:`torsional_period`), ``transient`` the end of the transient
+    (:func:`transient_end`).
+    """
+    t_end = check_real("t_end", t_end, positive=True)
+    width = max(WINDOW_PERIODS * period, WINDOW_FRACTION * t_end)
+    needed = minimum_t_end(period, transient)
+    if t_end - width < transient - 1e-12 * max(1.0, t_end):
+        raise ValueError(f"t_end = {t_end:g} is too short for a stick-slip verdict: the final window of "
+                         f"max(3 T, t_end/4) (T = {period:.3g}, the torsional period) must begin after the "
+                         f"transient ends at {transient:.3g}; use t_end >= {math.ceil(needed * 10) / 10:g}")
+    return VerdictWindow(start=t_end - width, end=t_end, torsional_period=period, transient_end=transient)
