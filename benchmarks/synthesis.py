@@ -1,8 +1,13 @@
 """Benchmark: controller synthesis on the default parameters (issue targets in brackets).
 
-Run: python benchmarks/synthesis.py
+Prints each design's time, abscissa, gain norm and convergence; the spread of the spectral
+state feedback and of the observer over seeds 0-9 (``--seeds N`` for fewer); and the paper's
+printed gains evaluated on this design model.
+
+Run: python benchmarks/synthesis.py [--seeds N]
 """
 
+import argparse
 import time
 
 import numpy as np
@@ -10,10 +15,15 @@ import numpy as np
 from stickslip_ctrl import besselink2016, design_output_feedback, design_state_feedback
 from stickslip_ctrl.analysis import torsional_design_model
 from stickslip_ctrl.dde import spectral_abscissa
-from stickslip_ctrl.synthesis import paper_gains
+from stickslip_ctrl.synthesis import DEFAULT_F_LIMIT, DEFAULT_G_LIMIT, paper_gains
 
 
-def main():
+def _convergence(design):
+    return (f"converged {design.converged} (relative stationarity {design.stationarity:.1e}, "
+            f"{design.evaluations} evaluations, {design.active_roots} active roots: {design.message})")
+
+
+def main(seeds=10):
     params = besselink2016()
     model = torsional_design_model(params)  # the averaging analysis, not timed below
 
@@ -21,28 +31,37 @@ def main():
     lmi = design_state_feedback(params, "lmi")
     print(f"LMI (Theorem 1): {time.perf_counter() - start:.2f} s [<= 10 s]; alpha* = {lmi.certificate.alpha:.4f}, "
           f"||F|| bound {lmi.certificate.objective:.1f} (||F|| = {np.linalg.norm(lmi.F):.1f}), "
-          f"max eig of (37) {lmi.certificate.max_eigenvalue:.2e}, alpha(F) = {lmi.spectral_abscissa:.4f}, "
-          f"domain level {lmi.domain_level:.4f}; F = {np.array2string(lmi.F[0], precision=2)}")
+          f"max eig of (37) {lmi.certificate.max_eigenvalue:.2e}, alpha(F) = {lmi.spectral_abscissa:.4f}; "
+          f"{_convergence(lmi)}")
 
-    start = time.perf_counter()
-    sf = design_state_feedback(params, "spectral")
-    print(f"spectral state feedback: {time.perf_counter() - start:.2f} s [<= 60 s]; alpha(F) = "
-          f"{sf.spectral_abscissa:.4f} [<= -1.30; paper -1.3029]; F = {np.array2string(sf.F[0], precision=2)}")
-
-    start = time.perf_counter()
-    of = design_output_feedback(params, state_feedback_options={"starts": [sf.F]})
-    observer_seconds = of.optimizer.seconds
-    print(f"spectral observer: {observer_seconds:.2f} s [<= 60 s]; beta(G) = {of.beta:.4f} [<= -3.29; paper -3.2955]; "
-          f"G = {np.array2string(of.G.ravel(), precision=2)} (whole output-feedback call "
-          f"{time.perf_counter() - start:.2f} s)")
+    alphas, betas, f_times, g_times = [], [], [], []
+    for seed in range(seeds):
+        start = time.perf_counter()
+        sf = design_state_feedback(params, "spectral", seed=seed)
+        f_times.append(time.perf_counter() - start)
+        start = time.perf_counter()
+        of = design_output_feedback(params, state_feedback=sf, seed=seed)
+        g_times.append(time.perf_counter() - start)
+        alphas.append(sf.spectral_abscissa)
+        betas.append(of.beta)
+        print(f"seed {seed}: spectral F {f_times[-1]:.1f} s, alpha {sf.spectral_abscissa:.4f}, "
+              f"||F|| {np.linalg.norm(sf.F):.1f} (limit {DEFAULT_F_LIMIT:.1f}), {_convergence(sf)}")
+        print(f"        observer G {g_times[-1]:.1f} s, beta {of.beta:.4f}, ||G|| {np.linalg.norm(of.G):.1f} "
+              f"(limit {DEFAULT_G_LIMIT:.1f}), {_convergence(of)}")
+    print(f"spectral state feedback over {seeds} seeds: alpha in [{min(alphas):.4f}, {max(alphas):.4f}], spread "
+          f"{max(alphas) - min(alphas):.4f} [<= 0.02; each <= -1.93]; median time {np.median(f_times):.1f} s [<= 3 s]")
+    print(f"observer over {seeds} seeds: beta in [{min(betas):.4f}, {max(betas):.4f}], spread "
+          f"{max(betas) - min(betas):.4f} [<= 0.02; each <= -3.5]; median time {np.median(g_times):.1f} s [<= 3 s]")
 
     gains = paper_gains()
     print("paper's printed gains on this design model (c = %.5f):" % model.c)
     print(f"  -F_opt of (50): alpha = {spectral_abscissa(model.system.with_state_feedback(gains['F_spectral'])):.4f} "
-          "(paper -1.3029)")
+          f"(paper -1.3029), ||F|| = {np.linalg.norm(gains['F_spectral']):.1f}")
     print(f"  G_opt of (50):  beta  = {spectral_abscissa(model.system.observer_error(gains['G_spectral'])):.4f} "
-          "(paper -3.2955; sensitive to the 4th digit of c)")
+          f"(paper -3.2955; sensitive to the 4th digit of c), ||G|| = {np.linalg.norm(gains['G_spectral']):.1f}")
 
 
 if __name__ == "__main__":
-    main()
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--seeds", type=int, default=10, help="seeds of the spread study (default 10)")
+    main(parser.parse_args().seeds)

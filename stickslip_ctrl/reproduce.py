@@ -25,7 +25,8 @@ from .dde import characteristic_roots, spectral_abscissa
 from .params import besselink2016
 from .simulate import RIG_SPEED_GAIN
 from .simulate.figures import observer_error_figures, velocity_figure
-from .synthesis import design_output_feedback, design_state_feedback, paper_gains
+from .synthesis import DEFAULT_F_LIMIT, design_output_feedback, design_state_feedback, paper_gains, tradeoff
+from .synthesis.figures import tradeoff_figure
 from .validation import validate
 
 __all__ = ["reproduce", "PAPER_VALUES"]
@@ -89,11 +90,24 @@ def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None
         f"certificate max eigenvalue {lmi.certificate.max_eigenvalue:.2e} ({lmi.seconds:.1f} s)")
     spectral = design_state_feedback(params, "spectral", **budget)
     log(f"  spectral F: alpha(F) = {spectral.spectral_abscissa:.4f} (paper -1.3029) ({spectral.seconds:.1f} s)")
-    output = design_output_feedback(params, state_feedback_options={"starts": [spectral.F]}, **budget)
+    # one spectral F everywhere, as the paper uses one F_opt: the spectral scenario and Figs. 10-12
+    output = design_output_feedback(params, state_feedback=spectral, **budget)
     log(f"  observer G: beta(G) = {output.beta:.4f} (paper -3.2955) ({output.optimizer.seconds:.1f} s)")
+    convergence = {"lmi": _convergence(lmi), "spectral_state_feedback": _convergence(spectral),
+                   "observer": _convergence(output)}
+    for name, entry in convergence.items():
+        log(f"  {name}: {'converged' if entry['converged'] else 'NOT CONVERGED'} ({entry['message']})")
     gains = paper_gains()
     paper_alpha = spectral_abscissa(model.system.with_state_feedback(gains["F_spectral"]))
     paper_beta = spectral_abscissa(model.system.observer_error(gains["G_spectral"]))
+
+    limits = (500.0, 1500.0, DEFAULT_F_LIMIT) if quick else (250.0, 500.0, 1000.0, 2000.0, DEFAULT_F_LIMIT, 6000.0,
+                                                              1e4)
+    front = tradeoff(params, limits, **({"max_evaluations": 300, "n_starts": 3} if quick else {}))
+    marks = {"Theorem 1 (LMI)": (float(np.linalg.norm(lmi.F)), lmi.spectral_abscissa),
+             "the paper's -F_opt of (50)": (float(np.linalg.norm(gains["F_spectral"])), paper_alpha)}
+    save("fig13", tradeoff_figure(front, marks), "Fig. 13: decay rate against gain, state feedback")
+    log("  trade-off: " + ", ".join(f"||F|| <= {r.gain_limit:.0f}: alpha {r.abscissa:.3f}" for r in front.itertuples()))
 
     log("full model (12)-(15), (18): the scenarios of Figs. 3 and 8-12")
     horizon = 50.0 if quick else 100.0
@@ -108,7 +122,8 @@ def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None
         "fig3_nominal_torque": validate(params, None, "fig3", t_end=horizon, baseline="nominal_torque"),
     }
     for name, v in runs.items():
-        log(f"  {name}: {v.status}, torsional stick fraction (last quarter) {v.torsional_stick_fraction:.3f}, "
+        log(f"  {name}: {v.status}, torsional stick fraction (window {v.final_window[0]:.1f}-{v.final_window[1]:.0f}) "
+            f"{v.torsional_stick_fraction:.3f}, "
             f"bit-speed range {v.bit_speed_range:.4f}, eliminated: {v.stick_slip_eliminated}")
     fig3_title = f"Fig. 3: open loop (R - R0 = R_ff - {RIG_SPEED_GAIN:g} theta')"
     save("fig03", velocity_figure(runs["fig3"].simulation, fig3_title),
@@ -141,6 +156,8 @@ def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None
                                                PAPER_VALUES["alpha_state_feedback_spectral"]),
         "beta_observer": _pair(output.beta, PAPER_VALUES["beta_observer"]),
         "paper_gains_on_this_model": {"alpha(-F_opt)": paper_alpha, "beta(G_opt)": paper_beta},
+        "convergence": convergence,
+        "tradeoff": front.to_dict(orient="records"),
         "designs": {
             "lmi": {"F": lmi.F.tolist(), "alpha": lmi.spectral_abscissa, "lmi_alpha": lmi.certificate.alpha,
                     "gain_bound": lmi.certificate.objective,
@@ -165,6 +182,14 @@ def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None
     return summary
 
 
+def _convergence(design) -> dict:
+    """Whether a design's search converged, with its evidence (JSON-ready)."""
+    stationarity = design.stationarity
+    return {"converged": bool(design.converged), "message": design.message, "evaluations": int(design.evaluations),
+            "stationarity": None if stationarity != stationarity else float(stationarity),
+            "active_roots": int(design.active_roots)}
+
+
 def _report(summary: dict) -> str:
     lines = ["# stickslip-ctrl reproduce", "",
              "Default parameters: `besselink2016()`, a reconstruction of the paper's lost Table I.", "",
@@ -179,7 +204,14 @@ def _report(summary: dict) -> str:
             text = f"{computed:.6g}"
         paper = "" if entry["paper"] is None else entry["paper"]
         lines.append(f"| `{key}` | {text} | {paper} |")
-    lines += ["", "| scenario | status | torsional stick fraction (last quarter) | bit-speed range (last quarter) "
+    lines += ["", "| design | converged | evaluations | stationarity (relative) | active roots | how it stopped |",
+              "|---|---|---|---|---|---|"]
+    for name, entry in summary["convergence"].items():
+        flag = "yes" if entry["converged"] else "**NO**"
+        stationarity = "" if entry["stationarity"] is None else f"{entry['stationarity']:.2e}"
+        lines.append(f"| {name} | {flag} | {entry['evaluations']} | {stationarity} | {entry['active_roots']} "
+                     f"| {entry['message']} |")
+    lines += ["", "| scenario | status | torsional stick fraction (verdict window) | bit-speed range (verdict window) "
               "| eliminated |", "|---|---|---|---|---|"]
     for name, v in summary["designs"]["scenarios"].items():
         lines.append(f"| {name} | {v['status']} | {v['torsional_stick_fraction']:.3f} | {v['bit_speed_range']:.4f} "

@@ -75,8 +75,26 @@ def loop_system(model: TorsionalDesignModel, kind: str, *, F=None, G=None, speed
 
 
 def loop_abscissa(model: TorsionalDesignModel, kind: str, **loop) -> float:
-    """The spectral abscissa of :func:`loop_system` (same arguments)."""
+    """The spectral abscissa of :func:`loop_system` (same arguments).
+
+    For ``"output"`` with the observer built on the plant's own model, the separation principle
+    makes it exactly ``max(alpha(F), beta(G))`` of (44)-(45), computed on the 4-state systems
+    (better conditioned than the 8-state loop, whose collocation resolves multiple roots poorly).
+    """
+    observer_model = loop.get("observer_model")
+    if kind == "output" and (observer_model is None or _same_system(observer_model.system, model.system)):
+        F, G = loop.get("F"), loop.get("G")
+        if F is None or G is None:
+            raise ValueError("kind 'output' needs F and G")
+        return max(spectral_abscissa(model.system.with_state_feedback(F)),
+                   spectral_abscissa(model.system.observer_error(G)))
     return spectral_abscissa(loop_system(model, kind, **loop))
+
+
+def _same_system(a: LinearDDE, b: LinearDDE) -> bool:
+    return (np.array_equal(a.A0, b.A0) and np.array_equal(a.B, b.B) and np.array_equal(a.C, b.C)
+            and len(a.delays) == len(b.delays)
+            and all(ta == tb and np.array_equal(Aa, Ab) for (Aa, ta), (Ab, tb) in zip(a.delays, b.delays)))
 
 
 def torsional_period(model: TorsionalDesignModel, speed_gain: float = RIG_SPEED_GAIN) -> float:

@@ -1,6 +1,9 @@
 """An independent check of characteristic roots: the argument principle on det Delta(s).
 
 Used by the tests as a second method beside the Chebyshev collocation of ``stickslip_ctrl.dde``.
+The determinant is evaluated in double precision, so near a cluster of roots (a near-multiple
+root, where det Delta is tiny and dominated by cancellation) keep the contour clear of it, and
+confirm the roots themselves with :func:`refine_root` (40-digit Newton on det Delta).
 Every root with ``Re s >= a`` of ``det(s I - A0 - sum_k A_k exp(-s tau_k)) = 0`` satisfies
 ``|s| <= ||A0||_2 + sum_k ||A_k||_2 exp(-a tau_k)`` (take norms in ``s v = A0 v + ...``), so the
 rectangle ``[a, R] x [-R, R]`` with that ``R`` holds all of them; the winding number of det Delta
@@ -49,3 +52,21 @@ def count_roots_right_of(sys, a):
     count = round(winding)
     assert abs(winding - count) < 1e-6, winding
     return count
+
+
+def refine_root(sys, s0, digits=40):
+    """The root of det Delta nearest ``s0`` by Newton (mpmath's findroot) at ``digits`` digits."""
+    import mpmath as mp
+
+    with mp.workdps(digits):
+        A0 = mp.matrix(sys.A0.tolist())
+        terms = [(mp.matrix(Ak.tolist()), mp.mpf(tau)) for Ak, tau in sys.delays]
+        eye = mp.eye(sys.dimension)
+
+        def det(s):
+            M = s * eye - A0
+            for Ak, tau in terms:
+                M = M - Ak * mp.exp(-s * tau)
+            return mp.det(M)
+
+        return complex(mp.findroot(det, mp.mpc(s0), tol=mp.mpf(10) ** (-digits + 10), maxsteps=200))

@@ -46,13 +46,23 @@ def test_reproduce_quick_writes_everything_and_matches_the_api(tmp_path, model):
     assert set(designs["scenarios"]) == {"fig3", "fig8_lmi", "fig8_spectral", "fig9", "fig10", "fig3_constant_torque",
                                          "fig3_nominal_torque"}
     assert designs["scenarios"]["fig8_lmi"]["stick_slip_eliminated"] is True
-    names = {f"fig{k:02d}" for k in range(3, 13)}
+    # one spectral F everywhere (the paper's one F_opt): the spectral scenario and Figs. 10-12
+    assert designs["output_feedback"]["F"] == designs["spectral_state_feedback"]["F"]
+    # every design says whether its search converged; the quick run's budget is too small to
+    assert set(summary["convergence"]) == {"lmi", "spectral_state_feedback", "observer"}
+    assert summary["convergence"]["lmi"]["converged"] is True
+    assert summary["convergence"]["spectral_state_feedback"]["converged"] is False
+    front = summary["tradeoff"]
+    assert [row["gain_limit"] for row in front] == sorted(row["gain_limit"] for row in front)
+    assert all(b["abscissa"] <= a["abscissa"] for a, b in zip(front, front[1:]))  # warm-started: monotone
+    names = {f"fig{k:02d}" for k in range(3, 14)}
     assert set(summary["figures"]) == names
     report = (out / "report.md").read_text()
     for name in names:
         assert (out / f"{name}.png").stat().st_size > 0
         assert f"({name}.png)" in report
     assert "| fig8_lmi | ok |" in report
+    assert "| spectral_state_feedback | **NO** |" in report
 
 
 def test_reproduce_failure_gives_nonzero_exit(tmp_path, capsys):

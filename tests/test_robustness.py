@@ -6,7 +6,7 @@ import warnings
 import numpy as np
 import pandas as pd
 import pytest
-from reference_roots import count_roots_right_of
+from reference_roots import count_roots_right_of, refine_root
 
 from stickslip_ctrl.robustness import SweepSpec, parse_grid, sweep
 
@@ -21,9 +21,13 @@ def reference(lmi_design):
 
 
 def _assert_rightmost(sys, abscissa):
-    """A second method: no root right of the abscissa, and some root within 1e-3 of it (argument principle)."""
-    assert count_roots_right_of(sys, abscissa + 1e-3) == 0
-    assert count_roots_right_of(sys, abscissa - 1e-3) >= 1
+    """Second methods: no root right of the abscissa (argument principle on a contour 1e-2 clear of
+    it), and a root there (40-digit Newton on det Delta from the collocation's rightmost root)."""
+    from stickslip_ctrl.dde import characteristic_roots
+
+    assert count_roots_right_of(sys, abscissa + 1e-2) == 0
+    root = refine_root(sys, characteristic_roots(sys, count=1).roots[0])
+    assert root.real == pytest.approx(abscissa, abs=1e-4)
 
 
 def test_table_shape_and_linear_verdict_at_the_design_point(reference, lmi_design, params, model):
@@ -56,6 +60,19 @@ def test_output_rows_judge_the_coupled_loop_of_the_sample(params, model, output_
     nominal, status = _linear_verdict(params, "output", F, G, model)
     separated = max(output_design.alpha, output_design.beta)
     assert status == "ok" and nominal == pytest.approx(separated, abs=1e-8)
+    # the 8-state loop itself (not the shortcut taken at the design point): its rightmost roots are
+    # those of (44) and (45), each confirmed as a root of its det by 40-digit Newton
+    from stickslip_ctrl.dde import characteristic_roots
+
+    # (at a near-multiple root the collocation of either system is only accurate to about
+    # tol^(1/m); the refinement removes that)
+    coupled = loop_system(model, "output", F=F, G=G, observer_model=model)
+    parts = (model.system.with_state_feedback(F), model.system.observer_error(G))
+    union = np.array([refine_root(part, s) for part in parts for s in characteristic_roots(part, count=2).roots])
+    joint = np.array([refine_root(coupled, s) for s in characteristic_roots(coupled, count=2).roots])
+    for s in joint:
+        assert np.min(np.abs(union - s)) <= 1e-9 * (1 + abs(s))
+    assert joint.real.max() == pytest.approx(separated, abs=1e-4)
     sample = params.replace(omega0=3.5, v0=1.4 * params.v0)
     abscissa, _ = _linear_verdict(sample, "output", F, G, model)
     plant = torsional_design_model(sample)

@@ -50,6 +50,9 @@ _NEWTON_REACH = 0.25
 _MOVE_TOL = 1e-6
 # Refined roots closer than this (relative) are one root, counted with multiplicity.
 _MERGE_TOL = 1e-6
+# Roots this close (relative) form a cluster: a near-multiple root, which Newton resolves only to
+# about sqrt(tol) one by one while the cluster's mean is as accurate as a simple root.
+_CLUSTER_RADIUS = 1e-4
 # Chebyshev collocation resolves exp(s theta) on [-tau, 0] once N exceeds about |s| tau / 2;
 # we ask for a margin over that before trusting that no root of modulus |s| is missed.
 _RESOLUTION_FACTOR = 0.75
@@ -337,6 +340,38 @@ def _same_roots(a: np.ndarray, b: np.ndarray, rel: float) -> bool:
     return bool(np.all(dist.min(axis=0) <= rel) and np.all(dist.min(axis=1) <= rel))
 
 
+def _cluster_means(roots: np.ndarray, multiplicities: np.ndarray) -> list[tuple[complex, int]]:
+    """(multiplicity-weighted mean, total multiplicity) of each cluster of ``roots`` (``_CLUSTER_RADIUS``)."""
+    clusters: list[list[int]] = []
+    for i, r in enumerate(roots):
+        for members in clusters:
+            if abs(r - roots[members[0]]) <= _CLUSTER_RADIUS * (1.0 + abs(roots[members[0]])):
+                members.append(i)
+                break
+        else:
+            clusters.append([i])
+    out = []
+    for members in clusters:
+        weights = multiplicities[members].astype(float)
+        out.append((complex(np.sum(roots[members] * weights) / weights.sum()), int(weights.sum())))
+    return out
+
+
+def _same_clusters(a: CharacteristicRoots, b: CharacteristicRoots, rel: float) -> bool:
+    """The same clusters (mean within ``rel``, same total multiplicity) in both results.
+
+    The test of convergence for near-multiple roots: their members move from one degree to the
+    next by about sqrt(tol), their mean does not.
+    """
+    ca, cb = _cluster_means(a.roots, a.multiplicities), _cluster_means(b.roots, b.multiplicities)
+    if len(ca) != len(cb) or not ca:
+        return False
+    for mean, mult in ca:
+        if not any(m == mult and abs(mean - other) <= rel * (1.0 + abs(mean)) for other, m in cb):
+            return False
+    return True
+
+
 def _check_options(real_min, count, tol, max_nodes, initial_nodes):
     if real_min is not None:
         real_min = check_real("real_min", real_min)
@@ -415,11 +450,13 @@ def characteristic_roots(sys: LinearDDE, *, real_min: float | None = None, count
         settled = bool(np.all(result.collocation_errors <= np.maximum(_MOVE_TOL, rounding)))
         # For strongly non-normal problems the collocation eigenvalues carry large rounding
         # errors at any degree; then "stopped moving" is judged on the refined roots instead:
-        # the same roots at this degree and at the previous one.
-        same = previous is not None and _same_roots(previous, roots, 1e-8)
+        # the same roots at this degree and at the previous one (for near-multiple roots, the
+        # same cluster means).
+        same = previous is not None and (_same_roots(previous.roots, roots, 1e-8)
+                                         or _same_clusters(previous, result, 1e-8))
         if enough and N >= needed and (settled or same):
             return result
-        previous = roots
+        previous = result
         next_N = max(int(math.ceil(N * _NODE_GROWTH)), needed)
         if next_N > max_nodes:
             why = []

@@ -144,8 +144,12 @@ def observer_based_loop(plant: LinearDDE, observer: LinearDDE, F, G) -> LinearDD
     the same spectrum):
 
     ``x' = (A0 + B F) x + B F e + sum_k A_k x(t - tau_k)``,
-    ``e' = (Ah0 + Bh F - G Ch - B F + G C - A0) x + (Ah0 + Bh F - G Ch - B F) e
+    ``e' = ((Ah0 - A0) + (Bh - B) F - G (Ch - C)) x + (Ah0 - G Ch + (Bh - B) F) e
     + sum_j Ah_j (x + e)(t - th_j) - sum_k A_k x(t - tau_k)``.
+
+    The blocks are formed from the differences of the two models, so that they vanish exactly
+    (not to rounding) where the models agree: near-multiple roots, which spectral designs
+    produce, move by the p-th root of a perturbation.
 
     Where ``observer`` equals ``plant`` the matrices are block-triangular and the spectrum is that
     of ``A0 + B F`` together with that of ``A0 - G C`` (the separation principle); elsewhere it is
@@ -160,8 +164,8 @@ def observer_based_loop(plant: LinearDDE, observer: LinearDDE, F, G) -> LinearDD
     F = as_real_matrix(F, "F", (plant.B.shape[1], d))
     G = as_real_matrix(G, "G", (d, plant.C.shape[0]))
     BF = plant.B @ F
-    error_part = observer.A0 + observer.B @ F - G @ observer.C - BF
-    A0 = np.block([[plant.A0 + BF, BF], [error_part + G @ plant.C - plant.A0, error_part]])
+    mismatch = (observer.A0 - plant.A0) + (observer.B - plant.B) @ F - G @ (observer.C - plant.C)
+    A0 = np.block([[plant.A0 + BF, BF], [mismatch, observer.A0 - G @ observer.C + (observer.B - plant.B) @ F]])
     terms: dict[float, np.ndarray] = {}
     for Ak, tau in plant.delays:
         term = terms.setdefault(tau, np.zeros((2 * d, 2 * d)))

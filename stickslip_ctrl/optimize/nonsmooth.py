@@ -91,7 +91,8 @@ def _weak_wolfe(f: Objective, x, value, grad, d, c1=1e-4, c2=0.9, max_steps=60):
 def minimize_nonsmooth(f: Objective, x0, *, seed: int = 0, bfgs_max_iter: int = 300,
                        radii=(1e-2, 1e-3, 1e-4, 1e-5, 1e-6), samples: int | None = None,
                        stationarity_tol: float = 1e-6, sampling_max_iter: int = 100,
-                       max_evaluations: int | None = None, time_limit: float | None = None) -> NonsmoothResult:
+                       max_evaluations: int | None = None, time_limit: float | None = None,
+                       relative_stationarity: bool = False) -> NonsmoothResult:
     """Minimise ``f`` from ``x0``: BFGS with weak-Wolfe line search, then gradient sampling.
 
     Parameters
@@ -103,6 +104,12 @@ def minimize_nonsmooth(f: Objective, x0, *, seed: int = 0, bfgs_max_iter: int = 
     stationarity_tol : stop a radius once the minimum-norm sampled gradient is below this.
     max_evaluations : budget of objective evaluations (deterministic, unlike ``time_limit``).
     time_limit : wall-clock budget in seconds (results then depend on the machine's speed).
+    relative_stationarity : measure stationarity as the minimum-norm sampled gradient over the
+        largest sampled gradient's norm (scale-free; 1 at a smooth non-stationary point). Use it
+        where gradients are unbounded near the minimiser, as the spectral abscissa's are at a
+        multiple root.
+
+    With ``radii=()`` only the BFGS phase runs (``converged`` is then False: no stationarity is measured).
     """
     x = np.array(x0, dtype=float).ravel()
     if x.size == 0 or not np.all(np.isfinite(x)):
@@ -168,8 +175,11 @@ def minimize_nonsmooth(f: Objective, x0, *, seed: int = 0, bfgs_max_iter: int = 
                 evaluations += 1
                 if math.isfinite(v):
                     grads.append(g)
-            g_min, _ = min_norm_in_hull(np.array(grads))
+            grads = np.array(grads)
+            g_min, _ = min_norm_in_hull(grads)
             stationarity = float(np.linalg.norm(g_min))
+            if relative_stationarity:
+                stationarity /= max(float(np.max(np.linalg.norm(grads, axis=1))), np.finfo(float).tiny)
             history.append((1, value, stationarity, radius))
             sampling_iterations += 1
             if stationarity <= stationarity_tol:
@@ -191,6 +201,8 @@ def minimize_nonsmooth(f: Objective, x0, *, seed: int = 0, bfgs_max_iter: int = 
     converged = not timed_out and stationarity <= stationarity_tol
     if timed_out:
         message = "evaluation or time budget reached"
+    elif not len(radii):
+        message = "BFGS only (no sampling phase, stationarity not measured)"
     elif converged:
         message = "stationary at the smallest sampling radius"
     else:

@@ -13,10 +13,17 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._validation import check_count
 from ..dde import LinearDDE, characteristic_roots, spectral_abscissa
 from ..params import DrillingParameters
 from .lmi import LMIInfeasibleError, RazumikhinCertificate, razumikhin_state_feedback
-from .spectral import SpectralDesign, minimize_feedback_abscissa, minimize_observer_abscissa
+from .spectral import (
+    NoStabilizingGainError,
+    SpectralDesign,
+    minimize_feedback_abscissa,
+    minimize_observer_abscissa,
+    random_starts,
+)
 
 __all__ = [
     "StateFeedbackDesign",
@@ -25,12 +32,17 @@ __all__ = [
     "design_output_feedback",
     "paper_gains",
     "LMIInfeasibleError",
+    "NoStabilizingGainError",
     "RazumikhinCertificate",
+    "DEFAULT_F_LIMIT",
+    "DEFAULT_G_LIMIT",
+    "DEFAULT_STARTS",
+    "tradeoff",
 ]
 
-_LMI_OPTIONS = {"alpha_range", "grid", "golden_iterations"}
-_SPECTRAL_OPTIONS = {"starts", "n_starts", "start_scale", "seed", "tol", "time_limit", "max_evaluations", "gain_limit",
-                     "start_from_lmi",
+_LMI_OPTIONS = {"alpha_range", "grid", "golden_iterations", "alpha_tol"}
+_SPECTRAL_OPTIONS = {"starts", "n_starts", "seed", "tol", "time_limit", "max_evaluations", "gain_limit",
+                     "start_from_lmi", "polish", "penalty",
                      "bfgs_max_iter", "radii", "samples", "stationarity_tol", "sampling_max_iter"}
 
 
@@ -47,6 +59,20 @@ def paper_gains() -> dict[str, np.ndarray]:
                                 [-0.9717, 52.3055]]),
         "F_theorem1": 1e3 * np.array([[-3.4485, -1.5747, 0.4818, -0.0890]]),
     }
+
+
+#: Default bound on ``||F||_2`` of the spectral state feedback: the norm of the paper's own F_opt of
+#: (50), 3,418, so that the default design is compared with the paper's at no larger gain. Larger
+#: bounds buy faster decay at the price of the time-scale separation of Remark 2 and of torque
+#: (:func:`tradeoff` draws the front).
+DEFAULT_F_LIMIT = float(np.linalg.norm(paper_gains()["F_spectral"]))
+#: Default bound on ``||G||_F`` of the observer: the norm of the paper's G_opt of (50), 352, for
+#: the same reason as :data:`DEFAULT_F_LIMIT`. It also keeps the observer error slower than the
+#: axial vibration (frequency 20 on the defaults), which the averaged model the observer runs on
+#: does not contain: at a bound of 1e4 the search reaches beta = -11.6 to -14.6 (seeds 0 and 1).
+DEFAULT_G_LIMIT = float(np.linalg.norm(paper_gains()["G_spectral"]))
+#: Default number of starts of a spectral design (state feedback: the LMI gain and random gains)
+DEFAULT_STARTS = 6
 
 
 def _design_model(target) -> tuple[LinearDDE, float | None]:
@@ -76,12 +102,24 @@ class StateFeedbackDesign:
     ``certificate`` (LMI): the Razumikhin certificate of (37); ``domain_level`` the largest level
     ``c`` of ``x^T S^-1 x <= c`` clear of ``phi' = -omega0`` (needs ``omega0``). ``record``: the
     alpha line search (LMI) or the optimiser runs (spectral).
+
+    ``converged``: for a spectral design, the polishing run that gave ``F`` was stationary at its
+    smallest sampling radius (``stationarity``, relative, below its tolerance; ``message`` says
+    otherwise why it stopped, a budget included); for an LMI design, the golden-section bracket on
+    ``alpha`` closed to its tolerance around a minimum inside the grid. ``evaluations``: abscissa
+    evaluations (spectral) or LMI solves. ``active_roots``: how many roots (conjugates counted)
+    lie within 1e-4 of the rightmost real part.
     """
 
     F: np.ndarray
     method: str
     spectral_abscissa: float
     seconds: float
+    converged: bool = False
+    stationarity: float = math.nan
+    evaluations: int = 0
+    message: str = ""
+    active_roots: int = 0
     certificate: RazumikhinCertificate | None = None
     domain_level: float | None = None
     domain_radius: float | None = None
@@ -89,14 +127,27 @@ class StateFeedbackDesign:
     record: dict = field(default_factory=dict, repr=False)
 
 
+def _active_roots(sys: LinearDDE, tol: float = 1e-4) -> int:
+    """How many roots (conjugates counted) lie within ``tol`` of the rightmost real part (of the 6 rightmost)."""
+    from ..dde import SpectrumConvergenceError
+
+    try:
+        roots = characteristic_roots(sys, count=6, complete=False).roots
+    except SpectrumConvergenceError as exc:  # the rightmost roots converge first: count those that did
+        roots = exc.partial.roots
+    return int(np.sum(roots.real >= roots[0].real - tol))
+
+
 def design_state_feedback(params, method: str = "lmi", **options) -> StateFeedbackDesign:
     """A state-feedback gain ``F`` (shape (1, 4)) for the torsional design model.
 
     ``method="lmi"``: Theorem 1, (37), with the smallest certified bound on ``||F||`` over a line
     search on ``alpha`` (options ``alpha_range``, ``grid``, ``golden_iterations``).
-    ``method="spectral"``: minimise ``alpha(F)`` of (46) by BFGS and gradient sampling from several
-    starts (options ``starts``, ``n_starts``, ``seed``, ``time_limit``, ...; by default the LMI gain is
-    one of the starts, ``start_from_lmi=False`` turns that off).
+    ``method="spectral"``: minimise ``alpha(F)`` of (46) under ``||F||_2 <= gain_limit`` (default
+    :data:`DEFAULT_F_LIMIT`, the paper's gain norm) by BFGS and gradient sampling from ``n_starts``
+    starts (default :data:`DEFAULT_STARTS`: the LMI gain, unless ``start_from_lmi=False``, and seeded
+    random gains; ``starts`` gives them explicitly). Raises :class:`NoStabilizingGainError` when no
+    gain found has a negative abscissa.
     """
     started = time.perf_counter()
     model, omega0 = _design_model(params)
@@ -109,23 +160,45 @@ def design_state_feedback(params, method: str = "lmi", **options) -> StateFeedba
         radius = cert.domain_radius(e2, omega0) if omega0 is not None else None
         return StateFeedbackDesign(F=cert.F, method="lmi", spectral_abscissa=alpha,
                                    seconds=time.perf_counter() - started, certificate=cert, domain_level=level,
-                                   domain_radius=radius, record=record)
+                                   domain_radius=radius, record=record, converged=record["converged"],
+                                   evaluations=len(record["tried"]), message=record["message"],
+                                   active_roots=_active_roots(model.with_state_feedback(cert.F)))
     if method == "spectral":
         _check_options(options, _SPECTRAL_OPTIONS, method)
-        start_from_lmi = options.pop("start_from_lmi", True)
-        if "starts" not in options:
-            starts = [np.zeros((1, 4))]
-            if start_from_lmi:
-                try:
-                    starts.append(razumikhin_state_feedback(model)[0].F)
-                except LMIInfeasibleError:
-                    pass
-            options["starts"] = starts
-        result = minimize_feedback_abscissa(model, **options)
-        alpha = spectral_abscissa(model.with_state_feedback(result.gain))
+        result = minimize_feedback_abscissa(model, **_spectral_starts(model, options))
+        closed = model.with_state_feedback(result.gain)
+        alpha = spectral_abscissa(closed)
+        if not alpha < 0:
+            raise NoStabilizingGainError(
+                f"no state feedback with ||F|| <= {result.gain_limit:g} found that stabilises the design model: "
+                f"the best has alpha = {alpha:.4g} (F = {np.array2string(result.gain[0], precision=4)})",
+                gain=result.gain, abscissa=alpha, design=result)
         return StateFeedbackDesign(F=result.gain, method="spectral", spectral_abscissa=alpha,
-                                   seconds=time.perf_counter() - started, optimizer=result)
+                                   seconds=time.perf_counter() - started, optimizer=result, converged=result.converged,
+                                   stationarity=result.stationarity, evaluations=result.evaluations,
+                                   message=result.message, active_roots=_active_roots(closed))
     raise ValueError(f"method must be 'lmi' or 'spectral', got {method!r}")
+
+
+def _spectral_starts(model: LinearDDE, options: dict) -> dict:
+    """The options of :func:`minimize_feedback_abscissa` with the default bound and starts filled in."""
+    options = dict(options)
+    start_from_lmi = options.pop("start_from_lmi", True)
+    options.setdefault("gain_limit", DEFAULT_F_LIMIT)
+    n_starts = check_count("n_starts", options.pop("n_starts", DEFAULT_STARTS))
+    if "starts" in options:
+        return options
+    limit, seed = float(options["gain_limit"]), int(options.get("seed", 0))
+    starts = []
+    if start_from_lmi:
+        try:
+            F = razumikhin_state_feedback(model)[0].F
+            starts.append(F * min(1.0, limit / float(np.linalg.norm(F))))  # into the admissible ball
+        except LMIInfeasibleError:
+            pass
+    starts += random_starts((1, model.dimension), n_starts - len(starts), limit, seed)
+    options["starts"] = starts
+    return options
 
 
 @dataclass(frozen=True)
@@ -135,6 +208,9 @@ class OutputFeedbackDesign:
     ``alpha`` and ``beta`` are the spectral abscissae of (44) and (45); ``roots`` the rightmost
     roots of the block-triangular error system (43), which by the separation principle are the
     union of those of (44) and (45) (the four rightmost here). ``observer`` holds ``A0, A1, B, C, G, tau`` of (42).
+    ``converged``, ``stationarity``, ``evaluations``, ``message``: the observer search's (the state
+    feedback's are in ``state_feedback``); ``active_roots``: how many roots of (45) (conjugates
+    counted) lie within 1e-4 of ``beta``.
     """
 
     F: np.ndarray
@@ -146,6 +222,11 @@ class OutputFeedbackDesign:
     state_feedback: StateFeedbackDesign = field(repr=False)
     optimizer: SpectralDesign = field(repr=False)
     seconds: float = math.nan
+    converged: bool = False
+    stationarity: float = math.nan
+    evaluations: int = 0
+    message: str = ""
+    active_roots: int = 0
 
 
 def placed_observer_gain(model: LinearDDE, poles=(-2.0, -2.5, -3.0, -3.5)) -> np.ndarray:
@@ -165,26 +246,112 @@ def closed_loop_43(model: LinearDDE, F, G) -> LinearDDE:
     return LinearDDE(A0, [(np.block([[A1, Z], [Z, A1]]), tau)])
 
 
-def design_output_feedback(params, *, state_feedback_method: str = "spectral", state_feedback_options=None,
+def design_output_feedback(params, *, state_feedback: StateFeedbackDesign | None = None,
+                           state_feedback_method: str = "spectral", state_feedback_options=None,
                            **observer_options) -> OutputFeedbackDesign:
-    """``F`` by :func:`design_state_feedback` and ``G`` minimising ``beta(G)`` of (47), (49).
+    """``F`` and ``G`` minimising ``beta(G)`` of (47), (49) under ``||G||_F <= gain_limit``.
 
-    The observer search starts, unless ``starts`` or ``n_starts`` is given, from
-    :func:`placed_observer_gain` (poles placed for the delay-free limit).
+    ``state_feedback``: a :class:`StateFeedbackDesign` whose ``F`` is used unchanged (then
+    ``state_feedback_method`` and ``state_feedback_options`` do not apply); without it,
+    :func:`design_state_feedback` with those. The observer search starts, unless ``starts`` is
+    given, from :func:`placed_observer_gain` (poles placed for the delay-free limit) and
+    ``n_starts - 1`` seeded random gains (default :data:`DEFAULT_STARTS` starts in all); its bound
+    defaults to :data:`DEFAULT_G_LIMIT`. Raises :class:`NoStabilizingGainError` when no observer
+    gain found has a negative ``beta``.
     """
     started = time.perf_counter()
     model, _ = _design_model(params)
     if model.C is None:
         raise ValueError("the design model needs an output matrix C (the surface measurements of (38))")
     _check_options(observer_options, _SPECTRAL_OPTIONS - {"start_from_lmi"}, "observer")
-    sf = design_state_feedback(params, state_feedback_method, **(state_feedback_options or {}))
-    if "starts" not in observer_options and "n_starts" not in observer_options:
-        observer_options["starts"] = [placed_observer_gain(model)]
-    observer = minimize_observer_abscissa(model, **observer_options)
-    beta = spectral_abscissa(model.observer_error(observer.gain))
+    if state_feedback is not None:
+        if not isinstance(state_feedback, StateFeedbackDesign):
+            raise TypeError(f"state_feedback must be a StateFeedbackDesign, got {type(state_feedback).__name__}")
+        if state_feedback_options is not None:
+            raise ValueError("give state_feedback (a design used as it is) or state_feedback_options (to design one), "
+                             "not both")
+        sf = state_feedback
+    else:
+        sf = design_state_feedback(params, state_feedback_method, **(state_feedback_options or {}))
+    options = dict(observer_options)
+    options.setdefault("gain_limit", DEFAULT_G_LIMIT)
+    n_starts = options.pop("n_starts", DEFAULT_STARTS)
+    if "starts" not in options:
+        options["starts"] = _observer_starts(model, float(options["gain_limit"]), n_starts, int(options.get("seed", 0)))
+    observer = minimize_observer_abscissa(model, **options)
+    error = model.observer_error(observer.gain)
+    beta = spectral_abscissa(error)
+    if not beta < 0:
+        raise NoStabilizingGainError(
+            f"no observer gain with ||G|| <= {observer.gain_limit:g} found that makes (45) stable: the best has "
+            f"beta = {beta:.4g}", gain=observer.gain, abscissa=beta, design=observer)
     roots = characteristic_roots(closed_loop_43(model, sf.F, observer.gain), count=4).roots
     A1, tau = model.delays[0]
     return OutputFeedbackDesign(
         F=sf.F, G=observer.gain, alpha=sf.spectral_abscissa, beta=beta, roots=roots,
         observer={"A0": model.A0, "A1": A1, "B": model.B, "C": model.C, "G": observer.gain, "tau": tau},
-        state_feedback=sf, optimizer=observer, seconds=time.perf_counter() - started)
+        state_feedback=sf, optimizer=observer, seconds=time.perf_counter() - started,
+        converged=observer.converged, stationarity=observer.stationarity, evaluations=observer.evaluations,
+        message=observer.message, active_roots=_active_roots(error))
+
+
+def tradeoff(params, gain_limits, *, kind: str = "state", **options):
+    """The decay-rate/gain front: the optimal abscissa at each gain limit, as a pandas DataFrame.
+
+    One row per limit (in increasing order): ``gain_limit``, ``abscissa`` (``alpha`` of (46) for
+    ``kind="state"``, ``beta`` of (47) for ``kind="observer"``), ``gain_norm``, ``converged``,
+    ``stabilizing`` and, for state feedback on a parameter set, ``time_scale_ratio``: the axial
+    limit-cycle frequency over ``-alpha`` (Remark 2 asks it to stay large). A limit too small to
+    stabilise is a row with ``stabilizing=False`` and the best abscissa found, not an error. Each
+    limit is warm-started from the previous optimum (feasible for the larger limit), so the
+    abscissa never gets worse as the limit grows. ``options`` go to the spectral design.
+    """
+    import pandas as pd
+
+    if kind not in ("state", "observer"):
+        raise ValueError(f"kind must be 'state' or 'observer', got {kind!r}")
+    limits = sorted(float(v) for v in np.atleast_1d(np.asarray(gain_limits, dtype=float)))
+    if not limits or not all(math.isfinite(v) and v > 0 for v in limits):
+        raise ValueError(f"gain_limits must be positive finite numbers, got {gain_limits!r}")
+    if "starts" in options:
+        raise TypeError("tradeoff chooses its own starts (the defaults and the previous optimum); drop 'starts'")
+    model, _ = _design_model(params)
+    ratio_of = _time_scale_ratio(params) if kind == "state" else None
+    rows, previous = [], None
+    for limit in limits:
+        opts = dict(options, gain_limit=limit)
+        if kind == "state":
+            opts = _spectral_starts(model, opts)
+        else:
+            opts.pop("n_starts", None)
+            opts["starts"] = _observer_starts(model, limit, options.get("n_starts", DEFAULT_STARTS),
+                                              int(options.get("seed", 0)))
+        if previous is not None:
+            opts["starts"] = [previous] + list(opts["starts"])
+        search = minimize_feedback_abscissa if kind == "state" else minimize_observer_abscissa
+        result = search(model, **opts)
+        closed = model.with_state_feedback(result.gain) if kind == "state" else model.observer_error(result.gain)
+        abscissa = spectral_abscissa(closed)
+        previous = result.gain
+        rows.append({"gain_limit": limit, "abscissa": abscissa, "gain_norm": float(np.linalg.norm(result.gain)),
+                     "converged": result.converged, "stabilizing": bool(abscissa < 0),
+                     **({"time_scale_ratio": ratio_of(abscissa)} if ratio_of else {})})
+    return pd.DataFrame(rows)
+
+
+def _observer_starts(model: LinearDDE, limit: float, n_starts: int, seed: int) -> list[np.ndarray]:
+    placed = placed_observer_gain(model)
+    placed = placed * min(1.0, limit / float(np.linalg.norm(placed)))
+    return [placed] + random_starts((model.dimension, model.C.shape[0]), check_count("n_starts", n_starts) - 1,
+                                    limit, seed)
+
+
+def _time_scale_ratio(params):
+    """abscissa -> axial limit-cycle frequency / (-abscissa) (Remark 2), or None without parameters."""
+    if not isinstance(params, DrillingParameters):
+        return None
+    from ..analysis import axial_limit_cycle
+
+    period = axial_limit_cycle(params.eta_bar ** 2, params.gamma_bar, params.tau_n0_bar).period / params.sqrt_npsi
+    frequency = 2.0 * math.pi / period
+    return lambda abscissa: frequency / -abscissa if abscissa < 0 else math.nan

@@ -146,13 +146,16 @@ def solve_razumikhin_lmi(sys: LinearDDE, alpha: float, *, input_scale: float = 1
 
 
 def razumikhin_state_feedback(sys: LinearDDE, *, alpha_range=(1e-3, 20.0), grid: int = 12,
-                              golden_iterations: int = 14) -> tuple[RazumikhinCertificate, dict]:
+                              golden_iterations: int = 14, alpha_tol: float = 1e-2,
+                              ) -> tuple[RazumikhinCertificate, dict]:
     """Line search over ``alpha`` for the smallest gain bound; returns the best certificate and a record.
 
     The objective of a certificate is its bound on ``||F||_2``. A first pass with ``k = 1``, then
     ``k = 10, 100, ...`` until some ``alpha`` is feasible, sets the input scaling to the bound it
     finds; the line search then runs with that scaling. The record holds every
-    ``(alpha, input scale, status, objective)`` tried and the wall time.
+    ``(alpha, input scale, status, objective)`` tried, the wall time, the final bracket on
+    ``alpha`` and ``converged``: the bracket closed to ``alpha_tol`` (relative) around a minimum
+    that lies inside the grid (a minimum at the grid's edge may lie outside ``alpha_range``).
     """
     lo, hi = (float(a) for a in alpha_range)
     if not (0 < lo < hi and math.isfinite(hi)):
@@ -205,5 +208,15 @@ def razumikhin_state_feedback(sys: LinearDDE, *, alpha_range=(1e-3, 20.0), grid:
             d = a + ratio * (b - a)
             fd = evaluate(d)
     best_log = min((v for v in cache if cache[v] is not None), key=lambda v: cache[v].objective)
-    record = {"tried": tried, "seconds": time.perf_counter() - started, "best_alpha": math.exp(best_log)}
+    interior = 0 < k < len(logs) - 1
+    closed = (b - a) <= math.log1p(float(alpha_tol))
+    if closed and interior:
+        message = f"alpha bracket [{math.exp(a):.6g}, {math.exp(b):.6g}] closed to {alpha_tol:g} (relative)"
+    elif not interior:
+        message = f"the smallest bound lies at the edge of alpha_range {alpha_range!r}: widen it"
+    else:
+        message = (f"alpha bracket [{math.exp(a):.6g}, {math.exp(b):.6g}] still wider than {alpha_tol:g} after "
+                   f"{golden_iterations} golden-section steps")
+    record = {"tried": tried, "seconds": time.perf_counter() - started, "best_alpha": math.exp(best_log),
+              "bracket": (math.exp(a), math.exp(b)), "converged": bool(closed and interior), "message": message}
     return cache[best_log], record

@@ -2,10 +2,26 @@
 
 ``alpha(F)`` is the spectral abscissa of ``x' = (A0 + B F) x + A1 x(t - tau)`` (44) and ``beta(G)``
 that of the observer error ``e' = (A0 - G C) e + A1 e(t - tau)`` (45). Both are nonsmooth at
-their minimisers (several roots share the largest real part), so they are minimised by BFGS
-followed by gradient sampling (:mod:`stickslip_ctrl.optimize`), with the exact gradients of
-:func:`~stickslip_ctrl.dde.state_feedback_abscissa` / :func:`~stickslip_ctrl.dde.observer_abscissa`
-where the rightmost root is simple, from several starting points.
+their minimisers (several roots share the largest real part, often as a near-multiple root
+where the gradient is unbounded), so they are minimised by BFGS followed by gradient sampling
+(:mod:`stickslip_ctrl.optimize`), with the exact gradients of
+:func:`~stickslip_ctrl.dde.state_feedback_abscissa` / :func:`~stickslip_ctrl.dde.observer_abscissa`.
+
+How the search is set up:
+
+* the variable is ``z = gain / gain_limit``, so that the admissible gains ``||gain||_F <= gain_limit``
+  are the unit ball whatever the limit;
+* the bound is an exact penalty, ``abscissa + penalty * max(0, ||z|| - 1)``, not a wall: a wall
+  (an infinite value outside) stops the line searches at the first contact with the bound. Where
+  a polished end point lies outside the ball (the penalty is below the bound's multiplier), the
+  penalty is raised tenfold and the polish repeated from the bound (up to three times); a gain
+  still outside is put back on the bound radially, and the run says so (not converged);
+* BFGS runs from every start; gradient sampling then polishes the ``polish`` best of those ends;
+* stationarity is measured relative to the sampled gradients' size (``relative_stationarity``):
+  ``converged`` means the minimum-norm convex combination of the gradients sampled within the
+  smallest radius is below ``stationarity_tol`` of the largest of them;
+* everything is seeded, so without ``time_limit`` a call returns the same gain bit for bit on one
+  machine and thread count.
 """
 
 from __future__ import annotations
@@ -16,87 +32,171 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._validation import check_count, check_real
 from ..dde import LinearDDE, SpectrumConvergenceError, observer_abscissa, state_feedback_abscissa
+from ..errors import StickSlipError
 from ..optimize import NonsmoothResult, minimize_nonsmooth
 
-__all__ = ["SpectralDesign", "minimize_feedback_abscissa", "minimize_observer_abscissa"]
+__all__ = ["SpectralDesign", "NoStabilizingGainError", "minimize_feedback_abscissa", "minimize_observer_abscissa",
+           "DEFAULT_PENALTY", "DEFAULT_STATIONARITY_TOL", "DEFAULT_RADII"]
+
+#: weight of the exact penalty on ``||z|| - 1`` (abscissa units per unit of relative gain norm)
+DEFAULT_PENALTY = 10.0
+#: relative stationarity that counts as converged
+DEFAULT_STATIONARITY_TOL = 1e-3
+#: gradient-sampling radii, relative to ``max(1, ||z||)``
+DEFAULT_RADII = (1e-2, 1e-3, 1e-4, 1e-5)
+#: an end point this far outside the unit ball (relative) counts as outside the bound
+_OUTSIDE_TOL = 1e-6
+#: how often the penalty is raised tenfold when the polished end point lies outside the bound
+_PENALTY_RAISES = 3
+
+
+class NoStabilizingGainError(StickSlipError):
+    """No gain found within the bound makes the abscissa negative; ``gain`` and ``abscissa`` are the best found."""
+
+    def __init__(self, message: str, *, gain: np.ndarray, abscissa: float, design: "SpectralDesign"):
+        super().__init__(message)
+        self.gain = gain
+        self.abscissa = abscissa
+        self.design = design
 
 
 @dataclass(frozen=True)
 class SpectralDesign:
-    """The best gain found, its abscissa and every start's optimiser record."""
+    """The best gain found, its abscissa, whether the search converged, and every run.
+
+    ``converged``, ``stationarity`` (relative, see the module docstring), ``message``: those of the
+    polishing run that gave ``gain``. ``evaluations``: abscissa evaluations of the whole search.
+    ``runs``: the BFGS run from each start, then the polishing runs, in that order.
+    """
 
     gain: np.ndarray
     abscissa: float
+    converged: bool
+    stationarity: float
+    evaluations: int
+    message: str
+    gain_limit: float
     runs: tuple[NonsmoothResult, ...] = field(repr=False)
     starts: np.ndarray = field(repr=False)
     seconds: float
 
 
-def _objective(evaluate, shape, tol, gain_limit):
+def _objective(evaluate, shape, tol, gain_limit, penalty):
     def f(z):
-        if float(np.linalg.norm(z)) > gain_limit:
-            return math.inf, np.zeros(z.size)  # outside the admissible gains: the line searches back off
+        norm = float(np.linalg.norm(z))
         try:
-            result = evaluate(z.reshape(shape), tol)
+            result = evaluate(gain_limit * z.reshape(shape), tol)
         except SpectrumConvergenceError:
             return math.inf, np.zeros(z.size)
-        return result.abscissa, result.gradient.ravel()
+        value, grad = result.abscissa, gain_limit * result.gradient.ravel()
+        if norm > 1.0:
+            value, grad = value + penalty * (norm - 1.0), grad + penalty * z / norm
+        return value, grad
     return f
 
 
-def _minimize(evaluate, shape, starts, *, seed, tol, time_limit, max_evaluations, gain_limit,
+def _minimize(evaluate, shape, starts, *, seed, tol, time_limit, max_evaluations, gain_limit, polish=2,
+              penalty=DEFAULT_PENALTY, stationarity_tol=DEFAULT_STATIONARITY_TOL, radii=DEFAULT_RADII,
               **options) -> SpectralDesign:
     started = time.perf_counter()
-    if not (isinstance(gain_limit, (int, float)) and gain_limit > 0):
-        raise ValueError(f"gain_limit must be a positive number, got {gain_limit!r}")
-    f = _objective(evaluate, shape, tol, float(gain_limit))
+    gain_limit = check_real("gain_limit", gain_limit, positive=True)
+    penalty = check_real("penalty", penalty, positive=True)
+    polish = check_count("polish", polish)
+    if time_limit is not None:
+        time_limit = check_real("time_limit", time_limit, positive=True)
+    if max_evaluations is not None:
+        max_evaluations = check_count("max_evaluations", max_evaluations)
+    if not starts:
+        raise ValueError("starts must hold at least one gain")
     for k, start in enumerate(starts):
-        if np.linalg.norm(np.asarray(start, float)) > gain_limit:
+        if np.linalg.norm(start) > gain_limit * (1.0 + 1e-12):
             raise ValueError(f"start {k} has norm {np.linalg.norm(start):.4g}, above gain_limit = {gain_limit:g}")
-    runs = []
-    for k, start in enumerate(starts):
-        remaining = None if time_limit is None else max(1.0, time_limit - (time.perf_counter() - started))
-        runs.append(minimize_nonsmooth(f, np.asarray(start, float).ravel(), seed=seed + k, time_limit=remaining,
-                                       max_evaluations=max_evaluations, **options))
-    best = min(runs, key=lambda r: r.value)
-    return SpectralDesign(gain=best.x.reshape(shape), abscissa=best.value, runs=tuple(runs),
+    used = {"evaluations": 0}
+
+    def budget():
+        left = {}
+        if max_evaluations is not None:
+            left["max_evaluations"] = max(1, max_evaluations - used["evaluations"])
+        if time_limit is not None:
+            left["time_limit"] = max(1e-3, time_limit - (time.perf_counter() - started))
+        return left
+
+    def run(f, x0, run_seed, **kwargs):
+        result = minimize_nonsmooth(f, np.asarray(x0, float).ravel(), seed=run_seed, **budget(), **kwargs)
+        used["evaluations"] += result.evaluations
+        return result
+
+    f = _objective(evaluate, shape, tol, gain_limit, penalty)
+    descents = [run(f, np.asarray(s, float) / gain_limit, seed + k, radii=(), **options) for k, s in enumerate(starts)]
+    ranked = sorted(range(len(descents)), key=lambda k: descents[k].value)[:polish]
+    polished = []
+    for j, k in enumerate(ranked):
+        x, weight = descents[k].x, penalty
+        for _ in range(_PENALTY_RAISES + 1):
+            result = run(_objective(evaluate, shape, tol, gain_limit, weight), x, seed + len(starts) + j,
+                         radii=radii, stationarity_tol=stationarity_tol, relative_stationarity=True, **options)
+            polished.append(result)
+            if np.linalg.norm(result.x) <= 1.0 + _OUTSIDE_TOL or result.message.startswith("evaluation or time"):
+                break
+            # the penalty is below the bound's multiplier: raise it and polish again from the bound
+            x, weight = result.x / np.linalg.norm(result.x), 10.0 * weight
+    # every polished end point, put back on the bound where it lies outside, at its true abscissa
+    candidates = []
+    for result in polished:
+        outside = np.linalg.norm(result.x) > 1.0 + _OUTSIDE_TOL
+        z = result.x / np.linalg.norm(result.x) if outside else result.x
+        value = evaluate(gain_limit * z.reshape(shape), tol).abscissa if outside else result.value
+        candidates.append((value, outside, z, result))
+    abscissa, outside, z, best = min(candidates, key=lambda c: c[0])
+    message = best.message + ("; the end point lay outside the gain bound and was put back on it" if outside else "")
+    gain = gain_limit * z.reshape(shape)
+    return SpectralDesign(gain=gain, abscissa=float(abscissa), converged=bool(best.converged and not outside),
+                          stationarity=float(best.stationarity), evaluations=used["evaluations"], message=message,
+                          gain_limit=gain_limit, runs=tuple(descents + polished),
                           starts=np.array([np.asarray(s, float).reshape(shape) for s in starts]),
                           seconds=time.perf_counter() - started)
 
 
-def _starts(shape, given, count, scale, seed):
-    if given is not None:
-        return [np.asarray(s, float).reshape(shape) for s in given]
+def random_starts(shape, count: int, gain_limit: float, seed: int) -> list[np.ndarray]:
+    """``count`` seeded gains: uniform directions, norms uniform in ``[0.3, 1] gain_limit``."""
     rng = np.random.default_rng(seed)
-    return [np.zeros(shape)] + [scale * rng.normal(size=shape) for _ in range(count - 1)]
+    out = []
+    for _ in range(count):
+        direction = rng.normal(size=shape)
+        out.append(gain_limit * rng.uniform(0.3, 1.0) * direction / np.linalg.norm(direction))
+    return out
 
 
-def minimize_feedback_abscissa(sys: LinearDDE, *, starts=None, n_starts: int = 3, start_scale: float = 10.0,
-                               seed: int = 0, tol: float = 1e-10, max_evaluations: int | None = 2500,
-                               time_limit: float | None = None, gain_limit: float = 1e4,
-                               **options) -> SpectralDesign:
+def minimize_feedback_abscissa(sys: LinearDDE, *, starts=None, n_starts: int = 3, seed: int = 0, tol: float = 1e-10,
+                               max_evaluations: int | None = None, time_limit: float | None = None,
+                               gain_limit: float = 1e4, **options) -> SpectralDesign:
     """Minimise ``alpha(F)`` of (46) over ``F`` (shape ``(m, d)``) with ``||F||_F <= gain_limit``; (48).
 
-    Without a bound the search can drift along flat directions to gains of 1e8 and more, where the
-    closed loop is far too fast for the averaged model (Remark 2) and its spectrum is costly to certify.
+    ``starts``: the starting gains (default ``n_starts`` seeded :func:`random_starts`). Without a
+    bound the search drifts along flat directions to gains of 1e8 and more, where the closed loop is
+    far too fast for the averaged model (Remark 2) and its spectrum is costly to certify.
     """
     if sys.B is None:
         raise ValueError("the design model needs an input matrix B")
     shape = (sys.B.shape[1], sys.dimension)
+    if starts is None:
+        starts = random_starts(shape, check_count("n_starts", n_starts), gain_limit, seed)
     return _minimize(lambda F, t: state_feedback_abscissa(sys, F, tol=t, complete=False), shape,
-                     _starts(shape, starts, n_starts, start_scale, seed), seed=seed, tol=tol,
+                     [np.asarray(s, float).reshape(shape) for s in starts], seed=seed, tol=tol,
                      time_limit=time_limit, max_evaluations=max_evaluations, gain_limit=gain_limit, **options)
 
 
-def minimize_observer_abscissa(sys: LinearDDE, *, starts=None, n_starts: int = 3, start_scale: float = 10.0,
-                               seed: int = 0, tol: float = 1e-10, max_evaluations: int | None = 2500,
-                               time_limit: float | None = None, gain_limit: float = 1e4,
-                               **options) -> SpectralDesign:
+def minimize_observer_abscissa(sys: LinearDDE, *, starts=None, n_starts: int = 3, seed: int = 0, tol: float = 1e-10,
+                               max_evaluations: int | None = None, time_limit: float | None = None,
+                               gain_limit: float = 1e4, **options) -> SpectralDesign:
     """Minimise ``beta(G)`` of (47) over ``G`` (shape ``(d, p)``) with ``||G||_F <= gain_limit``; (49)."""
     if sys.C is None:
         raise ValueError("the design model needs an output matrix C")
     shape = (sys.dimension, sys.C.shape[0])
+    if starts is None:
+        starts = random_starts(shape, check_count("n_starts", n_starts), gain_limit, seed)
     return _minimize(lambda G, t: observer_abscissa(sys, G, tol=t, complete=False), shape,
-                     _starts(shape, starts, n_starts, start_scale, seed), seed=seed, tol=tol,
+                     [np.asarray(s, float).reshape(shape) for s in starts], seed=seed, tol=tol,
                      time_limit=time_limit, max_evaluations=max_evaluations, gain_limit=gain_limit, **options)
