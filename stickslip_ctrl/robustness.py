@@ -252,6 +252,9 @@ def run_chunk(task: dict):
     records = []
     for name, (kind, F, G) in task["designs"].items():
         runs = _simulate_each(samples, _controller(kind, F, G, nominal_model), init, task["t_end"])
+        # the window metrics of each distinct run (one batch, or one run per sample after a refusal)
+        metrics = {id(run): (run.torsional_stick_fraction(window), run.bit_speed_range(window))
+                   for run, _, _ in runs if run is not None}
         for k, (p, (run, b, refused)) in enumerate(zip(samples, runs)):
             linear, linear_status = _linear_verdict(p, kind, F, G, nominal_model)
             row = {"sample": first + k, **{f: float(v) for f, v in zip(fields, rows[k])}, "design": name,
@@ -263,10 +266,10 @@ def run_chunk(task: dict):
             else:
                 ok = run.status[b] == "ok"
                 bounce = run.events[b].bit_bounce is not None
-                reached = run.stop_time[b] >= window[0]
-                stick = float(run.torsional_stick_fraction(window)[b]) if reached else math.nan
+                stick_fraction, speed_range = metrics[id(run)]
+                stick = float(stick_fraction[b]) if run.stop_time[b] >= window[0] else math.nan
                 row.update(status=run.status[b], message="", bit_bounce=bool(bounce), torsional_stick_fraction=stick,
-                           bit_speed_range=float(run.bit_speed_range(window)[b]) if ok else math.nan,
+                           bit_speed_range=float(speed_range[b]) if ok else math.nan,
                            stick_slip_eliminated=bool(ok and stick == 0.0 and not bounce))
             records.append(row)
     frame = pd.DataFrame.from_records(records)

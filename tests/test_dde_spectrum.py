@@ -220,3 +220,22 @@ def test_bad_options_name_the_option(design_model, kwargs, field):
 def test_characteristic_roots_rejects_non_system():
     with pytest.raises(TypeError, match="LinearDDE"):
         characteristic_roots(np.eye(2))
+
+
+#: An observer gain from a spectral design (seed 3) whose error system (45) has a near-double
+#: rightmost root: -6.85908 +- 4e-5 i. Newton resolves its members only to about sqrt(tol), so they
+#: move from one collocation degree to the next; their mean does not.
+NEAR_DOUBLE_G = np.array([[178.0953869571008, -26.82692391270919], [275.09701819396645, 62.49671947436313],
+                          [-27.387977596640233, -86.51725187219127], [21.328831814660404, 57.26265237579208]])
+
+
+def test_a_near_double_root_converges_as_a_cluster(model):
+    from reference_roots import refine_root
+
+    error = model.system.observer_error(NEAR_DOUBLE_G)
+    rightmost = characteristic_roots(error, count=1)
+    assert rightmost.nodes < 100  # before the cluster test: no convergence within 600 nodes
+    pair = characteristic_roots(error, count=2).roots
+    exact = [refine_root(error, s) for s in pair]  # 40-digit Newton on det Delta
+    assert np.mean(exact).real == pytest.approx(np.mean(pair).real, abs=1e-7)
+    assert rightmost.abscissa == pytest.approx(max(r.real for r in exact), abs=1e-4)

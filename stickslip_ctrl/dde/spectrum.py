@@ -357,13 +357,26 @@ def _cluster_means(roots: np.ndarray, multiplicities: np.ndarray) -> list[tuple[
     return out
 
 
-def _same_clusters(a: CharacteristicRoots, b: CharacteristicRoots, rel: float) -> bool:
-    """The same clusters (mean within ``rel``, same total multiplicity) in both results.
+def _with_cluster_mates(confirmed: CharacteristicRoots, selected: CharacteristicRoots,
+                        ) -> tuple[np.ndarray, np.ndarray]:
+    """(roots, multiplicities) of the confirmed roots that are selected or share a cluster with one.
+
+    A selection by count can cut a cluster (a near-double root) in two; the cluster test needs it whole.
+    """
+    if selected.roots.size == 0:
+        return selected.roots, selected.multiplicities
+    dist = np.abs(confirmed.roots[:, None] - selected.roots[None, :])
+    keep = np.any(dist <= _CLUSTER_RADIUS * (1.0 + np.abs(selected.roots))[None, :], axis=1)
+    return confirmed.roots[keep], confirmed.multiplicities[keep]
+
+
+def _same_clusters(a: tuple[np.ndarray, np.ndarray], b: tuple[np.ndarray, np.ndarray], rel: float) -> bool:
+    """The same clusters (mean within ``rel``, same total multiplicity) in both ``(roots, multiplicities)``.
 
     The test of convergence for near-multiple roots: their members move from one degree to the
     next by about sqrt(tol), their mean does not.
     """
-    ca, cb = _cluster_means(a.roots, a.multiplicities), _cluster_means(b.roots, b.multiplicities)
+    ca, cb = _cluster_means(*a), _cluster_means(*b)
     if len(ca) != len(cb) or not ca:
         return False
     for mean, mult in ca:
@@ -438,7 +451,9 @@ def characteristic_roots(sys: LinearDDE, *, real_min: float | None = None, count
     previous = None
     while True:
         eigs, size = prep.eigenvalues(N)
-        result = _restrict(_confirmed(prep, _candidates(eigs, real_min, count), tol, N), real_min, count)
+        confirmed = _confirmed(prep, _candidates(eigs, real_min, count), tol, N)
+        result = _restrict(confirmed, real_min, count)
+        near = _with_cluster_mates(confirmed, result)
         roots = result.roots
         enough = count is None or roots.size == count
         # Every root right of the leftmost one asked for must be resolvable at this degree.
@@ -452,11 +467,11 @@ def characteristic_roots(sys: LinearDDE, *, real_min: float | None = None, count
         # errors at any degree; then "stopped moving" is judged on the refined roots instead:
         # the same roots at this degree and at the previous one (for near-multiple roots, the
         # same cluster means).
-        same = previous is not None and (_same_roots(previous.roots, roots, 1e-8)
-                                         or _same_clusters(previous, result, 1e-8))
+        same = previous is not None and (_same_roots(previous[0].roots, roots, 1e-8)
+                                         or _same_clusters(previous[1], near, 1e-8))
         if enough and N >= needed and (settled or same):
             return result
-        previous = result
+        previous = (result, near)
         next_N = max(int(math.ceil(N * _NODE_GROWTH)), needed)
         if next_N > max_nodes:
             why = []

@@ -239,7 +239,7 @@ class SimulationResult:
         return out if self.batched else float(out[0])
 
     def axial_stick_fraction(self, window=None) -> np.ndarray | float:
-        """Fraction of ``window`` spent in axial stick (``u' = -v0`` with the bit rotating)."""
+        """Fraction of ``window`` spent in axial stick (``u' = -v0``: the bit standing still axially, turning or not)."""
         a, b = self._window(window)
         out = np.array([_time_in(ev.axial_stick, a, b) / (b - a) for ev in self.events])
         return out if self.batched else float(out[0])
