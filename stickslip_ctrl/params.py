@@ -218,8 +218,7 @@ def besselink2016() -> DrillingParameters:
     """The package's default scaled parameter set: a *reconstruction* of Table I of the paper.
 
     The paper's Table I did not survive in any copy available to us. The values
-    here are reconstructed from the paper's own numbers (see
-    ``shared/reference/table1.md`` in the project): the torsional design model
+    here are reconstructed from the paper's own numbers, as follows: the torsional design model
     (32)-(34) depends only on ``c``, ``rho`` and ``tau_n0``, and the three spectral
     abscissae the paper reports pin them at ``rho = 10``, ``n omega0 = 24`` and
     ``c = -2.625``. The axial parameters reproduce the fast-time values of

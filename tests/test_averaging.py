@@ -34,7 +34,7 @@ def test_slope_conditions_of_the_paper(params):
 
 
 def test_design_model_reproduces_the_paper(model):
-    # table1.md: c within 0.01 of -2.625; the paper's alpha(F = 0) = 0.2814 within 0.002.
+    # the reconstruction (besselink2016): c within 0.01 of -2.625; the paper's alpha(F = 0) = 0.2814 within 0.002.
     assert model.c == pytest.approx(-2.625, abs=0.01)
     roots = characteristic_roots(model.system)
     assert roots.abscissa == pytest.approx(0.2814, abs=2e-3)

@@ -93,7 +93,7 @@ def test_constant_torque_drift_root_and_its_removal_by_a_speed_loop(design_model
 
 
 def test_paper_gains_reproduce_reported_abscissae(design_model):
-    # conventions.md: -F_opt gives alpha = -1.30 (paper -1.3029), G_opt gives beta = -3.28 (-3.2955).
+    # the printed gains in R_fb = +F x: -F_opt gives alpha = -1.30 (paper -1.3029), G_opt gives beta = -3.28 (-3.2955).
     alpha = spectral_abscissa(design_model.with_state_feedback(-PAPER_F_OPT))
     beta = spectral_abscissa(design_model.observer_error(PAPER_G_OPT))
     assert abs(alpha - (-1.3029)) <= 2e-3

@@ -34,13 +34,14 @@ def test_lmi_gain_is_stabilising_for_every_constant_delay(lmi, model, params):
     A_closed = model.system.A0 + model.system.B @ lmi.F
     for tau in np.linspace(0.02, 2.0, 12) * params.tau_n0:
         assert spectral_abscissa(LinearDDE(A_closed, [(A1, tau)])) < 0, tau
-    # (37) implies that A0 + B F + A1 and A0 + B F - A1 are Hurwitz (conventions.md)
+    # (37) implies that A0 + B F + A1 and A0 + B F - A1 are Hurwitz: with A1 S + S A1^T <= alpha S +
+    # A1 S A1^T / alpha, the Schur complement of (37) is a Lyapunov inequality for A0 + B F +- A1
     assert np.max(np.linalg.eigvals(A_closed + A1).real) < 0
     assert np.max(np.linalg.eigvals(A_closed - A1).real) < 0
 
 
 def test_printed_theorem1_gain_fails_the_necessary_condition(model):
-    # conventions.md: A0 + A1 + B F is not Hurwitz for the printed Theorem 1 gain.
+    # A0 + A1 + B F is not Hurwitz for the printed Theorem 1 gain (so it cannot satisfy (37)).
     F = paper_gains()["F_theorem1"]
     A = model.system.A0 + model.system.delays[0][0] + model.system.B @ F
     assert np.max(np.linalg.eigvals(A).real) > 0

@@ -47,7 +47,7 @@ _SPECTRAL_OPTIONS = {"starts", "n_starts", "seed", "tol", "time_limit", "max_eva
 
 
 def paper_gains() -> dict[str, np.ndarray]:
-    """The gains printed in the paper, with the sign convention of ``conventions.md``.
+    """The gains printed in the paper, in the package's sign convention ``R_fb = +F x``.
 
     ``F_spectral`` is ``-F_opt`` of (50) (the printed signs reproduce the paper's abscissa only as
     ``R_fb = -F_opt x``); ``G_spectral`` is ``G_opt`` of (50); ``F_theorem1`` the printed Theorem 1
