@@ -42,6 +42,11 @@ __all__ = [
 _DEFAULT_INITIAL_NODES = 12
 _NODE_GROWTH = 1.5
 _NEWTON_MAX_ITER = 30
+# A Newton iterate whose step shrinks by less than this factor is converging linearly: it sits on
+# a cluster (a near-multiple root). Once such a step is below _STAGNATION_STEP (relative), more
+# iterations only creep: the root is as resolved as one member of a cluster can be.
+_LINEAR_RATE = 0.3
+_STAGNATION_STEP = 1e-11
 # A Newton iterate that moves farther than this (relative) from its collocation eigenvalue
 # is abandoned: the eigenvalue was spurious, or the root it found belongs to another one.
 _NEWTON_REACH = 0.25
@@ -207,8 +212,9 @@ class _Prepared:
             exponent = -np.outer(s, self.taus)  # (m, K)
             exponent = np.minimum(exponent.real, 600.0) + 1j * exponent.imag
             E = np.exp(exponent)
-            Delta = Delta - np.tensordot(E, self.mats, axes=(1, 0))
-            dDelta = dDelta + np.tensordot(E * self.taus, self.mats, axes=(1, 0))
+            flat = self.mats.reshape(len(self.taus), -1)  # (K, d*d): one product instead of a tensordot
+            Delta = Delta - (E @ flat).reshape(Delta.shape)
+            dDelta = dDelta + ((E * self.taus) @ flat).reshape(Delta.shape)
         return Delta, dDelta
 
     def scale(self, s: np.ndarray) -> np.ndarray:
@@ -231,6 +237,7 @@ class _Prepared:
         c = v.conj()  # border row: c v = 1 with c = conj(v0)
         diverged = np.zeros(m, bool)
         active = np.arange(m)
+        last_step = np.full(m, np.inf)
         for _ in range(_NEWTON_MAX_ITER):
             sa, va = s[active], v[active]
             Delta, dDelta = self.delta(sa)
@@ -250,10 +257,14 @@ class _Prepared:
             step[failed] = 0.0
             v[active] = va - step[:, :d]
             s[active] = sa - step[:, d]
-            small = np.abs(step[:, d]) <= 4 * np.finfo(float).eps * (1.0 + np.abs(s[active]))
+            size = np.abs(step[:, d])
+            scale = 1.0 + np.abs(s[active])
+            small = size <= 4 * np.finfo(float).eps * scale
+            creeping = (size >= _LINEAR_RATE * last_step[active]) & (size <= _STAGNATION_STEP * scale)
+            last_step[active] = size
             wandered = np.abs(s[active] - s_start[active]) > _NEWTON_REACH * (1.0 + np.abs(s_start[active]))
             diverged[active] |= failed | wandered
-            active = active[~(small | wandered | failed)]
+            active = active[~(small | creeping | wandered | failed)]
             if active.size == 0:
                 break
         Delta, _ = self.delta(s)
