@@ -127,6 +127,26 @@ class StateFeedbackDesign:
     record: dict = field(default_factory=dict, repr=False)
 
 
+def _rightmost_union(first: LinearDDE, second: LinearDDE, count: int) -> np.ndarray:
+    """The ``count`` rightmost roots of two systems together: those of (43) by the separation principle.
+
+    Computed on the 4-state systems (44) and (45), which resolve the clustered roots of spectral
+    optima where the 8-state (43) does not.
+    """
+    from ..dde import SpectrumConvergenceError
+
+    parts = []
+    for sys in (first, second):
+        try:
+            parts.append(characteristic_roots(sys, count=count).roots)
+        except SpectrumConvergenceError as exc:
+            # a near-multiple cluster whose members Newton cannot separate (the abscissae themselves
+            # are certified separately): report the best roots found
+            parts.append(exc.partial.roots[:count])
+    roots = np.concatenate(parts)
+    return roots[np.lexsort((-roots.imag, -roots.real))][:count]
+
+
 def _active_roots(sys: LinearDDE, tol: float = 1e-4) -> int:
     """How many roots (conjugates counted) lie within ``tol`` of the rightmost real part (of the 6 rightmost)."""
     from ..dde import SpectrumConvergenceError
@@ -205,9 +225,11 @@ def _spectral_starts(model: LinearDDE, options: dict) -> dict:
 class OutputFeedbackDesign:
     """Observer-based output feedback (42): ``R_fb = F xhat``, observer gain ``G`` (shape (4, 2)).
 
-    ``alpha`` and ``beta`` are the spectral abscissae of (44) and (45); ``roots`` the rightmost
-    roots of the block-triangular error system (43), which by the separation principle are the
-    union of those of (44) and (45) (the four rightmost here). ``observer`` holds ``A0, A1, B, C, G, tau`` of (42).
+    ``alpha`` and ``beta`` are the spectral abscissae of (44) and (45); ``roots`` the four rightmost
+    roots of the block-triangular error system (43), computed as the union of those of (44) and
+    (45) (the separation principle; ``tests/test_synthesis.py`` checks it on (43) itself). Where a
+    near-multiple cluster leaves the collocation unconverged, these are its best roots (the
+    abscissae ``alpha`` and ``beta`` are certified on their own). ``observer`` holds ``A0, A1, B, C, G, tau`` of (42).
     ``converged``, ``stationarity``, ``evaluations``, ``message``: the observer search's (the state
     feedback's are in ``state_feedback``); ``active_roots``: how many roots of (45) (conjugates
     counted) lie within 1e-4 of ``beta``.
@@ -285,7 +307,7 @@ def design_output_feedback(params, *, state_feedback: StateFeedbackDesign | None
         raise NoStabilizingGainError(
             f"no observer gain with ||G|| <= {observer.gain_limit:g} found that makes (45) stable: the best has "
             f"beta = {beta:.4g}", gain=observer.gain, abscissa=beta, design=observer)
-    roots = characteristic_roots(closed_loop_43(model, sf.F, observer.gain), count=4).roots
+    roots = _rightmost_union(model.with_state_feedback(sf.F), error, count=4)
     A1, tau = model.delays[0]
     return OutputFeedbackDesign(
         F=sf.F, G=observer.gain, alpha=sf.spectral_abscissa, beta=beta, roots=roots,
