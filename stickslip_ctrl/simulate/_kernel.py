@@ -472,7 +472,7 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol
         if hold > 0:
             hold -= 1
         if fired == 2 and frac == 0.0:
-            hold = 1  # stay one full step in the new torsional mode: the Filippov sliding at step resolution
+            hold = 1  # a switch at the step start: stay one full step in the new mode (no switching back at a tangency)
         if fired >= 0:
             hs = frac * hs
             _rk4(t, y, f0, hs, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux0[0], aux0[7], y1, aux_tmp,

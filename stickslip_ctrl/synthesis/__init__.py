@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._validation import check_count
-from ..dde import LinearDDE, characteristic_roots, spectral_abscissa
+from ..dde import LinearDDE, SpectrumConvergenceError, characteristic_roots, spectral_abscissa
 from ..params import DrillingParameters
 from .lmi import LMIInfeasibleError, RazumikhinCertificate, razumikhin_state_feedback
 from .spectral import (
@@ -127,35 +127,34 @@ class StateFeedbackDesign:
     record: dict = field(default_factory=dict, repr=False)
 
 
+def _best_roots(sys: LinearDDE, count: int, *, complete: bool = True) -> np.ndarray:
+    """The ``count`` rightmost roots, or, where a near-multiple cluster leaves the collocation
+    unconverged, the best ones it found (used only for reports; the abscissae are certified apart)."""
+    try:
+        return characteristic_roots(sys, count=count, complete=complete).roots
+    except SpectrumConvergenceError as exc:
+        return exc.partial.roots[:count]
+
+
 def _rightmost_union(first: LinearDDE, second: LinearDDE, count: int) -> np.ndarray:
     """The ``count`` rightmost roots of two systems together: those of (43) by the separation principle.
 
     Computed on the 4-state systems (44) and (45), which resolve the clustered roots of spectral
     optima where the 8-state (43) does not.
     """
-    from ..dde import SpectrumConvergenceError
-
-    parts = []
-    for sys in (first, second):
-        try:
-            parts.append(characteristic_roots(sys, count=count).roots)
-        except SpectrumConvergenceError as exc:
-            # a near-multiple cluster whose members Newton cannot separate (the abscissae themselves
-            # are certified separately): report the best roots found
-            parts.append(exc.partial.roots[:count])
-    roots = np.concatenate(parts)
+    roots = np.concatenate([_best_roots(sys, count) for sys in (first, second)])
     return roots[np.lexsort((-roots.imag, -roots.real))][:count]
 
 
 def _active_roots(sys: LinearDDE, tol: float = 1e-4) -> int:
     """How many roots (conjugates counted) lie within ``tol`` of the rightmost real part (of the 6 rightmost)."""
-    from ..dde import SpectrumConvergenceError
-
-    try:
-        roots = characteristic_roots(sys, count=6, complete=False).roots
-    except SpectrumConvergenceError as exc:  # the rightmost roots converge first: count those that did
-        roots = exc.partial.roots
+    roots = _best_roots(sys, 6, complete=False)
     return int(np.sum(roots.real >= roots[0].real - tol))
+
+
+def _into_ball(gain: np.ndarray, limit: float) -> np.ndarray:
+    """``gain`` scaled down, if needed, to the admissible norm ``limit`` (a start must lie inside)."""
+    return gain * min(1.0, limit / float(np.linalg.norm(gain)))
 
 
 def design_state_feedback(params, method: str = "lmi", **options) -> StateFeedbackDesign:
@@ -213,7 +212,7 @@ def _spectral_starts(model: LinearDDE, options: dict) -> dict:
     if start_from_lmi:
         try:
             F = razumikhin_state_feedback(model)[0].F
-            starts.append(F * min(1.0, limit / float(np.linalg.norm(F))))  # into the admissible ball
+            starts.append(_into_ball(F, limit))
         except LMIInfeasibleError:
             pass
     starts += random_starts((1, model.dimension), n_starts - len(starts), limit, seed)
@@ -362,10 +361,9 @@ def tradeoff(params, gain_limits, *, kind: str = "state", **options):
 
 
 def _observer_starts(model: LinearDDE, limit: float, n_starts: int, seed: int) -> list[np.ndarray]:
-    placed = placed_observer_gain(model)
-    placed = placed * min(1.0, limit / float(np.linalg.norm(placed)))
-    return [placed] + random_starts((model.dimension, model.C.shape[0]), check_count("n_starts", n_starts) - 1,
-                                    limit, seed)
+    shape = (model.dimension, model.C.shape[0])
+    return [_into_ball(placed_observer_gain(model), limit)] + random_starts(shape, check_count("n_starts", n_starts) - 1,
+                                                                            limit, seed)
 
 
 def _time_scale_ratio(params):
