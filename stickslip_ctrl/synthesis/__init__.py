@@ -361,9 +361,8 @@ def tradeoff(params, gain_limits, *, kind: str = "state", **options):
 
 
 def _observer_starts(model: LinearDDE, limit: float, n_starts: int, seed: int) -> list[np.ndarray]:
-    shape = (model.dimension, model.C.shape[0])
-    return [_into_ball(placed_observer_gain(model), limit)] + random_starts(shape, check_count("n_starts", n_starts) - 1,
-                                                                            limit, seed)
+    shape, count = (model.dimension, model.C.shape[0]), check_count("n_starts", n_starts) - 1
+    return [_into_ball(placed_observer_gain(model), limit)] + random_starts(shape, count, limit, seed)
 
 
 def _time_scale_ratio(params):
