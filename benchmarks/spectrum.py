@@ -1,8 +1,19 @@
-"""Benchmark: spectral_abscissa on the 4-state torsional design model (issue target <= 2 ms/call).
+"""Benchmark: characteristic roots (issue "Characteristic roots for any LinearDDE").
 
-Run: python benchmarks/spectrum.py
+Run: python benchmarks/spectrum.py [--systems N]
+
+Prints, for the issue's targets:
+  (a) random systems (seeded): 2-10 states, 1-3 delays in (0, 2], N(0, 1) entries; per system the
+      leftmost real_min in [-5, -0.5] (steps of 0.5) whose region holds at most 100 roots, counted by
+      the argument principle; every root re-checked by numpy's SVD of Delta(s) (a second evaluation,
+      independent of the compiled Newton), the number found against the count; time per call
+      (target <= 50 ms for up to 5 states);
+  (b) the 4-state design model: spectral_abscissa (target <= 0.35 ms) and all roots with Re s >= -25
+      (target <= 5 ms);
+  (c) the optimisers' path (complete=False) and a clustered optimum.
 """
 
+import argparse
 import math
 import statistics
 import time
@@ -11,10 +22,17 @@ import numpy as np
 
 from stickslip_ctrl import besselink2016
 from stickslip_ctrl.analysis import design_model_from_coefficients, torsional_design_model
-from stickslip_ctrl.dde import characteristic_roots, spectral_abscissa, state_feedback_abscissa
+from stickslip_ctrl.dde import (
+    LinearDDE,
+    characteristic_roots,
+    count_roots_right_of,
+    spectral_abscissa,
+    state_feedback_abscissa,
+)
+from stickslip_ctrl.dde.spectrum import _Prepared
 
 
-def median_ms(function, repeats=7, inner=200):
+def median_ms(function, repeats=7, inner=50):
     samples = []
     for _ in range(repeats):
         start = time.perf_counter()
@@ -24,27 +42,89 @@ def median_ms(function, repeats=7, inner=200):
     return statistics.median(samples)
 
 
+def random_system(rng):
+    d = int(rng.integers(2, 11))
+    delays = [(rng.normal(size=(d, d)), float(rng.uniform(0.0, 2.0)) or 1.0) for _ in range(rng.integers(1, 4))]
+    return LinearDDE(rng.normal(size=(d, d)), delays)
+
+
+def region_edge(sys, most=100):
+    """The leftmost real_min in [-5, -0.5] (steps 0.5) whose region holds at most ``most`` roots."""
+    prep = _Prepared(sys)
+    chosen, count = None, None
+    for edge in np.arange(-0.5, -5.01, -0.5):
+        counted = count_roots_right_of(prep, float(edge)).count
+        if counted > most:
+            break
+        chosen, count = float(edge), counted
+    return chosen, count
+
+
+def relative_sigma_min(sys, s):
+    M = s * np.eye(sys.dimension) - sys.A0 - sum(Ak * np.exp(-s * tau) for Ak, tau in sys.delays)
+    scale = abs(s) + np.linalg.norm(sys.A0) + sum(np.linalg.norm(Ak) * math.exp(-s.real * tau) for Ak, tau in sys.delays)
+    return np.linalg.svd(M, compute_uv=False)[-1] / scale
+
+
+def random_systems(n_systems, seed=20261216):
+    rng = np.random.default_rng(seed)
+    rows = []
+    for _ in range(n_systems):
+        sys = random_system(rng)
+        edge, counted = region_edge(sys)
+        if edge is None:  # even the region right of -0.5 holds more than 100 roots
+            rows.append((sys.dimension, len(sys.delays), None, None, None, None, None))
+            continue
+        start = time.perf_counter()
+        result = characteristic_roots(sys, real_min=edge)
+        seconds = time.perf_counter() - start
+        worst = max((relative_sigma_min(sys, s) for s in result.roots), default=0.0)
+        rows.append((sys.dimension, len(sys.delays), edge, counted, int(result.multiplicities.sum()), worst,
+                     seconds * 1e3))
+    return rows
+
+
 def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--systems", type=int, default=40)
+    args = parser.parse_args()
+
+    print(f"(a) {args.systems} random systems (seeded), all roots with Re s >= real_min, complete=True")
+    rows = random_systems(args.systems)
+    print("    d  K  real_min  counted  found  max rel. sigma_min  ms/call")
+    for d, k, edge, counted, found, worst, ms in rows:
+        if edge is None:
+            print(f"  {d:3d} {k:2d}  (more than 100 roots right of -0.5: skipped)")
+            continue
+        print(f"  {d:3d} {k:2d}  {edge:8.1f}  {counted:7d}  {found:5d}  {worst:18.1e}  {ms:7.1f}")
+    done = [r for r in rows if r[2] is not None]
+    small = [r[6] for r in done if r[0] <= 5]
+    print(f"  every system found its counted roots: {all(r[3] == r[4] for r in done)}; "
+          f"largest relative sigma_min {max(r[5] for r in done):.1e}")
+    print(f"  up to 5 states: max {max(small):.1f} ms, median {statistics.median(small):.1f} ms per call "
+          f"(target <= 50 ms); 6-10 states: max {max(r[6] for r in done if r[0] > 5):.1f} ms")
+
     model = design_model_from_coefficients(-2.625, 10.0, 2 * math.pi / 24)
-    paper_gain = -1e3 * np.array([[2.9832, 1.5919, 0.4945, 0.0720]])  # the printed signs reproduce it as R_fb = -F_opt x
-    # a spectral optimum at ||F|| <= 3418 (seed 0 of design_state_feedback on besselink2016(), whose
-    # averaged c = -2.6236): two nearly coincident rightmost pairs, where Newton converges only linearly
+    paper_gain = -1e3 * np.array([[2.9832, 1.5919, 0.4945, 0.0720]])  # R_fb = -F_opt x
+    print("(b) the 4-state design model (c = -2.625, table 1)")
+    for name, sys in (("open loop (F = 0)", model), ("F = -F_opt of (50)", model.with_state_feedback(paper_gain))):
+        roots = characteristic_roots(sys, count=1)
+        print(f"  spectral_abscissa, {name:20s} alpha = {roots.abscissa:+.10f}  N = {roots.nodes:3d}  "
+              f"certified: {roots.count_certificate.count} roots right of {roots.count_certificate.real_min:.4f}  "
+              f"median {median_ms(lambda: spectral_abscissa(sys), inner=200):.3f} ms/call (target <= 0.35 ms)")
+    left = characteristic_roots(model, real_min=-25.0)
+    print(f"  all roots with Re s >= -25: {left.roots.size} roots, N = {left.nodes}, "
+          f"median {median_ms(lambda: characteristic_roots(model, real_min=-25.0)):.2f} ms/call (target <= 5 ms)")
+
     averaged = torsional_design_model(besselink2016()).system
     clustered_gain = np.array([[-1407.04128116, -2952.88385564, -962.48334066, -161.82986131]])
-    cases = {
-        "open loop (F = 0)": model,
-        "closed loop, F = -F_opt of (50)": model.with_state_feedback(paper_gain),
-        "clustered optimum (default params)": averaged.with_state_feedback(clustered_gain),
-    }
-    print("spectral_abscissa at tol = 1e-10 (target <= 2 ms per call)")
-    for name, sys in cases.items():
-        roots = characteristic_roots(sys, count=1)
-        ms = median_ms(lambda: spectral_abscissa(sys))
-        print(f"  {name:34s} alpha = {roots.abscissa:+.10f}  nodes N = {roots.nodes:3d}  "
-              f"residual = {roots.residuals[0]:.1e}  median {ms:.3f} ms/call")
+    clustered = averaged.with_state_feedback(clustered_gain)
+    print("(c) a clustered optimum (two nearly coincident rightmost pairs) and the optimisers' path")
+    print(f"  spectral_abscissa, clustered optimum          median "
+          f"{median_ms(lambda: spectral_abscissa(clustered), inner=200):.3f} ms/call")
     for name, sys, gain in (("F = -F_opt", model, paper_gain), ("the clustered optimum", averaged, clustered_gain)):
-        ms = median_ms(lambda: state_feedback_abscissa(sys, gain, complete=False))
-        print(f"  {'abscissa + gradient, ' + name:34s} median {ms:.3f} ms/call (complete=False, the optimisers' path)")
+        ms = median_ms(lambda: state_feedback_abscissa(sys, gain, complete=False), inner=200)
+        print(f"  abscissa + gradient, {name:24s} median {ms:.3f} ms/call (complete=False)")
 
 
 if __name__ == "__main__":

@@ -239,3 +239,77 @@ def test_a_near_double_root_converges_as_a_cluster(model):
     exact = [refine_root(error, s) for s in pair]  # 40-digit Newton on det Delta
     assert np.mean(exact).real == pytest.approx(np.mean(pair).real, abs=1e-7)
     assert rightmost.abscissa == pytest.approx(max(r.real for r in exact), abs=1e-4)
+
+
+# ---- completeness by counting (argument principle) ------------------------------------------
+
+
+def _two_delay_system(seed):
+    """A 4-state system with two weak delayed terms (delays 1.4 and 1.6): about 20 roots right of -3.5."""
+    rng = np.random.default_rng(seed)
+    return LinearDDE(rng.normal(size=(4, 4)), [(0.02 * rng.normal(size=(4, 4)), 1.4),
+                                               (0.02 * rng.normal(size=(4, 4)), 1.6)])
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_every_root_right_of_real_min_is_found_and_counted(seed):
+    from reference_roots import count_roots_right_of, refine_root
+
+    sys = _two_delay_system(seed)
+    result = characteristic_roots(sys, real_min=-3.5)
+    certificate = result.count_certificate
+    assert certificate is not None and certificate.real_min == -3.5
+    # the package's count against an independent implementation of the argument principle
+    # (plain numpy determinant, uniform refinement of the phase steps, the full rectangle)
+    assert certificate.count == count_roots_right_of(sys, -3.5)
+    assert int(result.multiplicities.sum()) == certificate.count
+    for s in result.roots[:6]:  # each root against 40-digit Newton on det Delta
+        assert abs(refine_root(sys, s) - s) <= 1e-9 * (1 + abs(s))
+
+
+def test_a_count_query_is_certified_just_left_of_the_roots_returned(design_model):
+    from reference_roots import count_roots_right_of
+
+    result = characteristic_roots(design_model, count=3)
+    certificate = result.count_certificate
+    leftmost = result.roots.real.min()
+    assert leftmost - 0.1 < certificate.real_min < leftmost
+    assert certificate.count == count_roots_right_of(design_model, certificate.real_min) == 3
+
+
+def test_a_root_on_the_counting_contour_moves_the_edge():
+    # x' = a x + b x(t - 1) has the real root r = a + W_0(b exp(-a)): put the left edge on it
+    a, b, tau = -0.5, 0.3, 1.0
+    r = float((a + lambertw(b * tau * math.exp(-a * tau), 0) / tau).real)
+    result = characteristic_roots(LinearDDE([[a]], [([[b]], tau)]), real_min=r)
+    certificate = result.count_certificate
+    assert certificate.real_min < r  # moved off the root
+    assert certificate.count == lambert_roots(a, b, tau, certificate.real_min).size
+    assert np.all(result.roots.real >= r)  # the roots returned are still those asked for
+
+
+def test_counting_without_a_delay_term_counts_the_right_eigenvalues():
+    # the prepared system keeps only nonzero delayed terms: with a zero A_1 it is an ODE
+    sys = LinearDDE([[1.0, 2.0], [-3.0, -4.0]], [(np.zeros((2, 2)), 1.0)])
+    result = characteristic_roots(sys, real_min=-1.5)
+    assert np.allclose(np.sort(result.roots.real), [-1.0])
+
+
+# ---- input --------------------------------------------------------------------------------
+
+
+def test_complex_matrices_are_rejected_by_name():
+    from stickslip_ctrl.dde import ComplexCoefficientError
+
+    with pytest.raises(ComplexCoefficientError, match="A0 must be real"):
+        LinearDDE([[1.0 + 1e-3j]], [([[1.0]], 1.0)])
+    with pytest.raises(ComplexCoefficientError, match="delays\\[0\\] matrix must be real"):
+        LinearDDE([[1.0]], [(np.array([[1.0j]]), 1.0)])
+    assert issubclass(ComplexCoefficientError, TypeError)
+
+
+def test_max_nodes_below_the_initial_degree_is_an_error(design_model):
+    with pytest.raises(ValueError, match="max_nodes must be an integer >= 12"):
+        characteristic_roots(design_model, max_nodes=8)
+    with pytest.raises(ValueError, match="max_nodes must be an integer >= 20"):
+        characteristic_roots(design_model, max_nodes=15, initial_nodes=20)

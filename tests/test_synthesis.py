@@ -74,14 +74,24 @@ def test_spectral_targets_and_separation(output_feedback, model):
     assert spectral_abscissa(model.system.with_state_feedback(gains["F_spectral"])) == pytest.approx(-1.30, abs=0.01)
     # separation principle: the roots of (43) are those of (44) together with those of (45);
     # compare the four rightmost of the joint 8-state system with the four rightmost of the union
+    # The optimum is a cluster (four roots within about 0.03 of each other), which double precision
+    # resolves member by member only to about 1e-8 |s| in the 8-state loop; its mean is
+    # well-conditioned. So: each joint root against a 40-digit reference root of (44) or (45)
+    # to 1e-7 (relative), and the mean of the four to 1e-10.
+    from reference_roots import refine_root
+
     F, G = output_feedback.F, output_feedback.G
     joint = characteristic_roots(closed_loop_43(model.system, F, G), count=4).roots
-    union = np.concatenate([characteristic_roots(model.system.with_state_feedback(F), count=4).roots,
-                            characteristic_roots(model.system.observer_error(G), count=4).roots])
-    union = union[np.lexsort((-union.imag, -union.real))][:4]
+    parts = (model.system.with_state_feedback(F), model.system.observer_error(G))
+    union = np.array([(refine_root(part, s), s) for part in parts
+                      for s in characteristic_roots(part, count=4).roots])
+    union = union[np.lexsort((-union[:, 1].imag, -union[:, 1].real))][:4, 0]
     for s in union:
-        assert np.min(np.abs(joint - s)) <= 1e-8 * (1 + abs(s))
-    assert np.allclose(output_feedback.roots, joint, atol=1e-8)
+        assert np.min(np.abs(joint - s)) <= 1e-7 * (1 + abs(s))
+    assert abs(np.mean(joint) - np.mean(union)) <= 1e-10 * (1 + abs(np.mean(union)))
+    for s in output_feedback.roots:  # the design reports the union of (44) and (45)
+        assert np.min(np.abs(joint - s)) <= 1e-7 * (1 + abs(s))
+    assert abs(np.mean(output_feedback.roots) - np.mean(union)) <= 1e-8
 
 
 def test_spectral_design_reports_its_optimiser(output_feedback):

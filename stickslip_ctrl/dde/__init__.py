@@ -9,10 +9,15 @@ from .spectrum import (
     spectral_abscissa,
     state_feedback_abscissa,
 )
-from .system import LinearDDE
+from .counting import RootCount, RootCountError, count_roots_right_of
+from .system import ComplexCoefficientError, LinearDDE
 
 __all__ = [
     "LinearDDE",
+    "ComplexCoefficientError",
+    "RootCount",
+    "RootCountError",
+    "count_roots_right_of",
     "CharacteristicRoots",
     "SpectrumConvergenceError",
     "AbscissaGradient",

@@ -19,13 +19,14 @@ paper (one delayed entry) a ``(4 + N)``-sized eigenvalue problem.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import matrix_balance
 
 from .._validation import check_count, check_real
+from . import _newton, counting
 from .chebyshev import barycentric_row, differentiation_matrix
 from .system import LinearDDE
 
@@ -41,6 +42,7 @@ __all__ = [
 
 _DEFAULT_INITIAL_NODES = 12
 _NODE_GROWTH = 1.5
+_MAX_GROWTH = 4.0  # largest jump in degree when aiming at a counted number of roots
 _NEWTON_MAX_ITER = 30
 # A Newton iterate whose step shrinks by less than this factor is converging linearly: it sits on
 # a cluster (a near-multiple root). Once such a step is below _STAGNATION_STEP (relative), more
@@ -58,10 +60,14 @@ _MERGE_TOL = 1e-6
 # Roots this close (relative) form a cluster: a near-multiple root, which Newton resolves only to
 # about sqrt(tol) one by one while the cluster's mean is as accurate as a simple root.
 _CLUSTER_RADIUS = 1e-4
-# Chebyshev collocation resolves exp(s theta) on [-tau, 0] once N exceeds about |s| tau / 2;
-# we ask for a margin over that before trusting that no root of modulus |s| is missed.
-_RESOLUTION_FACTOR = 0.75
-_RESOLUTION_MARGIN = 8
+# Points on the circle around a cluster for its contour moments (the trapezoidal rule converges
+# geometrically, with ratio sqrt(cluster size / distance to the nearest other root)); a moment of
+# order zero farther than _COUNT_SLACK from an integer means a root sits too close to the circle.
+_CLUSTER_POINTS = 32
+_COUNT_SLACK = 1e-3
+# For a count= query the argument principle counts the roots right of an edge this far (relative)
+# left of the leftmost root returned, or halfway to the next root if that is nearer.
+_EDGE_GAP = 1e-2
 
 
 class SpectrumConvergenceError(RuntimeError):
@@ -95,6 +101,13 @@ class CharacteristicRoots:
     collocation_errors : float array
         Relative distance from each root to its collocation eigenvalue before refinement:
         how far the discretisation was from converged for that root.
+    resolved : bool array
+        True where Newton converged quadratically or the root was resolved from its cluster's
+        contour moments; False where Newton stopped on rounding noise (an ill-conditioned root:
+        accurate only to about its residual times its condition number).
+    count_certificate : RootCount or None
+        The independent count that certifies the roots complete (``complete=True``): how many roots
+        lie right of its ``real_min``, found by the argument principle. ``None`` when not counted.
     """
 
     roots: np.ndarray
@@ -105,6 +118,8 @@ class CharacteristicRoots:
     right_vectors: np.ndarray
     left_vectors: np.ndarray
     collocation_errors: np.ndarray
+    resolved: np.ndarray
+    count_certificate: counting.RootCount | None = None
 
     @property
     def abscissa(self) -> float:
@@ -182,11 +197,18 @@ class _Prepared:
         self.terms, self.taus, self.mats = part.terms, part.taus, part.mats
         self.tau_max, self.norms, self.V = part.tau_max, part.norms, part.V
         self.norm_A0 = float(np.linalg.norm(A0))
-        # The modulus bound holds in any basis: a diagonal balancing makes it much tighter.
-        _, (scaling, _) = matrix_balance(np.abs(A0) + part.magnitude, permute=False, separate=True)
+
+    @functools.cached_property
+    def _balanced_norms(self) -> tuple[float, np.ndarray]:
+        """Frobenius norms of A0 and of each A_k in a diagonally balanced basis.
+
+        The root bounds hold in any basis (a similarity leaves the roots unchanged); balancing
+        makes them much tighter.
+        """
+        scaling = _newton.balancing_scaling(np.abs(self.A0) + self.part.magnitude)
         T, Tinv = scaling[None, :], 1.0 / scaling[:, None]
-        self.bound_A0 = float(np.linalg.norm(Tinv * A0 * T))
-        self.bound_norms = np.array([np.linalg.norm(Tinv * Ak * T) for Ak, _ in self.terms])
+        return (float(np.linalg.norm(Tinv * self.A0 * T)),
+                np.array([np.linalg.norm(Tinv * Ak * T) for Ak, _ in self.terms]))
 
     # ---- collocation -------------------------------------------------------------------
     def generator(self, N: int) -> np.ndarray:
@@ -224,66 +246,44 @@ class _Prepared:
         return scale
 
     def refine(self, s0: np.ndarray):
-        """Newton on the bordered system from each ``s0``; returns (s, residual, v, w)."""
-        s_start = np.asarray(s0, dtype=complex)
-        s = s_start.copy()
-        m, d = s.size, self.d
-        if m == 0:
-            empty = np.zeros((0, d), complex)
-            return s, np.zeros(0), empty, empty
-        Delta, _ = self.delta(s)
-        _, _, vh = np.linalg.svd(Delta)
-        v = vh[:, -1, :].conj()
-        c = v.conj()  # border row: c v = 1 with c = conj(v0)
-        diverged = np.zeros(m, bool)
-        active = np.arange(m)
-        last_step = np.full(m, np.inf)
-        for _ in range(_NEWTON_MAX_ITER):
-            sa, va = s[active], v[active]
-            Delta, dDelta = self.delta(sa)
-            J = np.zeros((active.size, d + 1, d + 1), complex)
-            J[:, :d, :d] = Delta
-            J[:, :d, d] = np.matmul(dDelta, va[:, :, None])[:, :, 0]
-            J[:, d, :d] = c[active]
-            rhs = np.empty((active.size, d + 1), complex)
-            rhs[:, :d] = np.matmul(Delta, va[:, :, None])[:, :, 0]
-            rhs[:, d] = np.sum(c[active] * va, axis=1) - 1.0
-            with np.errstate(all="ignore"):
-                try:
-                    step = np.linalg.solve(J, rhs[..., None])[..., 0]
-                except np.linalg.LinAlgError:
-                    step = np.stack([np.linalg.lstsq(Ji, ri, rcond=None)[0] for Ji, ri in zip(J, rhs)])
-            failed = ~np.all(np.isfinite(step), axis=1)
-            step[failed] = 0.0
-            v[active] = va - step[:, :d]
-            s[active] = sa - step[:, d]
-            size = np.abs(step[:, d])
-            scale = 1.0 + np.abs(s[active])
-            small = size <= 4 * np.finfo(float).eps * scale
-            creeping = (size >= _LINEAR_RATE * last_step[active]) & (size <= _STAGNATION_STEP * scale)
-            last_step[active] = size
-            wandered = np.abs(s[active] - s_start[active]) > _NEWTON_REACH * (1.0 + np.abs(s_start[active]))
-            diverged[active] |= failed | wandered
-            active = active[~(small | creeping | wandered | failed)]
-            if active.size == 0:
-                break
-        Delta, _ = self.delta(s)
-        u, sv, vh = np.linalg.svd(Delta)
+        """Newton on the bordered system from each ``s0``; returns (s, residual, v, w, status).
+
+        ``status`` holds the codes of :mod:`._newton`. A root whose iterate diverged (left its ball,
+        or met a singular bordered system) gets an infinite residual; one that stagnated on a
+        cluster or hit the iteration cap keeps its residual, which decides whether it is kept.
+        """
+        starts = np.ascontiguousarray(s0, dtype=complex)
+        s, status, smallest, v, w = _newton.refine(
+            starts, self.A0, self.mats, self.taus, _NEWTON_MAX_ITER, _LINEAR_RATE, _STAGNATION_STEP,
+            _NEWTON_REACH)
+        residual = self._relative(s, smallest)
+        residual[status == _newton.DIVERGED] = np.inf
+        return s, residual, v, w, status
+
+    def vectors(self, s: np.ndarray):
+        """(relative residual, right and left unit null vectors) at given points."""
+        s = np.ascontiguousarray(s, dtype=complex)
+        smallest, v, w = _newton.null_vectors(s, self.A0, self.mats, self.taus)
+        return self._relative(s, smallest), v, w
+
+    def _relative(self, s: np.ndarray, smallest: np.ndarray) -> np.ndarray:
         with np.errstate(all="ignore"):
-            residual = sv[:, -1] / self.scale(s)
-        residual = np.where(np.isfinite(residual) & ~diverged, residual, np.inf)
-        return s, residual, vh[:, -1, :].conj(), u[:, :, -1]
+            residual = smallest / self.scale(s)
+        return np.where(np.isfinite(residual), residual, np.inf)
+
+    def log_derivative(self, s: np.ndarray) -> np.ndarray:
+        """``d/ds log det Delta(s) = trace(Delta(s)^-1 Delta'(s))`` at each point of ``s``."""
+        Delta, dDelta = self.delta(s)
+        return np.trace(np.linalg.solve(Delta, dDelta), axis1=1, axis2=2)
 
     def modulus_bound(self, real_min: float) -> float:
         """Every root with ``Re s >= real_min`` has ``|s|`` at most this (from ``Delta(s) v = 0``)."""
-        bound = self.bound_A0
+        bound, norms = self._balanced_norms
         if self.terms:
             with np.errstate(over="ignore"):
-                bound += float(np.exp(-real_min * self.taus) @ self.bound_norms)
+                bound += float(np.exp(-real_min * self.taus) @ norms)
         return bound
 
-    def nodes_to_resolve(self, modulus: float) -> int:
-        return int(math.ceil(_RESOLUTION_FACTOR * modulus * self.tau_max)) + _RESOLUTION_MARGIN
 
 
 def _candidates(eigs: np.ndarray, real_min: float | None, count: int | None) -> np.ndarray:
@@ -297,17 +297,124 @@ def _candidates(eigs: np.ndarray, real_min: float | None, count: int | None) -> 
     return eigs[: count + 4]
 
 
-def _confirmed(prep: _Prepared, eigs: np.ndarray, tol: float, N: int) -> CharacteristicRoots:
-    """Refine collocation eigenvalues, keep those that reach the residual, merge duplicates."""
-    s, res, v, w = prep.refine(eigs)
+def _moment_roots(prep: _Prepared, center: complex, radius: float, expected: int) -> np.ndarray | None:
+    """The roots inside ``|s - center| = radius`` from contour moments, or None if not ``expected`` many.
+
+    With ``h = (det Delta)'/det Delta`` the power sums of ``w_i = (s_i - center) / radius`` over
+    the roots inside are ``(1 / 2 pi i) \\oint w^p h ds`` (the argument principle; Delves & Lyness,
+    Math. Comp. 21, 1967), computed by the trapezoidal rule; Newton's identities turn them into a
+    polynomial whose roots are the ``w_i``. This resolves a near-multiple root (where Newton
+    converges only linearly and each member to about the square root of the rounding level)
+    to nearly full precision, and an exact multiple root with its multiplicity.
+    """
+    w = np.exp(2j * np.pi * (np.arange(_CLUSTER_POINTS) + 0.5) / _CLUSTER_POINTS)
+    with np.errstate(all="ignore"):
+        weights = prep.log_derivative(center + radius * w) * radius * w / _CLUSTER_POINTS
+    if not np.all(np.isfinite(weights)):
+        return None
+    sums = [np.sum(weights * w**p) for p in range(expected + 1)]
+    if abs(sums[0] - expected) > _COUNT_SLACK:
+        return None
+    elementary = [1.0 + 0j]
+    for m in range(1, expected + 1):  # Newton's identities
+        elementary.append(sum((-1) ** (i - 1) * elementary[m - i] * sums[i] for i in range(1, m + 1)) / m)
+    coefficients = [(-1) ** m * e for m, e in enumerate(elementary)]
+    roots = center + radius * np.roots(coefficients)
+    if center.imag == 0.0:  # a cluster on the real axis of a real system: exactly conjugate-symmetric
+        roots = _conjugate_symmetric(roots)
+    return roots
+
+
+def _conjugate_symmetric(roots: np.ndarray) -> np.ndarray:
+    """``roots`` made closed under conjugation: nearly real ones real, the others as exact pairs."""
+    roots = roots[np.argsort(roots.imag)]
+    symmetric = 0.5 * (roots + roots[::-1].conj())
+    tiny = 1e-14 * (1.0 + np.abs(symmetric))
+    return np.where(np.abs(symmetric.imag) <= tiny, symmetric.real + 0j, symmetric)
+
+
+def _refine_clusters(prep: _Prepared, eigs: np.ndarray, s: np.ndarray, status: np.ndarray,
+                     collocation: np.ndarray) -> np.ndarray:
+    """Replace the Newton values of roots that converged only linearly by their cluster's moment roots.
+
+    ``eigs`` are the refined collocation eigenvalues (closed under conjugation, conjugates exact),
+    ``s`` and ``status`` their Newton results, ``collocation`` every collocation eigenvalue (to keep
+    the circle clear of other roots). Returns the indices whose roots were replaced.
+    """
+    slow = np.flatnonzero(((status == _newton.STAGNATED) | (status == _newton.UNFINISHED)) & (eigs.imag >= 0.0))
+    if slow.size == 0:
+        return slow
+    done = np.zeros(eigs.size, bool)
+    replaced = np.zeros(eigs.size, bool)
+    for i in slow:
+        if done[i]:
+            continue
+        # collocation eigenvalues of a cluster carry errors near the square root of the collocation
+        # error; their Newton values lie closer together
+        # (and on an ill-conditioned cluster Newton stops wherever rounding noise leaves it): how far
+        # Newton moved the eigenvalue measures how far the members may lie apart
+        reach = _CLUSTER_RADIUS * (1.0 + abs(eigs[i])) + 4.0 * abs(s[i] - eigs[i])
+        near = (np.abs(eigs - eigs[i]) <= reach) | (np.abs(s - s[i]) <= reach)
+        near |= np.isin(eigs, eigs[near].conj())  # a cluster on the real axis holds its conjugates
+        members = np.flatnonzero(near)
+        if members.size < 2:  # an isolated root: Newton's value is as good as it gets
+            continue
+        center = complex(np.mean(eigs[members]))
+        if np.all(np.isin(eigs[members].conj(), eigs[members])):
+            center = complex(center.real, 0.0)  # closed under conjugation: on the real axis exactly
+        spread = max(float(np.max(np.abs(eigs[members] - center))), float(np.max(np.abs(s[members] - center))),
+                     1e-12 * (1.0 + abs(center)))
+        outside = np.abs(collocation - center)
+        outside = outside[outside > reach * 2.0]
+        distance = float(outside.min()) if outside.size else 1.0 + abs(center)
+        radius = math.sqrt(spread * distance)
+        done[members] = True
+        if not 3.0 * spread <= radius <= distance / 3.0:
+            continue
+        roots = _moment_roots(prep, center, radius, members.size)
+        if roots is None:
+            continue
+        # members and moment roots are paired in order of imaginary part (then real part)
+        order = np.argsort(eigs[members].imag + 1e-3 * eigs[members].real)
+        s[members[order]] = roots[np.argsort(roots.imag + 1e-3 * roots.real)]
+        replaced[members] = True
+        if center.imag > reach:  # the conjugate cluster gets the conjugate roots
+            mates = np.flatnonzero(np.isin(eigs, eigs[members].conj()))
+            mates = mates[np.argsort(eigs[mates].imag - 1e-3 * eigs[mates].real)[::-1]]
+            s[mates] = s[members[order]].conj()
+            done[mates] = replaced[mates] = True
+    return np.flatnonzero(replaced)
+
+
+def _confirmed(prep: _Prepared, eigs: np.ndarray, tol: float, N: int,
+               collocation: np.ndarray | None = None) -> CharacteristicRoots:
+    """Refine collocation eigenvalues, keep those that reach the residual, merge duplicates.
+
+    The system is real, so its roots and the collocation eigenvalues come in conjugate pairs:
+    only those with ``Im >= 0`` are refined by Newton, and each refined root off the real axis
+    brings its conjugate (with conjugate null vectors). Roots on which Newton converged only
+    linearly (clusters) are then replaced by their cluster's contour-moment roots.
+    """
+    upper = eigs[eigs.imag >= 0.0]
+    s, res, v, w, status = prep.refine(upper)
+    mirror = upper.imag > 0.0
+    eigs = np.concatenate([upper, upper[mirror].conj()])
+    s, res, status = np.concatenate([s, s[mirror].conj()]), np.concatenate([res, res[mirror]]), \
+        np.concatenate([status, status[mirror]])
+    v, w = np.concatenate([v, v[mirror].conj()]), np.concatenate([w, w[mirror].conj()])
+    replaced = _refine_clusters(prep, eigs, s, status, eigs if collocation is None else collocation)
+    resolved = status == _newton.CONVERGED
+    if replaced.size:
+        res[replaced], v[replaced], w[replaced] = prep.vectors(s[replaced])
+        resolved[replaced] = True
     ok = (res <= tol) & np.isfinite(s)
     discarded = eigs[~ok]
     moved = np.abs(s - eigs) / (1.0 + np.abs(s))
-    s, res, v, w, moved = s[ok], res[ok], v[ok], w[ok], moved[ok]
+    s, res, v, w, moved, resolved = s[ok], res[ok], v[ok], w[ok], moved[ok], resolved[ok]
     # tiny imaginary parts left by round-off on real roots become exactly zero
     s = np.where(np.abs(s.imag) <= 1e-13 * (1.0 + np.abs(s)), s.real + 0j, s)
     order = np.lexsort((-s.imag, -s.real))
-    s, res, v, w, moved = s[order], res[order], v[order], w[order], moved[order]
+    s, res, v, w, moved, resolved = s[order], res[order], v[order], w[order], moved[order], resolved[order]
     keep: list[int] = []
     mult: list[int] = []
     error: list[float] = []
@@ -318,6 +425,7 @@ def _confirmed(prep: _Prepared, eigs: np.ndarray, tol: float, N: int) -> Charact
                 error[j] = min(error[j], moved[i])
                 if res[i] < res[kept]:
                     keep[j] = i
+                resolved[kept] |= resolved[i]
                 break
         else:
             keep.append(i)
@@ -326,7 +434,7 @@ def _confirmed(prep: _Prepared, eigs: np.ndarray, tol: float, N: int) -> Charact
     idx = np.array(keep, dtype=int)
     return CharacteristicRoots(roots=s[idx], residuals=res[idx], multiplicities=np.array(mult, dtype=int),
                                nodes=N, discarded=discarded, right_vectors=v[idx], left_vectors=w[idx],
-                               collocation_errors=np.array(error, dtype=float))
+                               collocation_errors=np.array(error, dtype=float), resolved=resolved[idx])
 
 
 def _restrict(result: CharacteristicRoots, real_min: float | None, count: int | None) -> CharacteristicRoots:
@@ -340,7 +448,8 @@ def _restrict(result: CharacteristicRoots, real_min: float | None, count: int | 
     return dataclasses.replace(
         result, roots=result.roots[idx], residuals=result.residuals[idx],
         multiplicities=result.multiplicities[idx], right_vectors=result.right_vectors[idx],
-        left_vectors=result.left_vectors[idx], collocation_errors=result.collocation_errors[idx])
+        left_vectors=result.left_vectors[idx], collocation_errors=result.collocation_errors[idx],
+        resolved=result.resolved[idx])
 
 
 def _same_roots(a: np.ndarray, b: np.ndarray, rel: float) -> bool:
@@ -404,12 +513,24 @@ def _check_options(real_min, count, tol, max_nodes, initial_nodes):
     tol = check_real("tol", tol, positive=True)
     if not tol < 1.0:
         raise ValueError(f"tol must be in (0, 1), got {tol!r}")
-    max_nodes = check_count("max_nodes", max_nodes, minimum=4)
     if initial_nodes is not None:
         initial_nodes = check_count("initial_nodes", initial_nodes, minimum=2)
-        if initial_nodes > max_nodes:
-            raise ValueError(f"initial_nodes must be at most max_nodes = {max_nodes}, got {initial_nodes!r}")
+    start = initial_nodes or _DEFAULT_INITIAL_NODES
+    max_nodes = check_count("max_nodes", max_nodes, minimum=start)  # at least the degree it starts from
     return real_min, count, tol, max_nodes, initial_nodes
+
+
+@functools.cache
+def _blas_controller():
+    from threadpoolctl import ThreadpoolController
+
+    return ThreadpoolController()  # inspecting the loaded libraries costs ~0.2 ms: do it once
+
+
+def _single_threaded_blas():
+    """A context in which BLAS and LAPACK run on one thread: the eigenproblems here are small, and
+    threads only add their start-up cost and noise. Scoped to one call; the setting is restored after."""
+    return _blas_controller().limit(limits=1, user_api="blas")
 
 
 def characteristic_roots(sys: LinearDDE, *, real_min: float | None = None, count: int | None = None,
@@ -429,23 +550,42 @@ def characteristic_roots(sys: LinearDDE, *, real_min: float | None = None, count
         Relative residual a refined root must reach to be kept; also the tolerance of the
         convergence test on the node count.
     max_nodes : int
-        Largest Chebyshev degree tried before :class:`SpectrumConvergenceError` is raised.
+        Largest Chebyshev degree tried before :class:`SpectrumConvergenceError` is raised; at least
+        the initial degree (12).
     initial_nodes : int, optional
         Chebyshev degree to start from.
     complete : bool
-        With ``True`` (default) the degree is raised until the a-priori modulus bound below
-        guarantees that no root right of those returned is missed. ``False`` skips that floor and
-        relies on the convergence test alone: much faster for large coefficients, for use inside
-        optimisers whose result is re-checked with ``complete=True``.
+        With ``True`` (default) the roots are certified complete: the argument principle
+        (:func:`~stickslip_ctrl.dde.counting.count_roots_right_of`) counts the roots right of a
+        left edge, and the degree grows until the collocation has found that many. The edge is
+        ``real_min`` when given; for a ``count`` query it lies just left of the leftmost root returned,
+        so no root right of those returned is missed. The result's ``count_certificate`` says how.
+        ``False`` skips the count (the optimisers' fast path; their final gains are re-checked).
 
-    The Chebyshev degree grows by a factor 1.5 until every selected root has stopped
-    moving: its collocation eigenvalue lies within 1e-6 (relative) of the Newton-refined
-    root, or (for strongly non-normal problems, where rounding dominates the collocation error)
-    the refined roots are the same at two successive degrees. The degree is also never below
-    the one that resolves every root of modulus up to the a-priori bound
-    ``||A0|| + sum_k ||A_k|| exp(-r tau_k)`` (in a balanced basis), which holds for all roots with
-    ``Re s >= r``, ``r`` the smallest real part asked for; so no root
-    to the right of those returned is missed for lack of resolution.
+    Returns
+    -------
+    CharacteristicRoots
+
+    Raises
+    ------
+    SpectrumConvergenceError
+        The collocation did not converge, or did not find the counted roots, within ``max_nodes``
+        (``.partial`` holds the last result).
+
+    Notes
+    -----
+    The Chebyshev degree grows (by 1.5, or faster when aiming at a counted number of roots) until:
+
+    * ``complete=True``: every requested root is confirmed (Newton reached the residual ``tol``)
+      and the confirmed roots right of the count's edge, with multiplicity, are exactly as many as
+      the argument principle counts there. Each is then a root, and none is missing;
+    * ``complete=False``: every selected root has stopped moving: its collocation eigenvalue lies
+      within 1e-6 (relative) of the refined root, or (for strongly non-normal problems, where
+      rounding dominates the collocation error) the refined roots, or the means of their
+      clusters, are the same at two successive degrees.
+
+    Roots on which Newton converges only linearly (near-multiple roots) are resolved as a cluster
+    from contour moments (:func:`_moment_roots`); small eigenproblems run on one BLAS thread.
     """
     if not isinstance(sys, LinearDDE):
         raise TypeError(f"sys must be a LinearDDE, got {type(sys).__name__}")
@@ -453,50 +593,98 @@ def characteristic_roots(sys: LinearDDE, *, real_min: float | None = None, count
                                                                     initial_nodes)
     if real_min is None and count is None:
         count = sys.dimension
-    prep = _Prepared(sys)
+    with _single_threaded_blas():
+        return _characteristic_roots(_Prepared(sys), real_min, count, tol, max_nodes, initial_nodes, complete)
+
+
+def _characteristic_roots(prep: _Prepared, real_min, count, tol, max_nodes, initial_nodes, complete):
     if not prep.terms:
         eigs = _candidates(prep.eigenvalues(0)[0], real_min, count)
         return _restrict(_confirmed(prep, eigs, tol, 0), real_min, count)
-
+    # with real_min the region does not depend on the degree: count once, before collocating
+    region = _count(prep, real_min, None) if (complete and real_min is not None) else None
+    window = region.real_min if region is not None else real_min
     N = initial_nodes or _DEFAULT_INITIAL_NODES
-    previous = None
+    previous, why = None, []
     while True:
         eigs, size = prep.eigenvalues(N)
-        confirmed = _confirmed(prep, _candidates(eigs, real_min, count), tol, N)
+        confirmed = _confirmed(prep, _candidates(eigs, window, count), tol, N, eigs)
         result = _restrict(confirmed, real_min, count)
         near = _with_cluster_mates(confirmed, result)
-        roots = result.roots
-        enough = count is None or roots.size == count
-        # Every root right of the leftmost one asked for must be resolvable at this degree.
-        floor = real_min if real_min is not None else (roots.real.min() if roots.size else None)
-        needed = prep.nodes_to_resolve(prep.modulus_bound(floor)) if (floor is not None and complete) else N
-        # Rounding alone moves eigenvalues by about eps ||M||: that much movement cannot be
-        # removed by more nodes (it grows with them) and is left to the Newton refinement.
-        rounding = 1e3 * np.finfo(float).eps * size / (1.0 + np.abs(roots))
-        settled = bool(np.all(result.collocation_errors <= np.maximum(_MOVE_TOL, rounding)))
-        # For strongly non-normal problems the collocation eigenvalues carry large rounding
-        # errors at any degree; then "stopped moving" is judged on the refined roots instead:
-        # the same roots at this degree and at the previous one (for near-multiple roots, the
-        # same cluster means).
-        same = previous is not None and (_same_roots(previous[0].roots, roots, 1e-8)
-                                         or _same_clusters(previous[1], near, 1e-8))
-        if enough and N >= needed and (settled or same):
-            return result
+        growth = _NODE_GROWTH
+        if complete:
+            # Every confirmed root is a root (Newton reached the residual); if there are as many
+            # as the argument principle counts, none is missing: that is convergence, whatever
+            # the collocation error of the eigenvalues they were refined from.
+            why = _too_few(result, count)
+            if not why:
+                certificate = region or _count(prep, _edge_left_of(result, confirmed), result)
+                found = int(confirmed.multiplicities[confirmed.roots.real >= certificate.real_min].sum())
+                # a root that Newton left on rounding noise is trusted only once the degree has
+                # stopped moving it (the convergence test of complete=False)
+                noisy = not np.all(result.resolved) and bool(_unconverged(result, near, previous, size))
+                if found == certificate.count and not noisy:
+                    return dataclasses.replace(result, count_certificate=certificate)
+                why = ([f"the argument principle counts {certificate.count} roots with Re s >= "
+                        f"{certificate.real_min:.6g}, the collocation found {found}"] if found != certificate.count
+                       else _unconverged(result, near, previous, size))
+                # the roots found grow about linearly with the degree: aim at the count
+                growth = min(_MAX_GROWTH, max(_NODE_GROWTH, 1.1 * certificate.count / max(found, 1)))
+        else:
+            why = _too_few(result, count) or _unconverged(result, near, previous, size)
+            if not why:
+                return result
         previous = (result, near)
-        next_N = max(int(math.ceil(N * _NODE_GROWTH)), needed)
+        next_N = int(math.ceil(N * growth))
         if next_N > max_nodes:
-            why = []
-            if needed > max_nodes:
-                why.append(f"resolving every root with Re s >= {floor:.6g} needs about {needed} nodes")
-            if not enough:
-                why.append(f"only {roots.size} of the {count} requested roots were confirmed")
-            if not settled:
-                why.append(f"the collocation still moves the roots by up to {result.collocation_errors.max():.2e}")
             raise SpectrumConvergenceError(
                 f"characteristic roots did not converge within max_nodes={max_nodes} "
-                f"(last degree {N}): " + "; ".join(why) + ". The partial result is in .partial.",
-                result)
+                f"(last degree {N}): " + "; ".join(why) + ". The partial result is in .partial.", result)
         N = next_N
+
+
+def _count(prep: _Prepared, edge: float, partial: CharacteristicRoots | None) -> counting.RootCount:
+    try:
+        return counting.count_roots_right_of(prep, edge)
+    except counting.RootCountError as exc:
+        raise SpectrumConvergenceError(f"the roots could not be certified complete: {exc}", partial) from exc
+
+
+def _too_few(result: CharacteristicRoots, count: int | None) -> list[str]:
+    if count is not None and result.roots.size < count:
+        return [f"only {result.roots.size} of the {count} requested roots were confirmed"]
+    return []
+
+
+def _unconverged(result: CharacteristicRoots, near, previous, size: float) -> list[str]:
+    """Why the collocation at this degree has not yet converged (empty when it has)."""
+    roots = result.roots
+    # Rounding alone moves eigenvalues by about eps ||M||: that much movement cannot be
+    # removed by more nodes (it grows with them) and is left to the Newton refinement.
+    rounding = 1e3 * np.finfo(float).eps * size / (1.0 + np.abs(roots))
+    if np.all(result.collocation_errors <= np.maximum(_MOVE_TOL, rounding)):
+        return []
+    # For strongly non-normal problems the collocation eigenvalues carry large rounding errors at
+    # any degree; then "stopped moving" is judged on the refined roots instead: the same roots
+    # at this degree and at the previous one (for near-multiple roots, the same cluster means).
+    if previous is not None and (_same_roots(previous[0].roots, roots, 1e-8)
+                                 or _same_clusters(previous[1], near, 1e-8)):
+        return []
+    return [f"the collocation still moves the roots by up to {result.collocation_errors.max():.2e}"]
+
+
+def _edge_left_of(result: CharacteristicRoots, confirmed: CharacteristicRoots) -> float:
+    """A left edge for the count just left of the roots returned: halfway to the next confirmed
+    root (not in the same place), at most ``_EDGE_GAP`` (relative) away."""
+    if result.roots.size == 0:
+        return float(confirmed.roots.real.max()) if confirmed.roots.size else 0.0
+    leftmost = float(result.roots.real.min())
+    gap = _EDGE_GAP * (1.0 + abs(leftmost))
+    # roots within rounding noise of the leftmost one (members of its cluster) count as the same place
+    others = confirmed.roots.real[confirmed.roots.real < leftmost - 1e-7 * (1.0 + abs(leftmost))]
+    if others.size:
+        gap = min(gap, 0.5 * (leftmost - float(others.max())))
+    return leftmost - gap
 
 
 def spectral_abscissa(sys: LinearDDE, *, tol: float = 1e-10, complete: bool = True) -> float:

@@ -12,7 +12,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["LinearDDE", "as_real_matrix", "observer_based_loop"]
+__all__ = ["LinearDDE", "ComplexCoefficientError", "as_real_matrix", "observer_based_loop"]
+
+
+class ComplexCoefficientError(TypeError):
+    """A coefficient matrix was complex: the delay equations here are real (their roots come in conjugate pairs)."""
 
 
 def as_real_matrix(value, name: str, shape: tuple[int | None, int | None] | None = None) -> np.ndarray:
@@ -20,6 +24,9 @@ def as_real_matrix(value, name: str, shape: tuple[int | None, int | None] | None
 
     ``shape`` entries that are not ``None`` are required exactly.
     """
+    if np.iscomplexobj(value) or (isinstance(value, (list, tuple)) and np.iscomplexobj(np.asarray(value))):
+        raise ComplexCoefficientError(f"{name} must be real, got a complex matrix (cast it with .real if the "
+                                      "imaginary part is only rounding)")
     try:
         arr = np.array(value, dtype=float)
     except (TypeError, ValueError) as exc:

@@ -145,9 +145,10 @@ def _minimize(evaluate, shape, starts, *, seed, tol, time_limit, max_evaluations
     # every polished end point, put back on the bound where it lies outside, at its true abscissa
     candidates = []
     for result in polished:
-        outside = np.linalg.norm(result.x) > 1.0 + _OUTSIDE_TOL
-        z = result.x / np.linalg.norm(result.x) if outside else result.x
-        value = evaluate(gain_limit * z.reshape(shape), tol).abscissa if outside else result.value
+        norm = float(np.linalg.norm(result.x))
+        outside = norm > 1.0 + _OUTSIDE_TOL  # more than rounding: the penalty did not hold the bound
+        z = result.x / norm if norm > 1.0 else result.x  # the returned gain never exceeds the limit
+        value = evaluate(gain_limit * z.reshape(shape), tol).abscissa if norm > 1.0 else result.value
         candidates.append((value, outside, z, result))
     abscissa, outside, z, best = min(candidates, key=lambda c: c[0])
     message = best.message + ("; the end point lay outside the gain bound and was put back on it" if outside else "")

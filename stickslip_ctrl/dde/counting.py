@@ -1,0 +1,121 @@
+"""Counting the characteristic roots in a right region by the argument principle.
+
+An independent check of the collocation: every root with ``Re s >= a`` of
+``det Delta(s) = det(s I - A0 - sum_k A_k exp(-s tau_k))`` satisfies (take norms in
+``s v = A0 v + sum_k A_k exp(-s tau_k) v``)
+
+    |s| <= M(a) = ||A0|| + sum_k ||A_k|| exp(-a tau_k),
+
+in any basis (the bound is evaluated in a diagonally balanced one). So the rectangle
+``a <= Re s <= R``, ``|Im s| <= R`` with ``R = 1.05 M(a) + 1`` holds all of them, and no root lies on
+its top, bottom or right edge. The winding number of ``det Delta`` around its boundary is their
+number, counted with multiplicity.
+
+How it is computed:
+
+* the system is real, so ``det Delta(conj s) = conj det Delta(s)``: the winding over the lower half
+  of the boundary equals that over the upper half, and the count is ``(change of arg det Delta
+  along the upper half) / pi``, from ``R`` up the right edge, along the top and down the left edge
+  to ``a``. Both ends are real, so that change is a multiple of pi up to rounding: an
+  integer test (``_INTEGER_TOL``) on the result;
+* the path is sampled adaptively: a step is halved until its phase increment is below
+  ``_MAX_PHASE_STEP`` and agrees (to ``_PHASE_AGREEMENT``) with the increment predicted by the
+  trapezoidal rule on ``d/ds log det Delta = trace(Delta^-1 Delta')`` at its ends, so that a whole
+  turn cannot hide between two samples;
+* a root on or very near the left edge stops the refinement (a step shorter than
+  ``_MIN_STEP`` relative): the edge is moved left by ``_SHIFT`` relative and the count repeated;
+  the result says where the edge finally was.
+
+Nothing here knows about drilling.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _newton
+
+__all__ = ["RootCount", "count_roots_right_of", "RootCountError"]
+
+_MAX_PHASE_STEP = math.pi / 4
+_PHASE_AGREEMENT = 0.2
+_MIN_STEP = 1e-9
+_SHIFT = 1e-4
+_SHIFTS = 4
+_INTEGER_TOL = 1e-6
+_MAX_POINTS = 2_000_000
+
+
+class RootCountError(RuntimeError):
+    """The argument principle could not count the roots (a root on every shifted contour, or too many points)."""
+
+
+@dataclass(frozen=True)
+class RootCount:
+    """How many roots (with multiplicity) have ``Re s >= real_min``, and how that was established.
+
+    Attributes
+    ----------
+    count : int
+        Number of roots in the rectangle ``real_min <= Re s <= bound``, ``|Im s| <= bound``, which holds
+        every root with ``Re s >= real_min``.
+    real_min : float
+        The left edge actually used (the one asked for, or moved left when a root lay on it).
+    bound : float
+        ``R``: the right edge and the half-height of the rectangle.
+    evaluations : int
+        Points at which ``det Delta`` was evaluated.
+    method : str
+    """
+
+    count: int
+    real_min: float
+    bound: float
+    evaluations: int
+    method: str = "argument principle on det Delta (adaptive, conjugate-symmetric contour)"
+
+
+def _root_bound(prep, real_min: float) -> float:
+    return 1.05 * prep.modulus_bound(real_min) + 1.0
+
+
+def _phase_change(prep, path: np.ndarray, initial: int) -> tuple[float, int] | None:
+    """Change of arg det Delta along the polygon ``path`` (vertices), or None if a root is (nearly) on it."""
+    scale = 1.0 + float(np.max(np.abs(path)))
+    change, evaluations, ok = _newton.phase_change(
+        np.ascontiguousarray(path, dtype=complex), initial, prep.A0, prep.mats, prep.taus, _MAX_PHASE_STEP,
+        _PHASE_AGREEMENT, _MIN_STEP * scale, _MAX_POINTS)
+    return (change, evaluations) if ok else None
+
+
+def _initial_points(prep, bound: float) -> int:
+    """Samples per edge to start from: a few per radian of the delayed terms' rotation along the edge."""
+    rotation = bound * float(np.sum(prep.taus)) * max(1, prep.V.shape[1])
+    return int(min(20_000, 16 + math.ceil(rotation / _MAX_PHASE_STEP)))
+
+
+def count_roots_right_of(prep, real_min: float) -> RootCount:
+    """Count the roots of ``prep``'s system with ``Re s >= real_min`` (see the module docstring).
+
+    ``prep`` is the spectrum module's prepared system (``delta``, ``modulus_bound``, ``taus``, ``V``).
+    Raises :class:`RootCountError` when every shifted contour meets a root.
+    """
+    edge, evaluations = float(real_min), 0
+    for _ in range(_SHIFTS):
+        bound = _root_bound(prep, edge)
+        if edge >= bound:
+            return RootCount(count=0, real_min=edge, bound=bound, evaluations=evaluations)
+        path = np.array([bound, bound + 1j * bound, edge + 1j * bound, edge + 0j])
+        change = _phase_change(prep, path, _initial_points(prep, bound))
+        if change is not None:
+            phase, used = change
+            evaluations += used
+            turns = phase / math.pi
+            if abs(turns - round(turns)) <= _INTEGER_TOL * max(1.0, abs(turns)):
+                return RootCount(count=int(round(turns)), real_min=edge, bound=bound, evaluations=evaluations)
+        edge -= _SHIFT * (1.0 + abs(edge))
+    raise RootCountError(f"the argument principle could not count the roots right of {real_min:.6g}: "
+                         f"a root lay on the contour at every one of {_SHIFTS} shifts of its left edge")
