@@ -23,8 +23,12 @@ def _parser() -> argparse.ArgumentParser:
     sw = commands.add_parser("sweep", help="robustness of designs across parameters (resumable)",
                              description="Evaluate designs over a parameter grid on the full model; writes "
                                          "Parquet chunks, table.csv, robustness.csv and map.png into --out.")
-    sw.add_argument("--design", action="append", choices=["open", "lmi", "spectral", "output"], required=True,
-                    help="a design to evaluate (repeatable)")
+    sw.add_argument("--design", action="append", choices=["open", "lmi", "spectral", "output", "robust"],
+                    required=True, help="a design to evaluate (repeatable); robust: the worst-case spectral state "
+                                        "feedback over --robust-bounds")
+    sw.add_argument("--robust-bounds", action="append", default=None, metavar="FIELD=LOW:HIGH",
+                    help="an uncertain field of the robust design (repeatable; default: the benchmark box "
+                         "omega0=3:9 and v0 in [0.5, 1.5] x nominal)")
     sw.add_argument("--grid", action="append", required=True, metavar="FIELD=START:STOP:COUNT",
                     help="a grid axis over a DrillingParameters field (repeatable)")
     sw.add_argument("--out", required=True, help="output folder (an existing one resumes its sweep)")
@@ -72,11 +76,15 @@ def _sweep(args) -> None:
     from pathlib import Path
 
     from .params import besselink2016
-    from .robustness import parse_grid, plan_sweep, sweep
+    from .robustness import benchmark_box, parse_bounds, parse_grid, plan_sweep, sweep
     from .synthesis import design_output_feedback, design_state_feedback
+    from .synthesis.robust import as_uncertainty
 
     grid = dict(parse_grid(text) for text in args.grid)
     params = besselink2016()
+    box = dict(parse_bounds(text) for text in args.robust_bounds) if args.robust_bounds else benchmark_box(params)
+    if "robust" in args.design:
+        as_uncertainty(params, box)  # checked before any design work
     # the grid, the horizon and the folder are checked before any design work
     plan_sweep(params=params, grid=grid, t_end=args.t_end, out=args.out, open_loop="open" in args.design)
     designs = {}
@@ -86,6 +94,8 @@ def _sweep(args) -> None:
             designs[name] = None
         elif name in ("lmi", "spectral"):
             designs[name] = design_state_feedback(params, name)
+        elif name == "robust":
+            designs[name] = design_state_feedback(params, "spectral", uncertainty=box)
         else:
             designs[name] = design_output_feedback(params)
     result = sweep(designs, params=params, grid=grid, t_end=args.t_end, out=args.out, backend=args.backend,

@@ -23,6 +23,7 @@ from .analysis.figures import (
 )
 from .dde import characteristic_roots, spectral_abscissa
 from .params import besselink2016
+from .robustness import benchmark_box
 from .simulate import RIG_SPEED_GAIN
 from .simulate.figures import observer_error_figures, velocity_figure
 from .synthesis import DEFAULT_F_LIMIT, design_output_feedback, design_state_feedback, paper_gains, tradeoff
@@ -109,12 +110,22 @@ def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None
     save("fig13", tradeoff_figure(front, marks), "Fig. 13: decay rate against gain, state feedback")
     log("  trade-off: " + ", ".join(f"||F|| <= {r.gain_limit:.0f}: alpha {r.abscissa:.3f}" for r in front.itertuples()))
 
+    box = benchmark_box(params)
+    robust_budget = {"max_evaluations": 600, "check_points": 3} if quick else {}
+    robust = design_state_feedback(params, "spectral", uncertainty=box, **robust_budget)
+    report = robust.robustness
+    convergence["robust_state_feedback"] = _convergence(robust)
+    log(f"  robust F over omega0 in [3, 9], v0 in [0.5, 1.5] x nominal: nominal alpha {robust.spectral_abscissa:.4f} "
+        f"(nominal design {spectral.spectral_abscissa:.4f}), worst alpha on its {report.check_points}-point check "
+        f"grid {report.check_worst_abscissa:.4f} at {report.check_worst_point} ({robust.seconds:.1f} s)")
+
     log("full model (12)-(15), (18): the scenarios of Figs. 3 and 8-12")
     horizon = 50.0 if quick else 100.0
     runs = {
         "fig3": validate(params, None, "fig3", t_end=horizon),
         "fig8_lmi": validate(params, lmi, "fig8", t_end=horizon),
         "fig8_spectral": validate(params, spectral, "fig8", t_end=horizon),
+        "fig8_robust": validate(params, robust, "fig8", t_end=horizon),
         "fig9": validate(params, lmi, "fig9", t_end=horizon),
         "fig10": validate(params, output, "fig10", t_end=horizon),
         # the constant-torque readings of the open loop: no stable mean speed (drift root above)
@@ -167,6 +178,13 @@ def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None
             "spectral_state_feedback": {"F": spectral.F.tolist(), "alpha": spectral.spectral_abscissa},
             "output_feedback": {"F": output.F.tolist(), "G": output.G.tolist(), "alpha": output.alpha,
                                 "beta": output.beta},
+            "robust_state_feedback": {
+                "F": robust.F.tolist(), "uncertainty": {k: list(v) for k, v in box.items()},
+                "alpha_nominal": robust.spectral_abscissa, "alpha_nominal_of_the_nominal_design": spectral.spectral_abscissa,
+                "alpha_worst_on_check_grid": report.check_worst_abscissa, "worst_point": report.check_worst_point,
+                "check_points_per_field": report.check_points,
+                "peak_controller_torque_fig8": runs["fig8_robust"].peak_controller_torque,
+                "peak_controller_torque_fig8_nominal_design": runs["fig8_spectral"].peak_controller_torque},
             "scenarios": {name: v.as_dict() for name, v in runs.items()},
         },
         "quick": bool(quick),
@@ -211,6 +229,14 @@ def _report(summary: dict) -> str:
         stationarity = "" if entry["stationarity"] is None else f"{entry['stationarity']:.2e}"
         lines.append(f"| {name} | {flag} | {entry['evaluations']} | {stationarity} | {entry['active_roots']} "
                      f"| {entry['message']} |")
+    rob = summary["designs"]["robust_state_feedback"]
+    lines += ["", "Robust state feedback over the benchmark box (omega0 in [3, 9], v0 in [0.5, 1.5] x nominal):",
+              "", "| | nominal alpha | worst alpha (check grid) | peak controller torque, Fig. 8 scenario |",
+              "|---|---|---|---|",
+              f"| robust design | {rob['alpha_nominal']:.4f} | {rob['alpha_worst_on_check_grid']:.4f} at "
+              f"{rob['worst_point']} | {rob['peak_controller_torque_fig8']:.4g} |",
+              f"| nominal spectral design | {rob['alpha_nominal_of_the_nominal_design']:.4f} | | "
+              f"{rob['peak_controller_torque_fig8_nominal_design']:.4g} |"]
     lines += ["", "| scenario | status | torsional stick fraction (verdict window) | bit-speed range (verdict window) "
               "| eliminated |", "|---|---|---|---|---|"]
     for name, v in summary["designs"]["scenarios"].items():

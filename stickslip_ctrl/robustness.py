@@ -40,7 +40,8 @@ import numpy as np
 from ._validation import check_count, check_real
 from .params import DrillingParameters, besselink2016
 
-__all__ = ["SweepSpec", "SweepPlan", "SweepResult", "sweep", "plan_sweep", "parse_grid", "DEFAULT_T_END"]
+__all__ = ["SweepSpec", "SweepPlan", "SweepResult", "sweep", "plan_sweep", "parse_grid", "parse_bounds",
+           "benchmark_box", "DEFAULT_T_END"]
 
 #: default simulated time per sample: the verdict window (:mod:`stickslip_ctrl.verdict`) of the
 #: default open loop needs at least 36.9; 60 leaves its window [39.2, 60] after the transient
@@ -68,6 +69,26 @@ def parse_grid(text: str) -> tuple[str, np.ndarray]:
     except ValueError as exc:
         raise ValueError(f"a grid is field=start:stop:count (or field=value), got {text!r}") from exc
     return name.strip(), values
+
+
+def parse_bounds(text: str) -> tuple[str, tuple[float, float]]:
+    """``"omega0=3:9"`` -> ``("omega0", (3.0, 9.0))``: an interval of a field (``low <= high``)."""
+    name, _, spec = text.partition("=")
+    parts = spec.split(":")
+    try:
+        if not name.strip() or len(parts) != 2:
+            raise ValueError
+        low, high = float(parts[0]), float(parts[1])
+    except ValueError as exc:
+        raise ValueError(f"bounds are field=low:high, got {text!r}") from exc
+    if not (math.isfinite(low) and math.isfinite(high) and low <= high):
+        raise ValueError(f"bounds need finite low <= high, got {text!r}")
+    return name.strip(), (low, high)
+
+
+def benchmark_box(params: DrillingParameters) -> dict:
+    """The benchmark uncertainty box: ``omega0`` in [3, 9], ``v0`` in [0.5, 1.5] x the nominal."""
+    return {"omega0": (3.0, 9.0), "v0": (0.5 * params.v0, 1.5 * params.v0)}
 
 
 @dataclass(frozen=True)

@@ -13,10 +13,19 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._validation import check_count
+from .._validation import check_count, check_real
 from ..dde import LinearDDE, SpectrumConvergenceError, characteristic_roots, spectral_abscissa
 from ..params import DrillingParameters
 from .lmi import LMIInfeasibleError, RazumikhinCertificate, razumikhin_state_feedback
+from .robust import (
+    DEFAULT_CHECK_POINTS,
+    RobustReport,
+    as_uncertainty,
+    check_over,
+    coefficient_polytope,
+    worst_case_observer,
+    worst_case_state_feedback,
+)
 from .spectral import (
     NoStabilizingGainError,
     SpectralDesign,
@@ -34,6 +43,7 @@ __all__ = [
     "LMIInfeasibleError",
     "NoStabilizingGainError",
     "RazumikhinCertificate",
+    "RobustReport",
     "DEFAULT_F_LIMIT",
     "DEFAULT_G_LIMIT",
     "DEFAULT_STARTS",
@@ -44,6 +54,9 @@ _LMI_OPTIONS = {"alpha_range", "grid", "golden_iterations", "alpha_tol"}
 _SPECTRAL_OPTIONS = {"starts", "n_starts", "seed", "tol", "time_limit", "max_evaluations", "gain_limit",
                      "start_from_lmi", "polish", "penalty",
                      "bfgs_max_iter", "radii", "samples", "stationarity_tol", "sampling_max_iter"}
+_ROBUST_OPTIONS = {"check_points", "check_tol", "max_rounds"}
+#: default number of starts of a worst-case design (each evaluation costs one root search per scenario)
+DEFAULT_ROBUST_STARTS = 3
 
 
 def paper_gains() -> dict[str, np.ndarray]:
@@ -71,6 +84,11 @@ DEFAULT_F_LIMIT = float(np.linalg.norm(paper_gains()["F_spectral"]))
 #: axial vibration (frequency 20 on the defaults), which the averaged model the observer runs on
 #: does not contain: at a bound of 1e4 the search reaches beta = -11.6 to -14.6 (seeds 0 and 1).
 DEFAULT_G_LIMIT = float(np.linalg.norm(paper_gains()["G_spectral"]))
+#: Default relative margin in ``c`` of the Theorem 1 design: (37) is imposed at ``c (1 -+ margin)``,
+#: so that the certificate survives a 1 % error in the averaged coefficient (a certificate on the
+#: nominal ``c`` alone, pushed onto the boundary of (37) by minimising the gain, breaks at a
+#: relative change of about 3e-7). It costs about 2 % more gain bound on the defaults.
+DEFAULT_C_MARGIN = 0.01
 #: Default number of starts of a spectral design (state feedback: the LMI gain and random gains)
 DEFAULT_STARTS = 6
 
@@ -109,6 +127,11 @@ class StateFeedbackDesign:
     ``alpha`` closed to its tolerance around a minimum inside the grid. ``evaluations``: abscissa
     evaluations (spectral) or LMI solves. ``active_roots``: how many roots (conjugates counted)
     lie within 1e-4 of the rightmost real part.
+
+    ``certified_c``, ``certified_inverse_rho`` (LMI): the intervals of the design model's ``c`` and
+    ``1/rho`` over which the certificate's own ``(S, X)`` still satisfy (37)
+    (:func:`certified_ranges`). ``robustness``: for a design over an uncertainty set, its
+    :class:`~stickslip_ctrl.synthesis.robust.RobustReport`.
     """
 
     F: np.ndarray
@@ -125,6 +148,9 @@ class StateFeedbackDesign:
     domain_radius: float | None = None
     optimizer: SpectralDesign | None = field(default=None, repr=False)
     record: dict = field(default_factory=dict, repr=False)
+    robustness: RobustReport | None = None
+    certified_c: tuple[float, float] | None = None
+    certified_inverse_rho: tuple[float, float] | None = None
 
 
 def _best_roots(sys: LinearDDE, count: int, *, complete: bool = True) -> np.ndarray:
@@ -157,7 +183,7 @@ def _into_ball(gain: np.ndarray, limit: float) -> np.ndarray:
     return gain * min(1.0, limit / float(np.linalg.norm(gain)))
 
 
-def design_state_feedback(params, method: str = "lmi", **options) -> StateFeedbackDesign:
+def design_state_feedback(params, method: str = "lmi", *, uncertainty=None, **options) -> StateFeedbackDesign:
     """A state-feedback gain ``F`` (shape (1, 4)) for the torsional design model.
 
     ``method="lmi"``: Theorem 1, (37), with the smallest certified bound on ``||F||`` over a line
@@ -167,12 +193,32 @@ def design_state_feedback(params, method: str = "lmi", **options) -> StateFeedba
     starts (default :data:`DEFAULT_STARTS`: the LMI gain, unless ``start_from_lmi=False``, and seeded
     random gains; ``starts`` gives them explicitly). Raises :class:`NoStabilizingGainError` when no
     gain found has a negative abscissa.
+
+    ``uncertainty``: a box ``{field: (low, high)}`` over ``DrillingParameters`` fields
+    or a list of parameter sets; then ``F`` minimises the worst ``alpha`` over scenarios chosen
+    adaptively (:mod:`stickslip_ctrl.synthesis.robust`; options ``check_points``, ``check_tol``,
+    ``max_rounds``; default :data:`DEFAULT_ROBUST_STARTS` starts), ``spectral_abscissa`` is the
+    nominal one and ``robustness`` reports the worst case. The controller's feedforward and twist
+    offset stay those of the nominal point. Raises :class:`NoStabilizingGainError` when the worst
+    abscissa found is not negative. With ``method="lmi"`` it is the polytopic Theorem 1: one
+    ``(S, X)`` satisfying (37) at every vertex of the scenarios' ``(c, rho)`` box
+    (:func:`~stickslip_ctrl.synthesis.robust.coefficient_polytope`), so one certificate covers the
+    whole set; ``robustness`` then reports the vertices and the spectral check.
     """
     started = time.perf_counter()
     model, omega0 = _design_model(params)
+    if uncertainty is not None and method == "lmi":
+        return _polytopic_lmi(params, model, omega0, uncertainty, options, started)
+    if uncertainty is not None and method == "spectral":
+        return _robust_state_feedback(params, model, uncertainty, options, started)
     if method == "lmi":
-        _check_options(options, _LMI_OPTIONS, method)
-        cert, record = razumikhin_state_feedback(model, **options)
+        _check_options(options, _LMI_OPTIONS | {"c_margin"}, method)
+        options = dict(options)
+        margin = options.pop("c_margin", None)
+        if margin is None:  # the default applies to design models of the form (34)
+            margin = DEFAULT_C_MARGIN if _coefficients(model, strict=False) is not None else 0.0
+        margin = check_real("c_margin", margin, nonnegative=True)
+        cert, record = razumikhin_state_feedback(model, vertices=_margin_vertices(model, margin), **options)
         alpha = spectral_abscissa(model.with_state_feedback(cert.F))
         e2 = np.array([0.0, 1.0, 0.0, 0.0])
         level = cert.domain_level(e2, omega0) if omega0 is not None else None
@@ -181,7 +227,8 @@ def design_state_feedback(params, method: str = "lmi", **options) -> StateFeedba
                                    seconds=time.perf_counter() - started, certificate=cert, domain_level=level,
                                    domain_radius=radius, record=record, converged=record["converged"],
                                    evaluations=len(record["tried"]), message=record["message"],
-                                   active_roots=_active_roots(model.with_state_feedback(cert.F)))
+                                   active_roots=_active_roots(model.with_state_feedback(cert.F)),
+                                   **(certified_ranges(cert) if _coefficients(model, strict=False) else {}))
     if method == "spectral":
         _check_options(options, _SPECTRAL_OPTIONS, method)
         result = minimize_feedback_abscissa(model, **_spectral_starts(model, options))
@@ -197,6 +244,102 @@ def design_state_feedback(params, method: str = "lmi", **options) -> StateFeedba
                                    stationarity=result.stationarity, evaluations=result.evaluations,
                                    message=result.message, active_roots=_active_roots(closed))
     raise ValueError(f"method must be 'lmi' or 'spectral', got {method!r}")
+
+
+def _coefficients(model: LinearDDE, strict: bool = True) -> tuple[float, float, float] | None:
+    """``(c, rho, tau_n0)`` of a design model (34); if ``model`` is not of that form, ValueError
+    (``strict``) or None."""
+    from ..analysis.torsional import design_model_from_coefficients
+
+    same = False
+    if model.B is not None and model.B.shape == (4, 1) and model.B[3, 0] > 0 and len(model.delays) == 1:
+        c, rho, tau = float(model.delays[0][0][1, 0]), 1.0 / float(model.B[3, 0]), float(model.delays[0][1])
+        again = design_model_from_coefficients(c, rho, tau)
+        same = (np.array_equal(again.A0, model.A0) and np.array_equal(again.delays[0][0], model.delays[0][0])
+                and np.array_equal(again.B, model.B))
+    if same:
+        return c, rho, tau
+    if strict:
+        raise ValueError("c_margin needs a design model of the form (34) (c and 1/rho in A0, A1 and B); "
+                         "pass c_margin=0 for another model")
+    return None
+
+
+def _margin_vertices(model: LinearDDE, margin: float) -> list[LinearDDE]:
+    """The design models at ``c (1 - margin)`` and ``c (1 + margin)``: (37) at both covers the interval."""
+    from ..analysis.torsional import design_model_from_coefficients
+
+    if margin == 0.0:
+        return []
+    c, rho, tau = _coefficients(model)
+    return [design_model_from_coefficients(c * (1.0 + s * margin), rho, tau) for s in (-1.0, 1.0)]
+
+
+def certified_ranges(cert: RazumikhinCertificate) -> dict:
+    """The intervals of ``c`` and of ``1/rho`` over which the certificate's own ``(S, X)`` satisfy (37).
+
+    Each is the exact interval along that coefficient with the other held
+    (:meth:`RazumikhinCertificate.certified_interval`): ``c`` enters (34) as ``A0[1, 0] = -(1 + c)``,
+    ``A1[1, 0] = c``; ``1/rho`` as ``A0[3, 0] = -A0[3, 2] = B[3, 0] = 1/rho``.
+    """
+    E = np.zeros((4, 4))
+    d_c = (-_unit(1, 0), _unit(1, 0), np.zeros((4, 1)))
+    d_r = (_unit(3, 0) - _unit(3, 2), E, _unit(3, 0)[:, :1])
+    c, inverse_rho = float(cert.A1[1, 0]), float(cert.B[3, 0])
+    lo_c, hi_c = cert.certified_interval(*d_c)
+    lo_r, hi_r = cert.certified_interval(*d_r)
+    return {"certified_c": (c + lo_c, c + hi_c), "certified_inverse_rho": (inverse_rho + lo_r, inverse_rho + hi_r)}
+
+
+def _unit(i: int, j: int) -> np.ndarray:
+    E = np.zeros((4, 4))
+    E[i, j] = 1.0
+    return E
+
+
+def _polytopic_lmi(params, model, omega0, uncertainty, options, started) -> StateFeedbackDesign:
+    """Theorem 1 with one ``(S, X)`` at every vertex of the scenarios' coefficient polytope."""
+    _check_options(options, _LMI_OPTIONS | {"check_points"}, "lmi")
+    options = dict(options)
+    points = options.pop("check_points", DEFAULT_CHECK_POINTS)
+    box = as_uncertainty(params, uncertainty)
+    vertices, ranges = coefficient_polytope(box, points)
+    cert, record = razumikhin_state_feedback(model, vertices=vertices, **options)
+    worst, where, nominal = check_over(box, cert.F, points)
+    if not cert.verify():
+        raise LMIInfeasibleError("the polytopic certificate failed its re-verification at a vertex", [])
+    report = RobustReport(objective=worst, nominal_abscissa=nominal, check_worst_abscissa=worst, check_worst_point=where,
+                          scenarios=tuple({"c": float(v.delays[0][0][1, 0]), "rho": float(1.0 / v.B[3, 0])}
+                                          for v in vertices), rounds=1, converged=record["converged"],
+                          message=f"(37) at the {len(vertices)} vertices of c in [{ranges['c'][0]:.5g}, "
+                                  f"{ranges['c'][1]:.5g}], rho in [{ranges['rho'][0]:.5g}, {ranges['rho'][1]:.5g}]; "
+                                  + record["message"], check_points=points)
+    e2 = np.array([0.0, 1.0, 0.0, 0.0])
+    return StateFeedbackDesign(F=cert.F, method="lmi", spectral_abscissa=nominal, seconds=time.perf_counter() - started,
+                               certificate=cert, domain_level=cert.domain_level(e2, omega0),
+                               domain_radius=cert.domain_radius(e2, omega0), record=record,
+                               converged=record["converged"], evaluations=len(record["tried"]),
+                               message=report.message, active_roots=_active_roots(model.with_state_feedback(cert.F)),
+                               robustness=report, **certified_ranges(cert))
+
+
+def _robust_state_feedback(params, model, uncertainty, options, started) -> StateFeedbackDesign:
+    _check_options(options, _SPECTRAL_OPTIONS | _ROBUST_OPTIONS, "spectral")
+    options = dict(options)
+    options.setdefault("n_starts", DEFAULT_ROBUST_STARTS)
+    spectral = _spectral_starts(model, options)
+    result, report = worst_case_state_feedback(as_uncertainty(params, uncertainty), spectral.pop("starts"),
+                                               **spectral)
+    if not report.check_worst_abscissa < 0:
+        raise NoStabilizingGainError(
+            f"no state feedback with ||F|| <= {result.gain_limit:g} found that stabilises every scenario: the best has "
+            f"a worst abscissa {report.check_worst_abscissa:.4g} at {report.check_worst_point}",
+            gain=result.gain, abscissa=report.check_worst_abscissa, design=result)
+    closed = model.with_state_feedback(result.gain)
+    return StateFeedbackDesign(F=result.gain, method="spectral", spectral_abscissa=report.nominal_abscissa,
+                               seconds=time.perf_counter() - started, optimizer=result, converged=report.converged,
+                               stationarity=result.stationarity, evaluations=result.evaluations,
+                               message=report.message, active_roots=_active_roots(closed), robustness=report)
 
 
 def _spectral_starts(model: LinearDDE, options: dict) -> dict:
@@ -248,6 +391,7 @@ class OutputFeedbackDesign:
     evaluations: int = 0
     message: str = ""
     active_roots: int = 0
+    robustness: RobustReport | None = None
 
 
 def placed_observer_gain(model: LinearDDE, poles=(-2.0, -2.5, -3.0, -3.5)) -> np.ndarray:
@@ -269,7 +413,7 @@ def closed_loop_43(model: LinearDDE, F, G) -> LinearDDE:
 
 def design_output_feedback(params, *, state_feedback: StateFeedbackDesign | None = None,
                            state_feedback_method: str = "spectral", state_feedback_options=None,
-                           **observer_options) -> OutputFeedbackDesign:
+                           uncertainty=None, **observer_options) -> OutputFeedbackDesign:
     """``F`` and ``G`` minimising ``beta(G)`` of (47), (49) under ``||G||_F <= gain_limit``.
 
     ``state_feedback``: a :class:`StateFeedbackDesign` whose ``F`` is used unchanged (then
@@ -279,12 +423,19 @@ def design_output_feedback(params, *, state_feedback: StateFeedbackDesign | None
     ``n_starts - 1`` seeded random gains (default :data:`DEFAULT_STARTS` starts in all); its bound
     defaults to :data:`DEFAULT_G_LIMIT`. Raises :class:`NoStabilizingGainError` when no observer
     gain found has a negative ``beta``.
+
+    ``uncertainty`` (as for :func:`design_state_feedback`): ``G`` minimises the worst abscissa of the
+    coupled 8-state loops of each scenario's plant with the observer built on the nominal model
+    (the separation principle does not hold off the nominal point); without ``state_feedback`` the
+    state feedback is designed robust over the same set. ``robustness`` reports the worst case of
+    the whole loop; ``beta`` is still that of (45) at the nominal point.
     """
     started = time.perf_counter()
     model, _ = _design_model(params)
     if model.C is None:
         raise ValueError("the design model needs an output matrix C (the surface measurements of (38))")
-    _check_options(observer_options, _SPECTRAL_OPTIONS - {"start_from_lmi"}, "observer")
+    _check_options(observer_options, _SPECTRAL_OPTIONS - {"start_from_lmi"} | (
+        _ROBUST_OPTIONS if uncertainty is not None else set()), "observer")
     if state_feedback is not None:
         if not isinstance(state_feedback, StateFeedbackDesign):
             raise TypeError(f"state_feedback must be a StateFeedbackDesign, got {type(state_feedback).__name__}")
@@ -293,13 +444,24 @@ def design_output_feedback(params, *, state_feedback: StateFeedbackDesign | None
                              "not both")
         sf = state_feedback
     else:
-        sf = design_state_feedback(params, state_feedback_method, **(state_feedback_options or {}))
+        sf = design_state_feedback(params, state_feedback_method, uncertainty=uncertainty,
+                                   **(state_feedback_options or {}))
     options = dict(observer_options)
     options.setdefault("gain_limit", DEFAULT_G_LIMIT)
-    n_starts = options.pop("n_starts", DEFAULT_STARTS)
+    n_starts = options.pop("n_starts", DEFAULT_STARTS if uncertainty is None else DEFAULT_ROBUST_STARTS)
     if "starts" not in options:
         options["starts"] = _observer_starts(model, float(options["gain_limit"]), n_starts, int(options.get("seed", 0)))
-    observer = minimize_observer_abscissa(model, **options)
+    report = None
+    if uncertainty is None:
+        observer = minimize_observer_abscissa(model, **options)
+    else:
+        observer, report = worst_case_observer(as_uncertainty(params, uncertainty), sf.F, options.pop("starts"),
+                                               **options)
+        if not report.check_worst_abscissa < 0:
+            raise NoStabilizingGainError(
+                f"no observer gain with ||G|| <= {observer.gain_limit:g} found that stabilises every scenario's loop: "
+                f"the best has a worst abscissa {report.check_worst_abscissa:.4g} at {report.check_worst_point}",
+                gain=observer.gain, abscissa=report.check_worst_abscissa, design=observer)
     error = model.observer_error(observer.gain)
     beta = spectral_abscissa(error)
     if not beta < 0:
@@ -312,8 +474,9 @@ def design_output_feedback(params, *, state_feedback: StateFeedbackDesign | None
         F=sf.F, G=observer.gain, alpha=sf.spectral_abscissa, beta=beta, roots=roots,
         observer={"A0": model.A0, "A1": A1, "B": model.B, "C": model.C, "G": observer.gain, "tau": tau},
         state_feedback=sf, optimizer=observer, seconds=time.perf_counter() - started,
-        converged=observer.converged, stationarity=observer.stationarity, evaluations=observer.evaluations,
-        message=observer.message, active_roots=_active_roots(error))
+        converged=observer.converged if report is None else report.converged, stationarity=observer.stationarity,
+        evaluations=observer.evaluations, message=observer.message if report is None else report.message,
+        active_roots=_active_roots(error), robustness=report)
 
 
 def tradeoff(params, gain_limits, *, kind: str = "state", **options):

@@ -67,13 +67,37 @@ class RazumikhinCertificate:
     A0: np.ndarray = field(repr=False)
     A1: np.ndarray = field(repr=False)
     B: np.ndarray = field(repr=False)
+    #: for a polytopic certificate, the ``(A0, A1, B)`` of every vertex (37) holds at
+    vertices: tuple = field(default=(), repr=False)
+
+    def max_eigenvalue_at(self, A0, A1, B) -> float:
+        """The largest eigenvalue of the (37) matrix of these ``(S, X, alpha)`` for another system."""
+        M = razumikhin_matrix(np.asarray(A0), np.asarray(A1), np.asarray(B), self.S, self.X, self.alpha)
+        return float(np.max(np.linalg.eigvalsh(0.5 * (M + M.T))))
+
+    def certified_interval(self, dA0, dA1, dB) -> tuple[float, float]:
+        """The interval of ``t`` over which these ``(S, X, alpha)`` satisfy (37) for ``(A0 + t dA0, A1 + t dA1, B + t dB)``.
+
+        The matrix of (37) is affine in ``t``: ``M(t) = M0 + t M1`` with ``M0 < 0``. With
+        ``-M0 = L L^T``, ``M(t) < 0`` exactly when ``t lambda < 1`` for every eigenvalue ``lambda``
+        of ``K = L^-1 M1 L^-T``; so the interval is ``(1 / lambda_min, 1 / lambda_max)`` (infinite
+        where no eigenvalue has that sign). Computed from the stored matrices with numpy.
+        """
+        M0 = razumikhin_matrix(self.A0, self.A1, self.B, self.S, self.X, self.alpha)
+        M1 = razumikhin_matrix(np.asarray(dA0, float), np.asarray(dA1, float), np.asarray(dB, float), self.S, self.X,
+                               0.0)
+        L = np.linalg.cholesky(-0.5 * (M0 + M0.T))
+        Linv = np.linalg.inv(L)
+        eigenvalues = np.linalg.eigvalsh(Linv @ (0.5 * (M1 + M1.T)) @ Linv.T)
+        low = 1.0 / eigenvalues.min() if eigenvalues.min() < 0 else -math.inf
+        high = 1.0 / eigenvalues.max() if eigenvalues.max() > 0 else math.inf
+        return float(low), float(high)
 
     def verify(self, tol: float = 0.0) -> bool:
-        """Recompute (37) and ``S > 0`` from the stored matrices; True if both hold strictly."""
-        M = razumikhin_matrix(self.A0, self.A1, self.B, self.S, self.X, self.alpha)
-        sym = 0.5 * (M + M.T)
+        """Recompute (37) (at every vertex, for a polytopic certificate) and ``S > 0``; True if all hold strictly."""
+        systems = [(self.A0, self.A1, self.B), *self.vertices]
         F_again = np.linalg.solve(self.S.T, self.X.T).T
-        return (bool(np.max(np.linalg.eigvalsh(sym)) < -tol)
+        return (all(self.max_eigenvalue_at(*system) < -tol for system in systems)
                 and bool(np.min(np.linalg.eigvalsh(0.5 * (self.S + self.S.T))) > tol)
                 and bool(np.allclose(F_again, self.F, rtol=1e-9, atol=1e-12)))
 
@@ -101,26 +125,31 @@ def _single_delay(sys: LinearDDE) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return sys.A0, sys.delays[0][0], sys.B
 
 
-def solve_razumikhin_lmi(sys: LinearDDE, alpha: float, *, input_scale: float = 1.0,
+def solve_razumikhin_lmi(sys: LinearDDE, alpha: float, *, input_scale: float = 1.0, vertices=(),
                          ) -> tuple[RazumikhinCertificate | None, str]:
     """Solve (37) with the gain bound for one ``alpha``; returns ``(certificate or None, status)``.
 
     ``input_scale`` ``k`` poses the problem for the scaled input ``u/k`` (``B -> k B``), which keeps
     the numbers of order one when the gain is large; the certificate is returned unscaled.
+    ``vertices``: further single-delay ``LinearDDE`` systems at which the same ``(S, X)`` must satisfy
+    (37) (a polytopic certificate, see :func:`razumikhin_state_feedback`).
     """
     import cvxpy as cp
 
     A0, A1, B_true = _single_delay(sys)
-    B = B_true * input_scale
-    d, m = A0.shape[0], B.shape[1]
-    scale = max(1.0, float(np.linalg.norm(A0)), float(np.linalg.norm(A1)))
+    systems = [(A0, A1, B_true)] + [_single_delay(v) for v in vertices]
+    d, m = A0.shape[0], B_true.shape[1]
     S = cp.Variable((d, d), symmetric=True)
     X = cp.Variable((m, d))
     mu = cp.Variable()
-    top_left = A0 @ S + S @ A0.T + B @ X + X.T @ B.T + alpha * S
-    M = cp.bmat([[top_left, A1 @ S], [S @ A1.T, -alpha * S]])
     bound = cp.bmat([[mu * np.eye(m), X], [X.T, S]])
-    constraints = [0.5 * (M + M.T) << -_MARGIN * scale * np.eye(2 * d), S >> np.eye(d), 0.5 * (bound + bound.T) >> 0]
+    constraints = [S >> np.eye(d), 0.5 * (bound + bound.T) >> 0]
+    for Ai0, Ai1, Bi in systems:
+        Bs = Bi * input_scale
+        scale = max(1.0, float(np.linalg.norm(Ai0)), float(np.linalg.norm(Ai1)))
+        top_left = Ai0 @ S + S @ Ai0.T + Bs @ X + X.T @ Bs.T + alpha * S
+        M = cp.bmat([[top_left, Ai1 @ S], [S @ Ai1.T, -alpha * S]])
+        constraints.append(0.5 * (M + M.T) << -_MARGIN * scale * np.eye(2 * d))
     problem = cp.Problem(cp.Minimize(mu), constraints)
     try:
         with warnings.catch_warnings():
@@ -132,23 +161,29 @@ def solve_razumikhin_lmi(sys: LinearDDE, alpha: float, *, input_scale: float = 1
         return None, str(problem.status)
     S_val = 0.5 * (S.value + S.value.T)
     X_val = np.array(X.value) * input_scale
-    B = B_true
     F = np.linalg.solve(S_val.T, X_val.T).T
-    check = razumikhin_matrix(A0, A1, B, S_val, X_val, alpha)
-    max_eig = float(np.max(np.linalg.eigvalsh(0.5 * (check + check.T))))
+    max_eig = max(float(np.max(np.linalg.eigvalsh(0.5 * (M + M.T))))
+                  for M in (razumikhin_matrix(Ai0, Ai1, Bi, S_val, X_val, alpha) for Ai0, Ai1, Bi in systems))
     min_s = float(np.min(np.linalg.eigvalsh(S_val)))
     if not (max_eig < 0 and min_s > 0):
         return None, f"optimal, but the recomputed (37) fails (max eigenvalue {max_eig:.3e})"
     cert = RazumikhinCertificate(S=S_val, X=X_val, alpha=float(alpha), F=F,
                                  objective=float(math.sqrt(max(mu.value, 0.0)) * input_scale),
-                                 max_eigenvalue=max_eig, min_eigenvalue_S=min_s, A0=A0, A1=A1, B=B)
+                                 max_eigenvalue=max_eig, min_eigenvalue_S=min_s, A0=A0, A1=A1, B=B_true,
+                                 vertices=tuple(systems[1:]))
     return cert, "optimal"
 
 
 def razumikhin_state_feedback(sys: LinearDDE, *, alpha_range=(1e-3, 20.0), grid: int = 12,
-                              golden_iterations: int = 14, alpha_tol: float = 1e-2,
+                              golden_iterations: int = 14, alpha_tol: float = 1e-2, vertices=(),
                               ) -> tuple[RazumikhinCertificate, dict]:
     """Line search over ``alpha`` for the smallest gain bound; returns the best certificate and a record.
+
+    ``vertices``: single-delay systems (beside ``sys``) at which the same ``(S, X)`` must satisfy
+    (37). For fixed ``(S, X, alpha)`` the matrix of (37) is affine in ``(A0, A1, B)`` and the
+    negative definite matrices form a convex cone, so (37) at every vertex of a polytope of
+    ``(A0, A1, B)`` gives (37) at every point of it: one ``F`` certified for the whole set. The
+    certificate holds for any bounded delay (Lemma 1), so the vertices' delays do not matter.
 
     The objective of a certificate is its bound on ``||F||_2``. A first pass with ``k = 1``, then
     ``k = 10, 100, ...`` until some ``alpha`` is feasible, sets the input scaling to the bound it
@@ -167,7 +202,7 @@ def razumikhin_state_feedback(sys: LinearDDE, *, alpha_range=(1e-3, 20.0), grid:
 
     def evaluate(log_alpha: float) -> float:
         alpha = math.exp(log_alpha)
-        cert, status = solve_razumikhin_lmi(sys, alpha, input_scale=scale["k"])
+        cert, status = solve_razumikhin_lmi(sys, alpha, input_scale=scale["k"], vertices=vertices)
         cache[log_alpha] = cert
         tried.append((alpha, scale["k"], status, cert.objective if cert else math.inf))
         return cert.objective if cert else math.inf
