@@ -65,6 +65,13 @@ class ValidationResult:
     ``time_scale_ratio`` is the axial limit-cycle frequency over
     the closed-loop torsional decay rate ``-alpha`` of (44) (large: the time scales stay separated,
     Remark 2). ``observer_error_envelope``: the largest ``|xhat - x|`` per state over the final window.
+
+    For a Theorem 1 design (an LMI certificate with a domain estimate): ``history_level`` is the
+    supremum of the Lyapunov-Razumikhin function ``x^T S^-1 x`` over the state's history segment
+    ``[switch_on - tau_n0, switch_on]`` at the switch-on (the state at ``t = 0`` and, for a later
+    switch-on, the simulated samples of that segment), ``certified_level`` the design's
+    ``domain_level``, and ``inside_certified_domain`` whether the first is at most the second: only
+    then does the certificate vouch for this run. ``None`` for other designs.
     """
 
     scenario: str
@@ -83,6 +90,9 @@ class ValidationResult:
     stick_slip_eliminated: bool
     loop_abscissa: float
     simulation: SimulationResult = field(repr=False)
+    history_level: float | None = None
+    certified_level: float | None = None
+    inside_certified_domain: bool | None = None
 
     def as_dict(self) -> dict:
         """JSON-ready metrics."""
@@ -98,6 +108,8 @@ class ValidationResult:
             "observer_error_envelope": (None if self.observer_error_envelope is None
                                         else [float(v) for v in self.observer_error_envelope]),
             "bit_bounce": self.bit_bounce,
+            "history_level": self.history_level, "certified_level": self.certified_level,
+            "inside_certified_domain": self.inside_certified_domain,
             "stick_slip_eliminated": self.stick_slip_eliminated,
             "loop_abscissa": self.loop_abscissa,
         }
@@ -182,4 +194,17 @@ def validate(params: DrillingParameters, design=None, scenario: str = "fig8", *,
         peak_controller_torque=peak, time_scale_ratio=ratio, observer_error_envelope=envelope,
         bit_bounce=events.bit_bounce, stick_slip_eliminated=bool(ok and stick_fraction == 0.0
                                                                   and events.bit_bounce is None),
-        loop_abscissa=float(alpha), simulation=run)
+        loop_abscissa=float(alpha), simulation=run, **_certified_domain(design, model, run, on))
+
+
+def _certified_domain(design, model, run, switch_on: float) -> dict:
+    """The history's Lyapunov-Razumikhin level against the certified one (ValidationResult docstring)."""
+    cert = getattr(design, "certificate", None)
+    level = getattr(design, "domain_level", None)
+    if cert is None or level is None:
+        return {}
+    segment = (run.t >= max(0.0, switch_on - model.tau_n0)) & (run.t <= switch_on)
+    x = model.state(run.phi, run.phi_dot, run.theta, run.theta_dot)[:, segment]  # (4, samples)
+    values = np.einsum("is,ij,js->s", x, np.linalg.inv(cert.S), x)
+    history = float(np.max(values))
+    return {"history_level": history, "certified_level": float(level), "inside_certified_domain": history <= level}

@@ -1,5 +1,6 @@
 """The console script and the main job."""
 
+import dataclasses
 import json
 import subprocess
 import sys
@@ -43,13 +44,23 @@ def test_reproduce_quick_writes_everything_and_matches_the_api(tmp_path, model):
     G = np.array(designs["output_feedback"]["G"])
     assert summary["beta_observer"]["computed"] == pytest.approx(spectral_abscissa(model.system.observer_error(G)),
                                                                  abs=1e-9)
-    assert set(designs["scenarios"]) == {"fig3", "fig8_lmi", "fig8_spectral", "fig9", "fig10", "fig3_constant_torque",
-                                         "fig3_nominal_torque"}
+    assert set(designs["scenarios"]) == {"fig3", "fig8_lmi", "fig8_spectral", "fig8_robust", "fig9", "fig10",
+                                         "fig3_constant_torque", "fig3_nominal_torque"}
     assert designs["scenarios"]["fig8_lmi"]["stick_slip_eliminated"] is True
     # one spectral F everywhere (the paper's one F_opt): the spectral scenario and Figs. 10-12
     assert designs["output_feedback"]["F"] == designs["spectral_state_feedback"]["F"]
     # every design says whether its search converged; the quick run's budget is too small to
-    assert set(summary["convergence"]) == {"lmi", "spectral_state_feedback", "observer"}
+    assert set(summary["convergence"]) == {"lmi", "spectral_state_feedback", "observer", "robust_state_feedback"}
+    # the robust design over the benchmark box: its worst and nominal abscissae recomputed through the API
+    from stickslip_ctrl.analysis import torsional_design_model
+
+    robust = designs["robust_state_feedback"]
+    F_robust = np.array(robust["F"])
+    assert robust["alpha_nominal"] == pytest.approx(spectral_abscissa(model.system.with_state_feedback(F_robust)),
+                                                    abs=1e-9)
+    worst = torsional_design_model(dataclasses.replace(model.params, **robust["worst_point"]))
+    assert robust["alpha_worst_on_check_grid"] == pytest.approx(
+        spectral_abscissa(worst.system.with_state_feedback(F_robust)), abs=1e-9)
     assert summary["convergence"]["lmi"]["converged"] is True
     assert summary["convergence"]["spectral_state_feedback"]["converged"] is False
     front = summary["tradeoff"]
@@ -164,3 +175,15 @@ def test_sweep_interrupted_or_killed_leaves_no_workers_and_resumes(tmp_path, sig
     resumed = subprocess.run(argv, capture_output=True, text=True, timeout=300)
     assert resumed.returncode == 0, resumed.stderr
     assert len(list(out.glob("chunk-*.parquet"))) == 10
+
+
+@pytest.mark.parametrize("bounds, message", [
+    ("omega0=9:3", "bounds need finite low <= high, got 'omega0=9:3'"),
+    ("omega0=3", "bounds are field=low:high, got 'omega0=3'"),
+    ("depth=1:2", "'depth' is not an uncertain DrillingParameters field"),
+])
+def test_sweep_robust_bounds_are_checked_before_any_design(tmp_path, capsys, bounds, message):
+    code = main(["sweep", "--design", "robust", "--robust-bounds", bounds, "--grid", "omega0=3:9:2",
+                 "--out", str(tmp_path / "s")])
+    assert code == 1
+    assert message in capsys.readouterr().err

@@ -138,3 +138,16 @@ def test_the_nominal_certificate_holds_over_one_percent_in_c(lmi_design, model):
         assert worst(value) < 0
     for value in (low - 1e-3 * abs(c), high + 1e-3 * abs(c)):
         assert worst(value) > 0  # and not wider: the ends are where (37) breaks
+
+
+def test_validate_says_whether_the_start_lies_in_the_certified_domain(params, lmi_design):
+    from stickslip_ctrl.validation import validate
+
+    run = validate(params, lmi_design, "fig8", t_end=60.0)
+    # the Fig. 8 history is the averaged equilibrium (x = 0) with phi'(0) = -2.5: the supremum of
+    # x^T S^-1 x over it is the value at x(0) = (0, -2.5, 0, 0)
+    expected = 2.5 ** 2 * np.linalg.inv(lmi_design.certificate.S)[1, 1]
+    assert run.history_level == pytest.approx(expected, rel=1e-9)
+    assert run.certified_level == lmi_design.domain_level
+    assert run.inside_certified_domain == (expected <= lmi_design.domain_level)
+    assert validate(params, None, "fig3", t_end=60.0).inside_certified_domain is None
