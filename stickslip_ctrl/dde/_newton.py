@@ -354,3 +354,15 @@ def balancing_scaling(M, sweeps=20):
         if not changed:
             break
     return scaling
+
+
+@nb.njit(cache=True)
+def log_derivatives(points, A0, mats, taus):
+    """``trace(Delta(s)^-1 Delta'(s))`` at each point (NaN where ``Delta(s)`` is singular)."""
+    d = A0.shape[0]
+    Delta = np.empty((d, d), np.complex128)
+    dDelta = np.empty((d, d), np.complex128)
+    out = np.empty(points.size, np.complex128)
+    for i in range(points.size):
+        _, out[i] = det_and_log_derivative(points[i], A0, mats, taus, Delta, dDelta)
+    return out

@@ -179,11 +179,28 @@ class _DelayPart:
         return self._blocks[N]
 
 
+_DELAY_PARTS: dict = {}
+_DELAY_PARTS_KEPT = 32
+
+
 def _delay_part(sys: LinearDDE) -> _DelayPart:
+    """The delayed terms' part, shared by every system with the same delayed terms (an optimiser's
+    closed loops differ only in ``A0``): cached on the system and in a small module-level table."""
     part = sys._cache.get("delay_part")
     if part is None:
-        part = sys._cache["delay_part"] = _DelayPart(sys.delays, sys.dimension)
+        key = (sys.dimension, tuple((tau, Ak.tobytes()) for Ak, tau in sys.delays))
+        part = _DELAY_PARTS.get(key)
+        if part is None:
+            if len(_DELAY_PARTS) >= _DELAY_PARTS_KEPT:
+                _DELAY_PARTS.pop(next(iter(_DELAY_PARTS)))
+            part = _DELAY_PARTS[key] = _DelayPart(sys.delays, sys.dimension)
+        sys._cache["delay_part"] = part
     return part
+
+
+def _among(values: np.ndarray, pool: np.ndarray) -> np.ndarray:
+    """``np.isin`` for the few complex values here, without its overhead."""
+    return np.any(values[:, None] == pool[None, :], axis=1) if pool.size else np.zeros(values.size, bool)
 
 
 class _Prepared:
@@ -273,8 +290,7 @@ class _Prepared:
 
     def log_derivative(self, s: np.ndarray) -> np.ndarray:
         """``d/ds log det Delta(s) = trace(Delta(s)^-1 Delta'(s))`` at each point of ``s``."""
-        Delta, dDelta = self.delta(s)
-        return np.trace(np.linalg.solve(Delta, dDelta), axis1=1, axis2=2)
+        return _newton.log_derivatives(np.ascontiguousarray(s, dtype=complex), self.A0, self.mats, self.taus)
 
     def modulus_bound(self, real_min: float) -> float:
         """Every root with ``Re s >= real_min`` has ``|s|`` at most this (from ``Delta(s) v = 0``)."""
@@ -355,12 +371,12 @@ def _refine_clusters(prep: _Prepared, eigs: np.ndarray, s: np.ndarray, status: n
         # Newton moved the eigenvalue measures how far the members may lie apart
         reach = _CLUSTER_RADIUS * (1.0 + abs(eigs[i])) + 4.0 * abs(s[i] - eigs[i])
         near = (np.abs(eigs - eigs[i]) <= reach) | (np.abs(s - s[i]) <= reach)
-        near |= np.isin(eigs, eigs[near].conj())  # a cluster on the real axis holds its conjugates
-        members = np.flatnonzero(near)
-        if members.size < 2:  # an isolated root: Newton's value is as good as it gets
+        if np.count_nonzero(near) < 2:  # an isolated root: Newton's value is as good as it gets
             continue
+        near |= _among(eigs, eigs[near].conj())  # a cluster on the real axis holds its conjugates
+        members = np.flatnonzero(near)
         center = complex(np.mean(eigs[members]))
-        if np.all(np.isin(eigs[members].conj(), eigs[members])):
+        if np.all(_among(eigs[members].conj(), eigs[members])):
             center = complex(center.real, 0.0)  # closed under conjugation: on the real axis exactly
         spread = max(float(np.max(np.abs(eigs[members] - center))), float(np.max(np.abs(s[members] - center))),
                      1e-12 * (1.0 + abs(center)))
@@ -379,7 +395,7 @@ def _refine_clusters(prep: _Prepared, eigs: np.ndarray, s: np.ndarray, status: n
         s[members[order]] = roots[np.argsort(roots.imag + 1e-3 * roots.real)]
         replaced[members] = True
         if center.imag > reach:  # the conjugate cluster gets the conjugate roots
-            mates = np.flatnonzero(np.isin(eigs, eigs[members].conj()))
+            mates = np.flatnonzero(_among(eigs, eigs[members].conj()))
             mates = mates[np.argsort(eigs[mates].imag - 1e-3 * eigs[mates].real)[::-1]]
             s[mates] = s[members[order]].conj()
             done[mates] = replaced[mates] = True
