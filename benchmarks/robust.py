@@ -32,6 +32,10 @@ def timed(label, function):
         extra = (f"; nominal {report.nominal_abscissa:.4f}, worst over its {report.check_points}-point check grid "
                  f"{report.check_worst_abscissa:.4f} at {report.check_worst_point}, {report.rounds} round(s), "
                  f"converged {report.converged} ({report.message})")
+    certificate = getattr(design, "certificate", None)
+    if certificate is not None:
+        extra += (f"; certificate verified {certificate.verify()}, gain bound {certificate.objective:.0f}, "
+                  f"certified c in [{design.certified_c[0]:.4f}, {design.certified_c[1]:.4f}]")
     print(f"{label}: {seconds:.1f} s, ||gain|| {np.linalg.norm(getattr(design, 'G', design.F)):.0f}{extra}",
           flush=True)
     return design
@@ -52,6 +56,9 @@ def main():
         "robust F (||F|| <= 1e4)": timed("robust F, bound 1e4", lambda: design_state_feedback(
             params, "spectral", uncertainty=box, gain_limit=1e4)),
     }
+    designs["nominal LMI (c +-1 %)"] = timed("nominal LMI", lambda: design_state_feedback(params, "lmi"))
+    designs["polytopic LMI"] = timed("polytopic LMI over the box's (c, rho)", lambda: design_state_feedback(
+        params, "lmi", uncertainty=box))
     designs["nominal output"] = timed("nominal output feedback", lambda: design_output_feedback(
         params, state_feedback=designs["nominal spectral F"]))
     robust_F = designs["robust F (||F|| <= 1e4)"]
@@ -78,7 +85,8 @@ def main():
         stable = float(np.mean(rows.linear_abscissa < 0)) * 100
         eliminated = float(np.mean(rows.stick_slip_eliminated.astype(bool))) * 100
         print(f"  {name:26s} linearly stable {stable:5.1f} %, worst abscissa {worst.linear_abscissa:+.4f} at "
-              f"(omega0 {worst.omega0:.2f}, v0 {worst.v0 / params.v0:.2f} x); stick-slip eliminated {eliminated:5.1f} %")
+              f"(omega0 {worst.omega0:.2f}, v0 {worst.v0 / params.v0:.2f} x); "
+              f"stick-slip eliminated {eliminated:5.1f} %")
 
 
 if __name__ == "__main__":

@@ -62,7 +62,8 @@ def region_edge(sys, most=100):
 
 def relative_sigma_min(sys, s):
     M = s * np.eye(sys.dimension) - sys.A0 - sum(Ak * np.exp(-s * tau) for Ak, tau in sys.delays)
-    scale = abs(s) + np.linalg.norm(sys.A0) + sum(np.linalg.norm(Ak) * math.exp(-s.real * tau) for Ak, tau in sys.delays)
+    scale = abs(s) + np.linalg.norm(sys.A0) + sum(np.linalg.norm(Ak) * math.exp(-s.real * tau)
+                                                  for Ak, tau in sys.delays)
     return np.linalg.svd(M, compute_uv=False)[-1] / scale
 
 
@@ -111,7 +112,8 @@ def main():
         roots = characteristic_roots(sys, count=1)
         print(f"  spectral_abscissa, {name:20s} alpha = {roots.abscissa:+.10f}  N = {roots.nodes:3d}  "
               f"certified: {roots.count_certificate.count} roots right of {roots.count_certificate.real_min:.4f}  "
-              f"median {median_ms(lambda: spectral_abscissa(sys), inner=200):.3f} ms/call (target <= 0.35 ms)")
+              f"median {median_ms(lambda sys=sys: spectral_abscissa(sys), inner=200):.3f} ms/call "
+              "(target <= 0.35 ms)")
     left = characteristic_roots(model, real_min=-25.0)
     print(f"  all roots with Re s >= -25: {left.roots.size} roots, N = {left.nodes}, "
           f"median {median_ms(lambda: characteristic_roots(model, real_min=-25.0)):.2f} ms/call (target <= 5 ms)")
@@ -123,7 +125,7 @@ def main():
     print(f"  spectral_abscissa, clustered optimum          median "
           f"{median_ms(lambda: spectral_abscissa(clustered), inner=200):.3f} ms/call")
     for name, sys, gain in (("F = -F_opt", model, paper_gain), ("the clustered optimum", averaged, clustered_gain)):
-        ms = median_ms(lambda: state_feedback_abscissa(sys, gain, complete=False), inner=200)
+        ms = median_ms(lambda sys=sys, gain=gain: state_feedback_abscissa(sys, gain, complete=False), inner=200)
         print(f"  abscissa + gradient, {name:24s} median {ms:.3f} ms/call (complete=False)")
 
 

@@ -54,7 +54,7 @@ def main(seeds=10):
           f"{max(betas) - min(betas):.4f} [<= 0.02; each <= -3.5]; median time {np.median(g_times):.1f} s [<= 3 s]")
 
     gains = paper_gains()
-    print("paper's printed gains on this design model (c = %.5f):" % model.c)
+    print(f"paper's printed gains on this design model (c = {model.c:.5f}):")
     print(f"  -F_opt of (50): alpha = {spectral_abscissa(model.system.with_state_feedback(gains['F_spectral'])):.4f} "
           f"(paper -1.3029), ||F|| = {np.linalg.norm(gains['F_spectral']):.1f}")
     print(f"  G_opt of (50):  beta  = {spectral_abscissa(model.system.observer_error(gains['G_spectral'])):.4f} "

@@ -7,9 +7,9 @@ on Control Systems Technology 24(5), 2016.
 
 __version__ = "0.1.0"
 
-from .dde import LinearDDE, characteristic_roots, spectral_abscissa  # noqa: E402
-from .params import DrillingParameters, PhysicalDrillingSystem, besselink2016  # noqa: E402
-from .synthesis import design_output_feedback, design_state_feedback  # noqa: E402
+from .dde import LinearDDE, characteristic_roots, spectral_abscissa
+from .params import DrillingParameters, PhysicalDrillingSystem, besselink2016
+from .synthesis import design_output_feedback, design_state_feedback
 
 __all__ = [
     "__version__",

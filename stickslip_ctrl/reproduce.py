@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import json
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 
@@ -180,7 +180,8 @@ def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None
                                 "beta": output.beta},
             "robust_state_feedback": {
                 "F": robust.F.tolist(), "uncertainty": {k: list(v) for k, v in box.items()},
-                "alpha_nominal": robust.spectral_abscissa, "alpha_nominal_of_the_nominal_design": spectral.spectral_abscissa,
+                "alpha_nominal": robust.spectral_abscissa,
+                "alpha_nominal_of_the_nominal_design": spectral.spectral_abscissa,
                 "alpha_worst_on_check_grid": report.check_worst_abscissa, "worst_point": report.check_worst_point,
                 "check_points_per_field": report.check_points,
                 "peak_controller_torque_fig8": runs["fig8_robust"].peak_controller_torque,

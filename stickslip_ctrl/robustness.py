@@ -99,7 +99,7 @@ class SweepSpec:
     values: np.ndarray  # (samples, len(fields))
 
     @classmethod
-    def build(cls, grid=None, samples=None, bounds=None, seed=0) -> "SweepSpec":
+    def build(cls, grid=None, samples=None, bounds=None, seed=0) -> SweepSpec:
         if (grid is None) == (samples is None):
             raise ValueError("give either grid (a dict field -> values) or samples with bounds, not both/neither")
         if grid is not None:
@@ -140,7 +140,7 @@ class SweepSpec:
         return cls(tuple(names), np.array(lows) + u * (np.array(highs) - np.array(lows)))
 
     def parameters(self, base: DrillingParameters) -> list[DrillingParameters]:
-        return [base.replace(**dict(zip(self.fields, row))) for row in self.values]
+        return [base.replace(**dict(zip(self.fields, row, strict=False))) for row in self.values]
 
 
 def _check_field(name):
@@ -152,7 +152,7 @@ def _check_field(name):
 class SweepResult:
     """The sweep table (one row per sample and design) and what produced it."""
 
-    table: "object"  # pandas.DataFrame
+    table: object  # pandas.DataFrame
     fields: tuple[str, ...]
     designs: tuple[str, ...]
     out: Path | None = None
@@ -182,7 +182,7 @@ class SweepResult:
         fig = Figure(figsize=(4 * len(self.designs), 3.6))
         axes = np.atleast_1d(fig.subplots(1, len(self.designs), sharey=True))
         cmap = ListedColormap(["tab:green", "tab:orange", "tab:red"])
-        for ax, name in zip(axes, self.designs):
+        for ax, name in zip(axes, self.designs, strict=False):
             d = self.table[self.table.design == name]
             code = np.where(d.bit_bounce, 2, np.where(d.stick_slip_eliminated, 0, 1))
             ax.scatter(d[x], d[y], c=code, cmap=cmap, vmin=0, vmax=2, s=30, marker="s")
@@ -266,7 +266,7 @@ def run_chunk(task: dict):
 
     nominal = DrillingParameters(**task["nominal"])
     fields, rows, first = task["fields"], np.asarray(task["rows"]), task["first"]
-    samples = [nominal.replace(**dict(zip(fields, row))) for row in rows]
+    samples = [nominal.replace(**dict(zip(fields, row, strict=False))) for row in rows]
     nominal_model = torsional_design_model(nominal)
     init = fig3_initial_conditions(nominal, nominal_model)
     window = tuple(task["window"])
@@ -276,9 +276,9 @@ def run_chunk(task: dict):
         # the window metrics of each distinct run (one batch, or one run per sample after a refusal)
         metrics = {id(run): (run.torsional_stick_fraction(window), run.bit_speed_range(window))
                    for run, _, _ in runs if run is not None}
-        for k, (p, (run, b, refused)) in enumerate(zip(samples, runs)):
+        for k, (p, (run, b, refused)) in enumerate(zip(samples, runs, strict=False)):
             linear, linear_status = _linear_verdict(p, kind, F, G, nominal_model)
-            row = {"sample": first + k, **{f: float(v) for f, v in zip(fields, rows[k])}, "design": name,
+            row = {"sample": first + k, **{f: float(v) for f, v in zip(fields, rows[k], strict=False)}, "design": name,
                    "linear_abscissa": float(linear), "linear_stable": bool(linear < 0) if linear == linear else None,
                    "linear_status": linear_status}
             if run is None:
@@ -403,7 +403,7 @@ def sweep(designs: dict, *, params: DrillingParameters | None = None, grid=None,
         tasks.append({"index": k, "first": first, "rows": rows, "fields": plan.spec.fields,
                       "nominal": plan.nominal.as_dict(), "designs": entries, "t_end": plan.t_end,
                       "window": window})
-    done: dict[int, "pd.DataFrame"] = {}
+    done: dict[int, pd.DataFrame] = {}
     if plan.out is not None:
         _write_manifest(plan, entries, len(tasks))
         for task in tasks:
@@ -489,7 +489,7 @@ def _execute_dask(todo, store, bar, address, workers):
         client = Client(address)
     try:
         futures = client.map(run_chunk, todo, pure=False)
-        index = {f.key: t for f, t in zip(futures, todo)}
+        index = {f.key: t for f, t in zip(futures, todo, strict=False)}
         for future in as_completed(futures):
             store(index[future.key], future.result())
             bar.update(1)
@@ -532,7 +532,7 @@ def _reuse_chunk(out: Path, task: dict):
         return None
     try:
         frame = pd.read_parquet(path)
-    except Exception as exc:  # noqa: BLE001 - any unreadable file is recomputed
+    except Exception as exc:  # any unreadable file is recomputed
         warnings.warn(f"{path} cannot be read ({type(exc).__name__}: {exc}); computing it again", stacklevel=3)
         return None
     if not _chunk_matches(frame, task):
@@ -549,7 +549,7 @@ def _chunk_matches(frame, task) -> bool:
     needed = {"sample", "design", *task["fields"]}
     if not needed.issubset(frame.columns) or len(frame) != len(expected):
         return False
-    if sorted(zip(frame["sample"].tolist(), frame["design"].tolist())) != sorted(expected):
+    if sorted(zip(frame["sample"].tolist(), frame["design"].tolist(), strict=False)) != sorted(expected):
         return False
     for j, name in enumerate(task["fields"]):
         values = frame[name].to_numpy(dtype=float)

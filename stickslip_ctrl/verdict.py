@@ -94,7 +94,8 @@ def loop_abscissa(model: TorsionalDesignModel, kind: str, **loop) -> float:
 def _same_system(a: LinearDDE, b: LinearDDE) -> bool:
     return (np.array_equal(a.A0, b.A0) and np.array_equal(a.B, b.B) and np.array_equal(a.C, b.C)
             and len(a.delays) == len(b.delays)
-            and all(ta == tb and np.array_equal(Aa, Ab) for (Aa, ta), (Ab, tb) in zip(a.delays, b.delays)))
+            and all(ta == tb and np.array_equal(Aa, Ab)
+                    for (Aa, ta), (Ab, tb) in zip(a.delays, b.delays, strict=True)))
 
 
 def torsional_period(model: TorsionalDesignModel, speed_gain: float = RIG_SPEED_GAIN) -> float:

@@ -105,7 +105,7 @@ def test_saturated_contact_lifts_the_bit_and_bounce_is_reported():
 
 def test_g_needs_finite_bound(paper_cycle):
     with pytest.raises(ValueError, match="finite lam_over_v0_bar"):
-        paper_cycle.g
+        _ = paper_cycle.g
 
 
 @pytest.mark.parametrize("kwargs, message", [

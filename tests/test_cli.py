@@ -65,7 +65,7 @@ def test_reproduce_quick_writes_everything_and_matches_the_api(tmp_path, model):
     assert summary["convergence"]["spectral_state_feedback"]["converged"] is False
     front = summary["tradeoff"]
     assert [row["gain_limit"] for row in front] == sorted(row["gain_limit"] for row in front)
-    assert all(b["abscissa"] <= a["abscissa"] for a, b in zip(front, front[1:]))  # warm-started: monotone
+    assert all(b["abscissa"] <= a["abscissa"] for a, b in zip(front, front[1:], strict=False))  # warm-started: monotone
     names = {f"fig{k:02d}" for k in range(3, 14)}
     assert set(summary["figures"]) == names
     report = (out / "report.md").read_text()

@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import PAPER_F_OPT, PAPER_G_OPT
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from scipy.optimize import brentq
@@ -17,8 +18,6 @@ from stickslip_ctrl.dde import (
     spectral_abscissa,
     state_feedback_abscissa,
 )
-
-from conftest import PAPER_F_OPT, PAPER_G_OPT
 
 
 def lambert_roots(a, b, tau, real_min):

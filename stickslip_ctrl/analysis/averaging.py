@@ -68,7 +68,7 @@ class AveragedCoefficients:
         """Critical delay in slow time (needs ``sqrt_npsi``)."""
         return self.tau_bar_crit / self.sqrt_npsi
 
-    def with_time_scale(self, sqrt_npsi: float) -> "AveragedCoefficients":
+    def with_time_scale(self, sqrt_npsi: float) -> AveragedCoefficients:
         """The same coefficients with the slow/fast time ratio ``sqrt(n psi)`` attached."""
         return dataclasses.replace(self, sqrt_npsi=float(sqrt_npsi))
 

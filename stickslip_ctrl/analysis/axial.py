@@ -226,7 +226,8 @@ def _simulate_axial(eta_bar2, gamma_bar, tau, L, step, t_end, u0, w0, on_stick=N
                 t, u = t1, u1
             else:
                 bound = 0.0 if c1 < 0.0 else L
-                te = brentq(lambda s: sim.contact(s, u - (s - t)) - bound, t, t1, xtol=1e-14, rtol=1e-15)
+                te = brentq(lambda s, u=u, t=t, bound=bound: sim.contact(s, u - (s - t)) - bound, t, t1, xtol=1e-14,
+                            rtol=1e-15)
                 u, t = u - (te - t), te
                 new_mode = SLIP if bound == 0.0 else SLIP_UP
             w = -1.0
@@ -376,9 +377,9 @@ def _mean_contact(sim, modes, eta_bar2, gamma_bar, L, period):
             total += L * (b - a)
         elif mode == STICK and b > a:
             edges = np.unique(np.concatenate([np.arange(a, b, sim.h), [b]]))
-            for lo, hi in zip(edges[:-1], edges[1:]):
+            for lo, hi in zip(edges[:-1], edges[1:], strict=False):
                 mid, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
-                for x, wgt in zip(_GAUSS_X, _GAUSS_W):
+                for x, wgt in zip(_GAUSS_X, _GAUSS_W, strict=False):
                     s = mid + half * x
                     total += wgt * half * min(max(sim.contact(s, sim.u_hist(s)), 0.0), L)
     return total / period

@@ -1,5 +1,6 @@
 """Linear delay differential equations and their spectra (generic: knows nothing about drilling)."""
 
+from .counting import RootCount, RootCountError, count_roots_right_of
 from .spectrum import (
     AbscissaGradient,
     CharacteristicRoots,
@@ -9,7 +10,6 @@ from .spectrum import (
     spectral_abscissa,
     state_feedback_abscissa,
 )
-from .counting import RootCount, RootCountError, count_roots_right_of
 from .system import ComplexCoefficientError, LinearDDE
 
 __all__ = [

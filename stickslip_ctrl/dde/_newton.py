@@ -5,7 +5,8 @@ right singular vector of ``Delta(s0)`` for its smallest singular value and ``c =
 iteration stops when the step in ``s`` is at rounding level, when it stagnates (a step that
 shrinks by less than ``linear_rate`` and is below ``stagnation_step`` relative: linear convergence
 on a near-multiple root, where further steps only creep; or two such steps in a row: rounding
-noise on an ill-conditioned root, or linear convergence that the caller resolves as a cluster), or when the iterate leaves the ball
+noise on an ill-conditioned root, or linear convergence that the caller resolves as a cluster), or
+when the iterate leaves the ball
 ``reach (1 + |s0|)`` around its start (the start was spurious, or belongs to another root).
 
 The loops are written out because the systems are tiny (a few states): numpy's per-call overhead

@@ -73,7 +73,7 @@ _EDGE_GAP = 1e-2
 class SpectrumConvergenceError(RuntimeError):
     """The collocation did not converge within ``max_nodes``; ``.partial`` holds the last result."""
 
-    def __init__(self, message: str, partial: "CharacteristicRoots | None"):
+    def __init__(self, message: str, partial: CharacteristicRoots | None):
         super().__init__(message)
         self.partial = partial
 

@@ -106,21 +106,21 @@ class LinearDDE:
         """The largest delay (0 for an ODE)."""
         return max((tau for _, tau in self.delays), default=0.0)
 
-    def with_A0(self, A0) -> "LinearDDE":
+    def with_A0(self, A0) -> LinearDDE:
         """The same system with ``A0`` replaced (delays, ``B`` and ``C`` kept)."""
         new = LinearDDE(A0, self.delays, self.B, self.C)
         if "delay_part" in self._cache:  # what depends on the delays alone carries over
             new._cache["delay_part"] = self._cache["delay_part"]
         return new
 
-    def with_state_feedback(self, F) -> "LinearDDE":
+    def with_state_feedback(self, F) -> LinearDDE:
         """The closed loop under ``u = F x``: ``A0 -> A0 + B F``."""
         if self.B is None:
             raise ValueError("with_state_feedback needs an input matrix B; this LinearDDE has B=None")
         F = as_real_matrix(F, "F", (self.B.shape[1], self.dimension))
         return self.with_A0(self.A0 + self.B @ F)
 
-    def observer_error(self, G) -> "LinearDDE":
+    def observer_error(self, G) -> LinearDDE:
         """The Luenberger observer error dynamics with gain ``G``: ``A0 -> A0 - G C``."""
         if self.C is None:
             raise ValueError("observer_error needs an output matrix C; this LinearDDE has C=None")

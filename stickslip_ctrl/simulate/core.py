@@ -99,7 +99,7 @@ class InitialConditions:
 
     @classmethod
     def constant(cls, *, u: float, phi: float, u_dot0: float, phi_dot0: float, theta0: float = 0.0,
-                 theta_dot0: float = 0.0, length: float = 2.0) -> "InitialConditions":
+                 theta_dot0: float = 0.0, length: float = 2.0) -> InitialConditions:
         """Constant histories ``u(t) = u``, ``phi(t) = phi`` on ``[-length, 0]``."""
         length = check_real("length", length, positive=True)
         t = np.array([-length, 0.0])
@@ -136,10 +136,10 @@ class Events:
     controller_on: float | None
 
     @staticmethod
-    def from_log(times: np.ndarray, codes: np.ndarray, t_stop: float) -> "Events":
+    def from_log(times: np.ndarray, codes: np.ndarray, t_stop: float) -> Events:
         def intervals(start_codes, end_codes):
             rows, open_at = [], None
-            for t, c in zip(times, codes):
+            for t, c in zip(times, codes, strict=False):
                 if c in start_codes and open_at is None:
                     open_at = t
                 elif c in end_codes and open_at is not None:
@@ -239,7 +239,7 @@ class SimulationResult:
         return out if self.batched else float(out[0])
 
     def axial_stick_fraction(self, window=None) -> np.ndarray | float:
-        """Fraction of ``window`` spent in axial stick (``u' = -v0``: the bit standing still axially, turning or not)."""
+        """Fraction of ``window`` spent in axial stick (``u' = -v0``: the bit still axially, turning or not)."""
         a, b = self._window(window)
         out = np.array([_time_in(ev.axial_stick, a, b) / (b - a) for ev in self.events])
         return out if self.batched else float(out[0])
@@ -332,7 +332,7 @@ def simulate(params, *, t_end: float, controller=None, initial=None, step: float
              else _as_list(initial, B, "initial", (InitialConditions,)))
 
     H = np.empty(B)
-    for b, (p, ctrl) in enumerate(zip(plist, controllers)):
+    for b, (p, ctrl) in enumerate(zip(plist, controllers, strict=False)):
         if step is None:
             if isinstance(ctrl, OpenLoop):
                 gain = ctrl.speed_gain / p.rho
@@ -362,7 +362,7 @@ def simulate(params, *, t_end: float, controller=None, initial=None, step: float
     TO0 = np.zeros(B, dtype=np.int64)
     CTRL = np.zeros((B, CTRL_SIZE))
     PAR = np.zeros((B, K.N_PAR))
-    for b, (p, ctrl, init) in enumerate(zip(plist, controllers, inits)):
+    for b, (p, ctrl, init) in enumerate(zip(plist, controllers, inits, strict=False)):
         _history_delay(init, p)
         if isinstance(ctrl, ObserverFeedback) and init.history_t[0] > -ctrl.observer_delay:
             raise ValueError(f"the initial history covers [{init.history_t[0]:.4g}, 0], shorter than the "

@@ -40,7 +40,7 @@ def observer_error_figures(result: SimulationResult, model, *, index: int = 0) -
                                  "Fig. 12: observer errors, downhole")):
         fig = Figure(figsize=(8, 5))
         axes = fig.subplots(2, 1, sharex=True)
-        for ax, row, label in zip(axes, rows, labels):
+        for ax, row, label in zip(axes, rows, labels, strict=False):
             ax.plot(result.t, error[row], linewidth=0.6)
             ax.set_ylabel(label)
         axes[1].set_xlabel(r"time $\tau$")

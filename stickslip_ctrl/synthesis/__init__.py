@@ -308,7 +308,8 @@ def _polytopic_lmi(params, model, omega0, uncertainty, options, started) -> Stat
     worst, where, nominal = check_over(box, cert.F, points)
     if not cert.verify():
         raise LMIInfeasibleError("the polytopic certificate failed its re-verification at a vertex", [])
-    report = RobustReport(objective=worst, nominal_abscissa=nominal, check_worst_abscissa=worst, check_worst_point=where,
+    report = RobustReport(objective=worst, nominal_abscissa=nominal, check_worst_abscissa=worst,
+                          check_worst_point=where,
                           scenarios=tuple({"c": float(v.delays[0][0][1, 0]), "rho": float(1.0 / v.B[3, 0])}
                                           for v in vertices), rounds=1, converged=record["converged"],
                           message=f"(37) at the {len(vertices)} vertices of c in [{ranges['c'][0]:.5g}, "

@@ -24,7 +24,7 @@ def tradeoff_figure(front, marks: dict | None = None, *, ax=None):
     if len(unconverged):
         ax.plot(unconverged.gain_limit, unconverged.abscissa, "o", mfc="white", color="tab:blue",
                 label="(search not converged)")
-    for (label, (norm, abscissa)), marker in zip((marks or {}).items(), ("s", "^", "D", "v")):
+    for (label, (norm, abscissa)), marker in zip((marks or {}).items(), ("s", "^", "D", "v"), strict=False):
         ax.plot([norm], [abscissa], marker, ms=8, label=f"{label} (||F|| = {norm:.0f})")
     ax.set_xscale("log")
     ax.set_xlabel("gain limit ||F||_2 (scaled)")

@@ -76,7 +76,7 @@ class RazumikhinCertificate:
         return float(np.max(np.linalg.eigvalsh(0.5 * (M + M.T))))
 
     def certified_interval(self, dA0, dA1, dB) -> tuple[float, float]:
-        """The interval of ``t`` over which these ``(S, X, alpha)`` satisfy (37) for ``(A0 + t dA0, A1 + t dA1, B + t dB)``.
+        """The ``t`` interval where (37) holds, with these ``(S, X, alpha)``, at ``(A0 + t dA0, A1 + t dA1, B + t dB)``.
 
         The matrix of (37) is affine in ``t``: ``M(t) = M0 + t M1`` with ``M0 < 0``. With
         ``-M0 = L L^T``, ``M(t) < 0`` exactly when ``t lambda < 1`` for every eigenvalue ``lambda``

@@ -59,7 +59,8 @@ class Uncertainty:
         """The scenarios a design starts from: the box's corners and centre, or the explicit ones."""
         if self.box is None:
             return list(self.scenarios)
-        corners = [self._at(dict(zip(self.box, values))) for values in itertools.product(*self.box.values())]
+        corners = [self._at(dict(zip(self.box, values, strict=True)))
+                   for values in itertools.product(*self.box.values())]
         return corners + [self._at({name: 0.5 * (lo + hi) for name, (lo, hi) in self.box.items()})]
 
     def check_grid(self, points: int) -> list[DrillingParameters]:
@@ -67,7 +68,7 @@ class Uncertainty:
         if self.box is None:
             return list(self.scenarios)
         axes = [np.linspace(lo, hi, points) for lo, hi in self.box.values()]
-        return [self._at(dict(zip(self.box, values))) for values in itertools.product(*axes)]
+        return [self._at(dict(zip(self.box, values, strict=False))) for values in itertools.product(*axes)]
 
     def _at(self, values: dict) -> DrillingParameters:
         return dataclasses.replace(self.nominal, **{k: float(v) for k, v in values.items()})
@@ -265,9 +266,9 @@ def worst_case_observer(uncertainty: Uncertainty, F, starts, *, gain_limit: floa
     nominal = model_of(uncertainty.nominal)
 
     def design_round(scenarios, start):
-        evaluators = [lambda G, t, sys=model_of(p): coupled_observer_abscissa(sys, nominal, F, G, tol=t,
-                                                                              complete=False)
-                      for p in scenarios]
+        systems = [model_of(p) for p in scenarios]
+        evaluators = [lambda G, t, sys=sys: coupled_observer_abscissa(sys, nominal, F, G, tol=t, complete=False)
+                      for sys in systems]
         first = [start] if start is not None else []
         return _minimize(lambda G, t: _worst(evaluators, G, t), (nominal.dimension, nominal.C.shape[0]),
                          first + list(starts), seed=seed, tol=tol, gain_limit=gain_limit,

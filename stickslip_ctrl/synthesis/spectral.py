@@ -55,7 +55,7 @@ _PENALTY_RAISES = 3
 class NoStabilizingGainError(StickSlipError):
     """No gain found within the bound makes the abscissa negative; ``gain`` and ``abscissa`` are the best found."""
 
-    def __init__(self, message: str, *, gain: np.ndarray, abscissa: float, design: "SpectralDesign"):
+    def __init__(self, message: str, *, gain: np.ndarray, abscissa: float, design: SpectralDesign):
         super().__init__(message)
         self.gain = gain
         self.abscissa = abscissa
