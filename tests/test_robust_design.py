@@ -151,3 +151,21 @@ def test_validate_says_whether_the_start_lies_in_the_certified_domain(params, lm
     assert run.certified_level == lmi_design.domain_level
     assert run.inside_certified_domain == (expected <= lmi_design.domain_level)
     assert validate(params, None, "fig3", t_end=60.0).inside_certified_domain is None
+
+
+def test_the_domain_objective_enlarges_the_certified_domain_under_its_gain_bound(params, lmi_design):
+    from stickslip_ctrl.validation import validate
+
+    bound = 2.0 * lmi_design.certificate.objective
+    wide = design_state_feedback(params, "lmi", objective="domain", gain_bound=bound)
+    assert wide.certificate.verify() and wide.certificate.objective <= bound * (1 + 1e-6)
+    assert np.linalg.norm(wide.F, 2) <= bound * (1 + 1e-6)
+    # the domain level recomputed from S (the largest x^T S^-1 x level clear of phi' = -omega0)
+    e2 = np.array([0.0, 1.0, 0.0, 0.0])
+    assert wide.domain_level == pytest.approx(params.omega0 ** 2 / (e2 @ wide.certificate.S @ e2), rel=1e-12)
+    assert wide.domain_level > 2.0 * lmi_design.domain_level
+    # and with it the Fig. 8 start, outside the gain-optimal certificate's domain, lies inside
+    assert validate(params, wide, "fig8", t_end=60.0).inside_certified_domain
+    assert not validate(params, lmi_design, "fig8", t_end=60.0).inside_certified_domain
+    with pytest.raises(ValueError, match="objective='domain' needs gain_bound"):
+        design_state_feedback(params, "lmi", objective="domain")

@@ -187,7 +187,10 @@ def design_state_feedback(params, method: str = "lmi", *, uncertainty=None, **op
     """A state-feedback gain ``F`` (shape (1, 4)) for the torsional design model.
 
     ``method="lmi"``: Theorem 1, (37), with the smallest certified bound on ``||F||`` over a line
-    search on ``alpha`` (options ``alpha_range``, ``grid``, ``golden_iterations``).
+    search on ``alpha`` (options ``alpha_range``, ``grid``, ``golden_iterations``; ``c_margin``, default
+    :data:`DEFAULT_C_MARGIN`). ``objective="domain"`` with ``gain_bound=B`` instead maximises the
+    certified domain along ``phi'`` (the stick boundary ``phi' = -omega0``) under ``||F||_2 <= B``
+    (:func:`~stickslip_ctrl.synthesis.lmi.solve_razumikhin_lmi`).
     ``method="spectral"``: minimise ``alpha(F)`` of (46) under ``||F||_2 <= gain_limit`` (default
     :data:`DEFAULT_F_LIMIT`, the paper's gain norm) by BFGS and gradient sampling from ``n_starts``
     starts (default :data:`DEFAULT_STARTS`: the LMI gain, unless ``start_from_lmi=False``, and seeded
@@ -212,8 +215,18 @@ def design_state_feedback(params, method: str = "lmi", *, uncertainty=None, **op
     if uncertainty is not None and method == "spectral":
         return _robust_state_feedback(params, model, uncertainty, options, started)
     if method == "lmi":
-        _check_options(options, _LMI_OPTIONS | {"c_margin"}, method)
+        _check_options(options, _LMI_OPTIONS | {"c_margin", "objective", "gain_bound"}, method)
         options = dict(options)
+        objective = options.pop("objective", "gain")
+        if objective not in ("gain", "domain"):
+            raise ValueError(f"objective must be 'gain' or 'domain', got {objective!r}")
+        if objective == "domain":
+            if "gain_bound" not in options:
+                raise ValueError("objective='domain' needs gain_bound (the largest ||F||_2 allowed)")
+            options["gain_bound"] = check_real("gain_bound", options["gain_bound"], positive=True)
+            options["domain_direction"] = np.array([0.0, 1.0, 0.0, 0.0])  # phi': the stick boundary
+        elif "gain_bound" in options:
+            raise ValueError("gain_bound applies to objective='domain' only")
         margin = options.pop("c_margin", None)
         if margin is None:  # the default applies to design models of the form (34)
             margin = DEFAULT_C_MARGIN if _coefficients(model, strict=False) is not None else 0.0

@@ -126,6 +126,7 @@ def _single_delay(sys: LinearDDE) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def solve_razumikhin_lmi(sys: LinearDDE, alpha: float, *, input_scale: float = 1.0, vertices=(),
+                         domain_direction=None, gain_bound: float | None = None,
                          ) -> tuple[RazumikhinCertificate | None, str]:
     """Solve (37) with the gain bound for one ``alpha``; returns ``(certificate or None, status)``.
 
@@ -133,6 +134,12 @@ def solve_razumikhin_lmi(sys: LinearDDE, alpha: float, *, input_scale: float = 1
     the numbers of order one when the gain is large; the certificate is returned unscaled.
     ``vertices``: further single-delay ``LinearDDE`` systems at which the same ``(S, X)`` must satisfy
     (37) (a polytopic certificate, see :func:`razumikhin_state_feedback`).
+
+    With ``domain_direction`` ``d`` (and ``gain_bound``), the objective is the certified domain
+    instead of the gain: minimise ``d^T S d`` subject to ``||F||_2 <= gain_bound``. The certified
+    set ``x^T S^-1 x <= b^2 / (d^T S d)`` (the largest sublevel set clear of ``d^T x = -b``) does not
+    change when ``S`` is scaled, and with ``S >= I`` its inscribed ball has radius at least
+    ``b / sqrt(d^T S d)``: the objective maximises that bound.
     """
     import cvxpy as cp
 
@@ -150,7 +157,12 @@ def solve_razumikhin_lmi(sys: LinearDDE, alpha: float, *, input_scale: float = 1
         top_left = Ai0 @ S + S @ Ai0.T + Bs @ X + X.T @ Bs.T + alpha * S
         M = cp.bmat([[top_left, Ai1 @ S], [S @ Ai1.T, -alpha * S]])
         constraints.append(0.5 * (M + M.T) << -_MARGIN * scale * np.eye(2 * d))
-    problem = cp.Problem(cp.Minimize(mu), constraints)
+    if domain_direction is None:
+        problem = cp.Problem(cp.Minimize(mu), constraints)
+    else:
+        direction = np.asarray(domain_direction, float)
+        constraints.append(mu <= (float(gain_bound) / input_scale) ** 2)
+        problem = cp.Problem(cp.Minimize(direction @ S @ direction), constraints)
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
@@ -176,6 +188,7 @@ def solve_razumikhin_lmi(sys: LinearDDE, alpha: float, *, input_scale: float = 1
 
 def razumikhin_state_feedback(sys: LinearDDE, *, alpha_range=(1e-3, 20.0), grid: int = 12,
                               golden_iterations: int = 14, alpha_tol: float = 1e-2, vertices=(),
+                              domain_direction=None, gain_bound: float | None = None,
                               ) -> tuple[RazumikhinCertificate, dict]:
     """Line search over ``alpha`` for the smallest gain bound; returns the best certificate and a record.
 
@@ -185,6 +198,10 @@ def razumikhin_state_feedback(sys: LinearDDE, *, alpha_range=(1e-3, 20.0), grid:
     ``(A0, A1, B)`` gives (37) at every point of it: one ``F`` certified for the whole set. The
     certificate holds for any bounded delay (Lemma 1), so the vertices' delays do not matter.
 
+    ``domain_direction`` and ``gain_bound``: line-search the domain objective of
+    :func:`solve_razumikhin_lmi` instead (the smallest ``d^T S d``, the largest certified domain
+    along ``d``, with ``||F||_2 <= gain_bound``).
+
     The objective of a certificate is its bound on ``||F||_2``. A first pass with ``k = 1``, then
     ``k = 10, 100, ...`` until some ``alpha`` is feasible, sets the input scaling to the bound it
     finds; the line search then runs with that scaling. The record holds every
@@ -192,6 +209,10 @@ def razumikhin_state_feedback(sys: LinearDDE, *, alpha_range=(1e-3, 20.0), grid:
     ``alpha`` and ``converged``: the bracket closed to ``alpha_tol`` (relative) around a minimum
     that lies inside the grid (a minimum at the grid's edge may lie outside ``alpha_range``).
     """
+    if (domain_direction is None) != (gain_bound is None):
+        raise ValueError("the domain objective needs both domain_direction and gain_bound")
+    if gain_bound is not None and not (math.isfinite(gain_bound) and gain_bound > 0):
+        raise ValueError(f"gain_bound must be finite and > 0, got {gain_bound!r}")
     lo, hi = (float(a) for a in alpha_range)
     if not (0 < lo < hi and math.isfinite(hi)):
         raise ValueError(f"alpha_range must be 0 < low < high < inf, got {alpha_range!r}")
@@ -202,10 +223,20 @@ def razumikhin_state_feedback(sys: LinearDDE, *, alpha_range=(1e-3, 20.0), grid:
 
     def evaluate(log_alpha: float) -> float:
         alpha = math.exp(log_alpha)
-        cert, status = solve_razumikhin_lmi(sys, alpha, input_scale=scale["k"], vertices=vertices)
+        cert, status = solve_razumikhin_lmi(sys, alpha, input_scale=scale["k"], vertices=vertices,
+                                            domain_direction=domain_direction, gain_bound=gain_bound)
         cache[log_alpha] = cert
-        tried.append((alpha, scale["k"], status, cert.objective if cert else math.inf))
-        return cert.objective if cert else math.inf
+        value = score(cert)
+        tried.append((alpha, scale["k"], status, value))
+        return value
+
+    def score(cert):  # what the line search minimises
+        if cert is None:
+            return math.inf
+        if domain_direction is None:
+            return cert.objective
+        d = np.asarray(domain_direction, float)
+        return float(d @ cert.S @ d)
 
     logs = np.linspace(math.log(lo), math.log(hi), int(grid))
     values = [math.inf]
@@ -220,7 +251,7 @@ def razumikhin_state_feedback(sys: LinearDDE, *, alpha_range=(1e-3, 20.0), grid:
             f"input scalings 1 to 1e5): statuses {sorted({s for _, _, s, _ in tried})}",
             [(a, s) for a, _, s, _ in tried])
     # rescale to the gain found and search again, with numbers of order one
-    scale["k"] = float(np.min(values))
+    scale["k"] = float(min(c.objective for c in cache.values() if c is not None))
     cache.clear()
     values = [evaluate(v) for v in logs]
     if not np.any(np.isfinite(values)):
@@ -242,7 +273,7 @@ def razumikhin_state_feedback(sys: LinearDDE, *, alpha_range=(1e-3, 20.0), grid:
             a, c, fc = c, d, fd
             d = a + ratio * (b - a)
             fd = evaluate(d)
-    best_log = min((v for v in cache if cache[v] is not None), key=lambda v: cache[v].objective)
+    best_log = min((v for v in cache if cache[v] is not None), key=lambda v: score(cache[v]))
     interior = 0 < k < len(logs) - 1
     closed = (b - a) <= math.log1p(float(alpha_tol))
     if closed and interior:
