@@ -7,6 +7,7 @@ averaging analysis) or a 4-state :class:`~stickslip_ctrl.dde.LinearDDE` design m
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass, field
@@ -349,6 +350,8 @@ def _robust_state_feedback(params, model, uncertainty, options, started) -> Stat
             f"no state feedback with ||F|| <= {result.gain_limit:g} found that stabilises every scenario: the best has "
             f"a worst abscissa {report.check_worst_abscissa:.4g} at {report.check_worst_point}",
             gain=result.gain, abscissa=report.check_worst_abscissa, design=result)
+    ratio = _time_scale_ratio(params)
+    report = dataclasses.replace(report, time_scale_ratio=ratio(report.nominal_abscissa) if ratio else None)
     closed = model.with_state_feedback(result.gain)
     return StateFeedbackDesign(F=result.gain, method="spectral", spectral_abscissa=report.nominal_abscissa,
                                seconds=time.perf_counter() - started, optimizer=result, converged=report.converged,

@@ -141,6 +141,9 @@ class RobustReport:
         was stationary; ``message`` says otherwise why not.
     check_points : int
         Points per uncertain field of the check grid.
+    time_scale_ratio : float or None
+        For state feedback on a parameter set: the nominal axial limit-cycle frequency over the
+        nominal decay rate ``-alpha`` (Remark 2 asks it to stay large).
     """
 
     objective: float
@@ -153,6 +156,7 @@ class RobustReport:
     message: str
     check_points: int
     optimizer: SpectralDesign | None = field(default=None, repr=False)
+    time_scale_ratio: float | None = None
 
 
 @dataclass(frozen=True)
