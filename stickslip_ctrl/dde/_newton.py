@@ -260,7 +260,7 @@ def det_and_log_derivative(s, A0, mats, taus, Delta, dDelta):
 def phase_change(path, initial, A0, mats, taus, max_phase_step, agreement, min_step, max_points):
     """Change of arg det Delta along the polygon ``path``, sampled adaptively.
 
-    Each edge starts with ``initial`` equal steps; a step is halved until its phase increment is at
+    Edge ``k`` starts with ``initial[k]`` equal steps; a step is halved until its phase increment is at
     most ``max_phase_step`` and agrees to ``agreement`` with the trapezoidal prediction from the
     log-derivative at its ends. Returns (change, evaluations, ok); ``ok`` is False when a step
     would fall below ``min_step`` (a root on or near the path), a point is singular, or more than
@@ -277,8 +277,9 @@ def phase_change(path, initial, A0, mats, taus, max_phase_step, agreement, min_s
     fa, ga = det_and_log_derivative(a, A0, mats, taus, Delta, dDelta)
     evaluations += 1
     for edge in range(path.size - 1):
-        for step in range(initial):
-            b = path[edge] + (path[edge + 1] - path[edge]) * ((step + 1.0) / initial)
+        steps = initial[edge]
+        for step in range(steps):
+            b = path[edge] + (path[edge + 1] - path[edge]) * ((step + 1.0) / steps)
             fb, gb = det_and_log_derivative(b, A0, mats, taus, Delta, dDelta)
             evaluations += 1
             top = 0

@@ -91,10 +91,17 @@ def _phase_change(prep, path: np.ndarray, initial: int) -> tuple[float, int] | N
     return (change, evaluations) if ok else None
 
 
-def _initial_points(prep, bound: float) -> int:
-    """Samples per edge to start from: a few per radian of the delayed terms' rotation along the edge."""
+def _initial_points(prep, bound: float) -> np.ndarray:
+    """Samples to start from on the right, top and left edges.
+
+    On the left edge ``exp(-s tau_k)`` turns once per ``2 pi / tau_k`` of ``Im s``, and det Delta
+    with it up to the rank of the delayed terms: a few samples per radian of that rotation. On the
+    right edge the delayed terms are tiny and on the top edge their phase is constant, so a coarse
+    start suffices there (the adaptive halving does the rest).
+    """
     rotation = bound * float(np.sum(prep.taus)) * max(1, prep.V.shape[1])
-    return int(min(20_000, 16 + math.ceil(rotation / _MAX_PHASE_STEP)))
+    left = int(min(20_000, 16 + math.ceil(rotation / _MAX_PHASE_STEP)))
+    return np.array([32, 32, left], dtype=np.int64)
 
 
 def count_roots_right_of(prep, real_min: float) -> RootCount:
