@@ -312,3 +312,41 @@ def test_max_nodes_below_the_initial_degree_is_an_error(design_model):
         characteristic_roots(design_model, max_nodes=8)
     with pytest.raises(ValueError, match="max_nodes must be an integer >= 20"):
         characteristic_roots(design_model, max_nodes=15, initial_nodes=20)
+
+
+@pytest.mark.parametrize("eps", [1e-10, -1e-10])
+def test_a_near_double_pair_at_the_branch_point_is_two_simple_roots(eps):
+    # b = -(1/e - eps): two real roots (eps > 0) or a complex pair (eps < 0) about sqrt(2 e |eps|)
+    # = 2.3e-5 from the double root -1. Collocation eigenvalues of the pair can refine onto one point
+    # (one member, or the real centre of the complex pair); the result must still be the pair.
+    from reference_roots import refine_root
+
+    sys = LinearDDE([[0.0]], [([[-(math.exp(-1.0) - eps)]], 1.0)])
+    result = characteristic_roots(sys, count=2)
+    assert list(result.multiplicities) == [1, 1]
+    assert result.count_certificate.count == 2
+    for s in result.roots:
+        assert abs(refine_root(sys, s) - s) <= 1e-9
+    assert abs(result.roots[0] - result.roots[1]) == pytest.approx(2 * math.sqrt(2 * math.e * abs(eps)), rel=1e-3)
+
+
+def test_a_close_real_pair_found_by_stalled_newton_is_resolved_from_its_moments():
+    # An observer error system met by the trade-off front (||G|| about 49): two real roots 1e-4
+    # apart near -0.6037. Newton from both collocation eigenvalues stalls at the pair's centre, where
+    # det Delta is tiny but not zero; the cluster's contour moments must give the two real roots
+    # (an earlier version paired them as conjugates and returned the centre twice).
+    from reference_roots import refine_root
+
+    A0 = [[0.0, 1.0, -2.027175954738475, -1.5334246119677217],
+          [1.6236143706449737, 0.0, 7.37888660077822, -4.00100913511938],
+          [0.0, 0.0, 1.4855086021144583, 3.4591038196566632],
+          [0.1, 0.0, -2.9458980118605744, -4.526326593710621]]
+    A1 = np.zeros((4, 4))
+    A1[1, 0] = -2.6236143706449737
+    sys = LinearDDE(A0, [(A1, 0.2617993877991494)])
+    result = characteristic_roots(sys, count=4)
+    real = np.sort(result.roots[result.roots.imag == 0].real)
+    assert real.size == 2 and real[1] - real[0] > 5e-5
+    for s in real:
+        assert abs(refine_root(sys, s) - s) <= 1e-9
+    assert characteristic_roots(sys, count=1).count_certificate.count == 1

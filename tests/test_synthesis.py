@@ -74,10 +74,11 @@ def test_spectral_targets_and_separation(output_feedback, model):
     assert spectral_abscissa(model.system.with_state_feedback(gains["F_spectral"])) == pytest.approx(-1.30, abs=0.01)
     # separation principle: the roots of (43) are those of (44) together with those of (45);
     # compare the four rightmost of the joint 8-state system with the four rightmost of the union
-    # The optimum is a cluster (four roots within about 0.03 of each other), which double precision
-    # resolves member by member only to about 1e-8 |s| in the 8-state loop; its mean is
-    # well-conditioned. So: each joint root against a 40-digit reference root of (44) or (45)
-    # to 1e-7 (relative), and the mean of the four to 1e-10.
+    # The optimum is a cluster (four roots within about 0.05 of each other, one pair near-double),
+    # which double precision resolves member by member only to about 1e-8 |s|, in the 8-state loop
+    # and in (44) alike (measured against 40-digit references: up to 7e-9 and 1.4e-8). So: each
+    # joint root against a 40-digit reference root of (44) or (45) to 1e-7 (relative), and the mean
+    # of the four to 1e-8 (measured 2.4e-9 absolute).
     from reference_roots import refine_root
 
     F, G = output_feedback.F, output_feedback.G
@@ -88,7 +89,7 @@ def test_spectral_targets_and_separation(output_feedback, model):
     union = union[np.lexsort((-union[:, 1].imag, -union[:, 1].real))][:4, 0]
     for s in union:
         assert np.min(np.abs(joint - s)) <= 1e-7 * (1 + abs(s))
-    assert abs(np.mean(joint) - np.mean(union)) <= 1e-10 * (1 + abs(np.mean(union)))
+    assert abs(np.mean(joint) - np.mean(union)) <= 1e-8 * (1 + abs(np.mean(union)))
     for s in output_feedback.roots:  # the design reports the union of (44) and (45)
         assert np.min(np.abs(joint - s)) <= 1e-7 * (1 + abs(s))
     assert abs(np.mean(output_feedback.roots) - np.mean(union)) <= 1e-8

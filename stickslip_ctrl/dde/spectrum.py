@@ -342,11 +342,87 @@ def _moment_roots(prep: _Prepared, center: complex, radius: float, expected: int
 
 
 def _conjugate_symmetric(roots: np.ndarray) -> np.ndarray:
-    """``roots`` made closed under conjugation: nearly real ones real, the others as exact pairs."""
-    roots = roots[np.argsort(roots.imag)]
-    symmetric = 0.5 * (roots + roots[::-1].conj())
-    tiny = 1e-14 * (1.0 + np.abs(symmetric))
-    return np.where(np.abs(symmetric.imag) <= tiny, symmetric.real + 0j, symmetric)
+    """``roots`` made closed under conjugation: nearly real ones real, the others as exact pairs.
+
+    The moment polynomial's roots come in conjugate pairs up to rounding, and an odd number of them
+    is real; the real ones are paired with themselves, the others upper with lower by real part.
+    """
+    n = roots.size
+    order = np.argsort(np.abs(roots.imag))
+    real = order[: n % 2] if n % 2 else order[:0]
+    rest = order[n % 2:]
+    # among the rest, a pair whose imaginary parts are both rounding-small is a real pair
+    tiny = 1e-10 * (1.0 + np.abs(roots[rest]))
+    real = np.concatenate([real, rest[np.abs(roots[rest].imag) <= tiny]])
+    complex_ = rest[np.abs(roots[rest].imag) > tiny]
+    upper = complex_[roots[complex_].imag > 0]
+    lower = complex_[roots[complex_].imag < 0]
+    if upper.size != lower.size:  # not conjugate-symmetric even roughly: leave it
+        return roots
+    upper = upper[np.argsort(roots[upper].real)]
+    lower = lower[np.argsort(roots[lower].real)]
+    pairs = 0.5 * (roots[upper] + roots[lower].conj())
+    return np.concatenate([roots[real].real + 0j, pairs, pairs.conj()])
+
+
+def _checked_multiples(prep: _Prepared, result: CharacteristicRoots) -> CharacteristicRoots:
+    """Merged roots (multiplicity > 1) checked by the argument principle on circles around them.
+
+    Several collocation eigenvalues can refine onto one point of a near-multiple root: onto one
+    member (whose partner is then counted twice), or, from real starts, onto the real centre of a
+    close complex pair (where ``det Delta`` is tiny but not zero). The number of roots inside a
+    circle of radius ten times the merge tolerance (at most half the distance to the nearest other
+    root) is the true multiplicity; if it is zero, the point is no root, and the circle is widened
+    (tenfold, up to a hundred times the cluster radius) until
+    it holds the merged number of roots, which its contour moments then resolve.
+    """
+    roots, mult = list(result.roots), list(result.multiplicities)
+    changed = False
+    for i in np.flatnonzero(result.multiplicities > 1):
+        others = np.abs(np.delete(result.roots, i) - result.roots[i])
+        limit = _CLUSTER_RADIUS * (1.0 + abs(result.roots[i]))
+        start = 10.0 * _MERGE_TOL * (1.0 + abs(result.roots[i]))  # ten times the merge tolerance
+        radius = min(start, 0.5 * float(others.min())) if others.size else start
+        counted = _count_inside(prep, result.roots[i], radius)
+        if counted is not None and 1 <= counted < mult[i]:
+            mult[i], changed = counted, True
+        elif counted == 0:
+            while counted == 0 and radius < limit * 100.0:
+                radius *= 10.0
+                counted = _count_inside(prep, result.roots[i], radius)
+            split = _moment_roots(prep, complex(result.roots[i]), radius, mult[i]) if counted == mult[i] else None
+            if split is not None:
+                roots[i], mult[i], changed = list(split), [1] * len(split), True
+    if not changed:
+        return result
+    return _replace_roots(prep, result, roots, mult)
+
+
+def _count_inside(prep: _Prepared, center: complex, radius: float) -> int | None:
+    """Roots inside ``|s - center| = radius`` (argument principle, trapezoidal rule), or None if unclear."""
+    w = np.exp(2j * np.pi * (np.arange(_CLUSTER_POINTS) + 0.5) / _CLUSTER_POINTS)
+    with np.errstate(all="ignore"):
+        inside = complex(np.sum(prep.log_derivative(center + radius * w) * radius * w) / _CLUSTER_POINTS)
+    counted = round(inside.real) if np.isfinite(inside) else None
+    return counted if counted is not None and abs(inside - counted) <= 10 * _COUNT_SLACK else None
+
+
+def _replace_roots(prep: _Prepared, result: CharacteristicRoots, roots: list, mult: list) -> CharacteristicRoots:
+    """``result`` with entries replaced (an entry may have become a list of roots), re-sorted."""
+    s, m, error = [], [], []
+    for entry, k, e in zip(roots, mult, result.collocation_errors, strict=True):
+        entries = entry if isinstance(entry, list) else [entry]
+        counts = k if isinstance(k, list) else [k]
+        s += entries
+        m += counts
+        error += [e] * len(entries)
+    s = np.array(s, dtype=complex)
+    order = np.lexsort((-s.imag, -s.real))
+    residuals, v, w = prep.vectors(s[order])
+    resolved = np.ones(s.size, bool)
+    return dataclasses.replace(result, roots=s[order], residuals=residuals, multiplicities=np.array(m)[order],
+                               right_vectors=v, left_vectors=w, collocation_errors=np.array(error)[order],
+                               resolved=resolved)
 
 
 def _refine_clusters(prep: _Prepared, eigs: np.ndarray, s: np.ndarray, status: np.ndarray,
@@ -448,9 +524,10 @@ def _confirmed(prep: _Prepared, eigs: np.ndarray, tol: float, N: int,
             mult.append(1)
             error.append(moved[i])
     idx = np.array(keep, dtype=int)
-    return CharacteristicRoots(roots=s[idx], residuals=res[idx], multiplicities=np.array(mult, dtype=int),
-                               nodes=N, discarded=discarded, right_vectors=v[idx], left_vectors=w[idx],
-                               collocation_errors=np.array(error, dtype=float), resolved=resolved[idx])
+    merged = CharacteristicRoots(roots=s[idx], residuals=res[idx], multiplicities=np.array(mult, dtype=int),
+                                 nodes=N, discarded=discarded, right_vectors=v[idx], left_vectors=w[idx],
+                                 collocation_errors=np.array(error, dtype=float), resolved=resolved[idx])
+    return _checked_multiples(prep, merged)
 
 
 def _restrict(result: CharacteristicRoots, real_min: float | None, count: int | None) -> CharacteristicRoots:
