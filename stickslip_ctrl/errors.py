@@ -1,15 +1,37 @@
-"""Exceptions that carry the partial information a user needs."""
+"""The package's exceptions: one base, each also the built-in a caller would catch.
+
+* :class:`StickSlipError` (an ``Exception``) is the base of every error the package raises on
+  purpose, so ``except StickSlipError`` catches them all;
+* :class:`ArgumentError` (also a ``ValueError``): an argument with a bad value, named with its
+  accepted range; :class:`ArgumentTypeError` (also a ``TypeError``): an argument of the wrong type;
+* :class:`NumericalError` (also a ``RuntimeError``): a computation that failed or could not be
+  trusted (an unconverged spectrum, an infeasible LMI, no stabilising gain, bit bounce); each
+  carries the partial information a user needs.
+"""
 
 from __future__ import annotations
 
-__all__ = ["StickSlipError", "BitBounceError", "ConvergenceError", "NoAxialLimitCycleError"]
+__all__ = ["StickSlipError", "ArgumentError", "ArgumentTypeError", "NumericalError", "BitBounceError",
+           "ConvergenceError", "NoAxialLimitCycleError"]
 
 
-class StickSlipError(RuntimeError):
-    """Base class of the package's numerical failures."""
+class StickSlipError(Exception):
+    """Base class of every error the package raises."""
 
 
-class BitBounceError(StickSlipError):
+class ArgumentError(StickSlipError, ValueError):
+    """An argument has a value outside its accepted range (the message names it and the range)."""
+
+
+class ArgumentTypeError(StickSlipError, TypeError):
+    """An argument has the wrong type (the message names it and the type expected)."""
+
+
+class NumericalError(StickSlipError, RuntimeError):
+    """A numerical computation failed or could not be trusted; subclasses carry what it had."""
+
+
+class BitBounceError(NumericalError):
     """The depth of cut became negative: the bit left the rock, outside the model's validity.
 
     ``time`` is when it happened and ``state`` what the state was.
@@ -21,7 +43,7 @@ class BitBounceError(StickSlipError):
         self.state = state
 
 
-class ConvergenceError(StickSlipError):
+class ConvergenceError(NumericalError):
     """An iteration (limit-cycle search, root finder, optimiser) did not converge; ``partial`` holds what it had."""
 
     def __init__(self, message: str, *, partial=None):

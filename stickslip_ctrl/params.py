@@ -20,6 +20,7 @@ import math
 from dataclasses import dataclass
 
 from ._validation import check_count, check_real
+from .errors import ArgumentError, ArgumentTypeError
 
 __all__ = ["DrillingParameters", "PhysicalDrillingSystem", "besselink2016"]
 
@@ -48,7 +49,7 @@ class _Validated:
         names = {f.name for f in dataclasses.fields(self)}
         unknown = sorted(set(changes) - names)
         if unknown:
-            raise TypeError(
+            raise ArgumentTypeError(
                 f"{type(self).__name__}.replace() got unknown field(s) {unknown}; "
                 f"valid fields are {sorted(names)}")
         return dataclasses.replace(self, **changes)
@@ -167,7 +168,7 @@ class PhysicalDrillingSystem(_Validated):
     def __post_init__(self) -> None:
         super().__post_init__()
         if not self.nominal_depth_of_cut > 0.0:
-            raise ValueError(
+            raise ArgumentError(
                 "PhysicalDrillingSystem: the nominal depth of cut d0 = 2 pi V0/(n Omega0) of (8) "
                 f"must be > 0, got d0 = {self.nominal_depth_of_cut!r} "
                 f"(V0 = {self.V0!r}, Omega0 = {self.Omega0!r}; both must be > 0)")

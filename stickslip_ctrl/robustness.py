@@ -38,6 +38,7 @@ from pathlib import Path
 import numpy as np
 
 from ._validation import check_count, check_real
+from .errors import ArgumentError, ArgumentTypeError
 from .params import DrillingParameters, besselink2016
 
 __all__ = ["SweepSpec", "SweepPlan", "SweepResult", "sweep", "plan_sweep", "parse_grid", "parse_bounds",
@@ -56,7 +57,7 @@ _VARIABLE = tuple(f for f in _FIELDS if f != "n")
 def parse_grid(text: str) -> tuple[str, np.ndarray]:
     """``"omega0=3:9:13"`` -> ``("omega0", linspace(3, 9, 13))`` (``field=value`` for a single value)."""
     if "=" not in text:
-        raise ValueError(f"a grid is field=start:stop:count, got {text!r}")
+        raise ArgumentError(f"a grid is field=start:stop:count, got {text!r}")
     name, spec = text.split("=", 1)
     parts = spec.split(":")
     try:
@@ -67,7 +68,7 @@ def parse_grid(text: str) -> tuple[str, np.ndarray]:
         else:
             raise ValueError
     except ValueError as exc:
-        raise ValueError(f"a grid is field=start:stop:count (or field=value), got {text!r}") from exc
+        raise ArgumentError(f"a grid is field=start:stop:count (or field=value), got {text!r}") from exc
     return name.strip(), values
 
 
@@ -80,9 +81,9 @@ def parse_bounds(text: str) -> tuple[str, tuple[float, float]]:
             raise ValueError
         low, high = float(parts[0]), float(parts[1])
     except ValueError as exc:
-        raise ValueError(f"bounds are field=low:high, got {text!r}") from exc
+        raise ArgumentError(f"bounds are field=low:high, got {text!r}") from exc
     if not (math.isfinite(low) and math.isfinite(high) and low <= high):
-        raise ValueError(f"bounds need finite low <= high, got {text!r}")
+        raise ArgumentError(f"bounds need finite low <= high, got {text!r}")
     return name.strip(), (low, high)
 
 
@@ -101,37 +102,37 @@ class SweepSpec:
     @classmethod
     def build(cls, grid=None, samples=None, bounds=None, seed=0) -> SweepSpec:
         if (grid is None) == (samples is None):
-            raise ValueError("give either grid (a dict field -> values) or samples with bounds, not both/neither")
+            raise ArgumentError("give either grid (a dict field -> values) or samples with bounds, not both/neither")
         if grid is not None:
             if not isinstance(grid, dict) or not grid:
-                raise ValueError("grid must be a non-empty dict field -> sequence of values")
+                raise ArgumentError("grid must be a non-empty dict field -> sequence of values")
             names, axes = [], []
             for name, values in grid.items():
                 _check_field(name)
                 arr = np.atleast_1d(np.asarray(values, dtype=float))
                 if arr.ndim != 1 or arr.size == 0:
-                    raise ValueError(f"grid[{name!r}] is an empty range")
+                    raise ArgumentError(f"grid[{name!r}] is an empty range")
                 if not np.all(np.isfinite(arr)):
-                    raise ValueError(f"grid[{name!r}] contains non-finite values")
+                    raise ArgumentError(f"grid[{name!r}] contains non-finite values")
                 names.append(name)
                 axes.append(arr)
             mesh = np.meshgrid(*axes, indexing="ij")
             return cls(tuple(names), np.stack([m.ravel() for m in mesh], axis=1))
         if isinstance(samples, bool) or int(samples) != samples or samples < 1:
-            raise ValueError(f"samples must be a positive integer, got {samples!r}")
+            raise ArgumentError(f"samples must be a positive integer, got {samples!r}")
         if not isinstance(bounds, dict) or not bounds:
-            raise ValueError("random samples need bounds: a dict field -> (low, high)")
+            raise ArgumentError("random samples need bounds: a dict field -> (low, high)")
         names, lows, highs = [], [], []
         for name, pair in bounds.items():
             _check_field(name)
             try:
                 lo, hi = (float(v) for v in pair)
             except (TypeError, ValueError) as exc:
-                raise ValueError(f"bounds[{name!r}] must be a pair (low, high), got {pair!r}") from exc
+                raise ArgumentError(f"bounds[{name!r}] must be a pair (low, high), got {pair!r}") from exc
             if not (math.isfinite(lo) and math.isfinite(hi)):
-                raise ValueError(f"bounds[{name!r}] must be finite, got {pair!r}")
+                raise ArgumentError(f"bounds[{name!r}] must be finite, got {pair!r}")
             if not lo < hi:
-                raise ValueError(f"bounds[{name!r}] is an empty range: low {lo} must be below high {hi}")
+                raise ArgumentError(f"bounds[{name!r}] is an empty range: low {lo} must be below high {hi}")
             names.append(name)
             lows.append(lo)
             highs.append(hi)
@@ -145,7 +146,7 @@ class SweepSpec:
 
 def _check_field(name):
     if name not in _VARIABLE:
-        raise ValueError(f"unknown or fixed parameter field {name!r}; sweepable fields are {list(_VARIABLE)}")
+        raise ArgumentError(f"unknown or fixed parameter field {name!r}; sweepable fields are {list(_VARIABLE)}")
 
 
 @dataclass(frozen=True)
@@ -206,7 +207,7 @@ def _design_entries(designs: dict):
         elif isinstance(design, StateFeedbackDesign):
             entries[name] = ("state", np.asarray(design.F), None)
         else:
-            raise TypeError(f"design {name!r} must be None (open loop), a StateFeedbackDesign or an "
+            raise ArgumentTypeError(f"design {name!r} must be None (open loop), a StateFeedbackDesign or an "
                             f"OutputFeedbackDesign, got {type(design).__name__}")
     return entries
 
@@ -343,7 +344,7 @@ def _plan(params, grid, samples, bounds, seed, t_end, out, chunk_size) -> SweepP
     chunk_size = check_count("chunk_size", chunk_size)
     nominal = params if params is not None else besselink2016()
     if not isinstance(nominal, DrillingParameters):
-        raise TypeError(f"params must be DrillingParameters, got {type(nominal).__name__}")
+        raise ArgumentTypeError(f"params must be DrillingParameters, got {type(nominal).__name__}")
     spec = SweepSpec.build(grid=grid, samples=samples, bounds=bounds, seed=seed)
     for p in spec.parameters(nominal):  # validates every sample before any work starts
         _ = p.tau_n0
@@ -352,10 +353,10 @@ def _plan(params, grid, samples, bounds, seed, t_end, out, chunk_size) -> SweepP
                      out=Path(out) if out is not None else None)
     if plan.out is not None:
         if plan.out.exists() and not plan.out.is_dir():
-            raise ValueError(f"out = {str(plan.out)!r} is a file, not a folder")
+            raise ArgumentError(f"out = {str(plan.out)!r} is a file, not a folder")
         manifest = plan.out / "sweep.json"
         if manifest.exists() and _read_manifest(manifest).get("samples") != _sample_fingerprint(plan):
-            raise ValueError(f"{plan.out} holds a different sweep (other samples, horizon, parameters or "
+            raise ArgumentError(f"{plan.out} holds a different sweep (other samples, horizon, parameters or "
                              "package version); use another folder to start a new one")
     return plan
 
@@ -364,7 +365,8 @@ def _read_manifest(path: Path) -> dict:
     try:
         return json.loads(path.read_text())
     except (OSError, ValueError) as exc:
-        raise ValueError(f"{path} cannot be read as a sweep manifest ({exc}); remove it or use another folder") from exc
+        raise ArgumentError(f"{path} cannot be read as a sweep manifest ({exc}); remove it or use another "
+                            "folder") from exc
 
 
 def sweep(designs: dict, *, params: DrillingParameters | None = None, grid=None, samples=None, bounds=None,
@@ -390,9 +392,9 @@ def sweep(designs: dict, *, params: DrillingParameters | None = None, grid=None,
     import pandas as pd
 
     if not isinstance(designs, dict) or not designs:
-        raise ValueError("designs must be a non-empty dict name -> design (None for the open loop)")
+        raise ArgumentError("designs must be a non-empty dict name -> design (None for the open loop)")
     if backend not in ("embedded", "dask"):
-        raise ValueError(f"backend must be 'embedded' or 'dask', got {backend!r}")
+        raise ArgumentError(f"backend must be 'embedded' or 'dask', got {backend!r}")
     workers = check_count("workers", workers) if workers is not None else (os.cpu_count() or 1)
     entries = _design_entries(designs)
     plan = _plan(params, grid, samples, bounds, seed, t_end, out, chunk_size)
@@ -444,7 +446,7 @@ def _common_window(plan: SweepPlan, entries: dict) -> tuple[float, float]:
     try:
         return plan.window(transients[slowest]).bounds
     except ValueError as exc:
-        raise ValueError(f"design {slowest!r}: {exc}") from None
+        raise ArgumentError(f"design {slowest!r}: {exc}") from None
 
 
 def _execute(todo, store, bar, backend, address, workers):
@@ -597,7 +599,7 @@ def _write_manifest(plan: SweepPlan, entries: dict, chunks: int) -> None:
     if manifest.exists():
         held = _read_manifest(manifest)
         if held.get("samples") != _sample_fingerprint(plan) or held.get("designs") != designs:
-            raise ValueError(f"{plan.out} holds a different sweep (other samples, horizon, designs or package "
+            raise ArgumentError(f"{plan.out} holds a different sweep (other samples, horizon, designs or package "
                              "version); use another folder to start a new one")
         return
     manifest.write_text(json.dumps({"samples": _sample_fingerprint(plan), "designs": designs,

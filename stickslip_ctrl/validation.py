@@ -27,6 +27,7 @@ import numpy as np
 
 from .analysis import axial_limit_cycle, torsional_design_model
 from .dde import spectral_abscissa
+from .errors import ArgumentError, ArgumentTypeError
 from .params import DrillingParameters
 from .simulate import (
     RIG_SPEED_GAIN,
@@ -134,11 +135,11 @@ def validate(params: DrillingParameters, design=None, scenario: str = "fig8", *,
     (:mod:`stickslip_ctrl.verdict`); the message names the minimum ``t_end``.
     """
     if baseline not in BASELINES:
-        raise ValueError(f"baseline must be one of {BASELINES}, got {baseline!r}")
+        raise ArgumentError(f"baseline must be one of {BASELINES}, got {baseline!r}")
     if scenario not in SCENARIOS:
-        raise ValueError(f"scenario must be one of {sorted(SCENARIOS)}, got {scenario!r}")
+        raise ArgumentError(f"scenario must be one of {sorted(SCENARIOS)}, got {scenario!r}")
     if baseline == "nominal_torque" and scenario != "fig3":
-        raise ValueError(f"baseline 'nominal_torque' applies to scenario 'fig3' only, got scenario {scenario!r}")
+        raise ArgumentError(f"baseline 'nominal_torque' applies to scenario 'fig3' only, got scenario {scenario!r}")
     k = 0.0 if baseline != "speed_loop" else speed_gain
     kind, default_on = SCENARIOS[scenario]
     on = default_on if switch_on is None else float(switch_on)
@@ -149,19 +150,19 @@ def validate(params: DrillingParameters, design=None, scenario: str = "fig8", *,
         alpha = loop_abscissa(model, "open", speed_gain=k)
     elif kind == "state":
         if not isinstance(design, (StateFeedbackDesign, OutputFeedbackDesign)):
-            raise TypeError(f"scenario {scenario!r} needs a StateFeedbackDesign (or an OutputFeedbackDesign's F), "
-                            f"got {type(design).__name__}")
+            raise ArgumentTypeError(f"scenario {scenario!r} needs a StateFeedbackDesign (or an OutputFeedbackDesign's "
+                                    f"F), got {type(design).__name__}")
         F = design.F
         controller = state_feedback(model, F, switch_on=on, baseline_speed_gain=k)
         alpha = loop_abscissa(model, "state", F=F)
     else:
         if not isinstance(design, OutputFeedbackDesign):
-            raise TypeError(f"scenario {scenario!r} needs an OutputFeedbackDesign, got {type(design).__name__}")
+            raise ArgumentTypeError(f"scenario {scenario!r} needs an OutputFeedbackDesign, got {type(design).__name__}")
         F = design.F
         controller = observer_feedback(model, design.F, design.G, switch_on=on, baseline_speed_gain=k)
         alpha = loop_abscissa(model, "output", F=design.F, G=design.G)
     if not (math.isfinite(t_end) and t_end > max(on, 0.0)):
-        raise ValueError(f"t_end must be finite and after the switch-on time {on}, got {t_end!r}")
+        raise ArgumentError(f"t_end must be finite and after the switch-on time {on}, got {t_end!r}")
     window = verdict_window(t_end, period=torsional_period(model, speed_gain),
                             transient=transient_end(alpha, on if kind != "open" else 0.0)).bounds
     run = simulate(params, t_end=t_end, controller=controller, initial=fig3_initial_conditions(params, model),

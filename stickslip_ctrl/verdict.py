@@ -33,6 +33,7 @@ from ._validation import check_real
 from .analysis.torsional import TorsionalDesignModel
 from .dde import LinearDDE, characteristic_roots, spectral_abscissa
 from .dde.system import observer_based_loop
+from .errors import ArgumentError
 from .simulate.controllers import RIG_SPEED_GAIN
 
 __all__ = ["LOOP_KINDS", "VerdictWindow", "loop_system", "loop_abscissa", "torsional_period", "transient_end",
@@ -62,12 +63,12 @@ def loop_system(model: TorsionalDesignModel, kind: str, *, F=None, G=None, speed
         (default ``model``: then the spectrum is that of (44) and (45) together).
     """
     if kind not in LOOP_KINDS:
-        raise ValueError(f"kind must be one of {LOOP_KINDS}, got {kind!r}")
+        raise ArgumentError(f"kind must be one of {LOOP_KINDS}, got {kind!r}")
     if kind == "open":
         speed_gain = check_real("speed_gain", speed_gain, nonnegative=True)
         return model.system.with_state_feedback([[0.0, 0.0, 0.0, -speed_gain]])
     if F is None or (kind == "output" and G is None):
-        raise ValueError(f"kind {kind!r} needs F" + (" and G" if kind == "output" else ""))
+        raise ArgumentError(f"kind {kind!r} needs F" + (" and G" if kind == "output" else ""))
     if kind == "state":
         return model.system.with_state_feedback(F)
     observer = (observer_model if observer_model is not None else model).system
@@ -85,7 +86,7 @@ def loop_abscissa(model: TorsionalDesignModel, kind: str, **loop) -> float:
     if kind == "output" and (observer_model is None or _same_system(observer_model.system, model.system)):
         F, G = loop.get("F"), loop.get("G")
         if F is None or G is None:
-            raise ValueError("kind 'output' needs F and G")
+            raise ArgumentError("kind 'output' needs F and G")
         return max(spectral_abscissa(model.system.with_state_feedback(F)),
                    spectral_abscissa(model.system.observer_error(G)))
     return spectral_abscissa(loop_system(model, kind, **loop))
@@ -106,7 +107,7 @@ def torsional_period(model: TorsionalDesignModel, speed_gain: float = RIG_SPEED_
     roots = characteristic_roots(loop_system(model, "open", speed_gain=speed_gain), count=6).roots
     oscillatory = roots[roots.imag > 1e-8 * max(1.0, float(np.max(np.abs(roots))))]
     if oscillatory.size == 0:
-        raise ValueError("the open-loop design model has no oscillatory root among its six rightmost: "
+        raise ArgumentError("the open-loop design model has no oscillatory root among its six rightmost: "
                          "no torsional period to judge stick-slip on")
     return float(2.0 * math.pi / oscillatory[0].imag)
 
@@ -115,7 +116,7 @@ def transient_end(abscissa: float, switch_on: float = 0.0) -> float:
     """``switch_on + 5 / |abscissa|``: when the loop's transient is over (module docstring)."""
     abscissa = check_real("abscissa", abscissa)
     if abs(abscissa) < 1e-6:
-        raise ValueError(f"the loop's spectral abscissa {abscissa:.3g} is about 0: its transient never ends, so no "
+        raise ArgumentError(f"the loop's spectral abscissa {abscissa:.3g} is about 0: its transient never ends, so no "
                          "finite horizon shows its steady state")
     return float(switch_on) + TRANSIENT_TIME_CONSTANTS / abs(abscissa)
 
@@ -153,7 +154,7 @@ def verdict_window(t_end: float, *, period: float, transient: float) -> VerdictW
     width = max(WINDOW_PERIODS * period, WINDOW_FRACTION * t_end)
     needed = minimum_t_end(period, transient)
     if t_end - width < transient - 1e-12 * max(1.0, t_end):
-        raise ValueError(f"t_end = {t_end:g} is too short for a stick-slip verdict: the final window of "
+        raise ArgumentError(f"t_end = {t_end:g} is too short for a stick-slip verdict: the final window of "
                          f"max(3 T, t_end/4) (T = {period:.3g}, the torsional period) must begin after the "
                          f"transient ends at {transient:.3g}; use t_end >= {math.ceil(needed * 10) / 10:g}")
     return VerdictWindow(start=t_end - width, end=t_end, torsional_period=period, transient_end=transient)

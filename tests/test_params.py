@@ -34,9 +34,11 @@ def test_every_field_must_be_finite(field, value):
         DrillingParameters(**{**VALID, field: value})
 
 
-@pytest.mark.parametrize("value", [0, -2, 2.5, "4", True])
-def test_blade_count_is_a_positive_integer(value):
-    with pytest.raises(ValueError, match=r"DrillingParameters\.n must be an integer >= 1"):
+@pytest.mark.parametrize("value, error", [(0, ValueError), (-2, ValueError), (2.5, ValueError),
+                                          ("4", TypeError), (True, TypeError)])
+def test_blade_count_is_a_positive_integer(value, error):
+    # a number out of range is a ValueError, a non-number (a string, a bool) a TypeError
+    with pytest.raises(error, match=r"DrillingParameters\.n must be an integer >= 1"):
         DrillingParameters(**{**VALID, "n": value})
 
 
@@ -45,7 +47,7 @@ def test_whole_float_blade_count_is_accepted():
 
 
 def test_non_numbers_are_rejected_with_the_field():
-    with pytest.raises(ValueError, match=r"DrillingParameters\.psi must be a real number"):
+    with pytest.raises(TypeError, match=r"DrillingParameters\.psi must be a real number"):
         DrillingParameters(**{**VALID, "psi": "big"})
 
 

@@ -19,7 +19,7 @@ from functools import lru_cache
 import numpy as np
 
 from .._validation import check_real
-from ..errors import NoAxialLimitCycleError
+from ..errors import ArgumentError, ArgumentTypeError, NoAxialLimitCycleError
 from ..params import DrillingParameters
 from .axial import axial_critical_delay, axial_limit_cycle
 
@@ -87,7 +87,7 @@ def averaged_contact(eta_bar2: float, gamma_bar: float, delays, *, step: float =
     """Mean of ``(lambda/v0b) g`` over the limit cycle at each fast-time delay (Fig. 6), and the periods."""
     delays = np.atleast_1d(np.asarray(delays, dtype=float))
     if delays.ndim != 1 or delays.size == 0 or not np.all(np.isfinite(delays)):
-        raise ValueError("delays must be a non-empty 1-D array of finite fast-time delays")
+        raise ArgumentError("delays must be a non-empty 1-D array of finite fast-time delays")
     means, periods = [], []
     for tau in delays:
         cycle = axial_limit_cycle(eta_bar2, gamma_bar, float(tau), step=step)
@@ -132,7 +132,7 @@ def fast_time_averaged_coefficients(gamma_bar: float, eta_bar: float, *, delays=
     else:
         delays = tuple(float(d) for d in np.atleast_1d(np.asarray(delays, dtype=float)))
     if len(delays) < 2:
-        raise ValueError("delays must hold at least two fast-time delays to fit a line")
+        raise ArgumentError("delays must hold at least two fast-time delays to fit a line")
     return _coefficients(float(gamma_bar), float(eta_bar), delays, float(step))
 
 
@@ -143,6 +143,6 @@ def averaged_coefficients(params: DrillingParameters, *, delays=None, step: floa
     ``tau_crit`` is in slow time.
     """
     if not isinstance(params, DrillingParameters):
-        raise TypeError(f"params must be DrillingParameters, got {type(params).__name__}")
+        raise ArgumentTypeError(f"params must be DrillingParameters, got {type(params).__name__}")
     coefficients = fast_time_averaged_coefficients(params.gamma_bar, params.eta_bar, delays=delays, step=step)
     return coefficients.with_time_scale(params.sqrt_npsi)

@@ -25,7 +25,7 @@ from scipy.optimize import brentq
 
 from .._validation import check_count, check_real
 from ..dde.crossings import DelayCrossings, delay_crossings
-from ..errors import BitBounceError, ConvergenceError
+from ..errors import ArgumentError, BitBounceError, ConvergenceError
 from ..integrate import HermiteHistory
 
 __all__ = [
@@ -134,7 +134,7 @@ class AxialLimitCycle:
     def g(self) -> np.ndarray:
         """The contact nonlinearity ``g`` in [0, 1] (needs a finite ``lam_over_v0_bar``)."""
         if not math.isfinite(self.lam_over_v0_bar):
-            raise ValueError("g needs a finite lam_over_v0_bar; with the default (inf) only "
+            raise ArgumentError("g needs a finite lam_over_v0_bar; with the default (inf) only "
                              "contact = (lambda/v0b) g is defined")
         return self.contact / self.lam_over_v0_bar
 
@@ -288,11 +288,11 @@ def axial_limit_cycle(eta_bar2: float, gamma_bar: float, tau_bar_n: float, *,
     L = check_real("lam_over_v0_bar", lam_over_v0_bar, positive=True, allow_inf=True)
     step = check_real("step", step, positive=True)
     if step >= tau_bar_n / 4:
-        raise ValueError(f"step must be below tau_bar_n/4 = {tau_bar_n / 4:.4g}, got {step!r}")
+        raise ArgumentError(f"step must be below tau_bar_n/4 = {tau_bar_n / 4:.4g}, got {step!r}")
     max_cycles = check_count("max_cycles", max_cycles, minimum=4)
     critical = axial_critical_delay(gamma_bar, math.sqrt(eta_bar2))
     if tau_bar_n <= critical:
-        raise ValueError(f"tau_bar_n = {tau_bar_n!r} is not above the critical delay {critical:.6g} of (22): "
+        raise ArgumentError(f"tau_bar_n = {tau_bar_n!r} is not above the critical delay {critical:.6g} of (22): "
                          "the axial equilibrium is stable and has no stick-slip limit cycle to find")
 
     onsets: list[float] = []

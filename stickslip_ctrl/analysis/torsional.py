@@ -9,6 +9,7 @@ import numpy as np
 
 from .._validation import check_real
 from ..dde import LinearDDE
+from ..errors import ArgumentError
 from ..params import DrillingParameters
 from .averaging import averaged_coefficients
 
@@ -98,7 +99,7 @@ def first_order_delay(params: DrillingParameters, bit_speed_perturbation) -> np.
     """``tau_n ~= 2 pi/(n (omega0 + phi'))`` (28); the bit speed must stay above ``-omega0``."""
     phi_dot = np.asarray(bit_speed_perturbation, dtype=float)
     if np.any(~np.isfinite(phi_dot)) or np.any(phi_dot <= -params.omega0):
-        raise ValueError(f"bit_speed_perturbation must be finite and > -omega0 = {-params.omega0} "
+        raise ArgumentError(f"bit_speed_perturbation must be finite and > -omega0 = {-params.omega0} "
                          "(a stopped bit has no finite delay)")
     return 2.0 * math.pi / (params.n * (params.omega0 + phi_dot))
 

@@ -10,6 +10,8 @@ from functools import lru_cache
 
 import numpy as np
 
+from ..errors import ArgumentError
+
 __all__ = ["chebyshev_points", "differentiation_matrix", "barycentric_row"]
 
 
@@ -17,7 +19,7 @@ __all__ = ["chebyshev_points", "differentiation_matrix", "barycentric_row"]
 def _unit_chebyshev(N: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Points ``cos(j pi/N)`` on [-1, 1] (j = 0..N, descending), D and barycentric weights."""
     if N < 1:
-        raise ValueError(f"N must be >= 1, got {N}")
+        raise ArgumentError(f"N must be >= 1, got {N}")
     j = np.arange(N + 1)
     x = np.cos(np.pi * j / N)
     c = np.where((j == 0) | (j == N), 2.0, 1.0) * (-1.0) ** j

@@ -36,6 +36,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import NumericalError
 from . import _newton
 
 __all__ = ["RootCount", "count_roots_right_of", "RootCountError"]
@@ -49,7 +50,7 @@ _INTEGER_TOL = 1e-6
 _MAX_POINTS = 2_000_000
 
 
-class RootCountError(RuntimeError):
+class RootCountError(NumericalError):
     """The argument principle could not count the roots (a root on every shifted contour, or too many points)."""
 
 

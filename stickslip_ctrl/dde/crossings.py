@@ -17,6 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import ArgumentError
+
 __all__ = ["Crossing", "DelayCrossings", "delay_crossings"]
 
 
@@ -36,7 +38,7 @@ class Crossing:
 def _poly(coeffs, name: str) -> np.ndarray:
     arr = np.atleast_1d(np.asarray(coeffs, dtype=complex))
     if arr.ndim != 1 or arr.size == 0 or not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be a non-empty 1-D sequence of finite coefficients (highest power first)")
+        raise ArgumentError(f"{name} must be a non-empty 1-D sequence of finite coefficients (highest power first)")
     return np.trim_zeros(arr, "f") if np.any(arr) else np.array([0j])
 
 
@@ -85,7 +87,7 @@ class DelayCrossings:
     def crossings(self, tau_max: float) -> list[Crossing]:
         """Every crossing with ``0 < tau <= tau_max``, by increasing delay."""
         if not (math.isfinite(tau_max) and tau_max > 0):
-            raise ValueError(f"tau_max must be finite and > 0, got {tau_max!r}")
+            raise ArgumentError(f"tau_max must be finite and > 0, got {tau_max!r}")
         found = []
         for omega in self.frequencies:
             period = 2.0 * math.pi / omega
@@ -127,11 +129,11 @@ def delay_crossings(q, p) -> DelayCrossings:
     """
     q, p = _poly(q, "q"), _poly(p, "p")
     if np.any(np.abs(q.imag) > 0) or np.any(np.abs(p.imag) > 0):
-        raise ValueError("q and p must have real coefficients")
+        raise ArgumentError("q and p must have real coefficients")
     if len(q) <= len(p):
-        raise ValueError("deg q must exceed deg p (retarded type)")
+        raise ArgumentError("deg q must exceed deg p (retarded type)")
     if not np.any(p):
-        raise ValueError("p must not be the zero polynomial (no delay term)")
+        raise ArgumentError("p must not be the zero polynomial (no delay term)")
     q, p = q.real.astype(float), p.real.astype(float)
     # |q(i w)|^2 - |p(i w)|^2 as a polynomial in w.
     iw = np.poly1d([1j, 0])
@@ -160,6 +162,6 @@ def delay_crossings(q, p) -> DelayCrossings:
     on_axis = [r for r in base if abs(r.real) <= 1e-10 * max(1.0, abs(r)) and r.imag > 0]
     extra = sum(1 for r in on_axis if result._direction(float(r.imag), 0.0) > 0)
     if any(abs(r) <= 1e-12 for r in base):
-        raise ValueError("q(0) + p(0) = 0: a root at s = 0 for every delay; the crossing analysis does not apply")
+        raise ArgumentError("q(0) + p(0) = 0: a root at s = 0 for every delay; the crossing analysis does not apply")
     object.__setattr__(result, "unstable_at_zero", unstable + 2 * extra)
     return result

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._validation import check_count, check_real
+from ..errors import ArgumentError, ArgumentTypeError, NumericalError
 from . import _newton, counting
 from .chebyshev import barycentric_row, differentiation_matrix
 from .system import LinearDDE
@@ -70,7 +71,7 @@ _COUNT_SLACK = 1e-3
 _EDGE_GAP = 1e-2
 
 
-class SpectrumConvergenceError(RuntimeError):
+class SpectrumConvergenceError(NumericalError):
     """The collocation did not converge within ``max_nodes``; ``.partial`` holds the last result."""
 
     def __init__(self, message: str, partial: CharacteristicRoots | None):
@@ -605,7 +606,7 @@ def _check_options(real_min, count, tol, max_nodes, initial_nodes):
         count = check_count("count", count)
     tol = check_real("tol", tol, positive=True)
     if not tol < 1.0:
-        raise ValueError(f"tol must be in (0, 1), got {tol!r}")
+        raise ArgumentError(f"tol must be in (0, 1), got {tol!r}")
     if initial_nodes is not None:
         initial_nodes = check_count("initial_nodes", initial_nodes, minimum=2)
     start = initial_nodes or _DEFAULT_INITIAL_NODES
@@ -681,7 +682,7 @@ def characteristic_roots(sys: LinearDDE, *, real_min: float | None = None, count
     from contour moments (:func:`_moment_roots`); small eigenproblems run on one BLAS thread.
     """
     if not isinstance(sys, LinearDDE):
-        raise TypeError(f"sys must be a LinearDDE, got {type(sys).__name__}")
+        raise ArgumentTypeError(f"sys must be a LinearDDE, got {type(sys).__name__}")
     real_min, count, tol, max_nodes, initial_nodes = _check_options(real_min, count, tol, max_nodes,
                                                                     initial_nodes)
     if real_min is None and count is None:

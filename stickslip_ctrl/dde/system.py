@@ -12,10 +12,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..errors import ArgumentError, ArgumentTypeError
+
 __all__ = ["LinearDDE", "ComplexCoefficientError", "as_real_matrix", "observer_based_loop"]
 
 
-class ComplexCoefficientError(TypeError):
+class ComplexCoefficientError(ArgumentTypeError):
     """A coefficient matrix was complex: the delay equations here are real (their roots come in conjugate pairs)."""
 
 
@@ -29,18 +31,20 @@ def as_real_matrix(value, name: str, shape: tuple[int | None, int | None] | None
                                       "imaginary part is only rounding)")
     try:
         arr = np.array(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be a real matrix, got {value!r}") from exc
+    except TypeError as exc:
+        raise ArgumentTypeError(f"{name} must be a real matrix, got {value!r}") from exc
+    except ValueError as exc:
+        raise ArgumentError(f"{name} must be a real matrix, got {value!r}") from exc
     if arr.ndim != 2:
-        raise ValueError(f"{name} must be 2-D, got an array of shape {arr.shape}")
+        raise ArgumentError(f"{name} must be 2-D, got an array of shape {arr.shape}")
     if shape is not None:
         for axis, want in enumerate(shape):
             if want is not None and arr.shape[axis] != want:
-                raise ValueError(
+                raise ArgumentError(
                     f"{name} must have shape ({'?' if shape[0] is None else shape[0]}, "
                     f"{'?' if shape[1] is None else shape[1]}), got {arr.shape}")
     if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite; it contains NaN or inf")
+        raise ArgumentError(f"{name} must be finite; it contains NaN or inf")
     arr.setflags(write=False)
     return arr
 
@@ -71,24 +75,24 @@ class LinearDDE:
         A0 = as_real_matrix(self.A0, "A0")
         d = A0.shape[0]
         if A0.shape != (d, d) or d == 0:
-            raise ValueError(f"A0 must be a non-empty square matrix, got shape {A0.shape}")
+            raise ArgumentError(f"A0 must be a non-empty square matrix, got shape {A0.shape}")
         object.__setattr__(self, "A0", A0)
         try:
             terms = list(self.delays)
         except TypeError as exc:
-            raise ValueError("delays must be a sequence of (A_k, tau_k) pairs") from exc
+            raise ArgumentError("delays must be a sequence of (A_k, tau_k) pairs") from exc
         checked = []
         for k, term in enumerate(terms):
             try:
                 Ak, tau = term
             except (TypeError, ValueError) as exc:
-                raise ValueError(f"delays[{k}] must be a pair (A_{k + 1}, tau_{k + 1}), got {term!r}") from exc
+                raise ArgumentError(f"delays[{k}] must be a pair (A_{k + 1}, tau_{k + 1}), got {term!r}") from exc
             Ak = as_real_matrix(Ak, f"delays[{k}] matrix", (d, d))
             if isinstance(tau, bool) or not np.isscalar(tau) or not np.isreal(tau):
-                raise ValueError(f"delays[{k}] delay must be a real number, got {tau!r}")
+                raise ArgumentError(f"delays[{k}] delay must be a real number, got {tau!r}")
             tau = float(tau)
             if not math.isfinite(tau) or tau < 0.0:
-                raise ValueError(f"delays[{k}] delay must be finite and >= 0 (accepted range [0, inf)), got {tau!r}")
+                raise ArgumentError(f"delays[{k}] delay must be finite and >= 0 (accepted range [0, inf)), got {tau!r}")
             checked.append((Ak, tau))
         object.__setattr__(self, "delays", tuple(checked))
         if self.B is not None:
@@ -116,14 +120,14 @@ class LinearDDE:
     def with_state_feedback(self, F) -> LinearDDE:
         """The closed loop under ``u = F x``: ``A0 -> A0 + B F``."""
         if self.B is None:
-            raise ValueError("with_state_feedback needs an input matrix B; this LinearDDE has B=None")
+            raise ArgumentError("with_state_feedback needs an input matrix B; this LinearDDE has B=None")
         F = as_real_matrix(F, "F", (self.B.shape[1], self.dimension))
         return self.with_A0(self.A0 + self.B @ F)
 
     def observer_error(self, G) -> LinearDDE:
         """The Luenberger observer error dynamics with gain ``G``: ``A0 -> A0 - G C``."""
         if self.C is None:
-            raise ValueError("observer_error needs an output matrix C; this LinearDDE has C=None")
+            raise ArgumentError("observer_error needs an output matrix C; this LinearDDE has C=None")
         G = as_real_matrix(G, "G", (self.dimension, self.C.shape[0]))
         return self.with_A0(self.A0 - G @ self.C)
 
@@ -164,10 +168,11 @@ def observer_based_loop(plant: LinearDDE, observer: LinearDDE, F, G) -> LinearDD
     """
     for name, sys in (("plant", plant), ("observer", observer)):
         if not isinstance(sys, LinearDDE) or sys.B is None or sys.C is None:
-            raise ValueError(f"{name} must be a LinearDDE with an input matrix B and an output matrix C")
+            raise ArgumentError(f"{name} must be a LinearDDE with an input matrix B and an output matrix C")
     d = plant.dimension
     if observer.dimension != d or observer.B.shape != plant.B.shape or observer.C.shape != plant.C.shape:
-        raise ValueError(f"observer must have the plant's dimensions (d = {d}, B {plant.B.shape}, C {plant.C.shape})")
+        raise ArgumentError(f"observer must have the plant's dimensions (d = {d}, B {plant.B.shape}, "
+                            f"C {plant.C.shape})")
     F = as_real_matrix(F, "F", (plant.B.shape[1], d))
     G = as_real_matrix(G, "G", (d, plant.C.shape[0]))
     BF = plant.B @ F

@@ -12,6 +12,8 @@ from bisect import bisect_right
 
 import numpy as np
 
+from ..errors import ArgumentError
+
 __all__ = ["HermiteHistory", "hermite_interpolate"]
 
 
@@ -46,7 +48,7 @@ class HermiteHistory:
 
     def append(self, t: float, x: float, dx: float) -> None:
         if self.t and t < self.t[-1]:
-            raise ValueError(f"history times must not decrease: {t!r} after {self.t[-1]!r}")
+            raise ArgumentError(f"history times must not decrease: {t!r} after {self.t[-1]!r}")
         if self.t and t == self.t[-1]:  # a restart at the same instant replaces the sample
             self.x[-1], self.dx[-1] = x, dx
             return
@@ -61,12 +63,12 @@ class HermiteHistory:
         ts = self.t
         if not ts or t < ts[0]:
             if self.initial is None:
-                raise ValueError(f"no history at t = {t!r} (it starts at {ts[0] if ts else 'nothing'!r})")
+                raise ArgumentError(f"no history at t = {t!r} (it starts at {ts[0] if ts else 'nothing'!r})")
             return self.initial(t)
         i = bisect_right(ts, t) - 1
         if i >= len(ts) - 1:
             if t > ts[-1] + 1e-12 * max(1.0, abs(ts[-1])):
-                raise ValueError(f"history read at t = {t!r}, after its last sample {ts[-1]!r}")
+                raise ArgumentError(f"history read at t = {t!r}, after its last sample {ts[-1]!r}")
             return self.x[-1], self.dx[-1]
         t0, t1 = ts[i], ts[i + 1]
         h = t1 - t0

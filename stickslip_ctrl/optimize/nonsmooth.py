@@ -26,6 +26,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import nnls
 
+from ..errors import ArgumentError
+
 __all__ = ["NonsmoothResult", "minimize_nonsmooth", "min_norm_in_hull"]
 
 Objective = Callable[[np.ndarray], tuple[float, np.ndarray]]
@@ -113,9 +115,9 @@ def minimize_nonsmooth(f: Objective, x0, *, seed: int = 0, bfgs_max_iter: int = 
     """
     x = np.array(x0, dtype=float).ravel()
     if x.size == 0 or not np.all(np.isfinite(x)):
-        raise ValueError("x0 must be a non-empty array of finite numbers")
+        raise ArgumentError("x0 must be a non-empty array of finite numbers")
     if samples is not None and (int(samples) != samples or samples < 1):
-        raise ValueError(f"samples must be a positive integer, got {samples!r}")
+        raise ArgumentError(f"samples must be a positive integer, got {samples!r}")
     n = x.size
     m = int(samples) if samples is not None else 2 * n
     rng = np.random.default_rng(seed)
@@ -123,7 +125,7 @@ def minimize_nonsmooth(f: Objective, x0, *, seed: int = 0, bfgs_max_iter: int = 
     value, grad = f(x)
     evaluations = 1
     if not math.isfinite(value):
-        raise ValueError("the objective is not finite at x0")
+        raise ArgumentError("the objective is not finite at x0")
     history = []
 
     def out_of_time():

@@ -34,6 +34,7 @@ from .._validation import check_real
 from ..analysis.torsional import SURFACE_OUTPUTS, TorsionalDesignModel
 from ..dde import LinearDDE
 from ..dde.system import as_real_matrix
+from ..errors import ArgumentError
 
 __all__ = ["OpenLoop", "StateFeedback", "ObserverFeedback", "open_loop", "state_feedback", "observer_feedback",
            "RIG_SPEED_GAIN"]
@@ -132,11 +133,11 @@ class ObserverFeedback:
         _check_feedback_fields(self)
         object.__setattr__(self, "G", as_real_matrix(self.G, "G", (4, 2)))
         if not isinstance(self.observer, LinearDDE) or self.observer.dimension != 4 or len(self.observer.delays) != 1:
-            raise ValueError("observer must be a 4-state LinearDDE with exactly one delay (the design model)")
+            raise ArgumentError("observer must be a 4-state LinearDDE with exactly one delay (the design model)")
         if self.observer.B is None or self.observer.B.shape != (4, 1):
-            raise ValueError("observer must have an input matrix B of shape (4, 1)")
+            raise ArgumentError("observer must have an input matrix B of shape (4, 1)")
         if self.observer.C is None or not np.array_equal(self.observer.C, SURFACE_OUTPUTS):
-            raise ValueError("observer must measure the surface outputs C = [[0,0,1,0],[0,0,0,1]] of (38)")
+            raise ArgumentError("observer must measure the surface outputs C = [[0,0,1,0],[0,0,0,1]] of (38)")
         object.__setattr__(self, "observer_initial_error",
                            check_real("observer_initial_error", self.observer_initial_error))
 

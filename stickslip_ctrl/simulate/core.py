@@ -38,6 +38,7 @@ import numpy as np
 
 from .._validation import check_count, check_real
 from ..analysis.torsional import TorsionalDesignModel, torsional_design_model
+from ..errors import ArgumentError, ArgumentTypeError
 from ..integrate import hermite_interpolate
 from ..params import DrillingParameters
 from . import _kernel as K
@@ -85,13 +86,13 @@ class InitialConditions:
     def __post_init__(self):
         t = np.asarray(self.history_t, dtype=float)
         if t.ndim != 1 or t.size < 2 or not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0) or t[-1] != 0.0:
-            raise ValueError("history_t must be a finite, strictly increasing 1-D array of at least two "
+            raise ArgumentError("history_t must be a finite, strictly increasing 1-D array of at least two "
                              "times ending at 0")
         object.__setattr__(self, "history_t", t)
         for name in ("u", "u_dot", "phi", "phi_dot"):
             arr = np.asarray(getattr(self, name), dtype=float)
             if arr.shape != t.shape or not np.all(np.isfinite(arr)):
-                raise ValueError(f"{name} must be a finite array with the shape of history_t {t.shape}, "
+                raise ArgumentError(f"{name} must be a finite array with the shape of history_t {t.shape}, "
                                  f"got shape {arr.shape}")
             object.__setattr__(self, name, arr)
         for name in ("u_dot0", "phi_dot0", "theta0", "theta_dot0"):
@@ -216,7 +217,7 @@ class SimulationResult:
             window = (0.75 * t_end, t_end)
         a, b = (float(w) for w in window)
         if not (0.0 <= a < b <= t_end + 1e-9):
-            raise ValueError(f"window must satisfy 0 <= start < end <= t_end = {t_end}, got {window!r}")
+            raise ArgumentError(f"window must satisfy 0 <= start < end <= t_end = {t_end}, got {window!r}")
         return a, b
 
     def bit_speed_range(self, window=None) -> np.ndarray | float:
@@ -250,13 +251,13 @@ def _as_list(value, n, name, types):
         return [value] * n
     if isinstance(value, Sequence) and not isinstance(value, str):
         if len(value) != n:
-            raise ValueError(f"{name} must be one value or a sequence of {n} (one per parameter set), "
+            raise ArgumentError(f"{name} must be one value or a sequence of {n} (one per parameter set), "
                              f"got {len(value)}")
         for v in value:
             if not isinstance(v, types):
-                raise TypeError(f"{name} entries must be {types}, got {type(v).__name__}")
+                raise ArgumentTypeError(f"{name} entries must be {types}, got {type(v).__name__}")
         return list(value)
-    raise TypeError(f"{name} must be {types} or a sequence of them, got {type(value).__name__}")
+    raise ArgumentTypeError(f"{name} must be {types} or a sequence of them, got {type(value).__name__}")
 
 
 def _history_delay(init: InitialConditions, params: DrillingParameters) -> float:
@@ -266,7 +267,7 @@ def _history_delay(init: InitialConditions, params: DrillingParameters) -> float
     drop = absolute[-1] - absolute
     target = 2.0 * math.pi / params.n
     if drop[0] < target:
-        raise ValueError(f"the initial history is shorter than the delay: it covers [{t[0]:.4g}, 0] but the bit "
+        raise ArgumentError(f"the initial history is shorter than the delay: it covers [{t[0]:.4g}, 0] but the bit "
                          f"turned only {drop[0]:.4g} rad of the 2 pi/n = {target:.4g} rad that (15) needs; "
                          "start history_t further back")
     j = int(np.flatnonzero(drop >= target)[-1])
@@ -306,26 +307,26 @@ def simulate(params, *, t_end: float, controller=None, initial=None, step: float
         constant ``tau_n0`` of the fast axial model (19) (set ``phi_dot0 = 0``).
     """
     if model not in ("full", "averaged", "axial"):
-        raise ValueError(f"model must be 'full', 'averaged' or 'axial', got {model!r}")
+        raise ArgumentError(f"model must be 'full', 'averaged' or 'axial', got {model!r}")
     batched = not isinstance(params, DrillingParameters)
     plist = [params] if not batched else list(params)
     if not plist:
-        raise ValueError("params must be a DrillingParameters or a non-empty sequence of them")
+        raise ArgumentError("params must be a DrillingParameters or a non-empty sequence of them")
     for p in plist:
         if not isinstance(p, DrillingParameters):
-            raise TypeError(f"params entries must be DrillingParameters, got {type(p).__name__}")
+            raise ArgumentTypeError(f"params entries must be DrillingParameters, got {type(p).__name__}")
     B = len(plist)
     t_end = check_real("t_end", t_end, positive=True)
     output_step = check_real("output_step", output_step, positive=True)
     event_tol = check_real("event_tol", event_tol, positive=True)
     if event_tol > 1e-6:
-        raise ValueError(f"event_tol must be at most 1e-6 (switching instants located to that fraction of "
+        raise ArgumentError(f"event_tol must be at most 1e-6 (switching instants located to that fraction of "
                          f"the time), got {event_tol!r}")
     max_steps = check_count("max_steps", max_steps)
     if max_events is not None:
         max_events = check_count("max_events", max_events)
     if output_step > t_end:
-        raise ValueError(f"output_step must be at most t_end = {t_end}, got {output_step}")
+        raise ArgumentError(f"output_step must be at most t_end = {t_end}, got {output_step}")
     controllers = ([open_loop(torsional_design_model(p)) for p in plist] if controller is None
                    else _as_list(controller, B, "controller", _CONTROLLER_TYPES))
     inits = ([fig3_initial_conditions(p) for p in plist] if initial is None
@@ -344,11 +345,11 @@ def simulate(params, *, t_end: float, controller=None, initial=None, step: float
         else:
             H[b] = check_real("step", step, positive=True)
         if H[b] >= p.tau_n0 / 4:
-            raise ValueError(f"step must be below tau_n0/4 = {p.tau_n0 / 4:.4g}, got {H[b]:.4g}")
+            raise ArgumentError(f"step must be below tau_n0/4 = {p.tau_n0 / 4:.4g}, got {H[b]:.4g}")
         needed = math.ceil(t_end / H[b])
         if needed > max_steps:
             where = f" (parameter set {b})" if batched else ""
-            raise ValueError(f"the run{where} would need about {needed:.3g} RK4 steps of {H[b]:.3g} to reach "
+            raise ArgumentError(f"the run{where} would need about {needed:.3g} RK4 steps of {H[b]:.3g} to reach "
                              f"t_end = {t_end:g}, more than max_steps = {max_steps:.3g} (the default step "
                              "shrinks with the largest gain); pass a larger max_steps to allow it")
 
@@ -365,7 +366,7 @@ def simulate(params, *, t_end: float, controller=None, initial=None, step: float
     for b, (p, ctrl, init) in enumerate(zip(plist, controllers, inits, strict=False)):
         _history_delay(init, p)
         if isinstance(ctrl, ObserverFeedback) and init.history_t[0] > -ctrl.observer_delay:
-            raise ValueError(f"the initial history covers [{init.history_t[0]:.4g}, 0], shorter than the "
+            raise ArgumentError(f"the initial history covers [{init.history_t[0]:.4g}, 0], shorter than the "
                              f"observer delay {ctrl.observer_delay:.4g}")
         t_h, u_h, ud_h, ph_h, phd_h = _resample(init, m)
         HT[b] = t_h
@@ -382,7 +383,7 @@ def simulate(params, *, t_end: float, controller=None, initial=None, step: float
             xhat0 = [0.0, 0.0, 0.0, 0.0]
         Y0[b] = [init.u[-1], init.u_dot0, init.phi[-1], init.phi_dot0, init.theta0, init.theta_dot0, *xhat0]
         if init.phi_dot0 < -p.omega0:
-            raise ValueError(f"phi_dot0 = {init.phi_dot0} is below -omega0 = {-p.omega0}: the bit would turn "
+            raise ArgumentError(f"phi_dot0 = {init.phi_dot0} is below -omega0 = {-p.omega0}: the bit would turn "
                              "backwards, outside the model")
         AX0[b] = K.AX_SLIP if init.u_dot0 > -p.v0 else (K.AX_STICK if init.u_dot0 == -p.v0 else K.AX_UP)
         TO0[b] = K.TO_STUCK if init.phi_dot0 == -p.omega0 else K.TO_ROLL
@@ -392,7 +393,7 @@ def simulate(params, *, t_end: float, controller=None, initial=None, step: float
             PAR[b, 10:] = [1.0, design.A, design.tau_crit]
         elif model == "axial":
             if init.phi_dot0 != 0.0:
-                raise ValueError("model='axial' freezes the bit at the nominal speed: phi_dot0 must be 0")
+                raise ArgumentError("model='axial' freezes the bit at the nominal speed: phi_dot0 must be 0")
             PAR[b, 10] = 2.0
         CTRL[b] = ctrl.pack()
 

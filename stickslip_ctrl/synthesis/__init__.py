@@ -16,6 +16,7 @@ import numpy as np
 
 from .._validation import check_count, check_real
 from ..dde import LinearDDE, SpectrumConvergenceError, characteristic_roots, spectral_abscissa
+from ..errors import ArgumentError, ArgumentTypeError
 from ..params import DrillingParameters
 from .lmi import LMIInfeasibleError, RazumikhinCertificate, razumikhin_state_feedback
 from .robust import (
@@ -102,15 +103,15 @@ def _design_model(target) -> tuple[LinearDDE, float | None]:
         return torsional_design_model(target).system, target.omega0
     if isinstance(target, LinearDDE):
         if target.dimension != 4 or target.B is None or len(target.delays) != 1:
-            raise ValueError("a LinearDDE design model must have 4 states, an input matrix B and one delay")
+            raise ArgumentError("a LinearDDE design model must have 4 states, an input matrix B and one delay")
         return target, None
-    raise TypeError(f"expected DrillingParameters or a LinearDDE design model, got {type(target).__name__}")
+    raise ArgumentTypeError(f"expected DrillingParameters or a LinearDDE design model, got {type(target).__name__}")
 
 
 def _check_options(options: dict, allowed: set, method: str) -> None:
     unknown = sorted(set(options) - allowed)
     if unknown:
-        raise TypeError(f"unknown option(s) {unknown} for method {method!r}; accepted: {sorted(allowed)}")
+        raise ArgumentTypeError(f"unknown option(s) {unknown} for method {method!r}; accepted: {sorted(allowed)}")
 
 
 @dataclass(frozen=True)
@@ -220,14 +221,14 @@ def design_state_feedback(params, method: str = "lmi", *, uncertainty=None, **op
         options = dict(options)
         objective = options.pop("objective", "gain")
         if objective not in ("gain", "domain"):
-            raise ValueError(f"objective must be 'gain' or 'domain', got {objective!r}")
+            raise ArgumentError(f"objective must be 'gain' or 'domain', got {objective!r}")
         if objective == "domain":
             if "gain_bound" not in options:
-                raise ValueError("objective='domain' needs gain_bound (the largest ||F||_2 allowed)")
+                raise ArgumentError("objective='domain' needs gain_bound (the largest ||F||_2 allowed)")
             options["gain_bound"] = check_real("gain_bound", options["gain_bound"], positive=True)
             options["domain_direction"] = np.array([0.0, 1.0, 0.0, 0.0])  # phi': the stick boundary
         elif "gain_bound" in options:
-            raise ValueError("gain_bound applies to objective='domain' only")
+            raise ArgumentError("gain_bound applies to objective='domain' only")
         margin = options.pop("c_margin", None)
         if margin is None:  # the default applies to design models of the form (34)
             margin = DEFAULT_C_MARGIN if _coefficients(model, strict=False) is not None else 0.0
@@ -257,7 +258,7 @@ def design_state_feedback(params, method: str = "lmi", *, uncertainty=None, **op
                                    seconds=time.perf_counter() - started, optimizer=result, converged=result.converged,
                                    stationarity=result.stationarity, evaluations=result.evaluations,
                                    message=result.message, active_roots=_active_roots(closed))
-    raise ValueError(f"method must be 'lmi' or 'spectral', got {method!r}")
+    raise ArgumentError(f"method must be 'lmi' or 'spectral', got {method!r}")
 
 
 def _coefficients(model: LinearDDE, strict: bool = True) -> tuple[float, float, float] | None:
@@ -274,7 +275,7 @@ def _coefficients(model: LinearDDE, strict: bool = True) -> tuple[float, float, 
     if same:
         return c, rho, tau
     if strict:
-        raise ValueError("c_margin needs a design model of the form (34) (c and 1/rho in A0, A1 and B); "
+        raise ArgumentError("c_margin needs a design model of the form (34) (c and 1/rho in A0, A1 and B); "
                          "pass c_margin=0 for another model")
     return None
 
@@ -450,15 +451,16 @@ def design_output_feedback(params, *, state_feedback: StateFeedbackDesign | None
     started = time.perf_counter()
     model, _ = _design_model(params)
     if model.C is None:
-        raise ValueError("the design model needs an output matrix C (the surface measurements of (38))")
+        raise ArgumentError("the design model needs an output matrix C (the surface measurements of (38))")
     _check_options(observer_options, _SPECTRAL_OPTIONS - {"start_from_lmi"} | (
         _ROBUST_OPTIONS if uncertainty is not None else set()), "observer")
     if state_feedback is not None:
         if not isinstance(state_feedback, StateFeedbackDesign):
-            raise TypeError(f"state_feedback must be a StateFeedbackDesign, got {type(state_feedback).__name__}")
+            raise ArgumentTypeError("state_feedback must be a StateFeedbackDesign, got "
+                                    f"{type(state_feedback).__name__}")
         if state_feedback_options is not None:
-            raise ValueError("give state_feedback (a design used as it is) or state_feedback_options (to design one), "
-                             "not both")
+            raise ArgumentError("give state_feedback (a design used as it is) or state_feedback_options (to design "
+                                "one), not both")
         sf = state_feedback
     else:
         sf = design_state_feedback(params, state_feedback_method, uncertainty=uncertainty,
@@ -510,12 +512,13 @@ def tradeoff(params, gain_limits, *, kind: str = "state", **options):
     import pandas as pd
 
     if kind not in ("state", "observer"):
-        raise ValueError(f"kind must be 'state' or 'observer', got {kind!r}")
+        raise ArgumentError(f"kind must be 'state' or 'observer', got {kind!r}")
     limits = sorted(float(v) for v in np.atleast_1d(np.asarray(gain_limits, dtype=float)))
     if not limits or not all(math.isfinite(v) and v > 0 for v in limits):
-        raise ValueError(f"gain_limits must be positive finite numbers, got {gain_limits!r}")
+        raise ArgumentError(f"gain_limits must be positive finite numbers, got {gain_limits!r}")
     if "starts" in options:
-        raise TypeError("tradeoff chooses its own starts (the defaults and the previous optimum); drop 'starts'")
+        raise ArgumentTypeError("tradeoff chooses its own starts (the defaults and the previous optimum); "
+                                "drop 'starts'")
     model, _ = _design_model(params)
     ratio_of = _time_scale_ratio(params) if kind == "state" else None
     rows, previous = [], None

@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..dde import LinearDDE
+from ..errors import ArgumentError, ArgumentTypeError, NumericalError
 
 __all__ = ["RazumikhinCertificate", "LMIInfeasibleError", "razumikhin_matrix", "solve_razumikhin_lmi",
            "razumikhin_state_feedback"]
@@ -35,7 +36,7 @@ __all__ = ["RazumikhinCertificate", "LMIInfeasibleError", "razumikhin_matrix", "
 _MARGIN = 1e-6  # strictness of the LMIs, relative to the scale of the data
 
 
-class LMIInfeasibleError(RuntimeError):
+class LMIInfeasibleError(NumericalError):
     """No ``alpha`` tried made (37) feasible; ``tried`` lists ``(alpha, status)`` pairs."""
 
     def __init__(self, message: str, tried: list[tuple[float, str]]):
@@ -117,11 +118,11 @@ class RazumikhinCertificate:
 
 def _single_delay(sys: LinearDDE) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     if not isinstance(sys, LinearDDE):
-        raise TypeError(f"the design model must be a LinearDDE, got {type(sys).__name__}")
+        raise ArgumentTypeError(f"the design model must be a LinearDDE, got {type(sys).__name__}")
     if sys.B is None:
-        raise ValueError("the design model needs an input matrix B")
+        raise ArgumentError("the design model needs an input matrix B")
     if len(sys.delays) != 1:
-        raise ValueError(f"Theorem 1 is for one delayed term; the model has {len(sys.delays)}")
+        raise ArgumentError(f"Theorem 1 is for one delayed term; the model has {len(sys.delays)}")
     return sys.A0, sys.delays[0][0], sys.B
 
 
@@ -210,12 +211,12 @@ def razumikhin_state_feedback(sys: LinearDDE, *, alpha_range=(1e-3, 20.0), grid:
     that lies inside the grid (a minimum at the grid's edge may lie outside ``alpha_range``).
     """
     if (domain_direction is None) != (gain_bound is None):
-        raise ValueError("the domain objective needs both domain_direction and gain_bound")
+        raise ArgumentError("the domain objective needs both domain_direction and gain_bound")
     if gain_bound is not None and not (math.isfinite(gain_bound) and gain_bound > 0):
-        raise ValueError(f"gain_bound must be finite and > 0, got {gain_bound!r}")
+        raise ArgumentError(f"gain_bound must be finite and > 0, got {gain_bound!r}")
     lo, hi = (float(a) for a in alpha_range)
     if not (0 < lo < hi and math.isfinite(hi)):
-        raise ValueError(f"alpha_range must be 0 < low < high < inf, got {alpha_range!r}")
+        raise ArgumentError(f"alpha_range must be 0 < low < high < inf, got {alpha_range!r}")
     started = time.perf_counter()
     tried: list[tuple[float, float, str, float]] = []
     cache: dict[float, RazumikhinCertificate | None] = {}

@@ -31,6 +31,7 @@ import numpy as np
 from .._validation import check_count, check_real
 from ..dde import LinearDDE, characteristic_roots, spectral_abscissa, state_feedback_abscissa
 from ..dde.system import observer_based_loop
+from ..errors import ArgumentError, ArgumentTypeError
 from ..params import DrillingParameters
 from .spectral import SpectralDesign, _minimize
 
@@ -87,23 +88,23 @@ def as_uncertainty(nominal: DrillingParameters, uncertainty) -> Uncertainty:
     values valid for the field), or a non-empty sequence of :class:`DrillingParameters`.
     """
     if not isinstance(nominal, DrillingParameters):
-        raise TypeError("uncertainty needs the nominal point as DrillingParameters (the scenarios' design models "
-                        f"come from the averaging analysis), got {type(nominal).__name__}")
+        raise ArgumentTypeError("uncertainty needs the nominal point as DrillingParameters (the scenarios' design "
+                                f"models come from the averaging analysis), got {type(nominal).__name__}")
     if isinstance(uncertainty, dict):
         if not uncertainty:
-            raise ValueError("uncertainty must name at least one field")
+            raise ArgumentError("uncertainty must name at least one field")
         box = {}
         for name, bounds in uncertainty.items():
             if name not in _FIELDS or name == "n":
-                raise ValueError(f"uncertainty: {name!r} is not an uncertain DrillingParameters field; "
+                raise ArgumentError(f"uncertainty: {name!r} is not an uncertain DrillingParameters field; "
                                  f"choose from {[f for f in _FIELDS if f != 'n']}")
             try:
                 lo, hi = bounds
             except (TypeError, ValueError) as exc:
-                raise ValueError(f"uncertainty[{name!r}] must be a pair (low, high), got {bounds!r}") from exc
+                raise ArgumentError(f"uncertainty[{name!r}] must be a pair (low, high), got {bounds!r}") from exc
             lo, hi = check_real(f"uncertainty[{name!r}] low", lo), check_real(f"uncertainty[{name!r}] high", hi)
             if not lo <= hi:
-                raise ValueError(f"uncertainty[{name!r}] needs low <= high, got ({lo:g}, {hi:g})")
+                raise ArgumentError(f"uncertainty[{name!r}] needs low <= high, got ({lo:g}, {hi:g})")
             box[name] = (lo, hi)
         result = Uncertainty(nominal=nominal, box=box)
         result._at({k: v[0] for k, v in box.items()})  # DrillingParameters validates each bound's value
@@ -112,10 +113,10 @@ def as_uncertainty(nominal: DrillingParameters, uncertainty) -> Uncertainty:
     try:
         scenarios = tuple(uncertainty)
     except TypeError as exc:
-        raise TypeError("uncertainty must be a dict {field: (low, high)} or a sequence of DrillingParameters, "
+        raise ArgumentTypeError("uncertainty must be a dict {field: (low, high)} or a sequence of DrillingParameters, "
                         f"got {type(uncertainty).__name__}") from exc
     if not scenarios or not all(isinstance(s, DrillingParameters) for s in scenarios):
-        raise TypeError("uncertainty as a sequence must hold DrillingParameters (at least one)")
+        raise ArgumentTypeError("uncertainty as a sequence must hold DrillingParameters (at least one)")
     return Uncertainty(nominal=nominal, scenarios=scenarios)
 
 

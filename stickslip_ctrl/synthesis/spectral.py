@@ -34,7 +34,7 @@ import numpy as np
 
 from .._validation import check_count, check_real
 from ..dde import LinearDDE, SpectrumConvergenceError, observer_abscissa, state_feedback_abscissa
-from ..errors import StickSlipError
+from ..errors import ArgumentError, NumericalError
 from ..optimize import NonsmoothResult, minimize_nonsmooth
 
 __all__ = ["SpectralDesign", "NoStabilizingGainError", "minimize_feedback_abscissa", "minimize_observer_abscissa",
@@ -52,7 +52,7 @@ _OUTSIDE_TOL = 1e-6
 _PENALTY_RAISES = 3
 
 
-class NoStabilizingGainError(StickSlipError):
+class NoStabilizingGainError(NumericalError):
     """No gain found within the bound makes the abscissa negative; ``gain`` and ``abscissa`` are the best found."""
 
     def __init__(self, message: str, *, gain: np.ndarray, abscissa: float, design: SpectralDesign):
@@ -109,10 +109,10 @@ def _minimize(evaluate, shape, starts, *, seed, tol, time_limit, max_evaluations
     if max_evaluations is not None:
         max_evaluations = check_count("max_evaluations", max_evaluations)
     if not starts:
-        raise ValueError("starts must hold at least one gain")
+        raise ArgumentError("starts must hold at least one gain")
     for k, start in enumerate(starts):
         if np.linalg.norm(start) > gain_limit * (1.0 + 1e-12):
-            raise ValueError(f"start {k} has norm {np.linalg.norm(start):.4g}, above gain_limit = {gain_limit:g}")
+            raise ArgumentError(f"start {k} has norm {np.linalg.norm(start):.4g}, above gain_limit = {gain_limit:g}")
     used = {"evaluations": 0}
 
     def budget():
@@ -180,7 +180,7 @@ def minimize_feedback_abscissa(sys: LinearDDE, *, starts=None, n_starts: int = 3
     far too fast for the averaged model (Remark 2) and its spectrum is costly to certify.
     """
     if sys.B is None:
-        raise ValueError("the design model needs an input matrix B")
+        raise ArgumentError("the design model needs an input matrix B")
     shape = (sys.B.shape[1], sys.dimension)
     if starts is None:
         starts = random_starts(shape, check_count("n_starts", n_starts), gain_limit, seed)
@@ -194,7 +194,7 @@ def minimize_observer_abscissa(sys: LinearDDE, *, starts=None, n_starts: int = 3
                                gain_limit: float = 1e4, **options) -> SpectralDesign:
     """Minimise ``beta(G)`` of (47) over ``G`` (shape ``(d, p)``) with ``||G||_F <= gain_limit``; (49)."""
     if sys.C is None:
-        raise ValueError("the design model needs an output matrix C")
+        raise ArgumentError("the design model needs an output matrix C")
     shape = (sys.dimension, sys.C.shape[0])
     if starts is None:
         starts = random_starts(shape, check_count("n_starts", n_starts), gain_limit, seed)
