@@ -314,6 +314,15 @@ def _candidates(eigs: np.ndarray, real_min: float | None, count: int | None) -> 
     return eigs[: count + 4]
 
 
+def _circle_weights(prep: _Prepared, center: complex, radius: float) -> tuple[np.ndarray, np.ndarray]:
+    """Unit-circle nodes ``w_j`` and trapezoidal weights of ``(1 / 2 pi i) \\oint f h ds`` on
+    ``|s - center| = radius`` (``h`` the log-derivative of det Delta): the integral is ``sum_j f_j weights_j``."""
+    w = np.exp(2j * np.pi * (np.arange(_CLUSTER_POINTS) + 0.5) / _CLUSTER_POINTS)
+    with np.errstate(all="ignore"):
+        weights = prep.log_derivative(center + radius * w) * radius * w / _CLUSTER_POINTS
+    return w, weights
+
+
 def _moment_roots(prep: _Prepared, center: complex, radius: float, expected: int) -> np.ndarray | None:
     """The roots inside ``|s - center| = radius`` from contour moments, or None if not ``expected`` many.
 
@@ -324,9 +333,7 @@ def _moment_roots(prep: _Prepared, center: complex, radius: float, expected: int
     converges only linearly and each member to about the square root of the rounding level)
     to nearly full precision, and an exact multiple root with its multiplicity.
     """
-    w = np.exp(2j * np.pi * (np.arange(_CLUSTER_POINTS) + 0.5) / _CLUSTER_POINTS)
-    with np.errstate(all="ignore"):
-        weights = prep.log_derivative(center + radius * w) * radius * w / _CLUSTER_POINTS
+    w, weights = _circle_weights(prep, center, radius)
     if not np.all(np.isfinite(weights)):
         return None
     sums = [np.sum(weights * w**p) for p in range(expected + 1)]
@@ -401,9 +408,7 @@ def _checked_multiples(prep: _Prepared, result: CharacteristicRoots) -> Characte
 
 def _count_inside(prep: _Prepared, center: complex, radius: float) -> int | None:
     """Roots inside ``|s - center| = radius`` (argument principle, trapezoidal rule), or None if unclear."""
-    w = np.exp(2j * np.pi * (np.arange(_CLUSTER_POINTS) + 0.5) / _CLUSTER_POINTS)
-    with np.errstate(all="ignore"):
-        inside = complex(np.sum(prep.log_derivative(center + radius * w) * radius * w) / _CLUSTER_POINTS)
+    inside = complex(np.sum(_circle_weights(prep, center, radius)[1]))
     counted = round(inside.real) if np.isfinite(inside) else None
     return counted if counted is not None and abs(inside - counted) <= 10 * _COUNT_SLACK else None
 
@@ -716,12 +721,12 @@ def _characteristic_roots(prep: _Prepared, real_min, count, tol, max_nodes, init
                 found = int(confirmed.multiplicities[confirmed.roots.real >= certificate.real_min].sum())
                 # a root that Newton left on rounding noise is trusted only once the degree has
                 # stopped moving it (the convergence test of complete=False)
-                noisy = not np.all(result.resolved) and bool(_unconverged(result, near, previous, size))
+                noisy = [] if np.all(result.resolved) else _unconverged(result, near, previous, size)
                 if found == certificate.count and not noisy:
                     return dataclasses.replace(result, count_certificate=certificate)
-                why = ([f"the argument principle counts {certificate.count} roots with Re s >= "
-                        f"{certificate.real_min:.6g}, the collocation found {found}"] if found != certificate.count
-                       else _unconverged(result, near, previous, size))
+                why = noisy if found == certificate.count else [
+                    f"the argument principle counts {certificate.count} roots with Re s >= {certificate.real_min:.6g}, "
+                    f"the collocation found {found}"]
                 # the roots found grow about linearly with the degree: aim at the count
                 growth = min(_MAX_GROWTH, max(_NODE_GROWTH, 1.1 * certificate.count / max(found, 1)))
         else:
