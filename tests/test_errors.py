@@ -45,3 +45,11 @@ def test_numerical_failures_are_stick_slip_errors():
     sys = LinearDDE(np.diag([1.0, -1.0, -1.0, -1.0]), [(0.1 * np.eye(4), 0.3)], B=np.zeros((4, 1)))
     with pytest.raises(StickSlipError):
         design_state_feedback(sys, "lmi", grid=4)
+
+
+def test_design_arguments_are_named_when_wrong():
+    params = besselink2016()
+    with pytest.raises(ArgumentError, match="grid must be an integer >= 2, got 0"):
+        design_state_feedback(params, "lmi", grid=0)
+    with pytest.raises(ArgumentError, match=r"starts\[0\] must have the gain's shape \(1, 4\), got \(2, 2\)"):
+        design_state_feedback(params, "spectral", starts=[np.ones((2, 2))], max_evaluations=5)

@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._validation import check_count
 from ..dde import LinearDDE
 from ..errors import ArgumentError, ArgumentTypeError, NumericalError
 
@@ -214,6 +215,8 @@ def razumikhin_state_feedback(sys: LinearDDE, *, alpha_range=(1e-3, 20.0), grid:
         raise ArgumentError("the domain objective needs both domain_direction and gain_bound")
     if gain_bound is not None and not (math.isfinite(gain_bound) and gain_bound > 0):
         raise ArgumentError(f"gain_bound must be finite and > 0, got {gain_bound!r}")
+    grid = check_count("grid", grid, minimum=2)
+    golden_iterations = check_count("golden_iterations", golden_iterations, minimum=0)
     lo, hi = (float(a) for a in alpha_range)
     if not (0 < lo < hi and math.isfinite(hi)):
         raise ArgumentError(f"alpha_range must be 0 < low < high < inf, got {alpha_range!r}")

@@ -160,6 +160,17 @@ def _minimize(evaluate, shape, starts, *, seed, tol, time_limit, max_evaluations
                           seconds=time.perf_counter() - started)
 
 
+def _shaped_starts(starts, shape) -> list[np.ndarray]:
+    """The starting gains as arrays of ``shape``; a start of another shape is an error (not reshaped)."""
+    out = []
+    for k, start in enumerate(starts):
+        array = np.asarray(start, float)
+        if array.shape != shape and array.shape != (int(np.prod(shape)),):
+            raise ArgumentError(f"starts[{k}] must have the gain's shape {shape}, got {array.shape}")
+        out.append(array.reshape(shape))
+    return out
+
+
 def random_starts(shape, count: int, gain_limit: float, seed: int) -> list[np.ndarray]:
     """``count`` seeded gains: uniform directions, norms uniform in ``[0.3, 1] gain_limit``."""
     rng = np.random.default_rng(seed)
@@ -185,7 +196,7 @@ def minimize_feedback_abscissa(sys: LinearDDE, *, starts=None, n_starts: int = 3
     if starts is None:
         starts = random_starts(shape, check_count("n_starts", n_starts), gain_limit, seed)
     return _minimize(lambda F, t: state_feedback_abscissa(sys, F, tol=t, complete=False), shape,
-                     [np.asarray(s, float).reshape(shape) for s in starts], seed=seed, tol=tol,
+                     _shaped_starts(starts, shape), seed=seed, tol=tol,
                      time_limit=time_limit, max_evaluations=max_evaluations, gain_limit=gain_limit, **options)
 
 
@@ -199,5 +210,5 @@ def minimize_observer_abscissa(sys: LinearDDE, *, starts=None, n_starts: int = 3
     if starts is None:
         starts = random_starts(shape, check_count("n_starts", n_starts), gain_limit, seed)
     return _minimize(lambda G, t: observer_abscissa(sys, G, tol=t, complete=False), shape,
-                     [np.asarray(s, float).reshape(shape) for s in starts], seed=seed, tol=tol,
+                     _shaped_starts(starts, shape), seed=seed, tol=tol,
                      time_limit=time_limit, max_evaluations=max_evaluations, gain_limit=gain_limit, **options)
