@@ -50,6 +50,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.command == "reproduce":
         from .reproduce import reproduce
 
+        if not args.out.strip():
+            parser.error("argument --out: must name a folder, got an empty path")
         try:
             reproduce(args.out, quick=args.quick, log=lambda message: print(message, flush=True))
         except Exception as exc:  # report the failing step and exit non-zero
@@ -57,6 +59,8 @@ def main(argv: list[str] | None = None) -> int:
             return 1
         return 0
     if args.command == "sweep":
+        if not args.out.strip():
+            parser.error("argument --out: must name a folder, got an empty path")
         if args.workers is not None and args.workers < 1:
             parser.error(f"argument --workers: must be a whole number >= 1, got {args.workers}")
         try:

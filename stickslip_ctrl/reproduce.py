@@ -22,6 +22,7 @@ from .analysis.figures import (
     fig7_averaged_torques,
 )
 from .dde import characteristic_roots, spectral_abscissa
+from .errors import ArgumentError
 from .params import besselink2016
 from .robustness import benchmark_box
 from .simulate import RIG_SPEED_GAIN
@@ -51,7 +52,12 @@ def _pair(computed, paper=None) -> dict:
 
 
 def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None] = print) -> dict:
-    """Run what the package can reproduce; write figures, ``summary.json`` and ``report.md`` into ``out``."""
+    """Run what the package can reproduce; write figures, ``summary.json`` and ``report.md`` into ``out``.
+
+    ``out`` must name a folder (an empty string is refused rather than taken as the working directory).
+    """
+    if not str(out).strip():
+        raise ArgumentError("out must name a folder for the results, got an empty path")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     params = besselink2016()

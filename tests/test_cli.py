@@ -187,3 +187,19 @@ def test_sweep_robust_bounds_are_checked_before_any_design(tmp_path, capsys, bou
                  "--out", str(tmp_path / "s")])
     assert code == 1
     assert message in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("command", [["reproduce", "--quick"], ["sweep", "--design", "open", "--grid", "omega0=5"]])
+def test_an_empty_out_folder_is_refused_by_name(command, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(command + ["--out", ""])
+    assert exit_info.value.code == 2
+    assert "argument --out: must name a folder" in capsys.readouterr().err
+
+
+def test_reproduce_refuses_an_empty_path():
+    from stickslip_ctrl.errors import ArgumentError
+    from stickslip_ctrl.reproduce import reproduce
+
+    with pytest.raises(ArgumentError, match="out must name a folder"):
+        reproduce("")
