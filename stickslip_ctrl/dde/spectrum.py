@@ -239,24 +239,7 @@ class _Prepared:
         M = self.generator(N) if self.terms else self.A0
         return np.linalg.eigvals(M), float(np.abs(M).sum(axis=0).max())
 
-    # ---- characteristic matrix ------------------------------------------------------------
-    def delta(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """``Delta(s)`` and ``Delta'(s)`` for a vector of ``s`` (shape (m, d, d) each).
-
-        The exponent is clipped so that far-left trial points give huge but finite entries.
-        """
-        eye = np.eye(self.d)
-        Delta = s[:, None, None] * eye - self.A0
-        dDelta = np.broadcast_to(eye.astype(complex), Delta.shape).copy()
-        if self.terms:
-            exponent = -np.outer(s, self.taus)  # (m, K)
-            exponent = np.minimum(exponent.real, 600.0) + 1j * exponent.imag
-            E = np.exp(exponent)
-            flat = self.mats.reshape(len(self.taus), -1)  # (K, d*d): one product instead of a tensordot
-            Delta = Delta - (E @ flat).reshape(Delta.shape)
-            dDelta = dDelta + ((E * self.taus) @ flat).reshape(Delta.shape)
-        return Delta, dDelta
-
+    # ---- refinement (compiled in ._newton) -------------------------------------------------
     def scale(self, s: np.ndarray) -> np.ndarray:
         scale = np.abs(s) + self.norm_A0
         if self.terms:

@@ -325,7 +325,7 @@ def _polytopic_lmi(params, model, omega0, uncertainty, options, started) -> Stat
         raise LMIInfeasibleError("the polytopic certificate failed its re-verification at a vertex", [])
     report = RobustReport(objective=worst, nominal_abscissa=nominal, check_worst_abscissa=worst,
                           check_worst_point=where,
-                          scenarios=tuple({"c": float(v.delays[0][0][1, 0]), "rho": float(1.0 / v.B[3, 0])}
+                          scenarios=tuple(dict(zip(("c", "rho"), _coefficients(v)[:2], strict=True))
                                           for v in vertices), rounds=1, converged=record["converged"],
                           message=f"(37) at the {len(vertices)} vertices of c in [{ranges['c'][0]:.5g}, "
                                   f"{ranges['c'][1]:.5g}], rho in [{ranges['rho'][0]:.5g}, {ranges['rho'][1]:.5g}]; "
