@@ -26,7 +26,7 @@ def main():
           f"A = {coefficients.A:.5f}, taub_crit = {coefficients.tau_bar_crit:.5f}, "
           f"fit zero = {coefficients.fit_zero:.5f} ({len(coefficients.delays)} limit cycles)")
     print(f"averaged_coefficients, cached: {warm_ms:.4f} ms [<= 1 ms]")
-    print(f"design model: c = {model.c:.5f} (table1.md: -2.625), "
+    print(f"design model: c = {model.c:.5f} (the reconstruction's target: -2.625), "
           f"alpha(F = 0) = {spectral_abscissa(model.system):.5f} (paper 0.2814)")
 
     start = time.perf_counter()

@@ -82,16 +82,16 @@ def main(quick=False):
     start = time.perf_counter()
     r = simulate(params, t_end=100.0)
     wall = time.perf_counter() - start
-    ev = r.events[0]
+    ev = r.events
     print(f"(a) Fig. 3 open loop (R_ff and the rig's speed loop k = {RIG_SPEED_GAIN:g}), tau in [0, 100]: "
-          f"{wall:.3f} s [<= 1 s]; {int(r.steps[0])} RK4 steps, "
+          f"{wall:.3f} s [<= 1 s]; {int(r.steps)} RK4 steps, "
           f"{len(ev.axial_stick)} axial and {len(ev.torsional_stick)} torsional stick phases, "
           f"max bit speed {np.nanmax(r.phi_dot) + params.omega0:.3f} (nominal {params.omega0})")
 
     init = fig3_initial_conditions(params, model)
     for tol in (1e-13, 1e-10):
         run = simulate(params, t_end=300.0, event_tol=tol)
-        ev = run.events[0]
+        ev = run.events
         late = ev.torsional_stick[ev.torsional_stick[:, 0] > 60.0]
         speed = (run.phi_dot + params.omega0)[run.t > 60.0]
         cycles = int(np.sum((speed[:-1] < params.omega0) & (speed[1:] >= params.omega0)))
@@ -118,11 +118,11 @@ def main(quick=False):
                                             length=2 * params.tau_n0)
     cycles = {}
     for fast_step in (DEFAULT_FAST_STEP, DEFAULT_FAST_STEP / 4):
-        axial = simulate(params, t_end=60.0, controller=OpenLoop(0.0), initial=axial_init, model="axial",
+        axial = simulate(params, t_end=60.0, controller=OpenLoop(0.0), initial=axial_init, dynamics="axial",
                          step=fast_step / params.sqrt_npsi)
-        period = np.mean(np.diff(axial.events[0].axial_stick[:, 0])[-10:]) * params.sqrt_npsi
+        period = np.mean(np.diff(axial.events.axial_stick[:, 0])[-10:]) * params.sqrt_npsi
         run = simulate(params, t_end=240.0, initial=init, step=fast_step / params.sqrt_npsi)
-        sticks = np.array([(a, b) for a, b in run.events[0].torsional_stick if b - a > params.tau_n0])
+        sticks = np.array([(a, b) for a, b in run.events.torsional_stick if b - a > params.tau_n0])
         late = sticks[sticks[:, 0] > 120.0]
         cycles[fast_step] = (period, np.mean(np.diff(late[:, 0])), np.max(run.phi_dot[run.t > 120.0]) + params.omega0)
     (pa, ta, va), (pb, tb, vb) = cycles[DEFAULT_FAST_STEP], cycles[DEFAULT_FAST_STEP / 4]
@@ -153,20 +153,20 @@ def main(quick=False):
     t_out = np.linspace(0.0, t_end, 161)
     ctrl = OpenLoop(model.feedforward)  # the averaged model (30)-(31) at the constant torque R_ff
     init = smooth_initial(params, model.twist_offset)
-    reference = simulate(params, t_end=t_end, controller=ctrl, initial=init, model="averaged",
+    reference = simulate(params, t_end=t_end, controller=ctrl, initial=init, dynamics="averaged",
                          step=0.05 / params.sqrt_npsi, output_step=0.05)
     theirs, jit_wall = jitcdde_run(params, model, t_out, rtol=1e-9)
     jit_error = np.max(np.abs(theirs[:, 1] - reference.phi_dot))
     # our largest step (fast time) whose error is no larger than jitcdde's: the same accuracy
     for fast_step in (1.6, 1.2, 1.0, 0.8, 0.6, 0.4):
-        ours = simulate(params, t_end=t_end, controller=ctrl, initial=init, model="averaged",
+        ours = simulate(params, t_end=t_end, controller=ctrl, initial=init, dynamics="averaged",
                         step=fast_step / params.sqrt_npsi, output_step=0.05)
         ours_error = np.max(np.abs(ours.phi_dot - reference.phi_dot))
         if ours_error <= jit_error:
             break
     n_batch = 64 if quick else 256
     start = time.perf_counter()
-    simulate([params] * n_batch, t_end=t_end, controller=ctrl, initial=init, model="averaged",
+    simulate([params] * n_batch, t_end=t_end, controller=ctrl, initial=init, dynamics="averaged",
              step=fast_step / params.sqrt_npsi, output_step=0.05)
     batch_wall = time.perf_counter() - start
     ours_rate, jit_rate = n_batch / batch_wall, 1.0 / jit_wall

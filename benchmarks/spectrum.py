@@ -30,6 +30,7 @@ from stickslip_ctrl.dde import (
     state_feedback_abscissa,
 )
 from stickslip_ctrl.dde.spectrum import _Prepared
+from stickslip_ctrl.synthesis import paper_gains
 
 
 def median_ms(function, repeats=7, inner=50):
@@ -106,8 +107,8 @@ def main():
           f"(target <= 50 ms); 6-10 states: max {max(r[6] for r in done if r[0] > 5):.1f} ms")
 
     model = design_model_from_coefficients(-2.625, 10.0, 2 * math.pi / 24)
-    paper_gain = -1e3 * np.array([[2.9832, 1.5919, 0.4945, 0.0720]])  # R_fb = -F_opt x
-    print("(b) the 4-state design model (c = -2.625, table 1)")
+    paper_gain = paper_gains()["F_spectral"]  # -F_opt of (50), the package's convention R_fb = +F x
+    print("(b) the 4-state design model (c = -2.625, the reconstruction)")
     for name, sys in (("open loop (F = 0)", model), ("F = -F_opt of (50)", model.with_state_feedback(paper_gain))):
         roots = characteristic_roots(sys, count=1)
         print(f"  spectral_abscissa, {name:20s} alpha = {roots.abscissa:+.10f}  N = {roots.nodes:3d}  "

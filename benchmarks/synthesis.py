@@ -31,7 +31,7 @@ def main(seeds=10):
     lmi = design_state_feedback(params, "lmi")
     print(f"LMI (Theorem 1): {time.perf_counter() - start:.2f} s [<= 10 s]; alpha* = {lmi.certificate.alpha:.4f}, "
           f"||F|| bound {lmi.certificate.objective:.1f} (||F|| = {np.linalg.norm(lmi.F):.1f}), "
-          f"max eig of (37) {lmi.certificate.max_eigenvalue:.2e}, alpha(F) = {lmi.spectral_abscissa:.4f}; "
+          f"max eig of (37) {lmi.certificate.max_eigenvalue:.2e}, alpha(F) = {lmi.alpha:.4f}; "
           f"{_convergence(lmi)}")
 
     alphas, betas, f_times, g_times = [], [], [], []
@@ -42,9 +42,9 @@ def main(seeds=10):
         start = time.perf_counter()
         of = design_output_feedback(params, state_feedback=sf, seed=seed)
         g_times.append(time.perf_counter() - start)
-        alphas.append(sf.spectral_abscissa)
+        alphas.append(sf.alpha)
         betas.append(of.beta)
-        print(f"seed {seed}: spectral F {f_times[-1]:.1f} s, alpha {sf.spectral_abscissa:.4f}, "
+        print(f"seed {seed}: spectral F {f_times[-1]:.1f} s, alpha {sf.alpha:.4f}, "
               f"||F|| {np.linalg.norm(sf.F):.1f} (limit {DEFAULT_F_LIMIT:.1f}), {_convergence(sf)}")
         print(f"        observer G {g_times[-1]:.1f} s, beta {of.beta:.4f}, ||G|| {np.linalg.norm(of.G):.1f} "
               f"(limit {DEFAULT_G_LIMIT:.1f}), {_convergence(of)}")

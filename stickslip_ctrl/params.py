@@ -19,7 +19,7 @@ import dataclasses
 import math
 from dataclasses import dataclass
 
-from ._validation import check_count, check_real
+from ._checks import check_count, check_real
 from .errors import ArgumentError, ArgumentTypeError
 
 __all__ = ["DrillingParameters", "PhysicalDrillingSystem", "besselink2016"]
@@ -230,6 +230,20 @@ def besselink2016() -> DrillingParameters:
     makes ``c = n v0 (beta A - 1)/omega0`` equal -2.625 with the slope ``A``
     that the averaging analysis gives; ``beta = 0.6`` (drag bits have beta < 1),
     ``lam = 7`` (large enough that the axial stick never saturates ``g``).
+
+    Returns
+    -------
+    DrillingParameters
+        The scaled parameters of (16)-(17): ``n = 4`` blades, ``omega0 = 6``, ``v0 = 5.408``,
+        ``rho = 10`` and the axial parameters above.
+
+    Examples
+    --------
+    >>> import math
+    >>> from stickslip_ctrl import besselink2016
+    >>> p = besselink2016()
+    >>> p.n * p.omega0, p.rho, round(p.tau_n0_bar, 12), round(p.eta_bar ** 2, 12)
+    (24.0, 10.0, 10.0, 0.1)
     """
     n, omega0 = 4, 6.0
     tau_n0 = 2.0 * math.pi / (n * omega0)

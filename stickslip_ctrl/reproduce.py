@@ -2,7 +2,7 @@
 
 Runs, on the default parameters, every step this version of the package has, writes one PNG
 per figure, ``summary.json`` (each reproduced number as ``{"computed": ..., "paper": ...}``)
-and ``report.md``. Steps not available yet are listed under ``"skipped"`` with the reason.
+and ``report.md``.
 """
 
 from __future__ import annotations
@@ -40,7 +40,6 @@ PAPER_VALUES = {
     "beta_observer": -3.2955,
     "axial_period": 11.95,
 }
-_SKIPPED: dict[str, str] = {}
 
 
 def _complex_list(values) -> list[list[float]]:
@@ -93,10 +92,10 @@ def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None
     log("controller synthesis (Section V): Theorem 1 LMI, spectral state feedback, observer")
     budget = {"max_evaluations": 600} if quick else {}
     lmi = design_state_feedback(params, "lmi")
-    log(f"  LMI: alpha* = {lmi.certificate.alpha:.4f}, alpha(F) = {lmi.spectral_abscissa:.4f}, "
+    log(f"  LMI: alpha* = {lmi.certificate.alpha:.4f}, alpha(F) = {lmi.alpha:.4f}, "
         f"certificate max eigenvalue {lmi.certificate.max_eigenvalue:.2e} ({lmi.seconds:.1f} s)")
     spectral = design_state_feedback(params, "spectral", **budget)
-    log(f"  spectral F: alpha(F) = {spectral.spectral_abscissa:.4f} (paper -1.3029) ({spectral.seconds:.1f} s)")
+    log(f"  spectral F: alpha(F) = {spectral.alpha:.4f} (paper -1.3029) ({spectral.seconds:.1f} s)")
     # one spectral F everywhere, as the paper uses one F_opt: the spectral scenario and Figs. 10-12
     output = design_output_feedback(params, state_feedback=spectral, **budget)
     log(f"  observer G: beta(G) = {output.beta:.4f} (paper -3.2955) ({output.optimizer.seconds:.1f} s)")
@@ -111,7 +110,7 @@ def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None
     limits = (500.0, 1500.0, DEFAULT_F_LIMIT) if quick else (250.0, 500.0, 1000.0, 2000.0, DEFAULT_F_LIMIT, 6000.0,
                                                               1e4)
     front = tradeoff(params, limits, **({"max_evaluations": 300, "n_starts": 3} if quick else {}))
-    marks = {"Theorem 1 (LMI)": (float(np.linalg.norm(lmi.F)), lmi.spectral_abscissa),
+    marks = {"Theorem 1 (LMI)": (float(np.linalg.norm(lmi.F)), lmi.alpha),
              "the paper's -F_opt of (50)": (float(np.linalg.norm(gains["F_spectral"])), paper_alpha)}
     save("fig13", tradeoff_figure(front, marks), "Fig. 13: decay rate against gain, state feedback")
     log("  trade-off: " + ", ".join(f"||F|| <= {r.gain_limit:.0f}: alpha {r.abscissa:.3f}" for r in front.itertuples()))
@@ -121,8 +120,8 @@ def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None
     robust = design_state_feedback(params, "spectral", uncertainty=box, **robust_budget)
     report = robust.robustness
     convergence["robust_state_feedback"] = _convergence(robust)
-    log(f"  robust F over omega0 in [3, 9], v0 in [0.5, 1.5] x nominal: nominal alpha {robust.spectral_abscissa:.4f} "
-        f"(nominal design {spectral.spectral_abscissa:.4f}), worst alpha on its {report.check_points}-point check "
+    log(f"  robust F over omega0 in [3, 9], v0 in [0.5, 1.5] x nominal: nominal alpha {robust.alpha:.4f} "
+        f"(nominal design {spectral.alpha:.4f}), worst alpha on its {report.check_points}-point check "
         f"grid {report.check_worst_abscissa:.4f} at {report.check_worst_point} ({robust.seconds:.1f} s)")
 
     log("full model (12)-(15), (18): the scenarios of Figs. 3 and 8-12")
@@ -169,25 +168,25 @@ def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None
         "rig_speed_gain": RIG_SPEED_GAIN,
         "alpha_rig_speed_loop": alpha_speed_loop,
         "feedforward_torque": model.feedforward,
-        "alpha_state_feedback_spectral": _pair(spectral.spectral_abscissa,
+        "alpha_state_feedback_spectral": _pair(spectral.alpha,
                                                PAPER_VALUES["alpha_state_feedback_spectral"]),
         "beta_observer": _pair(output.beta, PAPER_VALUES["beta_observer"]),
         "paper_gains_on_this_model": {"alpha(-F_opt)": paper_alpha, "beta(G_opt)": paper_beta},
         "convergence": convergence,
         "tradeoff": front.to_dict(orient="records"),
         "designs": {
-            "lmi": {"F": lmi.F.tolist(), "alpha": lmi.spectral_abscissa, "lmi_alpha": lmi.certificate.alpha,
+            "lmi": {"F": lmi.F.tolist(), "alpha": lmi.alpha, "lmi_alpha": lmi.certificate.alpha,
                     "gain_bound": lmi.certificate.objective,
                     "certificate_max_eigenvalue": lmi.certificate.max_eigenvalue,
                     "certificate_verified": lmi.certificate.verify(), "domain_level": lmi.domain_level,
                     "domain_radius": lmi.domain_radius},
-            "spectral_state_feedback": {"F": spectral.F.tolist(), "alpha": spectral.spectral_abscissa},
+            "spectral_state_feedback": {"F": spectral.F.tolist(), "alpha": spectral.alpha},
             "output_feedback": {"F": output.F.tolist(), "G": output.G.tolist(), "alpha": output.alpha,
                                 "beta": output.beta},
             "robust_state_feedback": {
                 "F": robust.F.tolist(), "uncertainty": {k: list(v) for k, v in box.items()},
-                "alpha_nominal": robust.spectral_abscissa,
-                "alpha_nominal_of_the_nominal_design": spectral.spectral_abscissa,
+                "alpha_nominal": robust.alpha,
+                "alpha_nominal_of_the_nominal_design": spectral.alpha,
                 "alpha_worst_on_check_grid": report.check_worst_abscissa, "worst_point": report.check_worst_point,
                 "check_points_per_field": report.check_points,
                 "peak_controller_torque_fig8": runs["fig8_robust"].peak_controller_torque,
@@ -196,14 +195,11 @@ def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None
         },
         "quick": bool(quick),
         "figures": figures,
-        "skipped": dict(_SKIPPED),
         "wall_time_s": time.perf_counter() - started,
     }
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     (out / "report.md").write_text(_report(summary))
     log(f"wrote {out / 'summary.json'} and {out / 'report.md'}")
-    for step, why in _SKIPPED.items():
-        log(f"skipped: {step} ({why})")
     return summary
 
 
@@ -252,6 +248,4 @@ def _report(summary: dict) -> str:
     lines.append("")
     for name, caption in summary["figures"].items():
         lines += [f"## {caption}", "", f"![{caption}]({name}.png)", ""]
-    if summary["skipped"]:
-        lines += ["## Not run by this version", ""] + [f"- {step}: {why}" for step, why in summary["skipped"].items()]
     return "\n".join(lines) + "\n"

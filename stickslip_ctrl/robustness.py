@@ -37,9 +37,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ._validation import check_count, check_real
+from ._checks import check_count, check_real
 from .errors import ArgumentError, ArgumentTypeError
 from .params import DrillingParameters, besselink2016
+from .verdict import stick_slip_eliminated
 
 __all__ = ["SweepSpec", "SweepPlan", "SweepResult", "sweep", "plan_sweep", "parse_grid", "parse_bounds",
            "benchmark_box", "DEFAULT_T_END"]
@@ -287,12 +288,12 @@ def run_chunk(task: dict):
                            torsional_stick_fraction=math.nan, bit_speed_range=math.nan, stick_slip_eliminated=False)
             else:
                 ok = run.status[b] == "ok"
-                bounce = run.events[b].bit_bounce is not None
+                bounce = run.events[b].bit_bounce
                 stick_fraction, speed_range = metrics[id(run)]
                 stick = float(stick_fraction[b]) if run.stop_time[b] >= window[0] else math.nan
-                row.update(status=run.status[b], message="", bit_bounce=bool(bounce), torsional_stick_fraction=stick,
-                           bit_speed_range=float(speed_range[b]) if ok else math.nan,
-                           stick_slip_eliminated=bool(ok and stick == 0.0 and not bounce))
+                row.update(status=run.status[b], message="", bit_bounce=bounce is not None,
+                           torsional_stick_fraction=stick, bit_speed_range=float(speed_range[b]) if ok else math.nan,
+                           stick_slip_eliminated=stick_slip_eliminated(run.status[b], stick, bounce))
             records.append(row)
     frame = pd.DataFrame.from_records(records)
     frame["linear_stable"] = frame["linear_stable"].astype("boolean")  # NA where no linear verdict exists
@@ -388,6 +389,42 @@ def sweep(designs: dict, *, params: DrillingParameters | None = None, grid=None,
     are not the samples this sweep assigns it, or that cannot be read, is computed again (with a
     warning). On Ctrl-C the pool is stopped and ``KeyboardInterrupt`` propagates; the chunks already
     written stay, so the same call resumes.
+
+    Parameters
+    ----------
+    designs : dict
+        Name -> design (a design object, a gain, or ``None`` for the rig's open loop).
+    params : DrillingParameters, optional
+        The nominal point (default :func:`~stickslip_ctrl.params.besselink2016`).
+    grid, samples, bounds, seed
+        The parameter variations, as above.
+    t_end : float
+        Horizon of every run (the verdict window must fit).
+    out : str or path, optional
+        Folder of the resumable Parquet chunks.
+    chunk_size : int
+        Samples per chunk (and per batch of the simulator).
+    backend, address, workers, progress
+        Where the chunks run, as above; ``progress`` shows a progress bar.
+
+    Returns
+    -------
+    SweepResult
+        ``table`` (one row per sample and design: parameters, linear abscissa and verdict,
+        nonlinear status, stick fraction, bit-speed range, ``stick_slip_eliminated``),
+        ``robustness()`` and ``map_figure()``.
+
+    Raises
+    ------
+    ArgumentError
+        Bad grids, bounds or counts, or a ``t_end`` too short for the verdict window.
+
+    Examples
+    --------
+    >>> from stickslip_ctrl.robustness import sweep
+    >>> result = sweep({"open": None}, grid={"omega0": [5.0, 6.0]}, workers=1, progress=False)
+    >>> result.table[["omega0", "stick_slip_eliminated", "linear_stable"]].to_numpy().tolist()
+    [[5.0, False, False], [6.0, False, False]]
     """
     import pandas as pd
 

@@ -40,7 +40,7 @@ from .simulate import (
     state_feedback,
 )
 from .synthesis import OutputFeedbackDesign, StateFeedbackDesign
-from .verdict import loop_abscissa, torsional_period, transient_end, verdict_window
+from .verdict import loop_abscissa, stick_slip_eliminated, torsional_period, transient_end, verdict_window
 
 __all__ = ["SCENARIOS", "BASELINES", "ValidationResult", "validate"]
 
@@ -127,12 +127,48 @@ def validate(params: DrillingParameters, design=None, scenario: str = "fig8", *,
              speed_gain: float = RIG_SPEED_GAIN) -> ValidationResult:
     """Run ``design`` (``None`` for the open loop) in ``scenario`` on the full model and measure it.
 
-    ``baseline``: the open loop of scenario ``"fig3"`` and the torque law before the switch-on of
-    the others (module docstring): ``"speed_loop"`` (``R - R0 = R_ff - speed_gain theta'``),
-    ``"constant_torque"`` (``R - R0 = R_ff``) or, for ``"fig3"`` only, ``"nominal_torque"`` (``R = R0``).
+    Parameters
+    ----------
+    params : DrillingParameters
+        The plant.
+    design : StateFeedbackDesign, OutputFeedbackDesign, array or None
+        The controller (a bare gain ``F`` of shape (1, 4) is state feedback); ``None`` runs the
+        open loop.
+    scenario : {"fig3", "fig8", "fig9", "fig10"}
+        The paper's closed-loop scenarios (module docstring): initial conditions and switch-on.
+    t_end : float
+        Horizon; it must hold the verdict window after the loop's transient.
+    switch_on : float, optional
+        When the controller takes over (default: the scenario's).
+    output_step : float
+        Spacing of the recorded trajectories.
+    baseline : {"speed_loop", "constant_torque", "nominal_torque"}
+        The open loop of ``"fig3"`` and the torque law before the switch-on of the others:
+        ``R - R0 = R_ff - speed_gain theta'``, ``R - R0 = R_ff``, or (``"fig3"`` only) ``R = R0``.
+    speed_gain : float
+        The rig's top-drive speed-loop gain.
 
-    Raises ``ValueError`` when ``t_end`` is too short for the verdict window
-    (:mod:`stickslip_ctrl.verdict`); the message names the minimum ``t_end``.
+    Returns
+    -------
+    ValidationResult
+        The verdict ``stick_slip_eliminated`` with its evidence (window, stick fraction, bit-speed
+        range, bit bounce), torque, time-scale and observer-error metrics, and the run itself.
+
+    Raises
+    ------
+    ArgumentError
+        ``t_end`` too short for the verdict window (:mod:`stickslip_ctrl.verdict`; the message
+        names the minimum ``t_end``), or an unknown scenario or baseline.
+
+    Examples
+    --------
+    >>> from stickslip_ctrl import besselink2016, design_state_feedback
+    >>> from stickslip_ctrl.validation import validate
+    >>> params = besselink2016()
+    >>> validate(params, None, "fig3").stick_slip_eliminated
+    False
+    >>> validate(params, design_state_feedback(params, "lmi"), "fig8").stick_slip_eliminated
+    True
     """
     if baseline not in BASELINES:
         raise ArgumentError(f"baseline must be one of {BASELINES}, got {baseline!r}")
@@ -167,7 +203,7 @@ def validate(params: DrillingParameters, design=None, scenario: str = "fig8", *,
                             transient=transient_end(alpha, on if kind != "open" else 0.0)).bounds
     run = simulate(params, t_end=t_end, controller=controller, initial=fig3_initial_conditions(params, model),
                    output_step=output_step)
-    events = run.events[0]
+    events = run.events
     first_stick = float(events.torsional_stick[0, 0]) if len(events.torsional_stick) else None
     speed = run.phi_dot + params.omega0
     mask_final = (run.t >= window[0]) & (run.t <= window[1])
@@ -186,15 +222,14 @@ def validate(params: DrillingParameters, design=None, scenario: str = "fig8", *,
         x = model.state(run.phi, run.phi_dot, run.theta, run.theta_dot)
         envelope = np.nanmax(np.abs(run.xhat - x)[:, mask_final], axis=1)
     stick_fraction = float(run.torsional_stick_fraction(window))
-    ok = run.status[0] == "ok"
     return ValidationResult(
-        scenario=scenario, status=run.status[0], t_end=float(t_end), final_window=window,
+        scenario=scenario, status=run.status, t_end=float(t_end), final_window=window,
         torsional_stick_fraction=stick_fraction, bit_speed_range=float(run.bit_speed_range(window)),
         bit_speed_range_after_first_stick=range_after, first_torsional_stick=first_stick,
         axial_amplitude=float(np.nanmax(run.u_dot[mask_final]) - np.nanmin(run.u_dot[mask_final])),
         peak_controller_torque=peak, time_scale_ratio=ratio, observer_error_envelope=envelope,
-        bit_bounce=events.bit_bounce, stick_slip_eliminated=bool(ok and stick_fraction == 0.0
-                                                                  and events.bit_bounce is None),
+        bit_bounce=events.bit_bounce,
+        stick_slip_eliminated=stick_slip_eliminated(run.status, stick_fraction, events.bit_bounce),
         loop_abscissa=float(alpha), simulation=run, **_certified_domain(design, model, run, on))
 
 

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._validation import check_real
+from ._checks import check_real
 from .analysis.torsional import TorsionalDesignModel
 from .dde import LinearDDE, characteristic_roots, spectral_abscissa
 from .dde.system import observer_based_loop
@@ -37,7 +37,7 @@ from .errors import ArgumentError
 from .simulate.controllers import RIG_SPEED_GAIN
 
 __all__ = ["LOOP_KINDS", "VerdictWindow", "loop_system", "loop_abscissa", "torsional_period", "transient_end",
-           "verdict_window", "minimum_t_end"]
+           "verdict_window", "minimum_t_end", "stick_slip_eliminated"]
 
 #: the loops :func:`loop_system` builds: the rig's open loop, state feedback, observer-based feedback
 LOOP_KINDS = ("open", "state", "output")
@@ -47,6 +47,13 @@ WINDOW_PERIODS = 3.0
 WINDOW_FRACTION = 0.25
 #: the transient lasts this many time constants ``1 / |alpha|`` of the loop
 TRANSIENT_TIME_CONSTANTS = 5.0
+
+
+def stick_slip_eliminated(status: str, stick_fraction: float, bit_bounce: float | None) -> bool:
+    """The verdict on one run: it reached ``t_end`` (``status == "ok"``), the bit never stuck in the
+    verdict window (``stick_fraction == 0``, exactly: a single stuck instant counts), and it did not
+    bounce. A NaN fraction (the run stopped before the window) is not eliminated."""
+    return bool(status == "ok" and stick_fraction == 0.0 and bit_bounce is None)
 
 
 def loop_system(model: TorsionalDesignModel, kind: str, *, F=None, G=None, speed_gain: float = RIG_SPEED_GAIN,
@@ -75,21 +82,21 @@ def loop_system(model: TorsionalDesignModel, kind: str, *, F=None, G=None, speed
     return observer_based_loop(model.system, observer, F, G)
 
 
-def loop_abscissa(model: TorsionalDesignModel, kind: str, **loop) -> float:
+def loop_abscissa(model: TorsionalDesignModel, kind: str, *, F=None, G=None, speed_gain: float = RIG_SPEED_GAIN,
+                  observer_model: TorsionalDesignModel | None = None) -> float:
     """The spectral abscissa of :func:`loop_system` (same arguments).
 
     For ``"output"`` with the observer built on the plant's own model, the separation principle
     makes it exactly ``max(alpha(F), beta(G))`` of (44)-(45), computed on the 4-state systems
     (better conditioned than the 8-state loop, whose collocation resolves multiple roots poorly).
     """
-    observer_model = loop.get("observer_model")
     if kind == "output" and (observer_model is None or _same_system(observer_model.system, model.system)):
-        F, G = loop.get("F"), loop.get("G")
         if F is None or G is None:
             raise ArgumentError("kind 'output' needs F and G")
         return max(spectral_abscissa(model.system.with_state_feedback(F)),
                    spectral_abscissa(model.system.observer_error(G)))
-    return spectral_abscissa(loop_system(model, kind, **loop))
+    return spectral_abscissa(loop_system(model, kind, F=F, G=G, speed_gain=speed_gain,
+                                         observer_model=observer_model))
 
 
 def _same_system(a: LinearDDE, b: LinearDDE) -> bool:

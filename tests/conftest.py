@@ -1,21 +1,18 @@
 import math
 
-import numpy as np
 import pytest
 
 from stickslip_ctrl import besselink2016
 from stickslip_ctrl.analysis import design_model_from_coefficients, torsional_design_model
+from stickslip_ctrl.synthesis import paper_gains
 
 #: The reconstructed design-model coefficients (besselink2016's docstring: rho = 10, n omega0 = 24, c = -2.625).
 PAPER_C, PAPER_RHO, PAPER_TAU = -2.625, 10.0, 2.0 * math.pi / 24.0
 
-#: Observer gain printed in (50) of the paper.
-PAPER_G_OPT = np.array([[-166.4527, 255.1837],
-                        [-124.9688, -10.9861],
-                        [8.0638, 112.3690],
-                        [-0.9717, 52.3055]])
+#: Observer gain printed in (50) of the paper (typed once, in the package's paper_gains).
+PAPER_G_OPT = paper_gains()["G_spectral"]
 #: State-feedback gain printed in (50); it reproduces the paper's abscissa only as R_fb = -F_opt x.
-PAPER_F_OPT = 1e3 * np.array([[2.9832, 1.5919, 0.4945, 0.0720]])
+PAPER_F_OPT = -paper_gains()["F_spectral"]
 
 
 @pytest.fixture

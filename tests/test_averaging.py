@@ -41,16 +41,31 @@ def test_design_model_reproduces_the_paper(model):
     assert np.min(np.abs(roots.roots)) < 1e-10  # rigid-body mode
 
 
-def test_design_model_structure(model, params):
+def test_design_model_agrees_with_the_averaged_torques(model, params):
+    # slow motion: A1 x(t - tau) ~ A1 x - tau A1 x', so the delay term acts as a damping tau A1[1, 0]
+    # on the bit speed, which must be the slope of the averaged torque on bit (27)-(28) in the bit
+    # speed (computed there through the delay (28), not through c), and it has no static stiffness
     A0, (A1, tau) = model.system.A0, model.system.delays[0]
-    assert tau == params.tau_n0
-    assert A1[1, 0] == model.c and np.count_nonzero(A1) == 1
-    assert A0[1, 0] == -(1.0 + model.c)
-    assert model.feedforward == -model.twist_offset
-    expected = params.n * params.v0 * params.beta * model.A * (params.tau_n0 - model.tau_crit)
-    assert model.twist_offset == pytest.approx(expected)
-    x = model.state(model.twist_offset, 0.1, 0.2, 0.3)
-    assert np.allclose(x, [0.0, 0.1, 0.2, 0.3])
+    assert tau == params.tau_n0 and np.count_nonzero(A1) == 1
+    h = 1e-4
+    torques = averaged_torques(params, [params.omega0 - h, params.omega0 + h])
+    slope = (torques.total[1] - torques.total[0]) / (2 * h)
+    assert tau * A1[1, 0] == pytest.approx(slope, rel=1e-6)
+    assert A0[1, 0] + A1[1, 0] == pytest.approx(-1.0, abs=1e-14)  # only the string's stiffness is static
+
+
+def test_the_feedforward_holds_the_averaged_equilibrium(model, params):
+    # at x = 0 (the bit at the twist offset, the top drive at rest in the rotating frame), the
+    # feedforward torque alone balances the averaged torque on bit: the averaged model stays there
+    from stickslip_ctrl.simulate import InitialConditions, OpenLoop, simulate
+
+    init = InitialConditions.constant(u=0.0, phi=model.twist_offset, u_dot0=0.0, phi_dot0=0.0)
+    run = simulate(params, t_end=5.0, controller=OpenLoop(model.feedforward, speed_gain=0.0), initial=init,
+                   dynamics="averaged")
+    assert run.success
+    assert np.max(np.abs(run.phi_dot)) < 1e-9 and np.max(np.abs(run.theta_dot)) < 1e-9
+    x = model.state(run.phi, run.phi_dot, run.theta, run.theta_dot)
+    assert np.max(np.abs(x)) < 1e-9
 
 
 def test_cache_returns_the_same_result(params):

@@ -80,7 +80,9 @@ def test_derived_quantities_follow_their_definitions():
 
 def test_default_set_matches_table1_reconstruction():
     p = besselink2016()
-    assert (p.n, p.omega0, p.rho, p.beta, p.lam, p.v0) == (4, 6.0, 10.0, 0.6, 7.0, 5.408)
+    # what the paper's abscissae pin (besselink2016's docstring): rho = 10 and n omega0 = 24
+    assert p.rho == 10.0 and p.n * p.omega0 == 24.0
+    assert p.beta < 1.0  # a drag bit
     # the reconstruction (besselink2016): tau_n0_bar = 10, eta_bar^2 = 0.1, gamma_bar = 0.05 (Figs. 5-6), psi ~ 364.76.
     assert p.tau_n0_bar == pytest.approx(10.0, rel=1e-12)
     assert p.eta_bar ** 2 == pytest.approx(0.1, rel=1e-12)

@@ -31,7 +31,7 @@ def test_the_worst_case_objective_is_the_max_of_the_scenarios_abscissae(robust, 
     report = robust.robustness
     assert report.objective == pytest.approx(max(one_by_one), abs=1e-9)
     assert report.check_worst_abscissa == pytest.approx(max(one_by_one), abs=1e-9)  # explicit scenarios: the grid
-    assert report.nominal_abscissa == pytest.approx(one_by_one[2], abs=1e-9) == robust.spectral_abscissa
+    assert report.nominal_abscissa == pytest.approx(one_by_one[2], abs=1e-9) == robust.alpha
     assert np.linalg.norm(robust.F) <= 3418.1
 
 

@@ -8,6 +8,7 @@ import pandas as pd
 import pytest
 from reference_roots import count_roots_right_of, refine_root
 
+from stickslip_ctrl.dde import spectral_abscissa
 from stickslip_ctrl.robustness import SweepSpec, parse_grid, sweep
 
 GRID = {"omega0": [5.0, 6.0, 7.0], "v0": [5.0, 5.408]}
@@ -37,11 +38,12 @@ def test_table_shape_and_linear_verdict_at_the_design_point(reference, lmi_desig
     assert len(table) == 6 * 2 and set(table.design) == {"open", "lmi"}
     at_design = table[(table.omega0 == params.omega0) & (table.v0 == params.v0)]
     lmi_row = at_design[at_design.design == "lmi"].iloc[0]
-    assert lmi_row.linear_abscissa == pytest.approx(lmi_design.spectral_abscissa, abs=1e-12)
+    assert lmi_row.linear_abscissa == pytest.approx(lmi_design.alpha, abs=1e-12)
     # the open rows judge the loop that is simulated: the rig's speed loop, not F = 0
     open_row = at_design[at_design.design == "open"].iloc[0]
     _assert_rightmost(loop_system(model, "open"), open_row.linear_abscissa)
-    assert open_row.linear_abscissa > 0.3  # F = 0 has 0.2813: a different system
+    # not the abscissa of F = 0 (the design model without the rig's speed loop): a different system
+    assert abs(open_row.linear_abscissa - spectral_abscissa(model.system)) > 0.01
     summary = reference.robustness()
     assert summary.loc["lmi", "eliminated"] == 1.0 and summary.loc["lmi", "samples"] == 6
     assert summary.loc["open", "eliminated"] == 0.0
@@ -111,7 +113,7 @@ def test_a_horizon_too_short_for_the_verdict_is_refused_before_any_work(lmi_desi
     assert not (tmp_path / "s").exists()  # nothing was written
     # the LMI loop decays fast: its own transient 5/|alpha| needs only 3 T + 3.4
     lmi_only = sweep({"lmi": lmi_design}, grid={"omega0": [6.0]}, t_end=25.0, workers=1, progress=False)
-    assert lmi_only.window[0] >= 5.0 / abs(lmi_design.spectral_abscissa)
+    assert lmi_only.window[0] >= 5.0 / abs(lmi_design.alpha)
 
 
 def test_samples_that_cannot_be_evaluated_do_not_stop_the_sweep():

@@ -23,10 +23,12 @@ def fig3(params):
 
 def test_open_loop_shows_axial_and_torsional_stick(fig3, params):
     # The default open loop: R_ff and the rig's top-drive speed loop (simulate.controllers).
-    assert fig3.status == ("ok",)
-    ev = fig3.events[0]
+    assert fig3.status == "ok"
+    ev = fig3.events
     assert len(ev.axial_stick) > 10          # axial stick-slip, the fast limit cycle
     assert len(ev.torsional_stick) >= 1      # the bit stops turning
+    # lam is large enough that the axial stick never saturates the contact multiplier (no lift-off)
+    assert len(ev.lift) == 0 and np.nanmax(fig3.g) < 1.0
     assert np.nanmin(fig3.phi_dot) == pytest.approx(-params.omega0, abs=1e-9)
     after = fig3.t > ev.torsional_stick[0, 1]
     assert np.nanmax(fig3.phi_dot[after] + params.omega0) > 1.5 * params.omega0  # and later spins fast
@@ -44,7 +46,7 @@ def test_open_loop_limit_cycle_is_stationary(params):
     # and stick duration), the peak bit speed is the same in two late windows, and the mean speed
     # is the nominal one that R_ff balances (the speed loop has no steady offset there).
     run = simulate(params, t_end=240.0)
-    sticks = np.array([(a, b) for a, b in run.events[0].torsional_stick if b - a > params.tau_n0])
+    sticks = np.array([(a, b) for a, b in run.events.torsional_stick if b - a > params.tau_n0])
     late = sticks[sticks[:, 0] > 120.0]
     periods, durations = np.diff(late[:, 0]), late[:, 1] - late[:, 0]
     assert late.shape[0] >= 10
@@ -62,8 +64,8 @@ def test_constant_torque_open_loop_has_no_stable_mean_speed(params, model):
     # feedforward alone ends in a permanent stick, the nominal torque spins the string up.
     init = fig3_initial_conditions(params, model)
     stall = simulate(params, t_end=100.0, controller=OpenLoop(model.feedforward), initial=init)
-    assert stall.status == ("ok",)
-    last = stall.events[0].torsional_stick[-1]
+    assert stall.status == "ok"
+    last = stall.events.torsional_stick[-1]
     assert last[1] == pytest.approx(100.0) and last[0] < 50.0  # stuck for good from before tau = 50
     spin = simulate(params, t_end=150.0, controller=OpenLoop(0.0), initial=init)
     speed = spin.phi_dot + params.omega0
@@ -81,7 +83,7 @@ def test_stick_phases_obey_their_constraints(fig3, params):
     # reaction carries the string torque, which stays below the torque the turning bit would feel
     # (slip would turn it backwards); the stick ends when the two meet, and the bit then accelerates.
     # The axial contact (18) keeps acting: in axial stick u' = -v0 with g in [0, 1].
-    ev = fig3.events[0]
+    ev = fig3.events
     t = fig3.t
     twist = fig3.theta - fig3.phi
     rolling = _rolling_torque(fig3, params)
@@ -108,7 +110,7 @@ def test_one_stick_phase_per_torsional_cycle_at_any_event_tolerance(params):
     runs = {tol: simulate(params, t_end=300.0, event_tol=tol) for tol in (1e-13, 1e-10)}
     periods = {}
     for tol, run in runs.items():
-        sticks = run.events[0].torsional_stick
+        sticks = run.events.torsional_stick
         late = sticks[sticks[:, 0] > 60.0]
         speed = (run.phi_dot + params.omega0)[run.t > 60.0]
         cycles = np.sum((speed[:-1] < params.omega0) & (speed[1:] >= params.omega0))
@@ -117,7 +119,7 @@ def test_one_stick_phase_per_torsional_cycle_at_any_event_tolerance(params):
         # the cycle of the rule before the change (8.21, peak 15.0): the same to 1 %
         assert periods[tol] == pytest.approx(8.21, rel=0.01)
         assert np.max(speed) == pytest.approx(15.0, rel=0.01)
-    counts = [sum(len(ev) for ev in (r.events[0].axial_stick, r.events[0].torsional_stick)) for r in runs.values()]
+    counts = [sum(len(ev) for ev in (r.events.axial_stick, r.events.torsional_stick)) for r in runs.values()]
     assert counts[1] == pytest.approx(counts[0], rel=0.01)
     assert periods[1e-10] == pytest.approx(periods[1e-13], rel=5e-4)
 
@@ -136,7 +138,7 @@ def test_stick_metrics_do_not_depend_on_the_log_or_the_batch(params, model):
     assert np.array_equal(batch.data, tiny.data, equal_nan=True)
     for b, p in enumerate(grid):
         alone = simulate(p, max_events=4, **kwargs)
-        assert alone.status == (batch.status[b],)
+        assert alone.status == batch.status[b]
         stuck = np.abs(batch.phi_dot[b] + p.omega0) <= 1e-9
         inside = (batch.t >= window[0]) & (batch.t <= window[1]) & (batch.t <= batch.stop_time[b])
         if not inside.any():
@@ -185,6 +187,30 @@ def test_batch_equals_single_runs(params, model):
     assert batch.phi_dot.shape == (3, batch.t.size)
 
 
+def test_one_squeeze_rule_for_single_runs(params, model):
+    from stickslip_ctrl.simulate import Events
+
+    init = fig3_initial_conditions(params, model)
+    single = simulate(params, t_end=2.0, controller=open_loop(model), initial=init)
+    batch = simulate([params], t_end=2.0, controller=open_loop(model), initial=init)
+    n = single.t.size
+    # a single run: no batch axis anywhere
+    assert single.phi_dot.shape == (n,) and single.xhat.shape == (4, n)
+    assert isinstance(single.status, str) and isinstance(single.events, Events)
+    assert np.ndim(single.stop_time) == np.ndim(single.steps) == np.ndim(single.step_size) == 0
+    assert single.final_state.shape == (10,) and np.ndim(single.stick_time) == 0
+    assert isinstance(single.ok, bool) and single.success and single.message == "reached t_end"
+    # a batch of one: a batch axis everywhere, the same numbers
+    assert batch.phi_dot.shape == (1, n) and batch.xhat.shape == (1, 4, n)
+    assert batch.status == (single.status,)
+    assert np.array_equal(batch.events[0].torsional_stick, single.events.torsional_stick)
+    assert batch.stop_time.shape == batch.steps.shape == batch.step_size.shape == (1,)
+    assert batch.final_state.shape == (1, 10) and batch.ok.shape == (1,)
+    assert np.array_equal(batch.final_state[0], single.final_state)
+    assert batch.message == "every trajectory reached t_end"
+    assert "single run" in repr(single) and len(repr(batch)) < 200
+
+
 def test_step_convergence_before_the_first_stick(params, model):
     # RK4 with located switches: halving the step shrinks the error by about 2^4.
     init = fig3_initial_conditions(params, model)
@@ -205,7 +231,7 @@ def test_state_feedback_switches_on_at_the_requested_time(params, model):
     assert np.allclose(r.torque[before], model.feedforward)
     x = np.stack([r.phi - model.twist_offset, r.phi_dot, r.theta, r.theta_dot])
     assert np.allclose(r.torque[after], model.feedforward + (F @ x)[0][after], atol=1e-12)
-    assert r.events[0].controller_on == pytest.approx(2.0)
+    assert r.events.controller_on == pytest.approx(2.0)
 
 
 def test_rig_speed_loop_runs_before_the_switch_on(params, model):
@@ -278,9 +304,9 @@ def test_averaged_model_matches_method_of_steps_reference(params, model):
 
     offset = model.twist_offset
     init = InitialConditions.constant(u=0.0, phi=offset, u_dot0=0.0, phi_dot0=-0.2, length=4 * params.tau_n0)
-    ours = simulate(params, t_end=8.0, controller=OpenLoop(model.feedforward), initial=init, model="averaged",
+    ours = simulate(params, t_end=8.0, controller=OpenLoop(model.feedforward), initial=init, dynamics="averaged",
                     step=0.2 / params.sqrt_npsi, output_step=0.05)
-    assert ours.status == ("ok",)
+    assert ours.status == "ok"
     # the bit speed stays positive, so no stick phase is involved
     assert np.min(ours.phi_dot) > -params.omega0 + 1.0
     reference = MethodOfSteps(params, model.A, model.tau_crit, lambda s: offset, 0.0, 0.0, -0.2,
@@ -301,9 +327,9 @@ def test_axial_model_limit_cycle_period_and_convergence(params):
     init = InitialConditions.constant(u=0.0, phi=0.0, u_dot0=-0.5 * params.v0, phi_dot0=0.0, length=2 * params.tau_n0)
     errors = []
     for fast_step in (0.16, 0.08, 0.04):
-        run = simulate(params, t_end=60.0, controller=OpenLoop(0.0), initial=init, model="axial",
+        run = simulate(params, t_end=60.0, controller=OpenLoop(0.0), initial=init, dynamics="axial",
                        step=fast_step / params.sqrt_npsi)
-        onsets = run.events[0].axial_stick[:, 0]
+        onsets = run.events.axial_stick[:, 0]
         periods = np.diff(onsets)[-10:] * params.sqrt_npsi  # in fast time
         assert np.ptp(periods) < 1e-9  # converged onto the limit cycle
         assert periods.mean() == pytest.approx(11.95, rel=5e-3)
@@ -326,6 +352,7 @@ def test_bit_bounce_stops_one_trajectory_and_its_metrics_say_so(params, model):
         run = simulate([params, params], t_end=4.0, initial=[thrown, fig3_initial_conditions(params, model)])
         ranges = run.bit_speed_range()
     assert run.status == ("bit bounce", "ok")
+    assert not run.success and run.message == "1 of 2 trajectories reached t_end; 1 stopped (bit bounce)"
     bounce = run.events[0].bit_bounce
     assert bounce is not None and 0.0 < bounce < 0.1
     assert np.isnan(ranges[0]) and np.isfinite(ranges[1])

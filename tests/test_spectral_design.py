@@ -17,7 +17,7 @@ def test_the_default_bound_is_the_paper_gain_norm_and_the_default_beats_the_pape
     paper_F = paper_gains()["F_spectral"]
     assert DEFAULT_F_LIMIT == pytest.approx(np.linalg.norm(paper_F, 2), rel=1e-12)
     assert np.linalg.norm(spectral.F, 2) <= np.linalg.norm(paper_F, 2) * (1 + 1e-9)
-    assert spectral.spectral_abscissa <= -1.3029  # the paper's alpha(F_opt), at no larger gain
+    assert spectral.alpha <= -1.3029  # the paper's alpha(F_opt), at no larger gain
 
 
 def test_a_converged_design_is_locally_optimal(spectral, model):
@@ -54,7 +54,7 @@ def test_n_starts_is_honoured_and_a_small_budget_says_so(params):
 def test_seeds_agree_on_the_state_feedback_optimum(params):
     # The state-feedback optimum at the default bound (the paper's gain norm) does not depend on
     # the seeded starts: seeds 0-9 within 0.02 of each other, each at most -1.93.
-    alphas = [design_state_feedback(params, "spectral", seed=seed).spectral_abscissa for seed in range(10)]
+    alphas = [design_state_feedback(params, "spectral", seed=seed).alpha for seed in range(10)]
     assert max(alphas) <= -1.93
     assert max(alphas) - min(alphas) <= 0.02, alphas
 
@@ -72,7 +72,7 @@ def test_an_unstabilisable_model_raises_with_its_evidence():
 def test_a_given_state_feedback_is_used_unchanged(params, lmi_design):
     design = design_output_feedback(params, state_feedback=lmi_design, n_starts=1, max_evaluations=200)
     assert design.F is lmi_design.F and design.state_feedback is lmi_design
-    assert design.alpha == lmi_design.spectral_abscissa
+    assert design.alpha == lmi_design.alpha
     with pytest.raises(ValueError, match="not both"):
         design_output_feedback(params, state_feedback=lmi_design, state_feedback_options={"seed": 1})
 
@@ -83,7 +83,7 @@ def test_the_observer_reaches_its_target(output_design):
 
 
 def test_the_lmi_line_search_reports_its_convergence(lmi_design):
-    low, high = lmi_design.record["bracket"]
+    low, high = lmi_design.record.bracket
     assert lmi_design.converged and high / low - 1 <= 1e-2
     assert low <= lmi_design.certificate.alpha <= high
 

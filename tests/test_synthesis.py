@@ -5,7 +5,7 @@ import pytest
 
 from stickslip_ctrl import design_state_feedback
 from stickslip_ctrl.dde import LinearDDE, characteristic_roots, spectral_abscissa
-from stickslip_ctrl.synthesis import LMIInfeasibleError, closed_loop_43, paper_gains
+from stickslip_ctrl.synthesis import LMIInfeasibleError, paper_gains, state_and_error_loop
 
 
 @pytest.fixture(scope="module")
@@ -29,7 +29,7 @@ def test_lmi_certificate_is_verified(lmi):
 
 def test_lmi_gain_is_stabilising_for_every_constant_delay(lmi, model, params):
     # Lemma 1 holds for any bounded delay: check the closed loop (44) on a grid over (0, 2 tau_n0].
-    assert lmi.spectral_abscissa < 0
+    assert lmi.alpha < 0
     A1 = model.system.delays[0][0]
     A_closed = model.system.A0 + model.system.B @ lmi.F
     for tau in np.linspace(0.02, 2.0, 12) * params.tau_n0:
@@ -48,11 +48,43 @@ def test_printed_theorem1_gain_fails_the_necessary_condition(model):
 
 
 def test_lmi_line_search_record(lmi):
-    tried = lmi.record["tried"]
-    assert len(tried) > 12
-    objectives = [o for _, _, s, o in tried if s == "optimal"]
+    from stickslip_ctrl.synthesis import LMITrial
+    from stickslip_ctrl.synthesis.lmi import solve_razumikhin_lmi
+
+    trials = lmi.record.trials
+    assert all(isinstance(t, LMITrial) for t in trials)
+    objectives = [t.objective for t in trials if t.status == "optimal"]
     assert lmi.certificate.objective == pytest.approx(min(objectives))
     assert np.linalg.norm(lmi.F, 2) <= lmi.certificate.objective * (1 + 1e-6)  # ||F|| <= its certified bound
+    # a local minimum in alpha, probed by direct solves at the tolerance's distance on either side
+    best = lmi.certificate
+    scale = next(t.input_scale for t in trials if t.alpha == best.alpha)
+    def system(A0, A1, B):  # (37) does not involve the delay (Lemma 1)
+        return LinearDDE(A0, [(A1, 1.0)], B=B)
+
+    vertices = [system(*v) for v in best.vertices]
+    for factor in (1 - 2e-2, 1 + 2e-2):
+        probe, status = solve_razumikhin_lmi(system(best.A0, best.A1, best.B), best.alpha * factor,
+                                             input_scale=scale, vertices=vertices)
+        assert status == "optimal" and probe.objective >= best.objective * (1 - 1e-6)
+
+
+def test_the_line_search_handles_infeasible_alphas_inside_its_bracket(model):
+    from stickslip_ctrl.synthesis.lmi import razumikhin_state_feedback
+
+    reference, _ = razumikhin_state_feedback(model.system)
+    # a coarse grid whose upper neighbours (30, 1000) are infeasible: Brent must search through +inf
+    cert, record = razumikhin_state_feedback(model.system, alpha_range=(0.9, 1000.0), grid=3)
+    assert any(t.status != "optimal" and t.alpha > 10 for t in record.trials)
+    assert record.converged
+    assert cert.objective == pytest.approx(reference.objective, rel=1e-4)
+
+
+def test_the_old_record_keys_still_work_with_a_deprecation_warning(lmi):
+    with pytest.warns(DeprecationWarning, match="record.trials"):
+        assert lmi.record["tried"] == lmi.record.trials
+    with pytest.warns(DeprecationWarning, match="use .alpha"):
+        assert lmi.spectral_abscissa == lmi.alpha
 
 
 def test_infeasible_lmi_raises_a_clear_error():
@@ -82,7 +114,7 @@ def test_spectral_targets_and_separation(output_feedback, model):
     from reference_roots import refine_root
 
     F, G = output_feedback.F, output_feedback.G
-    joint = characteristic_roots(closed_loop_43(model.system, F, G), count=4).roots
+    joint = characteristic_roots(state_and_error_loop(model.system, F, G), count=4).roots
     parts = (model.system.with_state_feedback(F), model.system.observer_error(G))
     union = np.array([(refine_root(part, s), s) for part in parts
                       for s in characteristic_roots(part, count=4).roots])
@@ -99,13 +131,13 @@ def test_spectral_design_reports_its_optimiser(output_feedback):
     sf = output_feedback.state_feedback
     assert sf.method == "spectral"
     assert sf.optimizer.runs and all(r.evaluations > 0 for r in sf.optimizer.runs)
-    assert output_feedback.observer["G"].shape == (4, 2)
+    assert output_feedback.G.shape == (4, 2)
 
 
 def test_unknown_options_are_rejected(params):
-    with pytest.raises(TypeError, match="unknown option.*alpha_rnge"):
+    with pytest.raises(TypeError, match="unexpected keyword.*alpha_rnge"):
         design_state_feedback(params, "lmi", alpha_rnge=(1, 2))
-    with pytest.raises(TypeError, match="unknown option.*grid"):
+    with pytest.raises(TypeError, match="unexpected keyword.*grid"):
         design_state_feedback(params, "spectral", grid=3)
     with pytest.raises(ValueError, match="method"):
         design_state_feedback(params, "newton")

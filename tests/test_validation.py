@@ -42,7 +42,7 @@ def test_switching_on_during_stick_slip_removes_it(params, lmi_design, open_loop
     v = validate(params, lmi_design, "fig9")
     assert v.first_torsional_stick is not None and v.first_torsional_stick < 25.0  # stick-slip was running
     assert v.stick_slip_eliminated
-    assert v.simulation.events[0].controller_on == pytest.approx(25.0)
+    assert v.simulation.events.controller_on == pytest.approx(25.0)
     # up to the switch-on it is the open loop itself
     before = v.simulation.t < 25.0 - 1e-9  # (the step ending at the switch-on is cut there)
     assert np.max(np.abs(v.simulation.phi_dot[before] - open_loop_run.simulation.phi_dot[before])) < 1e-12
@@ -66,7 +66,15 @@ def test_observer_errors_settle_into_the_band_of_the_unmodelled_torque(params, m
                       for w in omegas]).max(axis=0)
     band = gains * np.max(np.abs(d[final]))
     assert np.all(v.observer_error_envelope <= band)
-    assert np.all(v.observer_error_envelope > 0)  # the axial vibrations do keep exciting it
+    # and from below: the axial vibrations keep exciting the error. For any signal the coefficient
+    # c = 2/T int e exp(-i w t) dt is at most 2 max|e|; in steady state c(e_i) = T_i(jw) c(d), so at
+    # the dominant frequency w of d, max|e_i| >= |T_i(jw)| |c(d)| / 2.
+    t, dw = run.t[final], d[final] - np.mean(d[final])
+    spectrum = np.abs(np.fft.rfft(dw))
+    w = 2 * np.pi * np.fft.rfftfreq(t.size, t[1] - t[0])[np.argmax(spectrum)]
+    c_d = 2.0 / (t[-1] - t[0]) * np.trapezoid(dw * np.exp(-1j * w * t), t)
+    T_w = np.abs(np.linalg.solve(1j * w * np.eye(4) - A - A1 * np.exp(-1j * w * tau), [0, 1, 0, 0.0]))
+    assert np.all(v.observer_error_envelope >= 0.5 * T_w * np.abs(c_d))
 
 
 def test_observer_errors_vanish_without_axial_vibrations(params, model, output_design):
@@ -74,8 +82,8 @@ def test_observer_errors_vanish_without_axial_vibrations(params, model, output_d
     init = InitialConditions.constant(u=0.0, phi=model.twist_offset, u_dot0=0.0, phi_dot0=-1.0,
                                       length=4 * params.tau_n0)
     ctrl = observer_feedback(model, output_design.F, output_design.G)
-    run = simulate(params, t_end=20.0, controller=ctrl, initial=init, model="averaged")
-    assert run.status == ("ok",)
+    run = simulate(params, t_end=20.0, controller=ctrl, initial=init, dynamics="averaged")
+    assert run.status == "ok"
     x = model.state(run.phi, run.phi_dot, run.theta, run.theta_dot)
     error = np.abs(run.xhat - x)[:, run.t >= 15.0]
     assert error.max() < 1e-6

@@ -18,7 +18,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from .._validation import check_real
+from .._checks import check_real
 from ..errors import ArgumentError, ArgumentTypeError, NoAxialLimitCycleError
 from ..params import DrillingParameters
 from .axial import axial_critical_delay, axial_limit_cycle

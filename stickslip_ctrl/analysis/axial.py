@@ -23,10 +23,10 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import brentq
 
-from .._validation import check_count, check_real
+from .._checks import check_count, check_real
 from ..dde.crossings import DelayCrossings, delay_crossings
 from ..errors import ArgumentError, BitBounceError, ConvergenceError
-from ..integrate import HermiteHistory
+from ..integrate import HermiteHistory, hermite_cubic
 
 __all__ = [
     "axial_crossings",
@@ -189,11 +189,7 @@ class _AxialIntegrator:
 
 def _hermite_root(t0, h, f0, f1, d0, d1):
     """Root in (0, h) of the cubic Hermite interpolant of f with end slopes d0, d1."""
-    def cubic(r):
-        r2, r3 = r * r, r * r * r
-        return ((2 * r3 - 3 * r2 + 1) * f0 + (r3 - 2 * r2 + r) * h * d0 + (-2 * r3 + 3 * r2) * f1
-                + (r3 - r2) * h * d1)
-    return t0 + h * brentq(cubic, 0.0, 1.0, xtol=1e-15, rtol=1e-15)
+    return t0 + h * brentq(lambda r: hermite_cubic(r, h, f0, d0, f1, d1)[0], 0.0, 1.0, xtol=1e-15, rtol=1e-15)
 
 
 def _simulate_axial(eta_bar2, gamma_bar, tau, L, step, t_end, u0, w0, on_stick=None):

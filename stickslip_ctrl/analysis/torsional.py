@@ -7,9 +7,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._validation import check_real
+from .._checks import check_real
 from ..dde import LinearDDE
-from ..errors import ArgumentError
+from ..errors import ArgumentError, ArgumentTypeError
 from ..params import DrillingParameters
 from .averaging import averaged_coefficients
 
@@ -83,8 +83,38 @@ class TorsionalDesignModel:
 def torsional_design_model(params: DrillingParameters, **averaging_options) -> TorsionalDesignModel:
     """The torsional design model (32)-(35) of ``params``, with ``A`` from the averaging analysis.
 
-    ``averaging_options`` go to :func:`~stickslip_ctrl.analysis.averaging.averaged_coefficients`.
+    Parameters
+    ----------
+    params : DrillingParameters
+        The scaled parameters.
+    **averaging_options
+        Go to :func:`~stickslip_ctrl.analysis.averaging.averaged_coefficients` (``delays``, ``step``).
+
+    Returns
+    -------
+    TorsionalDesignModel
+        The ``LinearDDE`` design model (34) with outputs (38) as ``system``, the averaged slope
+        ``A`` and ``tau_n^crit`` of (23)-(24), ``c = n v0 (beta A - 1) / omega0``, the twist offset
+        and the feedforward torque ``R_ff`` of (35). The analysis costs a few seconds for a new
+        ``(gamma_bar, eta_bar)`` and is cached per pair.
+
+    Raises
+    ------
+    TypeError
+        ``params`` is not a ``DrillingParameters``, or an unknown averaging option is given.
+
+    Examples
+    --------
+    On the default parameters the open loop is unstable (the paper reports 0.2814):
+
+    >>> from stickslip_ctrl import besselink2016, spectral_abscissa
+    >>> from stickslip_ctrl.analysis import torsional_design_model
+    >>> model = torsional_design_model(besselink2016())
+    >>> round(model.c, 2), round(spectral_abscissa(model.system), 3)
+    (-2.62, 0.281)
     """
+    if not isinstance(params, DrillingParameters):
+        raise ArgumentTypeError(f"params must be a DrillingParameters, got {type(params).__name__}")
     coefficients = averaged_coefficients(params, **averaging_options)
     A, tau_crit = coefficients.A, coefficients.tau_crit
     n, v0, beta = params.n, params.v0, params.beta

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validation import check_count, check_real
+from .._checks import check_count, check_real
 from ..errors import ArgumentError, ArgumentTypeError, NumericalError
 from . import _newton, counting
 from .chebyshev import barycentric_row, differentiation_matrix
@@ -653,6 +653,18 @@ def characteristic_roots(sys: LinearDDE, *, real_min: float | None = None, count
     SpectrumConvergenceError
         The collocation did not converge, or did not find the counted roots, within ``max_nodes``
         (``.partial`` holds the last result).
+    ComplexCoefficientError
+        A coefficient matrix is complex.
+
+    Examples
+    --------
+    ``x' = -x(t - 1)``: the roots are ``W_k(-1)`` (Lambert W), ``-0.31813 +- 1.33724i`` the rightmost.
+
+    >>> import numpy as np
+    >>> from stickslip_ctrl.dde import LinearDDE, characteristic_roots
+    >>> result = characteristic_roots(LinearDDE(np.zeros((1, 1)), [(-np.eye(1), 1.0)]), count=2)
+    >>> np.round(result.roots, 5)
+    array([-0.31813+1.33724j, -0.31813-1.33724j])
 
     Notes
     -----
@@ -770,7 +782,39 @@ def _edge_left_of(result: CharacteristicRoots, confirmed: CharacteristicRoots) -
 
 
 def spectral_abscissa(sys: LinearDDE, *, tol: float = 1e-10, complete: bool = True) -> float:
-    """Largest real part of the characteristic roots of ``sys`` (the paper's (46)-(47))."""
+    """Largest real part of the characteristic roots of ``sys``: ``alpha`` of (46), ``beta`` of (47).
+
+    Parameters
+    ----------
+    sys : LinearDDE
+        The delay equation ``x' = A0 x + sum_k A_k x(t - tau_k)``.
+    tol : float
+        Relative residual the rightmost root must reach.
+    complete : bool
+        With ``True`` (default) no root right of the one returned is missed: the argument
+        principle counts the roots right of a left edge just left of it
+        (:func:`characteristic_roots`). ``False`` skips the count (the optimisers' fast path).
+
+    Returns
+    -------
+    float
+        ``max Re s`` over the roots of ``det(s I - A0 - sum_k A_k exp(-s tau_k)) = 0``.
+
+    Raises
+    ------
+    SpectrumConvergenceError
+        The rightmost root could not be found and certified (``.partial`` holds the last result).
+
+    Examples
+    --------
+    ``x' = -x(t - 1)``: the roots solve ``s + exp(-s) = 0``, ``s = W_k(-1)`` (Lambert W); the
+    rightmost pair is ``-0.31813 +- 1.33724i``.
+
+    >>> import numpy as np
+    >>> from stickslip_ctrl.dde import LinearDDE, spectral_abscissa
+    >>> round(spectral_abscissa(LinearDDE(np.zeros((1, 1)), [(-np.eye(1), 1.0)])), 5)
+    -0.31813
+    """
     return characteristic_roots(sys, count=1, tol=tol, complete=complete).abscissa
 
 

@@ -45,17 +45,6 @@ def hermite_value(T, V, DL, DR, i, c, s):
     return w00 * V[i, c] + w10 * DR[i, c] + w01 * V[i + 1, c] + w11 * DL[i + 1, c]
 
 
-@nb.njit(cache=True, inline="always")
-def hermite_slope(T, V, DL, DR, i, c, s):
-    """Derivative of the cubic Hermite interpolant of column ``c`` on interval ``i`` at ``s``."""
-    t0 = T[i]
-    h = T[i + 1] - t0
-    r = (s - t0) / h
-    r2 = r * r
-    return ((6.0 * r2 - 6.0 * r) * V[i, c] / h + (3.0 * r2 - 4.0 * r + 1.0) * DR[i, c]
-            + (-6.0 * r2 + 6.0 * r) * V[i + 1, c] / h + (3.0 * r2 - 2.0 * r) * DL[i + 1, c])
-
-
 @nb.njit(cache=True)
 def compact(T, V, DL, DR, count, keep_from):
     """Drop samples before index ``keep_from``; returns the new count."""

@@ -11,24 +11,31 @@ from __future__ import annotations
 from bisect import bisect_right
 
 import numpy as np
+from scipy.interpolate import CubicHermiteSpline
 
 from ..errors import ArgumentError
 
-__all__ = ["HermiteHistory", "hermite_interpolate"]
+__all__ = ["HermiteHistory", "hermite_interpolate", "hermite_cubic"]
+
+
+def hermite_cubic(r: float, h: float, x0: float, d0: float, x1: float, d1: float) -> tuple[float, float]:
+    """Value and slope of the cubic Hermite interpolant on an interval of length ``h`` at the fraction
+    ``r`` of it, from the end values ``x0, x1`` and end slopes ``d0, d1`` (the package's one scalar
+    copy of the formula; the compiled simulator has its own in
+    :mod:`stickslip_ctrl.integrate.hermite_numba`)."""
+    r2 = r * r
+    r3 = r2 * r
+    value = (2 * r3 - 3 * r2 + 1) * x0 + (r3 - 2 * r2 + r) * h * d0 + (-2 * r3 + 3 * r2) * x1 + (r3 - r2) * h * d1
+    slope = ((6 * r2 - 6 * r) * (x0 - x1) / h + (3 * r2 - 4 * r + 1) * d0 + (3 * r2 - 2 * r) * d1)
+    return value, slope
 
 
 def hermite_interpolate(t, x, dx, at) -> tuple[np.ndarray, np.ndarray]:
-    """Piecewise-cubic Hermite value and slope at the points ``at`` from samples ``(t, x, x')``."""
-    t, x, dx, at = (np.asarray(a, dtype=float) for a in (t, x, dx, at))
-    i = np.clip(np.searchsorted(t, at, side="right") - 1, 0, t.size - 2)
-    h = t[i + 1] - t[i]
-    r = (at - t[i]) / h
-    r2, r3 = r * r, r * r * r
-    value = ((2 * r3 - 3 * r2 + 1) * x[i] + (r3 - 2 * r2 + r) * h * dx[i] + (-2 * r3 + 3 * r2) * x[i + 1]
-             + (r3 - r2) * h * dx[i + 1])
-    slope = ((6 * r2 - 6 * r) * x[i] / h + (3 * r2 - 4 * r + 1) * dx[i] + (-6 * r2 + 6 * r) * x[i + 1] / h
-             + (3 * r2 - 2 * r) * dx[i + 1])
-    return value, slope
+    """Piecewise-cubic Hermite value and slope at the points ``at`` from samples ``(t, x, x')``
+    (``scipy.interpolate.CubicHermiteSpline``; a point outside ``t`` uses the nearest end interval)."""
+    spline = CubicHermiteSpline(np.asarray(t, float), np.asarray(x, float), np.asarray(dx, float))
+    at = np.asarray(at, dtype=float)
+    return spline(at), spline(at, 1)
 
 
 class HermiteHistory:
@@ -70,18 +77,5 @@ class HermiteHistory:
             if t > ts[-1] + 1e-12 * max(1.0, abs(ts[-1])):
                 raise ArgumentError(f"history read at t = {t!r}, after its last sample {ts[-1]!r}")
             return self.x[-1], self.dx[-1]
-        t0, t1 = ts[i], ts[i + 1]
-        h = t1 - t0
-        r = (t - t0) / h
-        x0, x1, d0, d1 = self.x[i], self.x[i + 1], self.dx[i] * h, self.dx[i + 1] * h
-        r2 = r * r
-        r3 = r2 * r
-        value = (2 * r3 - 3 * r2 + 1) * x0 + (r3 - 2 * r2 + r) * d0 + (-2 * r3 + 3 * r2) * x1 + (r3 - r2) * d1
-        slope = ((6 * r2 - 6 * r) * x0 + (3 * r2 - 4 * r + 1) * d0 + (-6 * r2 + 6 * r) * x1 + (3 * r2 - 2 * r) * d1) / h
-        return value, slope
-
-    def discard_before(self, t: float) -> None:
-        """Forget samples no longer needed (keeps the last one at or before ``t``)."""
-        i = bisect_right(self.t, t) - 1
-        if i > 0:
-            del self.t[:i], self.x[:i], self.dx[:i]
+        h = ts[i + 1] - ts[i]
+        return hermite_cubic((t - ts[i]) / h, h, self.x[i], self.dx[i], self.x[i + 1], self.dx[i + 1])

@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._validation import check_real
+from .._checks import check_real
 from ..analysis.torsional import SURFACE_OUTPUTS, TorsionalDesignModel
 from ..dde import LinearDDE
 from ..dde.system import as_real_matrix

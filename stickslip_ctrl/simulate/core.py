@@ -31,12 +31,13 @@ Model and stick rules (see also :mod:`._kernel`):
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
-from .._validation import check_count, check_real
+from .._checks import check_count, check_real
 from ..analysis.torsional import TorsionalDesignModel, torsional_design_model
 from ..errors import ArgumentError, ArgumentTypeError
 from ..integrate import hermite_interpolate
@@ -167,49 +168,98 @@ def _time_in(intervals: np.ndarray, a: float, b: float) -> float:
     return float(np.sum(np.clip(np.minimum(intervals[:, 1], b) - np.maximum(intervals[:, 0], a), 0.0, None)))
 
 
-@dataclass(frozen=True)
+class _Trajectory:
+    """A recorded field of :class:`SimulationResult`: shape ``(batch, len(t))``, or ``(len(t),)`` for
+    a single parameter set."""
+
+    def __init__(self, name: str, doc: str):
+        self.name, self.__doc__ = name, doc
+
+    def __get__(self, result, owner=None):
+        if result is None:
+            return self
+        arr = result.data[:, :, K.FIELDS.index(self.name)]
+        return arr if result.batched else arr[0]
+
+
+def _squeezed(name: str, doc: str) -> property:
+    """A per-trajectory quantity: a sequence over the batch, its one element for a single parameter set."""
+    def get(result):
+        values = getattr(result, "_" + name)
+        return values if result.batched else values[0]
+    return property(get, doc=doc)
+
+
+@dataclass(frozen=True, repr=False)
 class SimulationResult:
     """Trajectories of :func:`simulate`.
 
-    ``t`` is the output grid. Each field (``u, u_dot, phi, phi_dot, theta, theta_dot, g, tau_n,
-    depth_of_cut, torque`` (the top-drive torque ``R - R0``), ``torque_on_bit``, ``xhat``) has shape
-    ``(batch, len(t))`` for a batch and ``(len(t),)`` for a single parameter set (``xhat``: an extra
-    axis of 4). Samples after a trajectory stopped (bit bounce) are NaN; ``status``,
-    ``stop_time`` and ``final_state`` say where and why.
+    One rule for shapes: every per-trajectory quantity has a leading batch axis for a batch (a
+    sequence of parameter sets) and none for a single :class:`~stickslip_ctrl.params.DrillingParameters`.
+    That holds for the recorded fields (``u, u_dot, phi, phi_dot, theta, theta_dot, g, tau_n,
+    depth_of_cut, torque`` (the top-drive torque ``R - R0``), ``torque_on_bit``: shape
+    ``(batch, len(t))`` or ``(len(t),)``; ``xhat``: ``(batch, 4, len(t))`` or ``(4, len(t))``) and for ``status``,
+    ``stop_time``, ``final_state``, ``events``, ``steps``, ``step_size`` and ``stick_time``.
+    ``t`` is the output grid. Samples after a trajectory stopped (bit bounce) are NaN; ``status``,
+    ``stop_time`` and ``final_state`` say where and why; ``success`` and ``message`` sum it up, as
+    in scipy's ``OdeResult``.
     """
 
     t: np.ndarray
-    data: np.ndarray = field(repr=False)          # (batch, len(t), N_FIELDS)
-    status: tuple[str, ...]
-    stop_time: np.ndarray
-    final_state: np.ndarray = field(repr=False)   # (batch, 10)
-    events: tuple[Events, ...]
-    steps: np.ndarray
-    step_size: np.ndarray
-    params: tuple[DrillingParameters, ...] = field(repr=False)
+    data: np.ndarray                     # (batch, len(t), N_FIELDS)
+    _status: tuple[str, ...]
+    _stop_time: np.ndarray
+    _final_state: np.ndarray             # (batch, 10)
+    _events: tuple[Events, ...]
+    _steps: np.ndarray
+    _step_size: np.ndarray
+    params: tuple[DrillingParameters, ...]
     batched: bool = True
-    #: total time each trajectory spent in torsional stick, accumulated step by step in the kernel
-    #: (independent of the event log; equals the summed ``events[b].torsional_stick`` intervals)
-    stick_time: np.ndarray | None = field(default=None, repr=False)
+    _stick_time: np.ndarray | None = None
 
-    def _field(self, name):
-        arr = self.data[:, :, K.FIELDS.index(name)]
-        return arr if self.batched else arr[0]
-
-    def __getattr__(self, name):
-        if name in K.FIELDS:
-            return self._field(name)
-        raise AttributeError(name)
+    status = _squeezed("status", "``\"ok\"`` (reached ``t_end``) or why the trajectory stopped (``STATUS_MESSAGES``).")
+    stop_time = _squeezed("stop_time", "The time each trajectory ended (``t_end`` unless it stopped early).")
+    final_state = _squeezed("final_state", "The state at ``stop_time`` (10 entries, the kernel's state layout).")
+    events = _squeezed("events", "The switching events (:class:`Events`) of each trajectory.")
+    steps = _squeezed("steps", "RK4 steps taken.")
+    step_size = _squeezed("step_size", "The fixed RK4 step of each trajectory.")
+    stick_time = _squeezed("stick_time", "Total time in torsional stick, accumulated step by step in the kernel "
+                                         "(independent of the event log; equals the summed "
+                                         "``events.torsional_stick`` intervals).")
 
     @property
     def xhat(self) -> np.ndarray:
-        arr = np.moveaxis(self.data[:, :, 11:15], 2, 1)
+        """The observer's estimate (zero without an observer): shape ``(batch, 4, len(t))`` or ``(4, len(t))``."""
+        first = K.FIELDS.index("xhat1")
+        arr = np.moveaxis(self.data[:, :, first:first + 4], 2, 1)
         return arr if self.batched else arr[0]
 
     @property
-    def ok(self) -> np.ndarray:
+    def ok(self) -> np.ndarray | bool:
         """True for trajectories that reached ``t_end``."""
-        return np.array([s == "ok" for s in self.status])
+        flags = np.array([s == "ok" for s in self._status])
+        return flags if self.batched else bool(flags[0])
+
+    @property
+    def success(self) -> bool:
+        """True if every trajectory reached ``t_end``."""
+        return all(s == "ok" for s in self._status)
+
+    @property
+    def message(self) -> str:
+        """How the integration ended, in words."""
+        stopped = [(b, s) for b, s in enumerate(self._status) if s != "ok"]
+        if not stopped:
+            return "every trajectory reached t_end" if self.batched else "reached t_end"
+        if not self.batched:
+            return f"stopped at t = {self._stop_time[0]:.6g}: {self._status[0]}"
+        reasons = sorted({s for _, s in stopped})
+        return (f"{len(self._status) - len(stopped)} of {len(self._status)} trajectories reached t_end; "
+                f"{len(stopped)} stopped ({', '.join(reasons)})")
+
+    def __repr__(self) -> str:
+        size = f"batch of {len(self._status)}" if self.batched else "single run"
+        return f"SimulationResult({size}, t in [0, {self.t[-1]:.6g}], {len(self.t)} samples, {self.message!r})"
 
     def _window(self, window):
         t_end = self.t[-1]
@@ -236,14 +286,33 @@ class SimulationResult:
     def torsional_stick_fraction(self, window=None) -> np.ndarray | float:
         """Fraction of ``window`` (default: the last quarter) that the bit spends in torsional stick."""
         a, b = self._window(window)
-        out = np.array([_time_in(ev.torsional_stick, a, b) / (b - a) for ev in self.events])
+        out = np.array([_time_in(ev.torsional_stick, a, b) / (b - a) for ev in self._events])
         return out if self.batched else float(out[0])
 
     def axial_stick_fraction(self, window=None) -> np.ndarray | float:
         """Fraction of ``window`` spent in axial stick (``u' = -v0``: the bit still axially, turning or not)."""
         a, b = self._window(window)
-        out = np.array([_time_in(ev.axial_stick, a, b) / (b - a) for ev in self.events])
+        out = np.array([_time_in(ev.axial_stick, a, b) / (b - a) for ev in self._events])
         return out if self.batched else float(out[0])
+
+
+_FIELD_DOCS = {
+    "u": "Axial position of the bit relative to the nominal motion (12).",
+    "u_dot": "Axial bit velocity relative to the nominal ``v0``.",
+    "phi": "Bit angle relative to the nominal rotation.",
+    "phi_dot": "Bit speed relative to the nominal ``omega0`` (the bit speed is ``omega0 + phi_dot``).",
+    "theta": "Top-drive angle relative to the nominal rotation.",
+    "theta_dot": "Top-drive speed relative to the nominal ``omega0``.",
+    "g": "The contact multiplier of the set-valued law (18): 0 in slip, 1 in lift-off, the Filippov value in "
+         "[0, 1] in axial stick.",
+    "tau_n": "The state-dependent delay (15): the time for the bit to turn ``2 pi / n``.",
+    "depth_of_cut": "The depth of cut (the axial advance over the last blade passage).",
+    "torque": "The top-drive torque ``R - R0`` applied (feedforward plus feedback).",
+    "torque_on_bit": "The torque on the bit (the set-valued contact law in stick).",
+}
+for _name in K.FIELDS:
+    if not _name.startswith("xhat"):
+        setattr(SimulationResult, _name, _Trajectory(_name, _FIELD_DOCS.get(_name, f"The recorded field {_name!r}.")))
 
 
 def _as_list(value, n, name, types):
@@ -260,8 +329,8 @@ def _as_list(value, n, name, types):
     raise ArgumentTypeError(f"{name} must be {types} or a sequence of them, got {type(value).__name__}")
 
 
-def _history_delay(init: InitialConditions, params: DrillingParameters) -> float:
-    """tau_n(0) from the initial phi history by (15); raises when the history is too short."""
+def _check_history_covers_the_delay(init: InitialConditions, params: DrillingParameters) -> None:
+    """Raise when the initial phi history is shorter than the delay tau_n(0) of (15) needs."""
     t, phi = init.history_t, init.phi
     absolute = params.omega0 * t + phi  # absolute bit angle (perturbation + nominal)
     drop = absolute[-1] - absolute
@@ -270,16 +339,15 @@ def _history_delay(init: InitialConditions, params: DrillingParameters) -> float
         raise ArgumentError(f"the initial history is shorter than the delay: it covers [{t[0]:.4g}, 0] but the bit "
                          f"turned only {drop[0]:.4g} rad of the 2 pi/n = {target:.4g} rad that (15) needs; "
                          "start history_t further back")
-    j = int(np.flatnonzero(drop >= target)[-1])
-    return float(-t[j])
 
 
 _CONTROLLER_TYPES = (OpenLoop, StateFeedback, ObserverFeedback)
 
 
 def simulate(params, *, t_end: float, controller=None, initial=None, step: float | None = None,
-             output_step: float = 0.01, max_events: int | None = None, model: str = "full",
-             event_tol: float = DEFAULT_EVENT_TOL, max_steps: int = DEFAULT_MAX_STEPS) -> SimulationResult:
+             output_step: float = 0.01, max_events: int | None = None, dynamics: str = "full",
+             event_tol: float = DEFAULT_EVENT_TOL, max_steps: int = DEFAULT_MAX_STEPS,
+             model: str | None = None) -> SimulationResult:
     """Integrate the full model (12)-(15), (18) with axial and torsional stick (module docstring).
 
     Parameters
@@ -300,14 +368,42 @@ def simulate(params, *, t_end: float, controller=None, initial=None, step: float
     max_events : initial capacity of the event log per trajectory (default from ``t_end``). The log
         is never a limit: a trajectory with more events runs again with room for all of them, so
         no metric depends on this number.
-    model : ``"full"`` (12)-(15), (18) with the stick rules, or ``"averaged"``: the averaged
+    dynamics : ``"full"`` (12)-(15), (18) with the stick rules, or ``"averaged"``: the averaged
         torsional dynamics (30)-(31) with the state-dependent delay (15) and no switching (the axial
         state is not integrated; the run stops if the bit reaches zero speed), or ``"axial"``: (12)
         with (18) alone, the bit turning at exactly the nominal speed, so that the delay is the
         constant ``tau_n0`` of the fast axial model (19) (set ``phi_dot0 = 0``).
+    model : deprecated name of ``dynamics`` (``model`` means a design model elsewhere in the package).
+
+    Returns
+    -------
+    SimulationResult
+        The trajectories on the output grid, with a batch axis for a batch and none for a single
+        parameter set; ``status``, ``events`` and ``success`` say how each run ended.
+
+    Raises
+    ------
+    ArgumentError
+        A bad value: a non-positive ``t_end`` or ``output_step``, an ``event_tol`` above 1e-6, a
+        history shorter than the delay, a run that would exceed ``max_steps``.
+    ArgumentTypeError
+        ``params`` entries that are not ``DrillingParameters``, a controller of an unknown type.
+
+    Examples
+    --------
+    The rig's open loop on the default parameters falls into stick-slip (Fig. 3):
+
+    >>> from stickslip_ctrl import besselink2016
+    >>> from stickslip_ctrl.simulate import simulate
+    >>> run = simulate(besselink2016(), t_end=40.0)
+    >>> run.success, run.phi_dot.shape, len(run.events.torsional_stick) > 0
+    (True, (4001,), True)
     """
-    if model not in ("full", "averaged", "axial"):
-        raise ArgumentError(f"model must be 'full', 'averaged' or 'axial', got {model!r}")
+    if model is not None:
+        warnings.warn("simulate(model=...) is deprecated; use dynamics=...", DeprecationWarning, stacklevel=2)
+        dynamics = model
+    if dynamics not in ("full", "averaged", "axial"):
+        raise ArgumentError(f"dynamics must be 'full', 'averaged' or 'axial', got {dynamics!r}")
     batched = not isinstance(params, DrillingParameters)
     plist = [params] if not batched else list(params)
     if not plist:
@@ -364,7 +460,7 @@ def simulate(params, *, t_end: float, controller=None, initial=None, step: float
     CTRL = np.zeros((B, CTRL_SIZE))
     PAR = np.zeros((B, K.N_PAR))
     for b, (p, ctrl, init) in enumerate(zip(plist, controllers, inits, strict=False)):
-        _history_delay(init, p)
+        _check_history_covers_the_delay(init, p)
         if isinstance(ctrl, ObserverFeedback) and init.history_t[0] > -ctrl.observer_delay:
             raise ArgumentError(f"the initial history covers [{init.history_t[0]:.4g}, 0], shorter than the "
                              f"observer delay {ctrl.observer_delay:.4g}")
@@ -388,12 +484,12 @@ def simulate(params, *, t_end: float, controller=None, initial=None, step: float
         AX0[b] = K.AX_SLIP if init.u_dot0 > -p.v0 else (K.AX_STICK if init.u_dot0 == -p.v0 else K.AX_UP)
         TO0[b] = K.TO_STUCK if init.phi_dot0 == -p.omega0 else K.TO_ROLL
         PAR[b, :10] = [p.n, p.psi, p.eta, p.gamma, p.lam, p.beta, p.rho, p.omega0, p.v0, p.tau_n0]
-        if model == "averaged":
+        if dynamics == "averaged":
             design = torsional_design_model(p)
             PAR[b, 10:] = [1.0, design.A, design.tau_crit]
-        elif model == "axial":
+        elif dynamics == "axial":
             if init.phi_dot0 != 0.0:
-                raise ArgumentError("model='axial' freezes the bit at the nominal speed: phi_dot0 must be 0")
+                raise ArgumentError("dynamics='axial' freezes the bit at the nominal speed: phi_dot0 must be 0")
             PAR[b, 10] = 2.0
         CTRL[b] = ctrl.pack()
 
@@ -413,10 +509,10 @@ def simulate(params, *, t_end: float, controller=None, initial=None, step: float
             OUT[b, t_out > t_stop] = np.nan
         count = int(INFO[b, K.INFO_EVENTS])
         events.append(Events.from_log(EVT[b, :count], EVC[b, :count], t_stop))
-    return SimulationResult(t=t_out, data=OUT, status=tuple(status), stop_time=INFO[:, K.INFO_T_STOP].copy(),
-                            final_state=YEND, events=tuple(events), steps=INFO[:, K.INFO_STEPS].astype(int),
-                            step_size=H, params=tuple(plist), batched=batched,
-                            stick_time=INFO[:, K.INFO_TORSIONAL_STICK_TIME].copy())
+    return SimulationResult(t=t_out, data=OUT, _status=tuple(status), _stop_time=INFO[:, K.INFO_T_STOP].copy(),
+                            _final_state=YEND, _events=tuple(events), _steps=INFO[:, K.INFO_STEPS].astype(int),
+                            _step_size=H, params=tuple(plist), batched=batched,
+                            _stick_time=INFO[:, K.INFO_TORSIONAL_STICK_TIME].copy())
 
 
 def _run_kernel(PAR, CTRL, HT, HV, HD, Y0, AX0, TO0, t_end, H, event_tol, t_out, capacity):

@@ -11,7 +11,8 @@ and keep the gain moderate by minimising ``mu`` subject to ``[[mu I, X], [X^T, S
 gives ``X S^-1 X^T <= mu I`` and, with ``S >= I``, ``||F||_2^2 <= mu``. A small gain keeps the
 closed loop slow, as Remark 2 asks (the averaging behind the design model needs the torsional
 dynamics slower than the axial limit cycle). ``alpha`` is line-searched: a coarse logarithmic
-grid brackets the best objective, then golden-section search refines it. Any solver status
+grid brackets the best objective, then a bounded Brent search (``scipy.optimize.minimize_scalar``)
+refines it. Any solver status
 other than optimal, or a solver exception, counts as infeasible at that ``alpha``; the returned
 gain is re-verified from the matrices alone.
 
@@ -24,15 +25,17 @@ import math
 import time
 import warnings
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
+from scipy.optimize import minimize_scalar
 
-from .._validation import check_count
+from .._checks import check_count
 from ..dde import LinearDDE
 from ..errors import ArgumentError, ArgumentTypeError, NumericalError
 
-__all__ = ["RazumikhinCertificate", "LMIInfeasibleError", "razumikhin_matrix", "solve_razumikhin_lmi",
-           "razumikhin_state_feedback"]
+__all__ = ["RazumikhinCertificate", "LMIInfeasibleError", "LMITrial", "LineSearch", "razumikhin_matrix",
+           "solve_razumikhin_lmi", "razumikhin_state_feedback"]
 
 _MARGIN = 1e-6  # strictness of the LMIs, relative to the scale of the data
 
@@ -43,6 +46,49 @@ class LMIInfeasibleError(NumericalError):
     def __init__(self, message: str, tried: list[tuple[float, str]]):
         super().__init__(message)
         self.tried = tried
+
+
+class LMITrial(NamedTuple):
+    """One LMI solve of the line search: ``alpha``, the input scaling, the solver status and the
+    objective (the bound on ``||F||_2``, or ``d^T S d`` for the domain objective; +inf if infeasible)."""
+
+    alpha: float
+    input_scale: float
+    status: str
+    objective: float
+
+
+@dataclass(frozen=True, repr=False)
+class LineSearch:
+    """The line search over ``alpha`` of :func:`razumikhin_state_feedback`.
+
+    ``trials``: every solve, in order; ``best_alpha``: that of the returned certificate;
+    ``bracket``: an interval of ``alpha`` holding the line search's minimiser; ``converged``: the
+    search closed to ``alpha_tol`` (relative) around a minimum inside the grid; ``message``: how
+    it ended; ``seconds``: its wall time.
+    """
+
+    trials: tuple[LMITrial, ...]
+    seconds: float
+    best_alpha: float
+    bracket: tuple[float, float]
+    converged: bool
+    message: str
+
+    _OLD_KEYS = {"tried": "trials", "seconds": "seconds", "best_alpha": "best_alpha", "bracket": "bracket",
+                 "converged": "converged", "message": "message"}
+
+    def __getitem__(self, key: str):
+        """Deprecated dictionary access (``record["tried"]``), kept for one release."""
+        if key not in self._OLD_KEYS:
+            raise KeyError(key)
+        warnings.warn(f"record[{key!r}] is deprecated; use record.{self._OLD_KEYS[key]}", DeprecationWarning,
+                      stacklevel=2)
+        return getattr(self, self._OLD_KEYS[key])
+
+    def __repr__(self) -> str:
+        return (f"LineSearch({len(self.trials)} trials, best_alpha={self.best_alpha:.6g}, "
+                f"converged={self.converged}, seconds={self.seconds:.3g})")
 
 
 def razumikhin_matrix(A0, A1, B, S, X, alpha) -> np.ndarray:
@@ -191,7 +237,7 @@ def solve_razumikhin_lmi(sys: LinearDDE, alpha: float, *, input_scale: float = 1
 def razumikhin_state_feedback(sys: LinearDDE, *, alpha_range=(1e-3, 20.0), grid: int = 12,
                               golden_iterations: int = 14, alpha_tol: float = 1e-2, vertices=(),
                               domain_direction=None, gain_bound: float | None = None,
-                              ) -> tuple[RazumikhinCertificate, dict]:
+                              ) -> tuple[RazumikhinCertificate, LineSearch]:
     """Line search over ``alpha`` for the smallest gain bound; returns the best certificate and a record.
 
     ``vertices``: single-delay systems (beside ``sys``) at which the same ``(S, X)`` must satisfy
@@ -206,10 +252,13 @@ def razumikhin_state_feedback(sys: LinearDDE, *, alpha_range=(1e-3, 20.0), grid:
 
     The objective of a certificate is its bound on ``||F||_2``. A first pass with ``k = 1``, then
     ``k = 10, 100, ...`` until some ``alpha`` is feasible, sets the input scaling to the bound it
-    finds; the line search then runs with that scaling. The record holds every
-    ``(alpha, input scale, status, objective)`` tried, the wall time, the final bracket on
-    ``alpha`` and ``converged``: the bracket closed to ``alpha_tol`` (relative) around a minimum
-    that lies inside the grid (a minimum at the grid's edge may lie outside ``alpha_range``).
+    finds; the line search then runs with that scaling: the best of ``grid`` log-spaced values and
+    its neighbours bracket the minimum, and at most ``golden_iterations`` steps of a bounded Brent
+    search on ``log(alpha)`` (golden section with parabolic steps, ``scipy.optimize.minimize_scalar``)
+    refine it to ``alpha_tol`` (relative). The record (:class:`LineSearch`) holds every solve as a
+    named row, the wall time, the final bracket and ``converged``: the search closed to
+    ``alpha_tol`` around a minimum that lies inside the grid (a minimum at the grid's edge may lie
+    outside ``alpha_range``).
     """
     if (domain_direction is None) != (gain_bound is None):
         raise ArgumentError("the domain objective needs both domain_direction and gain_bound")
@@ -262,31 +311,35 @@ def razumikhin_state_feedback(sys: LinearDDE, *, alpha_range=(1e-3, 20.0), grid:
         raise LMIInfeasibleError("the LMI (37) lost feasibility after rescaling the input",
                                  [(a, s) for a, _, s, _ in tried])
     k = int(np.argmin(values))
-    a = logs[max(k - 1, 0)]
-    b = logs[min(k + 1, len(logs) - 1)]
-    # golden-section search on log(alpha) inside the bracket
-    ratio = (math.sqrt(5) - 1) / 2
-    c, d = b - ratio * (b - a), a + ratio * (b - a)
-    fc, fd = evaluate(c), evaluate(d)
-    for _ in range(int(golden_iterations)):
-        if fc <= fd:
-            b, d, fd = d, c, fc
-            c = b - ratio * (b - a)
-            fc = evaluate(c)
-        else:
-            a, c, fc = c, d, fd
-            d = a + ratio * (b - a)
-            fd = evaluate(d)
+    a, b = logs[max(k - 1, 0)], logs[min(k + 1, len(logs) - 1)]
+    # bounded Brent search (golden section with parabolic steps) on log(alpha) inside the bracket; an
+    # infeasible alpha (+inf) counts as worse than every feasible one seen on the grid
+    worse = 10.0 * max(abs(v) for v in values if math.isfinite(v)) + 1.0
+
+    def finite(log_alpha: float) -> float:
+        value = evaluate(float(log_alpha))
+        return value if math.isfinite(value) else worse
+
+    search = minimize_scalar(finite, bounds=(a, b), method="bounded",
+                             options={"xatol": 0.25 * math.log1p(float(alpha_tol)),
+                                      "maxiter": max(int(golden_iterations), 1)})
     best_log = min((v for v in cache if cache[v] is not None), key=lambda v: score(cache[v]))
-    interior = 0 < k < len(logs) - 1
-    closed = (b - a) <= math.log1p(float(alpha_tol))
+    # the bracket is read off the solves themselves: the nearest alphas tried on either side of the
+    # best one (each with a larger objective), which hold the minimiser of a unimodal objective
+    below = [v for v in cache if v < best_log]
+    above = [v for v in cache if v > best_log]
+    interior = bool(below and above)
+    low, high = (max(below) if below else best_log), (min(above) if above else best_log)
+    bracket = (math.exp(low), math.exp(high))
+    closed = interior and (high - low) <= math.log1p(float(alpha_tol))
     if closed and interior:
-        message = f"alpha bracket [{math.exp(a):.6g}, {math.exp(b):.6g}] closed to {alpha_tol:g} (relative)"
+        message = f"alpha bracket [{bracket[0]:.6g}, {bracket[1]:.6g}] closed to {alpha_tol:g} (relative)"
     elif not interior:
         message = f"the smallest bound lies at the edge of alpha_range {alpha_range!r}: widen it"
     else:
-        message = (f"alpha bracket [{math.exp(a):.6g}, {math.exp(b):.6g}] still wider than {alpha_tol:g} after "
-                   f"{golden_iterations} golden-section steps")
-    record = {"tried": tried, "seconds": time.perf_counter() - started, "best_alpha": math.exp(best_log),
-              "bracket": (math.exp(a), math.exp(b)), "converged": bool(closed and interior), "message": message}
+        message = (f"alpha bracket [{bracket[0]:.6g}, {bracket[1]:.6g}] still wider than {alpha_tol:g} after "
+                   f"{golden_iterations} iterations ({search.message})")
+    record = LineSearch(trials=tuple(LMITrial(*row) for row in tried), seconds=time.perf_counter() - started,
+                        best_alpha=math.exp(best_log), bracket=bracket, converged=bool(closed and interior),
+                        message=message)
     return cache[best_log], record

@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._validation import check_count, check_real
+from .._checks import check_count, check_real
 from ..dde import LinearDDE, characteristic_roots, spectral_abscissa, state_feedback_abscissa
 from ..dde.system import observer_based_loop
 from ..errors import ArgumentError, ArgumentTypeError

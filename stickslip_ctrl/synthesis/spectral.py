@@ -32,13 +32,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._validation import check_count, check_real
+from .._checks import check_count, check_options, check_real, keyword_parameters
 from ..dde import LinearDDE, SpectrumConvergenceError, observer_abscissa, state_feedback_abscissa
 from ..errors import ArgumentError, NumericalError
 from ..optimize import NonsmoothResult, minimize_nonsmooth
 
 __all__ = ["SpectralDesign", "NoStabilizingGainError", "minimize_feedback_abscissa", "minimize_observer_abscissa",
-           "DEFAULT_PENALTY", "DEFAULT_STATIONARITY_TOL", "DEFAULT_RADII"]
+           "DEFAULT_PENALTY", "DEFAULT_STATIONARITY_TOL", "DEFAULT_RADII", "search_options"]
 
 #: weight of the exact penalty on ``||z|| - 1`` (abscissa units per unit of relative gain norm)
 DEFAULT_PENALTY = 10.0
@@ -108,6 +108,7 @@ def _minimize(evaluate, shape, starts, *, seed, tol, time_limit, max_evaluations
         time_limit = check_real("time_limit", time_limit, positive=True)
     if max_evaluations is not None:
         max_evaluations = check_count("max_evaluations", max_evaluations)
+    check_options(options, keyword_parameters(minimize_nonsmooth) - _SET_PER_RUN, "the spectral search")
     if not starts:
         raise ArgumentError("starts must hold at least one gain")
     for k, start in enumerate(starts):
@@ -212,3 +213,15 @@ def minimize_observer_abscissa(sys: LinearDDE, *, starts=None, n_starts: int = 3
     return _minimize(lambda G, t: observer_abscissa(sys, G, tol=t, complete=False), shape,
                      _shaped_starts(starts, shape), seed=seed, tol=tol,
                      time_limit=time_limit, max_evaluations=max_evaluations, gain_limit=gain_limit, **options)
+
+
+#: keywords of :func:`~stickslip_ctrl.optimize.minimize_nonsmooth` that the search sets itself per run
+_SET_PER_RUN = frozenset({"seed", "radii", "stationarity_tol", "relative_stationarity", "max_evaluations",
+                          "time_limit"})
+
+
+def search_options(search=minimize_feedback_abscissa) -> frozenset[str]:
+    """The keyword options ``search`` (:func:`minimize_feedback_abscissa` or
+    :func:`minimize_observer_abscissa`) accepts: its own, the multi-start descent's, and those it
+    passes through to :func:`~stickslip_ctrl.optimize.minimize_nonsmooth` (read from the signatures)."""
+    return keyword_parameters(search, _minimize) | (keyword_parameters(minimize_nonsmooth) - _SET_PER_RUN)

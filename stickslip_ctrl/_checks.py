@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import inspect
 import math
 import numbers
 
 from .errors import ArgumentError, ArgumentTypeError
 
-__all__ = ["check_real", "check_count"]
+__all__ = ["check_real", "check_count", "keyword_parameters", "check_options"]
 
 
 def check_real(name: str, value, *, positive: bool = False, nonnegative: bool = False,
@@ -37,3 +38,19 @@ def check_count(name: str, value, *, minimum: int = 1) -> int:
     if not math.isfinite(float(value)) or float(value) != int(value) or int(value) < minimum:
         raise ArgumentError(f"{name} must be an integer >= {minimum}, got {value!r}")
     return int(value)
+
+
+def keyword_parameters(*functions) -> frozenset[str]:
+    """The names of the keyword-only parameters of ``functions``: what an options dictionary
+    forwarded to them may hold."""
+    return frozenset(name for function in functions
+                     for name, parameter in inspect.signature(function).parameters.items()
+                     if parameter.kind is parameter.KEYWORD_ONLY)
+
+
+def check_options(options: dict, accepted, where: str) -> None:
+    """Raise :class:`ArgumentTypeError` (a ``TypeError``, like Python's own for an unexpected
+    keyword) naming every key of ``options`` that is not ``accepted``, and what is accepted."""
+    unknown = sorted(set(options) - set(accepted))
+    if unknown:
+        raise ArgumentTypeError(f"{where} got unexpected keyword argument(s) {unknown}; accepted: {sorted(accepted)}")

@@ -1,0 +1,662 @@
+"""The design functions: :func:`design_state_feedback`, :func:`design_output_feedback`, :func:`tradeoff`.
+
+Each accepts a :class:`~stickslip_ctrl.params.DrillingParameters` (the design model (34) then comes
+from the averaging analysis) or a 4-state :class:`~stickslip_ctrl.dde.LinearDDE` design model.
+
+The methods sit in a registry keyed by ``(method, robust)``; each entry names the function that
+builds the design and the options it accepts, read from the signatures of that function and of
+the solvers it forwards to, so a new solver option is accepted without editing a list here. The
+options every search shares (``gain_limit``, ``starts``, ``n_starts``, ``seed``, ``time_limit``,
+``max_evaluations``) are explicit keyword parameters of the design functions; given to a method
+that has no search (the LMI), they are an error, as are options that contradict each other.
+
+Sign convention: the package applies ``R_fb = +F x`` (the torque added to the feedforward) and
+``G`` as in (42). The paper prints its (50) gains so that its abscissa -1.3029 is reproduced by
+``R_fb = -F_opt x``; :func:`paper_gains` returns them converted.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._checks import check_count, check_options, check_real, keyword_parameters
+from ..dde import LinearDDE, SpectrumConvergenceError, characteristic_roots, spectral_abscissa
+from ..errors import ArgumentError, ArgumentTypeError
+from ..params import DrillingParameters
+from .lmi import LMIInfeasibleError, RazumikhinCertificate, razumikhin_state_feedback
+from .results import OutputFeedbackDesign, StateFeedbackDesign
+from .robust import (
+    DEFAULT_CHECK_POINTS,
+    DEFAULT_CHECK_TOL,
+    DEFAULT_MAX_ROUNDS,
+    RobustReport,
+    as_uncertainty,
+    check_over,
+    coefficient_polytope,
+    worst_case_observer,
+    worst_case_state_feedback,
+)
+from .spectral import (
+    NoStabilizingGainError,
+    minimize_feedback_abscissa,
+    minimize_observer_abscissa,
+    random_starts,
+    search_options,
+)
+
+__all__ = ["design_state_feedback", "design_output_feedback", "tradeoff", "paper_gains", "placed_observer_gain",
+           "state_and_error_loop", "certified_ranges", "DEFAULT_F_LIMIT", "DEFAULT_G_LIMIT", "DEFAULT_C_MARGIN",
+           "DEFAULT_STARTS", "DEFAULT_ROBUST_STARTS", "METHODS"]
+
+#: default number of starts of a worst-case design (each evaluation costs one root search per scenario)
+DEFAULT_ROBUST_STARTS = 3
+#: the state-feedback methods
+METHODS = ("lmi", "spectral")
+#: the keyword parameters every search shares (explicit in the design functions' signatures)
+_SEARCH_KEYWORDS = ("gain_limit", "starts", "n_starts", "seed", "time_limit", "max_evaluations")
+_E2 = np.array([0.0, 1.0, 0.0, 0.0])  # phi', the direction of the stick boundary phi' = -omega0
+
+
+def paper_gains() -> dict[str, np.ndarray]:
+    """The gains printed in the paper, in the package's sign convention ``R_fb = +F x``.
+
+    ``F_spectral`` is ``-F_opt`` of (50) (the printed signs reproduce the paper's abscissa only as
+    ``R_fb = -F_opt x``); ``G_spectral`` is ``G_opt`` of (50); ``F_theorem1`` the printed Theorem 1
+    gain, which cannot satisfy (37) for this model (kept for comparison only).
+    """
+    return {
+        "F_spectral": -1e3 * np.array([[2.9832, 1.5919, 0.4945, 0.0720]]),
+        "G_spectral": np.array([[-166.4527, 255.1837], [-124.9688, -10.9861], [8.0638, 112.3690],
+                                [-0.9717, 52.3055]]),
+        "F_theorem1": 1e3 * np.array([[-3.4485, -1.5747, 0.4818, -0.0890]]),
+    }
+
+
+#: Default bound on ``||F||_2`` of the spectral state feedback: the norm of the paper's own F_opt of
+#: (50), 3,418, so that the default design is compared with the paper's at no larger gain. Larger
+#: bounds buy faster decay at the price of the time-scale separation of Remark 2 and of torque
+#: (:func:`tradeoff` draws the front).
+DEFAULT_F_LIMIT = float(np.linalg.norm(paper_gains()["F_spectral"]))
+#: Default bound on ``||G||_F`` of the observer: the norm of the paper's G_opt of (50), 352, for
+#: the same reason as :data:`DEFAULT_F_LIMIT`. It also keeps the observer error slower than the
+#: axial vibration (frequency 20 on the defaults), which the averaged model the observer runs on
+#: does not contain: at a bound of 1e4 the search reaches beta = -11.6 to -14.6 (seeds 0 and 1).
+DEFAULT_G_LIMIT = float(np.linalg.norm(paper_gains()["G_spectral"]))
+#: Default relative margin in ``c`` of the Theorem 1 design: (37) is imposed at ``c (1 -+ margin)``,
+#: so that the certificate survives a 1 % error in the averaged coefficient (a certificate on the
+#: nominal ``c`` alone, pushed onto the boundary of (37) by minimising the gain, breaks at a
+#: relative change of about 3e-7). It costs about 2 % more gain bound on the defaults.
+DEFAULT_C_MARGIN = 0.01
+#: Default number of starts of a spectral design (state feedback: the LMI gain and random gains)
+DEFAULT_STARTS = 6
+
+
+#: Default bound on ``||F||_2`` of the spectral state feedback: the norm of the paper's own F_opt of
+#: (50), 3,418, so that the default design is compared with the paper's at no larger gain. Larger
+#: bounds buy faster decay at the price of the time-scale separation of Remark 2 and of torque
+#: (:func:`tradeoff` draws the front).
+DEFAULT_F_LIMIT = float(np.linalg.norm(paper_gains()["F_spectral"]))
+#: Default bound on ``||G||_F`` of the observer: the norm of the paper's G_opt of (50), 352, for
+#: the same reason as :data:`DEFAULT_F_LIMIT`. It also keeps the observer error slower than the
+#: axial vibration (frequency 20 on the defaults), which the averaged model the observer runs on
+#: does not contain: at a bound of 1e4 the search reaches beta = -11.6 to -14.6 (seeds 0 and 1).
+DEFAULT_G_LIMIT = float(np.linalg.norm(paper_gains()["G_spectral"]))
+#: Default relative margin in ``c`` of the Theorem 1 design: (37) is imposed at ``c (1 -+ margin)``,
+#: so that the certificate survives a 1 % error in the averaged coefficient (a certificate on the
+#: nominal ``c`` alone, pushed onto the boundary of (37) by minimising the gain, breaks at a
+#: relative change of about 3e-7). It costs about 2 % more gain bound on the defaults.
+DEFAULT_C_MARGIN = 0.01
+#: Default number of starts of a spectral design (state feedback: the LMI gain and random gains)
+DEFAULT_STARTS = 6
+
+
+@dataclass(frozen=True)
+class _Problem:
+    """What every method needs: the user's target, its design model, omega0 (or None), the
+    uncertainty (or None) and the start time."""
+
+    params: object
+    model: LinearDDE
+    omega0: float | None
+    uncertainty: object
+    started: float
+
+    def elapsed(self) -> float:
+        return time.perf_counter() - self.started
+
+
+def _design_model(target) -> tuple[LinearDDE, float | None]:
+    """The LinearDDE design model and, for a parameter set, omega0 (for the domain estimate)."""
+    if isinstance(target, DrillingParameters):
+        from ..analysis.torsional import torsional_design_model
+
+        return torsional_design_model(target).system, target.omega0
+    if isinstance(target, LinearDDE):
+        if target.dimension != 4 or target.B is None or len(target.delays) != 1:
+            raise ArgumentError("a LinearDDE design model must have 4 states, an input matrix B and one delay")
+        return target, None
+    raise ArgumentTypeError(f"expected DrillingParameters or a LinearDDE design model, got {type(target).__name__}")
+
+
+def _search_arguments(**given) -> dict:
+    """The shared search keywords the caller gave (not None)."""
+    return {name: value for name, value in given.items() if value is not None}
+
+
+def _best_roots(sys: LinearDDE, count: int, *, complete: bool = True) -> np.ndarray:
+    """The ``count`` rightmost roots, or, where a near-multiple cluster leaves the collocation
+    unconverged, the best ones it found (used only for reports; the abscissae are certified apart)."""
+    try:
+        return characteristic_roots(sys, count=count, complete=complete).roots
+    except SpectrumConvergenceError as exc:
+        return exc.partial.roots[:count]
+
+
+def _rightmost_union(first: LinearDDE, second: LinearDDE, count: int) -> np.ndarray:
+    """The ``count`` rightmost roots of two systems together: those of (43) by the separation principle.
+
+    Computed on the 4-state systems (44) and (45), which resolve the clustered roots of spectral
+    optima where the 8-state (43) does not.
+    """
+    roots = np.concatenate([_best_roots(sys, count) for sys in (first, second)])
+    return roots[np.lexsort((-roots.imag, -roots.real))][:count]
+
+
+def _active_roots(sys: LinearDDE, tol: float = 1e-4) -> int:
+    """How many roots (conjugates counted) lie within ``tol`` of the rightmost real part (of the 6 rightmost)."""
+    roots = _best_roots(sys, 6, complete=False)
+    return int(np.sum(roots.real >= roots[0].real - tol))
+
+
+def _into_ball(gain: np.ndarray, limit: float) -> np.ndarray:
+    """``gain`` scaled down, if needed, to the admissible norm ``limit`` (a start must lie inside)."""
+    return gain * min(1.0, limit / float(np.linalg.norm(gain)))
+
+
+# ---------------------------------------------------------------------------------------------
+# The state-feedback methods
+# ---------------------------------------------------------------------------------------------
+
+def _lmi(problem: _Problem, *, c_margin: float | None = None, objective: str = "gain",
+         gain_bound: float | None = None, **solver) -> StateFeedbackDesign:
+    """Theorem 1 at the nominal point (with the margin in ``c``), minimising the gain bound or
+    maximising the certified domain along ``phi'`` under ``||F||_2 <= gain_bound``."""
+    model, omega0 = problem.model, problem.omega0
+    if objective not in ("gain", "domain"):
+        raise ArgumentError(f"objective must be 'gain' or 'domain', got {objective!r}")
+    if objective == "domain":
+        if gain_bound is None:
+            raise ArgumentError("objective='domain' needs gain_bound (the largest ||F||_2 allowed)")
+        solver.update(gain_bound=check_real("gain_bound", gain_bound, positive=True), domain_direction=_E2)
+    elif gain_bound is not None:
+        raise ArgumentError("gain_bound applies to objective='domain' only")
+    if c_margin is None:  # the default applies to design models of the form (34)
+        c_margin = DEFAULT_C_MARGIN if _coefficients(model, strict=False) is not None else 0.0
+    c_margin = check_real("c_margin", c_margin, nonnegative=True)
+    cert, record = razumikhin_state_feedback(model, vertices=_margin_vertices(model, c_margin), **solver)
+    closed = model.with_state_feedback(cert.F)
+    return StateFeedbackDesign(
+        F=cert.F, method="lmi", alpha=spectral_abscissa(closed), seconds=problem.elapsed(), certificate=cert,
+        domain_level=cert.domain_level(_E2, omega0) if omega0 is not None else None,
+        domain_radius=cert.domain_radius(_E2, omega0) if omega0 is not None else None, record=record,
+        converged=record.converged, evaluations=len(record.trials), message=record.message,
+        active_roots=_active_roots(closed), **(certified_ranges(cert) if _coefficients(model, strict=False) else {}))
+
+
+def _polytopic_lmi(problem: _Problem, *, check_points: int = DEFAULT_CHECK_POINTS, **solver) -> StateFeedbackDesign:
+    """Theorem 1 with one ``(S, X)`` at every vertex of the scenarios' coefficient polytope."""
+    box = as_uncertainty(problem.params, problem.uncertainty)
+    vertices, ranges = coefficient_polytope(box, check_points)
+    cert, record = razumikhin_state_feedback(problem.model, vertices=vertices, **solver)
+    worst, where, nominal = check_over(box, cert.F, check_points)
+    if not cert.verify():
+        raise LMIInfeasibleError("the polytopic certificate failed its re-verification at a vertex", [])
+    polytope = (f"(37) at the {len(vertices)} vertices of c in [{ranges['c'][0]:.5g}, {ranges['c'][1]:.5g}], "
+                f"rho in [{ranges['rho'][0]:.5g}, {ranges['rho'][1]:.5g}]; ")
+    report = RobustReport(objective=worst, nominal_abscissa=nominal, check_worst_abscissa=worst,
+                          check_worst_point=where,
+                          scenarios=tuple(dict(zip(("c", "rho"), _coefficients(v)[:2], strict=True)) for v in vertices),
+                          rounds=1, converged=record.converged, message=polytope + record.message,
+                          check_points=check_points)
+    omega0 = problem.omega0
+    return StateFeedbackDesign(
+        F=cert.F, method="lmi", alpha=nominal, seconds=problem.elapsed(), certificate=cert,
+        domain_level=cert.domain_level(_E2, omega0), domain_radius=cert.domain_radius(_E2, omega0), record=record,
+        converged=record.converged, evaluations=len(record.trials), message=report.message,
+        active_roots=_active_roots(problem.model.with_state_feedback(cert.F)), robustness=report,
+        **certified_ranges(cert))
+
+
+def _spectral(problem: _Problem, *, start_from_lmi: bool = True, **search) -> StateFeedbackDesign:
+    """Minimise ``alpha(F)`` of (46) under the gain bound (48) from the default or given starts."""
+    model = problem.model
+    result = minimize_feedback_abscissa(model, **_spectral_starts(model, search, start_from_lmi, DEFAULT_STARTS))
+    closed = model.with_state_feedback(result.gain)
+    alpha = spectral_abscissa(closed)
+    if not alpha < 0:
+        raise NoStabilizingGainError(
+            f"no state feedback with ||F|| <= {result.gain_limit:g} found that stabilises the design model: "
+            f"the best has alpha = {alpha:.4g} (F = {np.array2string(result.gain[0], precision=4)})",
+            gain=result.gain, abscissa=alpha, design=result)
+    return StateFeedbackDesign(F=result.gain, method="spectral", alpha=alpha, seconds=problem.elapsed(),
+                               optimizer=result, converged=result.converged, stationarity=result.stationarity,
+                               evaluations=result.evaluations, message=result.message,
+                               active_roots=_active_roots(closed))
+
+
+def _robust_spectral(problem: _Problem, *, start_from_lmi: bool = True, check_points: int = DEFAULT_CHECK_POINTS,
+                     check_tol: float = DEFAULT_CHECK_TOL, max_rounds: int = DEFAULT_MAX_ROUNDS,
+                     **search) -> StateFeedbackDesign:
+    """Minimise the worst ``alpha`` over adaptively chosen scenarios of the uncertainty set."""
+    model = problem.model
+    spectral = _spectral_starts(model, search, start_from_lmi, DEFAULT_ROBUST_STARTS)
+    result, report = worst_case_state_feedback(as_uncertainty(problem.params, problem.uncertainty),
+                                               spectral.pop("starts"), check_points=check_points,
+                                               check_tol=check_tol, max_rounds=max_rounds, **spectral)
+    if not report.check_worst_abscissa < 0:
+        raise NoStabilizingGainError(
+            f"no state feedback with ||F|| <= {result.gain_limit:g} found that stabilises every scenario: the best has "
+            f"a worst abscissa {report.check_worst_abscissa:.4g} at {report.check_worst_point}",
+            gain=result.gain, abscissa=report.check_worst_abscissa, design=result)
+    ratio = _time_scale_ratio(problem.params)
+    report = dataclasses.replace(report, time_scale_ratio=ratio(report.nominal_abscissa) if ratio else None)
+    return StateFeedbackDesign(F=result.gain, method="spectral", alpha=report.nominal_abscissa,
+                               seconds=problem.elapsed(), optimizer=result, converged=report.converged,
+                               stationarity=result.stationarity, evaluations=result.evaluations,
+                               message=report.message, robustness=report,
+                               active_roots=_active_roots(model.with_state_feedback(result.gain)))
+
+
+@dataclass(frozen=True)
+class _Method:
+    """A registered method: the function that builds the design, the options it accepts, and
+    whether the shared search keywords apply to it."""
+
+    build: Callable[..., StateFeedbackDesign]
+    options: frozenset[str]
+    searches: bool
+
+
+_LMI_SOLVER = keyword_parameters(razumikhin_state_feedback) - {"vertices", "domain_direction", "gain_bound"}
+_SEARCH = search_options(minimize_feedback_abscissa) - set(_SEARCH_KEYWORDS)
+#: the state-feedback methods by ``(method, robust)``
+_STATE_FEEDBACK: dict[tuple[str, bool], _Method] = {
+    ("lmi", False): _Method(_lmi, keyword_parameters(_lmi) | _LMI_SOLVER, searches=False),
+    ("lmi", True): _Method(_polytopic_lmi, keyword_parameters(_polytopic_lmi) | _LMI_SOLVER, searches=False),
+    ("spectral", False): _Method(_spectral, keyword_parameters(_spectral) | _SEARCH, searches=True),
+    ("spectral", True): _Method(_robust_spectral, keyword_parameters(_robust_spectral) | _SEARCH, searches=True),
+}
+
+
+def design_state_feedback(params, method: str = "lmi", *, uncertainty=None, gain_limit: float | None = None,
+                          starts=None, n_starts: int | None = None, seed: int | None = None,
+                          time_limit: float | None = None, max_evaluations: int | None = None,
+                          **options) -> StateFeedbackDesign:
+    """A state-feedback gain ``F`` (shape (1, 4)) for the torsional design model, ``R_fb = +F x``.
+
+    Parameters
+    ----------
+    params : DrillingParameters or LinearDDE
+        A parameter set (its design model (34) comes from the averaging analysis) or a 4-state
+        design model with an input matrix and one delay.
+    method : {"lmi", "spectral"}
+        ``"lmi"``: Theorem 1, (37), with the smallest certified bound on ``||F||_2`` over a line
+        search on ``alpha`` (options ``alpha_range``, ``grid``, ``golden_iterations``,
+        ``alpha_tol``; ``c_margin``, default :data:`DEFAULT_C_MARGIN`); ``objective="domain"``
+        with ``gain_bound=B`` instead maximises the certified domain along ``phi'`` (towards the
+        stick boundary ``phi' = -omega0``) under ``||F||_2 <= B``.
+        ``"spectral"``: minimise ``alpha(F)`` of (46) under ``||F||_2 <= gain_limit`` (48) by BFGS
+        and gradient sampling from several starts (the LMI gain, unless ``start_from_lmi=False``,
+        and seeded random gains); further options (``tol``, ``polish``, ``penalty``, ``radii``,
+        ``stationarity_tol``, ``bfgs_max_iter``, ``samples``, ``sampling_max_iter``) go to
+        :func:`~stickslip_ctrl.synthesis.spectral.minimize_feedback_abscissa`.
+    uncertainty : dict or list, optional
+        A box ``{field: (low, high)}`` over ``DrillingParameters`` fields, or a list of parameter
+        sets (needs ``params`` a parameter set). ``"spectral"``: ``F`` minimises the worst
+        ``alpha`` over scenarios chosen adaptively (options ``check_points``, ``check_tol``,
+        ``max_rounds``; default :data:`DEFAULT_ROBUST_STARTS` starts); ``"lmi"``: the polytopic
+        Theorem 1, one ``(S, X)`` satisfying (37) at every vertex of the scenarios' ``(c, rho)``
+        box, so one certificate covers the set. ``robustness`` reports the worst case; the
+        controller's feedforward stays that of the nominal point.
+    gain_limit : float, optional
+        Spectral: the bound on ``||F||_2``, default :data:`DEFAULT_F_LIMIT` (the paper's gain norm).
+    starts : sequence of arrays (1, 4), optional
+        Spectral: the starting gains (instead of the default ones; not with ``n_starts`` or
+        ``start_from_lmi``).
+    n_starts : int, optional
+        Spectral: the number of default starts, :data:`DEFAULT_STARTS` (robust:
+        :data:`DEFAULT_ROBUST_STARTS`).
+    seed : int, optional
+        Spectral: the seed of the random starts and of gradient sampling (default 0). Without
+        ``time_limit`` the same call returns the same gain bit for bit on one machine.
+    time_limit, max_evaluations : float, int, optional
+        Spectral: budgets of the whole search; a design that stops on one says so
+        (``converged=False`` and ``message``).
+    **options
+        The method's further options, as above. An unknown one raises ``TypeError``.
+
+    Returns
+    -------
+    StateFeedbackDesign
+        ``F``, its abscissa ``alpha`` (complete root search), convergence, and the certificate
+        (LMI) or the optimiser's runs (spectral).
+
+    Raises
+    ------
+    ArgumentError
+        A bad value, an option that does not apply to ``method``, or options that contradict
+        each other.
+    LMIInfeasibleError
+        (LMI) no ``alpha`` tried makes (37) feasible.
+    NoStabilizingGainError
+        (spectral) no gain found has a negative (worst) abscissa; it carries the best gain.
+
+    Examples
+    --------
+    >>> from stickslip_ctrl import besselink2016, design_state_feedback
+    >>> design = design_state_feedback(besselink2016(), "lmi")
+    >>> design.converged, design.alpha < 0, design.certificate.verify()
+    (True, True, True)
+    >>> design.F.shape
+    (1, 4)
+    """
+    started = time.perf_counter()
+    if method not in METHODS:
+        raise ArgumentError(f"method must be one of {METHODS}, got {method!r}")
+    model, omega0 = _design_model(params)
+    entry = _STATE_FEEDBACK[(method, uncertainty is not None)]
+    check_options(options, entry.options, f"design_state_feedback(method={method!r})")
+    search = _search_arguments(gain_limit=gain_limit, starts=starts, n_starts=n_starts, seed=seed,
+                               time_limit=time_limit, max_evaluations=max_evaluations)
+    if search and not entry.searches:
+        raise ArgumentError(f"{sorted(search)} apply to method='spectral' only (the LMI design has no search)")
+    if "starts" in search and ("n_starts" in search or "start_from_lmi" in options):
+        raise ArgumentError("give starts (the starting gains) or n_starts / start_from_lmi (the default starts), "
+                            "not both")
+    return entry.build(_Problem(params, model, omega0, uncertainty, started), **search, **options)
+
+
+def _spectral_starts(model: LinearDDE, search: dict, start_from_lmi: bool, default_count: int) -> dict:
+    """The options of :func:`minimize_feedback_abscissa` with the default bound and starts filled in."""
+    options = dict(search)
+    options.setdefault("gain_limit", DEFAULT_F_LIMIT)
+    n_starts = check_count("n_starts", options.pop("n_starts", default_count))
+    if "starts" in options:
+        return options
+    limit, seed = float(options["gain_limit"]), int(options.get("seed", 0))
+    starts = []
+    if start_from_lmi:
+        try:
+            starts.append(_into_ball(razumikhin_state_feedback(model)[0].F, limit))
+        except LMIInfeasibleError:
+            pass
+    options["starts"] = starts + random_starts((1, model.dimension), n_starts - len(starts), limit, seed)
+    return options
+
+
+def _coefficients(model: LinearDDE, strict: bool = True) -> tuple[float, float, float] | None:
+    """``(c, rho, tau_n0)`` of a design model (34); if ``model`` is not of that form, ValueError
+    (``strict``) or None."""
+    from ..analysis.torsional import design_model_from_coefficients
+
+    same = False
+    if model.B is not None and model.B.shape == (4, 1) and model.B[3, 0] > 0 and len(model.delays) == 1:
+        c, rho, tau = float(model.delays[0][0][1, 0]), 1.0 / float(model.B[3, 0]), float(model.delays[0][1])
+        again = design_model_from_coefficients(c, rho, tau)
+        same = (np.array_equal(again.A0, model.A0) and np.array_equal(again.delays[0][0], model.delays[0][0])
+                and np.array_equal(again.B, model.B))
+    if same:
+        return c, rho, tau
+    if strict:
+        raise ArgumentError("c_margin needs a design model of the form (34) (c and 1/rho in A0, A1 and B); "
+                         "pass c_margin=0 for another model")
+    return None
+
+
+def _margin_vertices(model: LinearDDE, margin: float) -> list[LinearDDE]:
+    """The design models at ``c (1 - margin)`` and ``c (1 + margin)``: (37) at both covers the interval."""
+    from ..analysis.torsional import design_model_from_coefficients
+
+    if margin == 0.0:
+        return []
+    c, rho, tau = _coefficients(model)
+    return [design_model_from_coefficients(c * (1.0 + s * margin), rho, tau) for s in (-1.0, 1.0)]
+
+
+def certified_ranges(cert: RazumikhinCertificate) -> dict:
+    """The intervals of ``c`` and of ``1/rho`` over which the certificate's own ``(S, X)`` satisfy (37).
+
+    Each is the exact interval along that coefficient with the other held
+    (:meth:`RazumikhinCertificate.certified_interval`): ``c`` enters (34) as ``A0[1, 0] = -(1 + c)``,
+    ``A1[1, 0] = c``; ``1/rho`` as ``A0[3, 0] = -A0[3, 2] = B[3, 0] = 1/rho``.
+    """
+    E = np.zeros((4, 4))
+    d_c = (-_unit(1, 0), _unit(1, 0), np.zeros((4, 1)))
+    d_r = (_unit(3, 0) - _unit(3, 2), E, _unit(3, 0)[:, :1])
+    c, inverse_rho = float(cert.A1[1, 0]), float(cert.B[3, 0])
+    lo_c, hi_c = cert.certified_interval(*d_c)
+    lo_r, hi_r = cert.certified_interval(*d_r)
+    return {"certified_c": (c + lo_c, c + hi_c), "certified_inverse_rho": (inverse_rho + lo_r, inverse_rho + hi_r)}
+
+
+def _unit(i: int, j: int) -> np.ndarray:
+    E = np.zeros((4, 4))
+    E[i, j] = 1.0
+    return E
+
+
+# ---------------------------------------------------------------------------------------------
+# Output feedback
+# ---------------------------------------------------------------------------------------------
+
+def placed_observer_gain(model: LinearDDE, poles=(-2.0, -2.5, -3.0, -3.5)) -> np.ndarray:
+    """A starting observer gain: pole placement (python-control) for the delay-free limit ``A0 + A1``."""
+    import control
+
+    A = model.A0 + sum(Ak for Ak, _ in model.delays)
+    return np.asarray(control.place(A.T, model.C.T, list(poles))).T
+
+
+def state_and_error_loop(model: LinearDDE, F, G) -> LinearDDE:
+    """The closed loop (43) of observer-based feedback in the state and the estimation error ``(x, e)``:
+    ``[[A0 + B F, B F], [0, A0 - G C]]`` and ``diag(A1, A1)`` (formerly ``closed_loop_43``)."""
+    F, G = np.asarray(F, float), np.asarray(G, float)
+    A1, tau = model.delays[0]
+    Z = np.zeros((4, 4))
+    A0 = np.block([[model.A0 + model.B @ F, model.B @ F], [Z, model.A0 - G @ model.C]])
+    return LinearDDE(A0, [(np.block([[A1, Z], [Z, A1]]), tau)])
+
+
+_ROBUST_OBSERVER = keyword_parameters(worst_case_observer) - set(_SEARCH_KEYWORDS)
+
+
+def design_output_feedback(params, *, state_feedback: StateFeedbackDesign | None = None,
+                           state_feedback_method: str | None = None, state_feedback_options: dict | None = None,
+                           uncertainty=None, gain_limit: float | None = None, starts=None, n_starts: int | None = None,
+                           seed: int | None = None, time_limit: float | None = None,
+                           max_evaluations: int | None = None, **observer_options) -> OutputFeedbackDesign:
+    """Observer-based output feedback (42): ``F`` and ``G`` minimising ``beta(G)`` of (47), (49).
+
+    Parameters
+    ----------
+    params : DrillingParameters or LinearDDE
+        As for :func:`design_state_feedback`; a design model needs the output matrix ``C`` of (38).
+    state_feedback : StateFeedbackDesign, optional
+        A design whose ``F`` is used unchanged (not with ``state_feedback_method`` or
+        ``state_feedback_options``). Without it, :func:`design_state_feedback` is called with
+        ``state_feedback_method`` (default ``"spectral"``) and ``state_feedback_options``.
+    uncertainty : dict or list, optional
+        As for :func:`design_state_feedback`: ``G`` minimises the worst abscissa of the coupled
+        8-state loops of each scenario's plant with the observer built on the nominal model (the
+        separation principle does not hold off the nominal point); without ``state_feedback`` the
+        state feedback is designed robust over the same set. Options ``check_points``,
+        ``check_tol``, ``max_rounds``.
+    gain_limit : float, optional
+        The bound on ``||G||_F``, default :data:`DEFAULT_G_LIMIT` (the paper's observer gain norm).
+    starts, n_starts, seed, time_limit, max_evaluations
+        Of the observer search, as for :func:`design_state_feedback`. The default starts are
+        :func:`placed_observer_gain` (poles placed for the delay-free limit) and ``n_starts - 1``
+        seeded random gains (:data:`DEFAULT_STARTS` in all).
+    **observer_options
+        Further options of :func:`~stickslip_ctrl.synthesis.spectral.minimize_observer_abscissa`.
+
+    Returns
+    -------
+    OutputFeedbackDesign
+        ``F``, ``G``, ``alpha``, ``beta``, the rightmost roots of (43) and the observer's model.
+
+    Raises
+    ------
+    ArgumentError
+        A bad value or contradicting options.
+    NoStabilizingGainError
+        No observer gain found makes ``beta`` (or the worst coupled abscissa) negative.
+
+    Examples
+    --------
+    >>> from stickslip_ctrl import besselink2016, design_output_feedback, design_state_feedback
+    >>> params = besselink2016()
+    >>> lmi = design_state_feedback(params, "lmi")
+    >>> design = design_output_feedback(params, state_feedback=lmi, n_starts=2, max_evaluations=300)
+    >>> bool(design.beta < 0), design.G.shape, design.F is lmi.F
+    (True, (4, 2), True)
+    """
+    started = time.perf_counter()
+    model, _ = _design_model(params)
+    if model.C is None:
+        raise ArgumentError("the design model needs an output matrix C (the surface measurements of (38))")
+    accepted = search_options(minimize_observer_abscissa) - set(_SEARCH_KEYWORDS)
+    check_options(observer_options, accepted | (_ROBUST_OBSERVER if uncertainty is not None else set()),
+                  "design_output_feedback")
+    search = _search_arguments(gain_limit=gain_limit, starts=starts, n_starts=n_starts, seed=seed,
+                               time_limit=time_limit, max_evaluations=max_evaluations)
+    if "starts" in search and "n_starts" in search:
+        raise ArgumentError("give starts (the starting gains) or n_starts (the default starts), not both")
+    sf = _given_or_designed(params, uncertainty, state_feedback, state_feedback_method, state_feedback_options)
+    options = {**search, **observer_options}
+    options.setdefault("gain_limit", DEFAULT_G_LIMIT)
+    n_starts = options.pop("n_starts", DEFAULT_STARTS if uncertainty is None else DEFAULT_ROBUST_STARTS)
+    if "starts" not in options:
+        options["starts"] = _observer_starts(model, float(options["gain_limit"]), n_starts, int(options.get("seed", 0)))
+    observer, report = _observer_search(params, model, sf, uncertainty, options)
+    error = model.observer_error(observer.gain)
+    beta = spectral_abscissa(error)
+    if not beta < 0:
+        raise NoStabilizingGainError(
+            f"no observer gain with ||G|| <= {observer.gain_limit:g} found that makes (45) stable: the best has "
+            f"beta = {beta:.4g}", gain=observer.gain, abscissa=beta, design=observer)
+    return OutputFeedbackDesign(
+        F=sf.F, G=observer.gain, alpha=sf.alpha, beta=beta,
+        roots=_rightmost_union(model.with_state_feedback(sf.F), error, count=4),
+        observer=LinearDDE(model.A0, model.delays, B=model.B, C=model.C), state_feedback=sf, optimizer=observer,
+        seconds=time.perf_counter() - started,
+        converged=observer.converged if report is None else report.converged, stationarity=observer.stationarity,
+        evaluations=observer.evaluations, message=observer.message if report is None else report.message,
+        active_roots=_active_roots(error), robustness=report)
+
+
+def _given_or_designed(params, uncertainty, state_feedback, method, options) -> StateFeedbackDesign:
+    """The state feedback of an output-feedback design: the one given, or one designed now."""
+    if state_feedback is None:
+        return design_state_feedback(params, method or "spectral", uncertainty=uncertainty, **(options or {}))
+    if not isinstance(state_feedback, StateFeedbackDesign):
+        raise ArgumentTypeError(f"state_feedback must be a StateFeedbackDesign, got {type(state_feedback).__name__}")
+    if options is not None or method is not None:
+        raise ArgumentError("give state_feedback (a design used as it is) or state_feedback_method / "
+                            "state_feedback_options (to design one), not both")
+    return state_feedback
+
+
+def _observer_search(params, model, sf, uncertainty, options):
+    """The observer search at the nominal point, or over the uncertainty set (with its report)."""
+    if uncertainty is None:
+        return minimize_observer_abscissa(model, **options), None
+    observer, report = worst_case_observer(as_uncertainty(params, uncertainty), sf.F, options.pop("starts"),
+                                           **options)
+    if not report.check_worst_abscissa < 0:
+        raise NoStabilizingGainError(
+            f"no observer gain with ||G|| <= {observer.gain_limit:g} found that stabilises every scenario's loop: "
+            f"the best has a worst abscissa {report.check_worst_abscissa:.4g} at {report.check_worst_point}",
+            gain=observer.gain, abscissa=report.check_worst_abscissa, design=observer)
+    return observer, report
+
+
+def _observer_starts(model: LinearDDE, limit: float, n_starts: int, seed: int) -> list[np.ndarray]:
+    shape, count = (model.dimension, model.C.shape[0]), check_count("n_starts", n_starts) - 1
+    return [_into_ball(placed_observer_gain(model), limit)] + random_starts(shape, count, limit, seed)
+
+
+# ---------------------------------------------------------------------------------------------
+# The decay-rate/gain front
+# ---------------------------------------------------------------------------------------------
+
+def tradeoff(params, gain_limits, *, kind: str = "state", n_starts: int | None = None, seed: int | None = None,
+             time_limit: float | None = None, max_evaluations: int | None = None, **options):
+    """The decay-rate/gain front: the optimal abscissa at each gain limit, as a pandas DataFrame.
+
+    One row per limit (in increasing order): ``gain_limit``, ``abscissa`` (``alpha`` of (46) for
+    ``kind="state"``, ``beta`` of (47) for ``kind="observer"``), ``gain_norm``, ``converged``,
+    ``stabilizing`` and, for state feedback on a parameter set, ``time_scale_ratio``: the axial
+    limit-cycle frequency over ``-alpha`` (Remark 2 asks it to stay large). A limit too small to
+    stabilise is a row with ``stabilizing=False`` and the best abscissa found, not an error. Each
+    limit is warm-started from the previous optimum (feasible for the larger limit), so the
+    abscissa never gets worse as the limit grows. ``n_starts``, ``seed``, the budgets (per limit)
+    and ``options`` go to the spectral search (``start_from_lmi`` for state feedback); the starts
+    are the defaults and the previous optimum.
+    """
+    import pandas as pd
+
+    if kind not in ("state", "observer"):
+        raise ArgumentError(f"kind must be 'state' or 'observer', got {kind!r}")
+    limits = sorted(float(v) for v in np.atleast_1d(np.asarray(gain_limits, dtype=float)))
+    if not limits or not all(math.isfinite(v) and v > 0 for v in limits):
+        raise ArgumentError(f"gain_limits must be positive finite numbers, got {gain_limits!r}")
+    search = minimize_feedback_abscissa if kind == "state" else minimize_observer_abscissa
+    extra = {"start_from_lmi"} if kind == "state" else set()
+    check_options(options, search_options(search) - set(_SEARCH_KEYWORDS) | extra, f"tradeoff(kind={kind!r})")
+    options = {**_search_arguments(seed=seed, time_limit=time_limit, max_evaluations=max_evaluations), **options}
+    model, _ = _design_model(params)
+    ratio_of = _time_scale_ratio(params) if kind == "state" else None
+    rows, previous = [], None
+    for limit in limits:
+        opts = _front_options(model, kind, limit, options, n_starts)
+        if previous is not None:
+            opts["starts"] = [previous] + list(opts["starts"])
+        result = search(model, **opts)
+        closed = model.with_state_feedback(result.gain) if kind == "state" else model.observer_error(result.gain)
+        abscissa = spectral_abscissa(closed)
+        previous = result.gain
+        rows.append({"gain_limit": limit, "abscissa": abscissa, "gain_norm": float(np.linalg.norm(result.gain)),
+                     "converged": result.converged, "stabilizing": bool(abscissa < 0),
+                     **({"time_scale_ratio": ratio_of(abscissa)} if ratio_of else {})})
+    return pd.DataFrame(rows)
+
+
+def _front_options(model: LinearDDE, kind: str, limit: float, options: dict, n_starts) -> dict:
+    """The search options of one gain limit of the front, with its default starts."""
+    options = dict(options, gain_limit=limit)
+    if kind == "state":
+        start_from_lmi = options.pop("start_from_lmi", True)
+        if n_starts is not None:
+            options["n_starts"] = n_starts
+        return _spectral_starts(model, options, start_from_lmi, DEFAULT_STARTS)
+    options["starts"] = _observer_starts(model, limit, DEFAULT_STARTS if n_starts is None else n_starts,
+                                         int(options.get("seed", 0)))
+    return options
+
+
+def _time_scale_ratio(params):
+    """abscissa -> axial limit-cycle frequency / (-abscissa) (Remark 2), or None without parameters."""
+    if not isinstance(params, DrillingParameters):
+        return None
+    from ..analysis import axial_limit_cycle
+
+    period = axial_limit_cycle(params.eta_bar ** 2, params.gamma_bar, params.tau_n0_bar).period / params.sqrt_npsi
+    frequency = 2.0 * math.pi / period
+    return lambda abscissa: frequency / -abscissa if abscissa < 0 else math.nan

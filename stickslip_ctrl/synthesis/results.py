@@ -1,0 +1,160 @@
+"""The results of the design functions: small frozen records with named fields and short reprs.
+
+Names used throughout the package: ``alpha`` is the spectral abscissa of the state-feedback loop
+(44), ``beta`` that of the observer error (45) (the paper's symbols), and ``abscissa`` that of
+whatever a generic search minimised (:class:`~stickslip_ctrl.synthesis.spectral.SpectralDesign`,
+the trade-off table).
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..dde import LinearDDE
+from .lmi import LineSearch, RazumikhinCertificate
+from .robust import RobustReport
+from .spectral import SpectralDesign
+
+__all__ = ["StateFeedbackDesign", "OutputFeedbackDesign"]
+
+
+def _gain_text(gain: np.ndarray) -> str:
+    return np.array2string(np.asarray(gain), precision=5, separator=", ", max_line_width=10_000)
+
+
+@dataclass(frozen=True, repr=False)
+class StateFeedbackDesign:
+    """A state-feedback gain ``R_fb = F x`` for the design model (34).
+
+    Attributes
+    ----------
+    F : ndarray, shape (1, 4)
+        The gain on the design state ``x = [phi - n v0 beta A (tau_n0 - tau_n^crit), phi', theta, theta']``
+        of (34) (bit angle and speed relative to the nominal motion, top-drive angle and speed), in the
+        package's sign convention ``R_fb = +F x``: the torque added to the feedforward. The paper
+        prints its (50) gain as ``-F`` of this convention (:func:`paper_gains`).
+    method : str
+        ``"lmi"`` (Theorem 1) or ``"spectral"`` ((46), (48)).
+    alpha : float
+        The spectral abscissa of the linearised closed loop (44), from a complete (counted) root
+        search; for a robust design, that at the nominal point.
+    seconds : float
+        Wall time of the design.
+    converged : bool
+        Spectral: the polishing run that gave ``F`` was stationary at its smallest sampling radius
+        (``stationarity``, relative, below its tolerance). LMI: the line search on ``alpha`` closed
+        to its tolerance around a minimum inside the grid. ``message`` says why a run stopped, a
+        budget included.
+    stationarity : float
+        Spectral: the relative stationarity measure at ``F`` (NaN for LMI designs).
+    evaluations : int
+        Abscissa evaluations (spectral) or LMI solves.
+    message : str
+        How the search ended.
+    active_roots : int
+        How many roots (conjugates counted) lie within 1e-4 of the rightmost real part.
+    certificate : RazumikhinCertificate or None
+        LMI: the certificate of (37).
+    domain_level, domain_radius : float or None
+        LMI with parameters: the largest level ``c`` of ``x^T S^-1 x <= c`` clear of the stick
+        boundary ``phi' = -omega0``, and its radius along ``phi'``.
+    optimizer : SpectralDesign or None
+        Spectral: the search with every run.
+    record : LineSearch or None
+        LMI: the line search over ``alpha`` (every trial as a named row).
+    robustness : RobustReport or None
+        For a design over an uncertainty set, the worst case.
+    certified_c, certified_inverse_rho : (float, float) or None
+        LMI on a design model of the form (34): the intervals of ``c`` and ``1/rho`` over which
+        the certificate's own ``(S, X)`` still satisfy (37).
+    """
+
+    F: np.ndarray
+    method: str
+    alpha: float
+    seconds: float
+    converged: bool = False
+    stationarity: float = math.nan
+    evaluations: int = 0
+    message: str = ""
+    active_roots: int = 0
+    certificate: RazumikhinCertificate | None = None
+    domain_level: float | None = None
+    domain_radius: float | None = None
+    optimizer: SpectralDesign | None = None
+    record: LineSearch | None = None
+    robustness: RobustReport | None = None
+    certified_c: tuple[float, float] | None = None
+    certified_inverse_rho: tuple[float, float] | None = None
+
+    @property
+    def spectral_abscissa(self) -> float:
+        """Deprecated name of :attr:`alpha`."""
+        warnings.warn("StateFeedbackDesign.spectral_abscissa is deprecated; use .alpha", DeprecationWarning,
+                      stacklevel=2)
+        return self.alpha
+
+    def __repr__(self) -> str:
+        robust = ", robust" if self.robustness is not None else ""
+        return (f"StateFeedbackDesign(method={self.method!r}{robust}, F={_gain_text(self.F)}, alpha={self.alpha:.6g}, "
+                f"converged={self.converged}, seconds={self.seconds:.3g})")
+
+
+@dataclass(frozen=True, repr=False)
+class OutputFeedbackDesign:
+    """Observer-based output feedback (42): ``R_fb = F xhat``, observer gain ``G`` (shape (4, 2)).
+
+    Attributes
+    ----------
+    F : ndarray, shape (1, 4)
+        The state feedback applied to the estimate (that of ``state_feedback``).
+    G : ndarray, shape (4, 2)
+        The observer gain on the surface measurements ``y = [theta, theta']`` of (38).
+    alpha, beta : float
+        The spectral abscissae of (44) and of the observer error (45).
+    roots : ndarray
+        The four rightmost roots of the error system (43), computed as the union of those of
+        (44) and (45) (the separation principle); where a near-multiple cluster leaves the
+        collocation unconverged, its best roots (``alpha`` and ``beta`` are certified on their own).
+    observer : LinearDDE
+        The model the observer (42) runs on (``A0``, one delay ``(A1, tau)``, ``B``, ``C``): with ``G``,
+        ``xhat' = A0 xhat + A1 xhat(t - tau) + B R_fb + G (y - C xhat)``.
+    state_feedback : StateFeedbackDesign
+        The design ``F`` comes from.
+    optimizer : SpectralDesign
+        The observer search with every run.
+    seconds : float
+        Wall time, the state feedback included when it was designed here.
+    converged, stationarity, evaluations, message : bool, float, int, str
+        The observer search's (the state feedback's are in ``state_feedback``).
+    active_roots : int
+        How many roots of (45) (conjugates counted) lie within 1e-4 of ``beta``.
+    robustness : RobustReport or None
+        For a design over an uncertainty set, the worst case of the whole loop.
+    """
+
+    F: np.ndarray
+    G: np.ndarray
+    alpha: float
+    beta: float
+    roots: np.ndarray
+    observer: LinearDDE
+    state_feedback: StateFeedbackDesign
+    optimizer: SpectralDesign
+    seconds: float = math.nan
+    converged: bool = False
+    stationarity: float = math.nan
+    evaluations: int = 0
+    message: str = ""
+    active_roots: int = 0
+    robustness: RobustReport | None = field(default=None)
+
+    def __repr__(self) -> str:
+        robust = ", robust" if self.robustness is not None else ""
+        return (f"OutputFeedbackDesign(F={_gain_text(self.F)}, G=<4x2, norm {np.linalg.norm(self.G):.4g}>{robust}, "
+                f"alpha={self.alpha:.6g}, beta={self.beta:.6g}, converged={self.converged}, "
+                f"seconds={self.seconds:.3g})")
