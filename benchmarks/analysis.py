@@ -3,7 +3,12 @@
 Run: python benchmarks/analysis.py
 """
 
+import statistics
+import sys
 import time
+from pathlib import Path
+
+import numpy as np
 
 from stickslip_ctrl import besselink2016
 from stickslip_ctrl.analysis import averaged_coefficients, axial_limit_cycle, torsional_design_model
@@ -29,6 +34,8 @@ def main():
     print(f"design model: c = {model.c:.5f} (the reconstruction's target: -2.625), "
           f"alpha(F = 0) = {spectral_abscissa(model.system):.5f} (paper 0.2814)")
 
+    new_pairs(params)
+
     start = time.perf_counter()
     cycle = axial_limit_cycle(0.1, 0.05, 10.0)
     print(f"axial limit cycle (Fig. 5): period {cycle.period:.6f} (paper 11.95), "
@@ -37,6 +44,37 @@ def main():
     start = time.perf_counter()
     fig4_stability_chart()
     print(f"Fig. 4 stability chart, 4 dampings: {time.perf_counter() - start:.2f} s [<= 10 s]")
+
+
+def new_pairs(params, count: int = 40):
+    """Wall time of the averaging for (gamma_bar, eta_bar) pairs not seen before: +-20 % on psi, eta
+    and gamma (seeded); and, on three of them, the agreement with the earlier pure-Python analysis."""
+    from stickslip_ctrl.analysis.averaging import default_fit_delays, fast_time_averaged_coefficients
+
+    rng = np.random.default_rng(2026)
+    pairs = []
+    for _ in range(count):
+        p = params.replace(**{f: getattr(params, f) * rng.uniform(0.8, 1.2) for f in ("psi", "eta", "gamma")})
+        pairs.append((p.gamma_bar, p.eta_bar))
+    times = []
+    for g, e in pairs:
+        start = time.perf_counter()
+        fast_time_averaged_coefficients(g, e)
+        times.append((time.perf_counter() - start) * 1e3)
+    print(f"averaging, new (gamma_bar, eta_bar) pair, {count} pairs (+-20 % on psi, eta, gamma): median "
+          f"{statistics.median(times):.1f} ms, max {max(times):.1f} ms [<= 50 ms]")
+    sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
+    from reference_axial import reference_limit_cycle
+
+    start = time.perf_counter()
+    worst = 0.0
+    for g, e in pairs[:3]:
+        delays = default_fit_delays(g, e)
+        reference = np.polyfit(delays, [reference_limit_cycle(e * e, g, tau, step=0.02)[1] for tau in delays], 1)[0]
+        worst = max(worst, abs(fast_time_averaged_coefficients(g, e).A / reference - 1.0))
+    per_pair = (time.perf_counter() - start) / 3
+    print(f"  the earlier pure-Python analysis on 3 of them: {per_pair:.2f} s per pair; largest relative "
+          f"difference in A {worst:.1e} [<= 1e-4]")
 
 
 if __name__ == "__main__":

@@ -1,7 +1,10 @@
 """Benchmark: LMI, spectral and output-feedback designs and the open loop over a 20 x 20
-operating-point grid (omega0, v0), default backend (target: <= 15 minutes on 2 cores).
+operating-point grid (omega0, v0), default backend (target: <= 15 minutes on 2 cores); and a
+Monte Carlo sweep of 1,000 samples over all eight continuous parameters (+-20 %), LMI and spectral
+designs, linear and full-model verdicts (target: <= 3 minutes on 2 cores), run again on a Dask
+LocalCluster to check that it gives the same table.
 
-Run: python benchmarks/robustness.py [--size N]
+Run: python benchmarks/robustness.py [--size N] [--samples N] [--skip-grid] [--skip-dask]
 """
 
 import argparse
@@ -16,8 +19,44 @@ from stickslip_ctrl.robustness import sweep
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--size", type=int, default=20, help="grid points per axis (default 20)")
-    size = parser.parse_args().size
+    parser.add_argument("--samples", type=int, default=1000, help="Monte Carlo samples (default 1000)")
+    parser.add_argument("--skip-grid", action="store_true", help="only the Monte Carlo sweep")
+    parser.add_argument("--skip-dask", action="store_true", help="no Dask rerun of the Monte Carlo sweep")
+    args = parser.parse_args()
     params = besselink2016()
+    monte_carlo(params, args.samples, dask=not args.skip_dask)
+    if not args.skip_grid:
+        grid_sweep(params, args.size)
+
+
+#: the eight continuous fields of DrillingParameters (n, the number of blades, is a whole number)
+CONTINUOUS = ("psi", "eta", "gamma", "lam", "beta", "rho", "omega0", "v0")
+
+
+def monte_carlo(params, count, dask=True):
+    start = time.perf_counter()
+    designs = {"lmi": design_state_feedback(params, "lmi"), "spectral": design_state_feedback(params, "spectral")}
+    design_time = time.perf_counter() - start
+    bounds = {f: (0.8 * getattr(params, f), 1.2 * getattr(params, f)) for f in CONTINUOUS}
+    start = time.perf_counter()
+    result = sweep(designs, params=params, samples=count, bounds=bounds, seed=7, t_end=60.0, progress=False)
+    wall = time.perf_counter() - start
+    print(f"Monte Carlo: {count} samples over {len(CONTINUOUS)} continuous parameters (+-20 %), designs "
+          f"{list(designs)} ({design_time:.1f} s to design): {wall:.1f} s wall [<= 180 s], "
+          f"{len(result.table)} rows (linear and full-model verdicts)")
+    print(result.robustness().to_string())
+    if dask:
+        start = time.perf_counter()
+        again = sweep(designs, params=params, samples=count, bounds=bounds, seed=7, t_end=60.0, progress=False,
+                      backend="dask")
+        key = ["sample", "design"]
+        a, b = (t.sort_values(key).reset_index(drop=True) for t in (result.table, again.table))
+        same = a.equals(b)
+        print(f"  the same sweep on a Dask LocalCluster: {time.perf_counter() - start:.1f} s; same table: {same}"
+              + ("" if same else f" (columns differing: {[c for c in a if not a[c].equals(b[c])]})"))
+
+
+def grid_sweep(params, size):
     start = time.perf_counter()
     lmi = design_state_feedback(params, "lmi")
     output = design_output_feedback(params)

@@ -21,7 +21,8 @@ def _parser() -> argparse.ArgumentParser:
     rep.add_argument("--out", required=True, help="output folder (created if missing)")
     rep.add_argument("--quick", action="store_true", help="a smaller, faster run")
     sw = commands.add_parser("sweep", help="robustness of designs across parameters (resumable)",
-                             description="Evaluate designs over a parameter grid on the full model; writes "
+                             description="Evaluate designs over a parameter grid or seeded Monte Carlo samples on "
+                                         "the full model; writes "
                                          "Parquet chunks, table.csv, robustness.csv and map.png into --out.")
     sw.add_argument("--design", action="append", choices=["open", "lmi", "spectral", "output", "robust"],
                     required=True, help="a design to evaluate (repeatable); robust: the worst-case spectral state "
@@ -29,8 +30,13 @@ def _parser() -> argparse.ArgumentParser:
     sw.add_argument("--robust-bounds", action="append", default=None, metavar="FIELD=LOW:HIGH",
                     help="an uncertain field of the robust design (repeatable; default: the benchmark box "
                          "omega0=3:9 and v0 in [0.5, 1.5] x nominal)")
-    sw.add_argument("--grid", action="append", required=True, metavar="FIELD=START:STOP:COUNT",
-                    help="a grid axis over a DrillingParameters field (repeatable)")
+    sw.add_argument("--grid", action="append", default=None, metavar="FIELD=START:STOP:COUNT",
+                    help="a grid axis over a DrillingParameters field (repeatable; or --samples with --bounds)")
+    sw.add_argument("--samples", type=int, default=None, metavar="N",
+                    help="Monte Carlo: N samples drawn uniformly (seeded) from the --bounds box")
+    sw.add_argument("--bounds", action="append", default=None, metavar="FIELD=LOW:HIGH",
+                    help="an interval of a DrillingParameters field for --samples (repeatable)")
+    sw.add_argument("--seed", type=int, default=0, help="seed of the --samples draw (default 0)")
     sw.add_argument("--out", required=True, help="output folder (an existing one resumes its sweep)")
     sw.add_argument("--t-end", type=float, default=60.0,
                     help="simulated time per sample (default 60; the verdict window needs at least three torsional "
@@ -63,6 +69,15 @@ def main(argv: list[str] | None = None) -> int:
             parser.error("argument --out: must name a folder, got an empty path")
         if args.workers is not None and args.workers < 1:
             parser.error(f"argument --workers: must be a whole number >= 1, got {args.workers}")
+        if (args.grid is None) == (args.samples is None):
+            parser.error("give the samples either as --grid axes or as --samples N with --bounds, not "
+                         + ("both" if args.grid else "neither"))
+        if args.samples is not None and args.samples < 1:
+            parser.error(f"argument --samples: must be a whole number >= 1, got {args.samples}")
+        if args.samples is not None and not args.bounds:
+            parser.error("argument --samples: needs at least one --bounds FIELD=LOW:HIGH")
+        if args.bounds and args.samples is None:
+            parser.error("argument --bounds: applies to --samples only (a grid is given by --grid)")
         try:
             _sweep(args)
         except KeyboardInterrupt:
@@ -84,13 +99,15 @@ def _sweep(args) -> None:
     from .synthesis import design_output_feedback, design_state_feedback
     from .synthesis.robust import as_uncertainty
 
-    grid = dict(parse_grid(text) for text in args.grid)
+    grid = dict(parse_grid(text) for text in args.grid) if args.grid else None
+    bounds = dict(parse_bounds(text) for text in args.bounds) if args.bounds else None
+    samples = {"grid": grid} if grid else {"samples": args.samples, "bounds": bounds, "seed": args.seed}
     params = besselink2016()
     box = dict(parse_bounds(text) for text in args.robust_bounds) if args.robust_bounds else benchmark_box(params)
     if "robust" in args.design:
         as_uncertainty(params, box)  # checked before any design work
     # the grid, the horizon and the folder are checked before any design work
-    plan_sweep(params=params, grid=grid, t_end=args.t_end, out=args.out, open_loop="open" in args.design)
+    plan_sweep(params=params, **samples, t_end=args.t_end, out=args.out, open_loop="open" in args.design)
     designs = {}
     for name in dict.fromkeys(args.design):
         print(f"designing {name} ...", flush=True)
@@ -102,7 +119,7 @@ def _sweep(args) -> None:
             designs[name] = design_state_feedback(params, "spectral", uncertainty=box)
         else:
             designs[name] = design_output_feedback(params)
-    result = sweep(designs, params=params, grid=grid, t_end=args.t_end, out=args.out, backend=args.backend,
+    result = sweep(designs, params=params, **samples, t_end=args.t_end, out=args.out, backend=args.backend,
                    address=args.address, workers=args.workers)
     out = Path(args.out)
     result.table.to_csv(out / "table.csv", index=False)

@@ -9,6 +9,7 @@ from stickslip_ctrl.analysis import (
     averaged_coefficients,
     averaged_torques,
     axial_critical_delay,
+    fast_time_averaged_coefficients,
     linearised_torsional_poles,
 )
 from stickslip_ctrl.analysis.figures import fig4_stability_chart, fig5_axial_limit_cycle, fig7_averaged_torques
@@ -110,3 +111,51 @@ def test_figures_return_figures(params):
 
     for fig in (fig4_stability_chart(points=10), fig5_axial_limit_cycle(params), fig7_averaged_torques(params)):
         assert isinstance(fig, Figure) and fig.axes
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("gamma_bar", [0.0365, 0.05, 0.067])
+@pytest.mark.parametrize("eta_bar", [0.231, 0.3162, 0.424])
+def test_the_compiled_averaging_agrees_with_the_python_analysis(gamma_bar, eta_bar):
+    # the grid spans +-20 % on psi, eta and gamma around the defaults; the reference is the package's
+    # earlier pure-Python limit-cycle computation (tests/reference_axial.py), at the same fit delays
+    from reference_axial import reference_limit_cycle
+
+    from stickslip_ctrl.analysis.averaging import default_fit_delays
+
+    fast = fast_time_averaged_coefficients(gamma_bar, eta_bar)
+    delays = default_fit_delays(gamma_bar, eta_bar)
+    reference = [reference_limit_cycle(eta_bar ** 2, gamma_bar, tau, step=0.02) for tau in delays]
+    A = np.polyfit(delays, [mean for _, mean, _ in reference], 1)[0]
+    assert fast.A == pytest.approx(A, rel=1e-4)
+    assert np.allclose(fast.periods, [period for period, _, _ in reference], rtol=1e-9, atol=0)
+    assert np.allclose(fast.mean_contact, [mean for _, mean, _ in reference], rtol=1e-9, atol=0)
+
+
+def test_an_unsettled_or_failed_cycle_is_reported_not_averaged():
+    from stickslip_ctrl.analysis import axial_limit_cycle
+    from stickslip_ctrl.analysis._axial_kernel import NOT_SETTLED, batch_mean_contact
+    from stickslip_ctrl.errors import ConvergenceError
+
+    # a run stopped long before it settles: its status says so and its mean is NaN
+    taus = np.array([12.0, 14.0])
+    period, mean, status, _ = batch_mean_contact(1.1, 0.05, taus, math.inf, 0.02, np.array([50.0, 50.0]), -0.5,
+                                                 1e-9, np.array([80.0, 80.0]), np.array([20000, 20000]), 64)
+    assert list(status) == [NOT_SETTLED] * 2 and np.all(np.isnan(mean)) and np.all(np.isnan(period))
+    with pytest.raises(ConvergenceError, match="no periodic axial limit cycle") as info:
+        axial_limit_cycle(0.1, 0.05, 12.0, max_cycles=4)
+    assert info.value.partial["stick_onsets"]
+
+
+def test_a_batch_computes_each_pair_once(params):
+    # six parameter sets with two distinct (gamma_bar, eta_bar) pairs, new to the cache: two analyses
+    from stickslip_ctrl.analysis import averaging
+    from stickslip_ctrl.simulate import simulate
+
+    first = params.replace(psi=params.psi * 1.0123)  # psi moves gamma_bar and eta_bar
+    second = params.replace(eta=params.eta * 0.9871)
+    batch = [first, first.replace(omega0=5.0), first.replace(v0=5.0), second, second.replace(rho=9.0),
+             second.replace(omega0=7.0)]
+    before = averaging._coefficients.cache_info().misses
+    simulate(batch, t_end=1.0)
+    assert averaging._coefficients.cache_info().misses - before == 2

@@ -99,3 +99,17 @@ def test_search_keywords_do_not_apply_to_the_lmi_and_contradictions_are_errors(p
     lmi = stickslip_ctrl.design_state_feedback(params, "lmi")
     with pytest.raises(ValueError, match="not both"):
         stickslip_ctrl.design_output_feedback(params, state_feedback=lmi, state_feedback_method="lmi")
+
+
+def test_renamed_public_names_still_work_with_a_deprecation_warning(params, model):
+    from stickslip_ctrl import synthesis
+    from stickslip_ctrl.simulate import OpenLoop, fig3_initial_conditions, simulate
+
+    with pytest.warns(DeprecationWarning, match="state_and_error_loop"):
+        old = synthesis.closed_loop_43
+    assert old is synthesis.state_and_error_loop
+    init, ctrl = fig3_initial_conditions(params, model), OpenLoop(model.feedforward)
+    with pytest.warns(DeprecationWarning, match="dynamics"):
+        before = simulate(params, t_end=1.0, controller=ctrl, initial=init, model="averaged")
+    after = simulate(params, t_end=1.0, controller=ctrl, initial=init, dynamics="averaged")
+    assert np.array_equal(before.data, after.data, equal_nan=True)

@@ -21,7 +21,16 @@ import numpy as np
 from .._checks import check_real
 from ..errors import ArgumentError, ArgumentTypeError, NoAxialLimitCycleError
 from ..params import DrillingParameters
-from .axial import axial_critical_delay, axial_limit_cycle
+from ._axial_kernel import SETTLED, batch_mean_contact
+from .axial import (
+    KICK,
+    MAX_CYCLES,
+    PERIOD_TOL,
+    _capacities,
+    _check_cycle_arguments,
+    axial_critical_delay,
+    axial_limit_cycle,
+)
 
 __all__ = [
     "AveragedCoefficients",
@@ -84,16 +93,27 @@ def default_fit_delays(gamma_bar: float, eta_bar: float) -> np.ndarray:
 
 
 def averaged_contact(eta_bar2: float, gamma_bar: float, delays, *, step: float = 0.02) -> tuple[np.ndarray, np.ndarray]:
-    """Mean of ``(lambda/v0b) g`` over the limit cycle at each fast-time delay (Fig. 6), and the periods."""
+    """Mean of ``(lambda/v0b) g`` over the limit cycle at each fast-time delay (Fig. 6), and the periods.
+
+    The limit cycles are those of :func:`~stickslip_ctrl.analysis.axial.axial_limit_cycle` (its
+    defaults, with the RK4 ``step``), computed by the compiled integrator for all delays at once
+    and in parallel (a new ``(gammab, etab)`` costs tens of milliseconds). A delay whose run fails
+    is run again through :func:`axial_limit_cycle`, which raises the named error with its evidence.
+    """
     delays = np.atleast_1d(np.asarray(delays, dtype=float))
     if delays.ndim != 1 or delays.size == 0 or not np.all(np.isfinite(delays)):
         raise ArgumentError("delays must be a non-empty 1-D array of finite fast-time delays")
-    means, periods = [], []
-    for tau in delays:
-        cycle = axial_limit_cycle(eta_bar2, gamma_bar, float(tau), step=step)
-        means.append(cycle.mean_contact)
-        periods.append(cycle.period)
-    return np.array(means), np.array(periods)
+    eta_bar2, gamma_bar, step = float(eta_bar2), float(gamma_bar), float(step)
+    for tau in delays:  # the argument checks of a single cycle (step, critical delay), before any run
+        _check_cycle_arguments(eta_bar2, gamma_bar, float(tau), math.inf, step, MAX_CYCLES)
+    sizes = [_capacities(float(tau), eta_bar2, step, MAX_CYCLES) for tau in delays]
+    t_end, keep, size, log = (np.array(column) for column in zip(*sizes, strict=True))
+    periods, means, statuses, _ = batch_mean_contact(eta_bar2 + 1.0, gamma_bar, delays, math.inf, step, t_end, KICK,
+                                                     PERIOD_TOL, keep, size.astype(np.int64), int(log[0]))
+    for tau, status in zip(delays, statuses, strict=True):
+        if status != SETTLED:
+            axial_limit_cycle(eta_bar2, gamma_bar, float(tau), step=step)  # raises with the evidence
+    return means, periods
 
 
 @lru_cache(maxsize=64)

@@ -19,14 +19,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
-from scipy.optimize import brentq
+from scipy.interpolate import CubicHermiteSpline
 
 from .._checks import check_count, check_real
 from ..dde.crossings import DelayCrossings, delay_crossings
 from ..errors import ArgumentError, BitBounceError, ConvergenceError
-from ..integrate import HermiteHistory, hermite_cubic
+from . import _axial_kernel as _ak
+from ._axial_kernel import SLIP, SLIP_UP, STICK
 
 __all__ = [
     "axial_crossings",
@@ -36,8 +38,6 @@ __all__ = [
     "AxialLimitCycle",
     "axial_limit_cycle",
 ]
-
-SLIP, STICK, SLIP_UP = 0, 1, 2  # u~' > -1 (g = 0), u~' = -1 (g in [0, 1]), u~' < -1 (g = 1)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -54,9 +54,14 @@ def axial_crossings(gamma_bar: float, eta_bar2: float) -> DelayCrossings:
 def axial_critical_delay(gamma_bar: float, eta_bar: float) -> float:
     """The smallest fast-time delay ``taub_n`` at which the axial equilibrium of (22) loses stability.
 
-    ``0`` if it is unstable without delay, ``inf`` if no delay destabilises it.
+    ``0`` if it is unstable without delay, ``inf`` if no delay destabilises it (cached per pair).
     """
-    eta_bar = check_real("eta_bar", eta_bar, positive=True)
+    return _critical_delay(check_real("gamma_bar", gamma_bar, nonnegative=True),
+                           check_real("eta_bar", eta_bar, positive=True))
+
+
+@lru_cache(maxsize=1024)
+def _critical_delay(gamma_bar: float, eta_bar: float) -> float:
     crossings = axial_crossings(gamma_bar, eta_bar ** 2)
     if crossings.unstable_at_zero:
         return 0.0
@@ -144,127 +149,75 @@ class AxialLimitCycle:
         return float(self.tau_bar_n + self.delta.min())
 
 
-class _AxialIntegrator:
-    """RK4 for the slip phases, exact stick phase, switching instants located inside the step."""
-
-    def __init__(self, eta_bar2, gamma_bar, tau, L, step):
-        self.k = eta_bar2 + 1.0
-        self.c = gamma_bar
-        self.tau = tau
-        self.L = L
-        self.h = step
-        self.u_hist = HermiteHistory()
-        self.w_hist = HermiteHistory()
-        self.breakpoints: list[float] = []
-
-    def delayed(self, t):
-        return self.u_hist(t - self.tau)
-
-    def accel(self, t, u, w, mode):
-        if mode == STICK:
-            return 0.0
-        a = -self.c * w - self.k * u + self.delayed(t)
-        return a + self.L if mode == SLIP_UP else a
-
-    def contact(self, t, u):
-        """(lambda/v0b) g that keeps the stick: ``(etab^2 + 1) u - u(t - tau) - gammab``."""
-        return self.k * u - self.delayed(t) - self.c
-
-    def rk4(self, t, u, w, a, h, mode):
-        k1u, k1w = w, a
-        k2u, k2w = w + 0.5 * h * k1w, self.accel(t + 0.5 * h, u + 0.5 * h * k1u, w + 0.5 * h * k1w, mode)
-        k3u, k3w = w + 0.5 * h * k2w, self.accel(t + 0.5 * h, u + 0.5 * h * k2u, w + 0.5 * h * k2w, mode)
-        k4u, k4w = w + h * k3w, self.accel(t + h, u + h * k3u, w + h * k3w, mode)
-        return u + h / 6 * (k1u + 2 * k2u + 2 * k3u + k4u), w + h / 6 * (k1w + 2 * k2w + 2 * k3w + k4w)
-
-    def mode_at_stick_velocity(self, t, u):
-        """Filippov: which mode follows when u~' reaches -1."""
-        value = self.contact(t, u)
-        if 0.0 <= value <= self.L:
-            return STICK
-        if value < 0.0:
-            return SLIP
-        return SLIP_UP
+#: defaults of :func:`axial_limit_cycle`: at most this many cycles, until four successive
+#: stick-to-stick times agree to this relative tolerance, from the equilibrium kicked to this speed
+MAX_CYCLES, PERIOD_TOL, KICK = 400, 1e-9, -0.5
 
 
-def _hermite_root(t0, h, f0, f1, d0, d1):
-    """Root in (0, h) of the cubic Hermite interpolant of f with end slopes d0, d1."""
-    return t0 + h * brentq(lambda r: hermite_cubic(r, h, f0, d0, f1, d1)[0], 0.0, 1.0, xtol=1e-15, rtol=1e-15)
+def _capacities(tau_bar_n: float, eta_bar2: float, step: float, max_cycles: int) -> tuple[float, float, int, int]:
+    """End time, history kept, history capacity and switch-log capacity of a limit-cycle run.
+
+    The history keeps ``3 (taub_n + 2 pi / sqrt(etab^2 + 1))`` of the past, more than the last
+    period (at most ``taub_n + 2 pi / sqrt(etab^2 + 1)``) and the delay before it that are read.
+    """
+    t_cap = max_cycles * (tau_bar_n + 2.0 * math.pi / math.sqrt(eta_bar2 + 1.0))
+    keep = 3.0 * (tau_bar_n + 2.0 * math.pi / math.sqrt(eta_bar2 + 1.0))
+    log = 6 * max_cycles + 16  # a slip-stick-slip cycle switches two or three times
+    return t_cap, keep, int(min(t_cap, 4.0 * keep) / step) + 2 * log + 16, log
 
 
-def _simulate_axial(eta_bar2, gamma_bar, tau, L, step, t_end, u0, w0, on_stick=None):
-    """Integrate (19) from a constant history ``u0``; yields the histories and switch log."""
-    sim = _AxialIntegrator(eta_bar2, gamma_bar, tau, L, step)
-    sim.u_hist.initial = lambda s: (u0, 0.0)
-    t, u, w = 0.0, u0, w0
-    mode = SLIP if w > -1.0 else (STICK if w == -1.0 else SLIP_UP)
-    if mode == STICK:
-        mode = sim.mode_at_stick_velocity(t, u)
-        if mode != STICK:
-            w += 1e-12 if mode == SLIP else -1e-12
-    a = sim.accel(t, u, w, mode)
-    sim.u_hist.append(t, u, w)
-    sim.w_hist.append(t, w, a)
-    switches = []  # (time, new mode)
-    h_nominal = step
-    while t < t_end:
-        h = min(h_nominal, t_end - t)
-        while sim.breakpoints and sim.breakpoints[0] <= t + 1e-12:
-            sim.breakpoints.pop(0)
-        if sim.breakpoints and sim.breakpoints[0] < t + h:
-            h = sim.breakpoints[0] - t
-        new_mode = mode
-        if mode == STICK:
-            t1 = t + h
-            u1 = u - h
-            c1 = sim.contact(t1, u1)
-            if 0.0 <= c1 <= L:
-                t, u = t1, u1
-            else:
-                bound = 0.0 if c1 < 0.0 else L
-                te = brentq(lambda s, u=u, t=t, bound=bound: sim.contact(s, u - (s - t)) - bound, t, t1, xtol=1e-14,
-                            rtol=1e-15)
-                u, t = u - (te - t), te
-                new_mode = SLIP if bound == 0.0 else SLIP_UP
-            w = -1.0
-            a = sim.accel(t, u, w, new_mode)
-        else:
-            u1, w1 = sim.rk4(t, u, w, a, h, mode)
-            a1 = sim.accel(t + h, u1, w1, mode)
-            crossed = (w1 <= -1.0) if mode == SLIP else (w1 >= -1.0)
-            if crossed and w != -1.0:
-                te = _hermite_root(t, h, w + 1.0, w1 + 1.0, a, a1)
-                he = te - t
-                if he > 0:
-                    u1, _ = sim.rk4(t, u, w, a, he, mode)
-                t, u, w = te, u1, -1.0
-                new_mode = sim.mode_at_stick_velocity(t, u)
-                if new_mode == mode:  # grazing: keep the mode, step off the switching surface
-                    w = -1.0 + (1e-14 if mode == SLIP else -1e-14)
-                a = sim.accel(t, u, w, new_mode)
-            else:
-                t, u, w, a = t + h, u1, w1, a1
-        if new_mode != mode:
-            switches.append((t, new_mode))
-            sim.breakpoints.append(t + tau)
-            if new_mode == STICK and on_stick is not None and on_stick(t, switches):
-                sim.u_hist.append(t, u, w)
-                sim.w_hist.append(t, w, a)
-                break
-            mode = new_mode
-        sim.u_hist.append(t, u, w)
-        sim.w_hist.append(t, w, a)
-        depth = tau + u - sim.delayed(t)
-        if depth < 0.0:
-            raise BitBounceError(f"bit bounce in the axial model (19): depth of cut taub_n + delta = "
-                                 f"{depth:.3g} < 0 at taub = {t:.6g}", time=t, state={"u": u, "u_dot": w})
-    return sim, switches
+def _run_to_limit_cycle(eta_bar2, gamma_bar, tau_bar_n, L, step, max_cycles, period_tol, initial_velocity):
+    """The compiled run of :mod:`._axial_kernel`; its arrays trimmed, and an error for a failed run."""
+    t_cap, keep, size, log = _capacities(tau_bar_n, eta_bar2, step, max_cycles)
+    par = np.array([eta_bar2 + 1.0, gamma_bar, tau_bar_n, L, 0.0])
+    T, U, W, ACC = (np.empty(size) for _ in range(4))
+    SW_T, SW_M, ONSETS, info = np.empty(log), np.empty(log, np.int64), np.empty(log), np.zeros(_ak.N_INFO)
+    _ak.integrate_to_limit_cycle(par, step, t_cap, initial_velocity, period_tol, keep, T, U, W, ACC, SW_T, SW_M,
+                                 ONSETS, info)
+    status, count, n_sw, n_on = (int(v) for v in info[:4])
+    onsets = ONSETS[:n_on].copy()
+    _raise_for(status, info, onsets, eta_bar2, gamma_bar, tau_bar_n, max_cycles, t_cap)
+    return par, T[:count], U[:count], W[:count], ACC[:count], SW_T[:n_sw], SW_M[:n_sw], onsets
+
+
+def _raise_for(status, info, onsets, eta_bar2, gamma_bar, tau_bar_n, max_cycles, t_cap) -> None:
+    where = f"etab^2 = {eta_bar2}, gammab = {gamma_bar}, taub_n = {tau_bar_n}"
+    t = float(info[_ak.I_TIME])
+    if status == _ak.BOUNCE:
+        raise BitBounceError(f"bit bounce in the axial model (19): the depth of cut taub_n + delta fell below 0 at "
+                             f"taub = {t:.6g} ({where})", time=t,
+                             state={"u": float(info[_ak.I_U]), "u_dot": float(info[_ak.I_W])})
+    if status in (_ak.HISTORY_FULL, _ak.LOG_FULL):
+        raise ConvergenceError(f"the axial run outgrew its arrays at taub = {t:.6g} ({where}): more switches per "
+                               "cycle than a stick-slip cycle has", partial={"stick_onsets": list(onsets)})
+    if status == _ak.NOT_SETTLED:
+        periods = np.diff(onsets[-5:]) if len(onsets) >= 2 else np.array([])
+        raise ConvergenceError(
+            f"no periodic axial limit cycle within {max_cycles} cycles (taub = {t_cap:.4g}) for {where}; last "
+            f"stick-to-stick times: {np.array2string(periods, precision=6)} (a long transient, or a cycle with "
+            "several stick phases per period)", partial={"stick_onsets": list(onsets)})
+
+
+def _check_cycle_arguments(eta_bar2, gamma_bar, tau_bar_n, lam_over_v0_bar, step, max_cycles):
+    eta_bar2 = check_real("eta_bar2", eta_bar2, positive=True)
+    gamma_bar = check_real("gamma_bar", gamma_bar, nonnegative=True)
+    tau_bar_n = check_real("tau_bar_n", tau_bar_n, positive=True)
+    L = check_real("lam_over_v0_bar", lam_over_v0_bar, positive=True, allow_inf=True)
+    step = check_real("step", step, positive=True)
+    if step >= tau_bar_n / 4:
+        raise ArgumentError(f"step must be below tau_bar_n/4 = {tau_bar_n / 4:.4g}, got {step!r}")
+    max_cycles = check_count("max_cycles", max_cycles, minimum=4)
+    critical = axial_critical_delay(gamma_bar, math.sqrt(eta_bar2))
+    if tau_bar_n <= critical:
+        raise ArgumentError(f"tau_bar_n = {tau_bar_n!r} is not above the critical delay {critical:.6g} of (22): "
+                         "the axial equilibrium is stable and has no stick-slip limit cycle to find")
+    return eta_bar2, gamma_bar, tau_bar_n, L, step, max_cycles
 
 
 def axial_limit_cycle(eta_bar2: float, gamma_bar: float, tau_bar_n: float, *,
-                      lam_over_v0_bar: float = math.inf, step: float = 0.01, max_cycles: int = 400,
-                      period_tol: float = 1e-9, samples: int = 1200,
-                      initial_velocity: float = -0.5) -> AxialLimitCycle:
+                      lam_over_v0_bar: float = math.inf, step: float = 0.01, max_cycles: int = MAX_CYCLES,
+                      period_tol: float = PERIOD_TOL, samples: int = 1200,
+                      initial_velocity: float = KICK) -> AxialLimitCycle:
     """The stable axial stick-slip limit cycle of (19)-(21) for a constant delay (Fig. 5).
 
     Integrates from the equilibrium history with the kick ``u~'(0) = initial_velocity`` until
@@ -278,57 +231,24 @@ def axial_limit_cycle(eta_bar2: float, gamma_bar: float, tau_bar_n: float, *,
     lam_over_v0_bar : ``lambda/v0b``, the largest contact value; ``inf`` (default) never saturates.
     step : RK4 step in fast time (must be below ``tau_bar_n``).
     """
-    eta_bar2 = check_real("eta_bar2", eta_bar2, positive=True)
-    gamma_bar = check_real("gamma_bar", gamma_bar, nonnegative=True)
-    tau_bar_n = check_real("tau_bar_n", tau_bar_n, positive=True)
-    L = check_real("lam_over_v0_bar", lam_over_v0_bar, positive=True, allow_inf=True)
-    step = check_real("step", step, positive=True)
-    if step >= tau_bar_n / 4:
-        raise ArgumentError(f"step must be below tau_bar_n/4 = {tau_bar_n / 4:.4g}, got {step!r}")
-    max_cycles = check_count("max_cycles", max_cycles, minimum=4)
-    critical = axial_critical_delay(gamma_bar, math.sqrt(eta_bar2))
-    if tau_bar_n <= critical:
-        raise ArgumentError(f"tau_bar_n = {tau_bar_n!r} is not above the critical delay {critical:.6g} of (22): "
-                         "the axial equilibrium is stable and has no stick-slip limit cycle to find")
-
-    onsets: list[float] = []
-    state = {"done": False}
-
-    def on_stick(t, switches):
-        onsets.append(t)
-        if len(onsets) >= 5:
-            periods = np.diff(onsets[-5:])
-            if np.ptp(periods) <= period_tol * periods[-1]:
-                state["done"] = True
-                return True
-        return False
-
-    # A generous end time; the onset callback stops the run once the period has settled.
-    t_cap = max_cycles * (tau_bar_n + 2.0 * math.pi / math.sqrt(eta_bar2 + 1.0))
-    sim, switches = _simulate_axial(eta_bar2, gamma_bar, tau_bar_n, L, step, t_cap, 0.0, initial_velocity,
-                                    on_stick=on_stick)
-    if not state["done"]:
-        periods = np.diff(onsets[-5:]) if len(onsets) >= 2 else np.array([])
-        raise ConvergenceError(
-            f"no periodic axial limit cycle within {max_cycles} cycles (taub = {t_cap:.4g}) for etab^2 = "
-            f"{eta_bar2}, gammab = {gamma_bar}, taub_n = {tau_bar_n}; last stick-to-stick times: "
-            f"{np.array2string(periods, precision=6)} (a long transient, or a cycle with several stick "
-            "phases per period)", partial={"stick_onsets": list(onsets)})
+    eta_bar2, gamma_bar, tau_bar_n, L, step, max_cycles = _check_cycle_arguments(
+        eta_bar2, gamma_bar, tau_bar_n, lam_over_v0_bar, step, max_cycles)
+    par, T, U, W, ACC, sw_t, sw_m, onsets = _run_to_limit_cycle(eta_bar2, gamma_bar, tau_bar_n, L, step, max_cycles,
+                                                                period_tol, initial_velocity)
+    u_of, w_of = CubicHermiteSpline(T, U, W), CubicHermiteSpline(T, W, ACC)
     t_end = onsets[-1]
     period = onsets[-1] - onsets[-2]
     t0 = t_end - period
     # periodicity of the full DDE state: u over one delay and one period back
     window = np.linspace(t_end - max(tau_bar_n, period), t_end, 400)
-    u_now = np.array([sim.u_hist(s) for s in window])
-    u_before = np.array([sim.u_hist(s - period) for s in window])
-    periodicity_error = float(np.max(np.abs(u_now - u_before)) / max(1.0, np.max(np.abs(u_now))))
+    u_now = u_of(window)
+    periodicity_error = float(np.max(np.abs(u_now - u_of(window - period))) / max(1.0, np.max(np.abs(u_now))))
 
     ts = np.linspace(t0, t_end, int(samples) + 1)
-    u = np.array([sim.u_hist(s) for s in ts])
-    w = np.array([sim.w_hist(s) for s in ts])
-    delta = u - np.array([sim.u_hist(s - tau_bar_n) for s in ts])
+    u, w = u_of(ts), w_of(ts)
+    delta = u - u_of(ts - tau_bar_n)
     # contact value, by mode: stick intervals of the last period from the switch log
-    modes = _mode_intervals(switches, t0, t_end)
+    modes = _mode_intervals(list(zip(sw_t, sw_m, strict=True)), t0, t_end)
     contact = np.zeros_like(ts)
     for (a, b, mode) in modes:
         inside = (ts >= a) & (ts <= b)
@@ -336,7 +256,8 @@ def axial_limit_cycle(eta_bar2: float, gamma_bar: float, tau_bar_n: float, *,
             contact[inside] = np.clip((eta_bar2 + 1.0) * u[inside] - (u[inside] - delta[inside]) - gamma_bar, 0.0, L)
         elif mode == SLIP_UP:
             contact[inside] = L
-    mean_contact = _mean_contact(sim, modes, eta_bar2, gamma_bar, L, period)
+    mean_contact = _ak.mean_contact(par, step, T, U, W, T.size, sw_t, sw_m, sw_t.size, t0,
+                                    t_end)
     stick_time = sum(b - a for a, b, m in modes if m == STICK)
     if min(tau_bar_n + delta.min(), 0.0) < 0.0:
         raise BitBounceError("bit bounce on the limit cycle", time=float(ts[np.argmin(delta)]), state={})
@@ -360,22 +281,3 @@ def _mode_intervals(switches, t0, t1):
             start, mode = time, new
     pieces.append((start, t1, mode))
     return pieces
-
-
-_GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(4)
-
-
-def _mean_contact(sim, modes, eta_bar2, gamma_bar, L, period):
-    """(1/T) * integral of (lambda/v0b) g over one period (23), by composite Gauss quadrature."""
-    total = 0.0
-    for a, b, mode in modes:
-        if mode == SLIP_UP:
-            total += L * (b - a)
-        elif mode == STICK and b > a:
-            edges = np.unique(np.concatenate([np.arange(a, b, sim.h), [b]]))
-            for lo, hi in zip(edges[:-1], edges[1:], strict=False):
-                mid, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
-                for x, wgt in zip(_GAUSS_X, _GAUSS_W, strict=False):
-                    s = mid + half * x
-                    total += wgt * half * min(max(sim.contact(s, sim.u_hist(s)), 0.0), L)
-    return total / period
