@@ -97,6 +97,33 @@ def test_sweep_command_writes_its_tables(tmp_path):
     assert len(list(out.glob("chunk-*.parquet"))) >= 1
 
 
+def test_sweep_command_draws_seeded_monte_carlo_samples(tmp_path):
+    import pandas as pd
+
+    argv = ["sweep", "--design", "open", "--samples", "3", "--bounds", "omega0=5:7", "--bounds", "eta=11:13",
+            "--seed", "4", "--t-end", "40", "--workers", "1"]
+    tables = []
+    for name in ("a", "b"):
+        assert main([*argv, "--out", str(tmp_path / name)]) == 0
+        tables.append(pd.read_csv(tmp_path / name / "table.csv"))
+    first, second = tables
+    assert len(first) == 3 and first.omega0.between(5, 7).all() and first.eta.between(11, 13).all()
+    assert first.omega0.nunique() == 3  # drawn, not a grid
+    assert first[["omega0", "eta"]].equals(second[["omega0", "eta"]])  # the same seed, the same samples
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--samples", "3"], "needs at least one --bounds"),
+    (["--samples", "3", "--bounds", "omega0=5:7", "--grid", "omega0=5:7:2"], "not both"),
+    (["--bounds", "omega0=5:7"], "not neither"),
+    (["--samples", "0", "--bounds", "omega0=5:7"], "argument --samples"),
+])
+def test_sweep_command_rejects_bad_monte_carlo_options(tmp_path, capsys, argv, message):
+    with pytest.raises(SystemExit):
+        main(["sweep", "--design", "open", "--out", str(tmp_path / "s"), *argv])
+    assert message in capsys.readouterr().err
+
+
 def test_sweep_command_rejects_a_bad_grid_before_designing(tmp_path, capsys):
     code = main(["sweep", "--design", "open", "--grid", "omega=1:2:3", "--out", str(tmp_path / "s")])
     assert code == 1

@@ -1,0 +1,248 @@
+"""Time stepping of a linear delay equation ``x' = A0 x + sum_k A_k x(t - tau_k) + B u(t)``.
+
+Classical RK4 on a uniform grid of step ``h <= min tau_k``. The delayed values come from the
+cubic Hermite interpolant of the stored solution and its derivative (fourth order, like the
+step); on a uniform grid the delayed point of every stage lies at the same fraction of a step,
+so the interpolation weights are computed once. Before ``t = 0`` the history is read exactly.
+The batch (several histories) is advanced together with array operations.
+
+Accuracy: fourth order where the solution is smooth. The derivative jumps at ``t = 0`` (the
+history's slope against the equation's), so the delayed term has a kink at ``t = tau_k``, and
+milder ones at the sums of delays. Where those instants are grid points (one delay, or delays
+that are whole multiples of the step) the order stays four; a step that straddles a kink of the
+right-hand side integrates it to second order only, so with incommensurate delays the global error
+is second order in the worst case (``tests/test_integrate.py`` measures both). Generic mathematics: nothing here knows about drilling.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.interpolate import CubicHermiteSpline
+
+from .._checks import check_real
+from ..dde.system import LinearDDE
+from ..errors import ArgumentError, ArgumentTypeError
+
+__all__ = ["LinearDDESolution", "solve_linear_dde", "default_step"]
+
+#: RK4 stages: their offsets within a step (the two middle stages share 1/2) and weights
+_STAGES = (0.0, 0.5, 1.0)
+#: the default step resolves the fastest time scale this many times
+_STEPS_PER_SCALE = 10
+
+
+@dataclass(frozen=True, repr=False)
+class LinearDDESolution:
+    """The solution of :func:`solve_linear_dde` on its grid, with a dense output.
+
+    Attributes
+    ----------
+    t : ndarray, shape (m,)
+        The grid ``0, h, 2h, ..., N h``, ``N h`` the first grid point at or after ``t_end``.
+    x : ndarray, shape (m, n) or (batch, m, n)
+        The state on the grid (a batch axis for a list of histories).
+    x_dot : ndarray, same shape as ``x``
+        Its derivative from the equation.
+    step : float
+        The RK4 step ``h``.
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    x_dot: np.ndarray
+    step: float
+    _spline: CubicHermiteSpline = field(repr=False)
+
+    def __call__(self, t) -> np.ndarray:
+        """The state at ``t`` (scalar or array, within ``[0, t_end]``) by cubic Hermite interpolation:
+        shape ``t.shape + (n,)``, with the batch axis first for a batch."""
+        t = np.asarray(t, dtype=float)
+        if np.any(t < 0.0) or np.any(t > self.t[-1] * (1 + 1e-12)):
+            raise ArgumentError(f"t must lie in [0, t_end = {self.t[-1]:g}]")
+        return self._spline(t)
+
+    def __repr__(self) -> str:
+        batch = f"batch of {self.x.shape[0]}, " if self.x.ndim == 3 else ""
+        return f"LinearDDESolution({batch}{self.x.shape[-1]} states, t in [0, {self.t[-1]:g}], step {self.step:g})"
+
+
+def default_step(sys: LinearDDE) -> float:
+    """A step resolving the fastest time scale ``1 / r`` ten times, ``r`` the spectral radius of ``A0``
+    plus ``sum_k ||A_k||_2``; the shortest delay divided by the smallest whole number that gets below it,
+    and one that divides every delay when one nearby does (then the order stays four)."""
+    scale = float(np.max(np.abs(np.linalg.eigvals(sys.A0))) + sum(np.linalg.norm(Ak, 2) for Ak, _ in sys.delays))
+    target = 1.0 / (_STEPS_PER_SCALE * max(scale, 1e-12))
+    if not sys.delays:
+        return target
+    delays = [tau for _, tau in sys.delays]
+    shortest = min(delays)
+    first = math.ceil(shortest / target)
+    for count in range(first, 4 * first + 1):  # a step dividing every delay, if one is near
+        h = shortest / count
+        if all(abs(tau / h - round(tau / h)) <= 1e-9 * tau / h for tau in delays):
+            return h
+    return shortest / first
+
+
+def _histories(history, n: int) -> tuple[list[Callable], bool]:
+    """The history as a list of callables and whether it is a batch."""
+    def as_callable(h, index):
+        if callable(h):
+            return h
+        value = np.asarray(h, dtype=float)
+        if value.shape != (n,) or not np.all(np.isfinite(value)):
+            where = "history" if index is None else f"history[{index}]"
+            raise ArgumentError(f"{where} must be a callable h(t) or a constant state of shape ({n},) with finite "
+                                f"entries, got shape {value.shape}")
+        return lambda t, value=value: value
+
+    if callable(history):
+        return [history], False
+    if isinstance(history, (list, tuple)) and history and (callable(history[0]) or np.ndim(history[0]) == 1):
+        return [as_callable(h, k) for k, h in enumerate(history)], True
+    array = np.asarray(history, dtype=float)
+    if array.ndim == 2:
+        return [as_callable(row, k) for k, row in enumerate(array)], True
+    return [as_callable(history, None)], False
+
+
+def _evaluate(h: Callable, t: float, n: int, name: str) -> np.ndarray:
+    value = np.asarray(h(t), dtype=float)
+    if value.shape != (n,) or not np.all(np.isfinite(value)):
+        raise ArgumentError(f"{name}({t!r}) must return {n} finite values, got {value!r}")
+    return value
+
+
+def _hermite_weights(r: float, h: float) -> tuple[float, float, float, float]:
+    r2, r3 = r * r, r * r * r
+    return 2 * r3 - 3 * r2 + 1, (r3 - 2 * r2 + r) * h, -2 * r3 + 3 * r2, (r3 - r2) * h
+
+
+def solve_linear_dde(sys: LinearDDE, t_end: float, history, u: Callable | None = None, *,
+                     step: float | None = None) -> LinearDDESolution:
+    """Solve ``x' = A0 x + sum_k A_k x(t - tau_k) + B u(t)`` on ``[0, t_end]`` by RK4 (module docstring).
+
+    Parameters
+    ----------
+    sys : LinearDDE
+        The equation (its ``B`` is needed only with ``u``).
+    t_end : float
+        The final time (> 0); the grid runs to its first point at or after ``t_end``.
+    history : callable, array of shape (n,), or a list of them (or an array (batch, n))
+        ``h(t)`` for ``t <= 0`` returning the state (shape (n,)), or a constant state; a list
+        solves a batch, one history each, together.
+    u : callable, optional
+        The input ``u(t)`` (shape (m,) for ``B`` of shape (n, m)), the same for the whole batch.
+    step : float, optional
+        The RK4 step; at most the shortest delay; default :func:`default_step`.
+
+    Returns
+    -------
+    LinearDDESolution
+        ``t`` (shape (m,)), ``x`` (shape (m, n), or (batch, m, n)) and a dense output ``sol(t)``.
+
+    Raises
+    ------
+    ArgumentTypeError
+        ``sys`` is not a ``LinearDDE``, or ``u`` is not callable.
+    ArgumentError
+        ``t_end`` or ``step`` out of range, a history or input of the wrong shape, ``u`` without ``B``.
+
+    Examples
+    --------
+    ``x' = -x(t - 1)`` from ``x = 1`` before 0: by the method of steps ``x(2) = 1 - 2 + 1/2``.
+
+    >>> import numpy as np
+    >>> from stickslip_ctrl.dde import LinearDDE
+    >>> from stickslip_ctrl.integrate import solve_linear_dde
+    >>> sol = solve_linear_dde(LinearDDE(np.zeros((1, 1)), [(-np.eye(1), 1.0)]), 2.0, [1.0], step=0.01)
+    >>> round(float(sol.x[-1, 0]), 8)
+    -0.5
+    """
+    if not isinstance(sys, LinearDDE):
+        raise ArgumentTypeError(f"sys must be a LinearDDE, got {type(sys).__name__}")
+    t_end = check_real("t_end", t_end, positive=True)
+    if u is not None and not callable(u):
+        raise ArgumentTypeError(f"u must be a callable u(t), got {type(u).__name__}")
+    if u is not None and sys.B is None:
+        raise ArgumentError("an input u needs the system's input matrix B")
+    h = default_step(sys) if step is None else check_real("step", step, positive=True)
+    shortest = min((tau for _, tau in sys.delays), default=math.inf)
+    if h > shortest:
+        raise ArgumentError(f"step must be at most the shortest delay {shortest:g}, got {h!r}")
+    n = sys.dimension
+    histories, batched = _histories(history, n)
+    steps = int(math.ceil(t_end / h - 1e-9))
+    t = np.arange(steps + 1) * h
+    X, F = _march(sys, histories, u, h, steps)
+    spline = CubicHermiteSpline(t, X, F, axis=1)
+    if not batched:
+        X, F = X[0], F[0]
+        spline = CubicHermiteSpline(t, X, F, axis=0)
+    return LinearDDESolution(t=t, x=X, x_dot=F, step=h, _spline=spline)
+
+
+def _march(sys: LinearDDE, histories: list[Callable], u, h: float, steps: int) -> tuple[np.ndarray, np.ndarray]:
+    """The RK4 steps for the whole batch: states ``X`` and derivatives ``F``, shape (batch, steps + 1, n)."""
+    n, batch = sys.dimension, len(histories)
+    X, F = np.zeros((batch, steps + 1, n)), np.zeros((batch, steps + 1, n))
+    X[:, 0] = [_evaluate(hist, 0.0, n, "history") for hist in histories]
+    delayed = [_DelayedReader(hist_list=histories, tau=tau, h=h, steps=steps, n=n) for _, tau in sys.delays]
+    A0T, Bu = sys.A0.T, _inputs(sys, u, h, steps)
+
+    def rate(x, stage, i):
+        out = x @ A0T
+        for (Ak, _), reader in zip(sys.delays, delayed, strict=True):
+            out += reader.read(X, F, stage, i) @ Ak.T
+        return out if Bu is None else out + Bu[stage][i]
+
+    for i in range(steps):
+        x = X[:, i]
+        k1 = rate(x, 0, i)
+        F[:, i] = k1
+        k2 = rate(x + 0.5 * h * k1, 1, i)
+        k3 = rate(x + 0.5 * h * k2, 1, i)
+        k4 = rate(x + h * k3, 2, i)
+        X[:, i + 1] = x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    F[:, steps] = rate(X[:, steps], 0, steps)
+    return X, F
+
+
+def _inputs(sys: LinearDDE, u, h: float, steps: int):
+    """``B u`` at every stage time: a list over the stage offsets of arrays (steps + 1, n), or None."""
+    if u is None:
+        return None
+    m = sys.B.shape[1]
+    return [np.array([sys.B @ _evaluate(u, (i + c) * h, m, "u") for i in range(steps + 1)]) for c in _STAGES]
+
+
+class _DelayedReader:
+    """``x(t_i + c h - tau)`` for every step ``i`` and stage offset ``c``: the history before 0
+    (evaluated once, up front), the Hermite interpolant of the grid after it (fixed weights)."""
+
+    def __init__(self, hist_list, tau: float, h: float, steps: int, n: int):
+        self.past, self.offsets, self.weights = [], [], []
+        for c in _STAGES:
+            q = c - tau / h  # the delayed point lies q steps after t_i
+            base = math.floor(q + 1e-12)
+            r = max(q - base, 0.0)
+            self.offsets.append(base)
+            self.weights.append(_hermite_weights(r, h))
+            count = min(steps + 1, max(0, -base))  # the steps whose delayed point lies before 0
+            times = [(i + c) * h - tau for i in range(count)]
+            self.past.append(np.array([[_evaluate(hist, s, n, "history") for s in times]
+                                       for hist in hist_list]).reshape(len(hist_list), count, n))
+
+    def read(self, X, F, stage: int, i: int) -> np.ndarray:
+        past = self.past[stage]
+        if i < past.shape[1]:
+            return past[:, i]
+        j = i + self.offsets[stage]
+        w00, w10, w01, w11 = self.weights[stage]
+        if w01 == 0.0 and w11 == 0.0:  # on a grid point
+            return X[:, j]
+        return w00 * X[:, j] + w10 * F[:, j] + w01 * X[:, j + 1] + w11 * F[:, j + 1]
