@@ -11,7 +11,9 @@ history's slope against the equation's), so the delayed term has a kink at ``t =
 milder ones at the sums of delays. Where those instants are grid points (one delay, or delays
 that are whole multiples of the step) the order stays four; a step that straddles a kink of the
 right-hand side integrates it to second order only, so with incommensurate delays the global error
-is second order in the worst case (``tests/test_integrate.py`` measures both). Generic mathematics: nothing here knows about drilling.
+is second order in the worst case (``tests/test_integrate.py`` measures both).
+
+Generic mathematics: nothing here knows about drilling.
 """
 
 from __future__ import annotations
