@@ -4,7 +4,7 @@ Classical RK4 on a uniform grid of step ``h <= min tau_k``. The delayed values c
 cubic Hermite interpolant of the stored solution and its derivative (fourth order, like the
 step); on a uniform grid the delayed point of every stage lies at the same fraction of a step,
 so the interpolation weights are computed once. Before ``t = 0`` the history is read exactly.
-The batch (several histories) is advanced together with array operations.
+The steps are compiled (numba), the histories of a batch in parallel.
 
 Accuracy: fourth order where the solution is smooth. The derivative jumps at ``t = 0`` (the
 history's slope against the equation's), so the delayed term has a kink at ``t = tau_k``, and
@@ -20,10 +20,11 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
+import numba as nb
 import numpy as np
-from scipy.interpolate import CubicHermiteSpline
+from scipy.interpolate import PPoly
 
 from .._checks import check_real
 from ..dde.system import LinearDDE
@@ -57,15 +58,18 @@ class LinearDDESolution:
     x: np.ndarray
     x_dot: np.ndarray
     step: float
-    _spline: CubicHermiteSpline = field(repr=False)
 
     def __call__(self, t) -> np.ndarray:
-        """The state at ``t`` (scalar or array, within ``[0, t_end]``) by cubic Hermite interpolation:
-        shape ``t.shape + (n,)``, with the batch axis first for a batch."""
+        """The state at ``t`` (scalar or array, within ``[0, t_end]``) by cubic Hermite interpolation of
+        the grid values and derivatives: shape ``t.shape + (n,)``, with the batch axis first for a batch."""
         t = np.asarray(t, dtype=float)
         if np.any(t < 0.0) or np.any(t > self.t[-1] * (1 + 1e-12)):
-            raise ArgumentError(f"t must lie in [0, t_end = {self.t[-1]:g}]")
-        return self._spline(t)
+            raise ArgumentError(f"t must lie in [0, {self.t[-1]:g}] (the grid's end), got values outside it")
+        i = np.clip(np.floor(t / self.step).astype(int), 0, self.t.size - 2)
+        r = (t - self.t[i]) / self.step
+        w00, w10, w01, w11 = (np.expand_dims(w, -1) for w in _hermite_weights(r, self.step))
+        x, d = self.x, self.x_dot
+        return w00 * x[..., i, :] + w10 * d[..., i, :] + w01 * x[..., i + 1, :] + w11 * d[..., i + 1, :]
 
     def __repr__(self) -> str:
         batch = f"batch of {self.x.shape[0]}, " if self.x.ndim == 3 else ""
@@ -119,7 +123,17 @@ def _evaluate(h: Callable, t: float, n: int, name: str) -> np.ndarray:
     return value
 
 
-def _hermite_weights(r: float, h: float) -> tuple[float, float, float, float]:
+def _history_values(hist, times: np.ndarray, n: int) -> np.ndarray:
+    """The history at ``times``: one vectorised call for a scipy piecewise polynomial, else one call each."""
+    if isinstance(hist, PPoly):
+        values = np.asarray(hist(times), dtype=float)
+        if values.shape != (times.size, n) or not np.all(np.isfinite(values)):
+            raise ArgumentError(f"the history spline must give {n} finite values per time, got shape {values.shape}")
+        return values
+    return np.array([_evaluate(hist, float(s), n, "history") for s in times]).reshape(times.size, n)
+
+
+def _hermite_weights(r, h: float):
     r2, r3 = r * r, r * r * r
     return 2 * r3 - 3 * r2 + 1, (r3 - 2 * r2 + r) * h, -2 * r3 + 3 * r2, (r3 - r2) * h
 
@@ -136,7 +150,8 @@ def solve_linear_dde(sys: LinearDDE, t_end: float, history, u: Callable | None =
         The final time (> 0); the grid runs to its first point at or after ``t_end``.
     history : callable, array of shape (n,), or a list of them (or an array (batch, n))
         ``h(t)`` for ``t <= 0`` returning the state (shape (n,)), or a constant state; a list
-        solves a batch, one history each, together.
+        solves a batch, one history each, together. A scipy piecewise polynomial (for example a
+        ``CubicHermiteSpline`` through sampled past points) is evaluated in one vectorised call.
     u : callable, optional
         The input ``u(t)`` (shape (m,) for ``B`` of shape (n, m)), the same for the whole batch.
     step : float, optional
@@ -181,36 +196,32 @@ def solve_linear_dde(sys: LinearDDE, t_end: float, history, u: Callable | None =
     steps = int(math.ceil(t_end / h - 1e-9))
     t = np.arange(steps + 1) * h
     X, F = _march(sys, histories, u, h, steps)
-    spline = CubicHermiteSpline(t, X, F, axis=1)
     if not batched:
         X, F = X[0], F[0]
-        spline = CubicHermiteSpline(t, X, F, axis=0)
-    return LinearDDESolution(t=t, x=X, x_dot=F, step=h, _spline=spline)
+    return LinearDDESolution(t=t, x=X, x_dot=F, step=h)
 
 
 def _march(sys: LinearDDE, histories: list[Callable], u, h: float, steps: int) -> tuple[np.ndarray, np.ndarray]:
     """The RK4 steps for the whole batch: states ``X`` and derivatives ``F``, shape (batch, steps + 1, n)."""
-    n, batch = sys.dimension, len(histories)
-    X, F = np.zeros((batch, steps + 1, n)), np.zeros((batch, steps + 1, n))
-    X[:, 0] = [_evaluate(hist, 0.0, n, "history") for hist in histories]
-    delayed = [_DelayedReader(hist_list=histories, tau=tau, h=h, steps=steps, n=n) for _, tau in sys.delays]
-    A0T, Bu = sys.A0.T, _inputs(sys, u, h, steps)
-
-    def rate(x, stage, i):
-        out = x @ A0T
-        for (Ak, _), reader in zip(sys.delays, delayed, strict=True):
-            out += reader.read(X, F, stage, i) @ Ak.T
-        return out if Bu is None else out + Bu[stage][i]
-
-    for i in range(steps):
-        x = X[:, i]
-        k1 = rate(x, 0, i)
-        F[:, i] = k1
-        k2 = rate(x + 0.5 * h * k1, 1, i)
-        k3 = rate(x + 0.5 * h * k2, 1, i)
-        k4 = rate(x + h * k3, 2, i)
-        X[:, i + 1] = x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-    F[:, steps] = rate(X[:, steps], 0, steps)
+    n, batch, K = sys.dimension, len(histories), len(sys.delays)
+    x0 = np.array([_evaluate(hist, 0.0, n, "history") for hist in histories])
+    readers = [_DelayedReader(hist_list=histories, tau=tau, h=h, steps=steps, n=n) for _, tau in sys.delays]
+    longest = max([p.shape[1] for r in readers for p in r.past], default=0)
+    past = np.zeros((batch, K, len(_STAGES), max(longest, 1), n))
+    counts = np.zeros((K, len(_STAGES)), np.int64)
+    offsets = np.zeros((K, len(_STAGES)), np.int64)
+    weights = np.zeros((K, len(_STAGES), 4))
+    for k, reader in enumerate(readers):
+        for c in range(len(_STAGES)):
+            count = reader.past[c].shape[1]
+            past[:, k, c, :count] = reader.past[c]
+            counts[k, c], offsets[k, c], weights[k, c] = count, reader.offsets[c], reader.weights[c]
+    delay_matrices = np.array([Ak for Ak, _ in sys.delays]).reshape(K, n, n)
+    Bu = _inputs(sys, u, h, steps)
+    Bu = np.zeros((len(_STAGES), 1, n)) if Bu is None else np.array(Bu)
+    X, F = np.empty((batch, steps + 1, n)), np.empty((batch, steps + 1, n))  # every entry is written
+    _rk4_march(np.ascontiguousarray(sys.A0), delay_matrices, x0, past, counts, offsets, weights, Bu,
+               u is not None, h, steps, X, F)
     return X, F
 
 
@@ -235,16 +246,60 @@ class _DelayedReader:
             self.offsets.append(base)
             self.weights.append(_hermite_weights(r, h))
             count = min(steps + 1, max(0, -base))  # the steps whose delayed point lies before 0
-            times = [(i + c) * h - tau for i in range(count)]
-            self.past.append(np.array([[_evaluate(hist, s, n, "history") for s in times]
-                                       for hist in hist_list]).reshape(len(hist_list), count, n))
+            times = np.arange(count) * h + (c * h - tau)
+            self.past.append(np.array([_history_values(hist, times, n) for hist in hist_list]).reshape(
+                len(hist_list), count, n))
 
-    def read(self, X, F, stage: int, i: int) -> np.ndarray:
-        past = self.past[stage]
-        if i < past.shape[1]:
-            return past[:, i]
-        j = i + self.offsets[stage]
-        w00, w10, w01, w11 = self.weights[stage]
-        if w01 == 0.0 and w11 == 0.0:  # on a grid point
-            return X[:, j]
-        return w00 * X[:, j] + w10 * F[:, j] + w01 * X[:, j + 1] + w11 * F[:, j + 1]
+
+@nb.njit(cache=True, inline="always")
+def _rate(A0, Ak, x, b, stage, i, past, counts, offsets, weights, Bu, forced, X, F, lagged, out):
+    """``A0 x + sum_k A_k x(t_i + c h - tau_k) (+ B u)`` into ``out`` for trajectory ``b``."""
+    n = x.size
+    for r in range(n):
+        acc = 0.0
+        for q in range(n):
+            acc += A0[r, q] * x[q]
+        out[r] = acc + (Bu[stage, i, r] if forced else 0.0)
+    for k in range(Ak.shape[0]):
+        if i < counts[k, stage]:
+            for q in range(n):
+                lagged[q] = past[b, k, stage, i, q]
+        else:
+            j = i + offsets[k, stage]
+            w00, w10, w01, w11 = weights[k, stage, 0], weights[k, stage, 1], weights[k, stage, 2], weights[k, stage, 3]
+            if w01 == 0.0 and w11 == 0.0:  # on a grid point
+                for q in range(n):
+                    lagged[q] = X[b, j, q]
+            else:
+                for q in range(n):
+                    lagged[q] = w00 * X[b, j, q] + w10 * F[b, j, q] + w01 * X[b, j + 1, q] + w11 * F[b, j + 1, q]
+        for r in range(n):
+            acc = 0.0
+            for q in range(n):
+                acc += Ak[k, r, q] * lagged[q]
+            out[r] += acc
+
+
+@nb.njit(cache=True, parallel=True)
+def _rk4_march(A0, Ak, x0, past, counts, offsets, weights, Bu, forced, h, steps, X, F):
+    n = A0.shape[0]
+    for b in nb.prange(x0.shape[0]):
+        k1, k2, k3, k4, y, lagged = np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+        X[b, 0] = x0[b]
+        for i in range(steps):
+            x = X[b, i]
+            _rate(A0, Ak, x, b, 0, i, past, counts, offsets, weights, Bu, forced, X, F, lagged, k1)
+            F[b, i] = k1
+            for r in range(n):
+                y[r] = x[r] + 0.5 * h * k1[r]
+            _rate(A0, Ak, y, b, 1, i, past, counts, offsets, weights, Bu, forced, X, F, lagged, k2)
+            for r in range(n):
+                y[r] = x[r] + 0.5 * h * k2[r]
+            _rate(A0, Ak, y, b, 1, i, past, counts, offsets, weights, Bu, forced, X, F, lagged, k3)
+            for r in range(n):
+                y[r] = x[r] + h * k3[r]
+            _rate(A0, Ak, y, b, 2, i, past, counts, offsets, weights, Bu, forced, X, F, lagged, k4)
+            for r in range(n):
+                X[b, i + 1, r] = x[r] + h / 6.0 * (k1[r] + 2.0 * k2[r] + 2.0 * k3[r] + k4[r])
+        _rate(A0, Ak, X[b, steps], b, 0, steps, past, counts, offsets, weights, Bu, forced, X, F, lagged, k1)
+        F[b, steps] = k1
