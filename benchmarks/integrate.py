@@ -1,20 +1,20 @@
 """Benchmark: solve_linear_dde against jitcdde on the 4-state closed loop (issue target in brackets).
 
 The design model (34) with the paper's state feedback (-F_opt of (50), alpha = -1.30), t in
-[0, 100], a smooth history that is C1 at 0 (the same cubic Hermite curve for both solvers). Accuracy: the largest absolute error on the output grid (every 0.1)
-against a reference run of our solver at a 16x smaller step (its own convergence is printed).
-jitcdde runs at rtol = atol = 1e-9; our step is the largest in a ladder whose error is no larger
-than jitcdde's, and our time per trajectory is that of a batch of histories [>= 5x faster].
+[0, 100], a smooth history that is C1 at 0 (the same cubic Hermite curve for both solvers).
+Accuracy: the largest absolute error on the output grid (every 0.1) against a reference run of
+our solver at a much smaller step (its own convergence is printed). jitcdde runs at rtol = atol
+= 1e-9; our step is the largest in a ladder whose error is no larger than jitcdde's, and our time
+per trajectory is that of a batch of histories [>= 5x faster].
 
 Run: python benchmarks/integrate.py   (jitcdde comes with the `bench` extra)
 """
 
 import math
-import os
-import tempfile
 import time
 
 import numpy as np
+from simulate import compile_outside_the_project
 
 from stickslip_ctrl.analysis import design_model_from_coefficients
 from stickslip_ctrl.integrate import solve_linear_dde
@@ -52,13 +52,7 @@ def jitcdde_run(sys):
     for s, value, slope in zip(*past_points(sys), strict=True):
         dde.add_past_point(s, value, slope)
     dde.set_integration_parameters(rtol=1e-9, atol=1e-9)
-    here = os.getcwd()
-    with tempfile.TemporaryDirectory() as build:  # its setuptools build must not read our pyproject.toml
-        os.chdir(build)
-        try:
-            dde.compile_C(simplify=False, verbose=False)
-        finally:
-            os.chdir(here)
+    compile_outside_the_project(dde)
     dde.initial_discontinuities_handled = True  # C1 at 0 by construction
     start = time.perf_counter()
     out = np.array([dde.integrate(s) for s in T_OUT])

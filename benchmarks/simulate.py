@@ -46,6 +46,17 @@ def smooth_initial(params, offset, speed=-0.2):
                              phi_dot=np.full_like(t, speed), u_dot0=0.0, phi_dot0=speed)
 
 
+def compile_outside_the_project(dde):
+    """jitcdde's C build, run in a temporary folder: its setuptools build must not read our pyproject.toml."""
+    here = os.getcwd()
+    with tempfile.TemporaryDirectory() as build:
+        os.chdir(build)
+        try:
+            dde.compile_C(simplify=False, verbose=False)
+        finally:
+            os.chdir(here)
+
+
 def jitcdde_run(params, model, t_out, rtol):
     from jitcdde import jitcdde, t, y
 
@@ -61,13 +72,7 @@ def jitcdde_run(params, model, t_out, rtol):
     for s in np.linspace(-1.0, 0.0, 33):
         dde.add_past_point(s, [model.twist_offset + speed * s, speed, 0.0, 0.0, tau0], [speed, 0.0, 0.0, 0.0, 0.0])
     dde.set_integration_parameters(rtol=rtol, atol=rtol)
-    here = os.getcwd()
-    with tempfile.TemporaryDirectory() as build:  # its setuptools build must not read our pyproject.toml
-        os.chdir(build)
-        try:
-            dde.compile_C(simplify=False, verbose=False)
-        finally:
-            os.chdir(here)
+    compile_outside_the_project(dde)
     dde.initial_discontinuities_handled = True
     start = time.perf_counter()
     out = np.array([dde.integrate(s) for s in t_out])

@@ -27,6 +27,7 @@ import numpy as np
 
 from .analysis import axial_limit_cycle, torsional_design_model
 from .dde import spectral_abscissa
+from .dde.system import as_real_matrix
 from .errors import ArgumentError, ArgumentTypeError
 from .params import DrillingParameters
 from .simulate import (
@@ -185,10 +186,13 @@ def validate(params: DrillingParameters, design=None, scenario: str = "fig8", *,
         F = None
         alpha = loop_abscissa(model, "open", speed_gain=k)
     elif kind == "state":
-        if not isinstance(design, (StateFeedbackDesign, OutputFeedbackDesign)):
-            raise ArgumentTypeError(f"scenario {scenario!r} needs a StateFeedbackDesign (or an OutputFeedbackDesign's "
-                                    f"F), got {type(design).__name__}")
-        F = design.F
+        if isinstance(design, (StateFeedbackDesign, OutputFeedbackDesign)):
+            F = design.F
+        elif isinstance(design, (np.ndarray, list, tuple)):
+            F = as_real_matrix(design, "design (a bare gain F)", (1, 4))
+        else:
+            raise ArgumentTypeError(f"scenario {scenario!r} needs a StateFeedbackDesign, an OutputFeedbackDesign's F "
+                                    f"or a bare gain F of shape (1, 4), got {type(design).__name__}")
         controller = state_feedback(model, F, switch_on=on, baseline_speed_gain=k)
         alpha = loop_abscissa(model, "state", F=F)
     else:

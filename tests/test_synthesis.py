@@ -158,3 +158,31 @@ def test_spectral_search_stays_within_the_gain_limit(model):
     assert design.abscissa < spectral_abscissa(model.system)  # it still improves on the open loop
     with pytest.raises(ValueError, match="gain_limit"):
         minimize_feedback_abscissa(model.system, starts=[np.full((1, 4), 100.0)], gain_limit=50.0)
+
+
+def test_designs_round_trip_through_json(params, lmi, output_feedback):
+    import json
+
+    from stickslip_ctrl.synthesis import OutputFeedbackDesign, StateFeedbackDesign
+    from stickslip_ctrl.validation import validate
+
+    text = lmi.to_json()
+    json.loads(text)  # plain JSON
+    back = StateFeedbackDesign.from_json(text)
+    assert np.array_equal(back.F, lmi.F) and back.alpha == lmi.alpha and back.converged == lmi.converged
+    assert back.certified_c == lmi.certified_c and back.certificate.verify()  # the certificate checks again
+    assert np.array_equal(back.certificate.S, lmi.certificate.S)
+    # a loaded design runs like the original
+    assert (validate(params, back, "fig8", t_end=60.0).torsional_stick_fraction
+            == validate(params, lmi, "fig8", t_end=60.0).torsional_stick_fraction)
+    again = OutputFeedbackDesign.from_json(output_feedback.to_json())
+    assert np.array_equal(again.G, output_feedback.G) and again.beta == output_feedback.beta
+    assert np.array_equal(again.roots, output_feedback.roots)
+    assert np.array_equal(again.observer.A0, output_feedback.observer.A0)
+    assert np.array_equal(again.state_feedback.F, output_feedback.state_feedback.F)
+    with pytest.raises(ValueError, match="output_feedback"):
+        StateFeedbackDesign.from_json(output_feedback.to_json())
+    with pytest.raises(ValueError, match="not a JSON design"):
+        StateFeedbackDesign.from_json("{")
+    with pytest.raises(ValueError, match="schema version"):
+        StateFeedbackDesign.from_json(text.replace('"schema_version": 1', '"schema_version": 99'))

@@ -113,3 +113,16 @@ def test_bad_scenarios(params, lmi_design):
         validate(params, lmi_design, "fig10")
     with pytest.raises(TypeError, match="StateFeedbackDesign"):
         validate(params, None, "fig8")
+
+
+def test_a_bare_gain_validates_like_its_design(params, lmi_design):
+    from stickslip_ctrl.validation import validate
+
+    bare = validate(params, np.asarray(lmi_design.F), "fig8", t_end=60.0)
+    full = validate(params, lmi_design, "fig8", t_end=60.0)
+    assert np.array_equal(bare.simulation.data, full.simulation.data, equal_nan=True)
+    assert bare.stick_slip_eliminated == full.stick_slip_eliminated
+    with pytest.raises(ValueError, match="bare gain"):
+        validate(params, np.ones((1, 3)), "fig8")
+    with pytest.raises(TypeError, match="bare gain"):
+        validate(params, "F", "fig8")

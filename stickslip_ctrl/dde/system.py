@@ -131,6 +131,21 @@ class LinearDDE:
         G = as_real_matrix(G, "G", (self.dimension, self.C.shape[0]))
         return self.with_A0(self.A0 - G @ self.C)
 
+    def to_statespace(self, pade_order: int):
+        """A ``control.StateSpace`` with every delay replaced by its Pade approximant
+        (:func:`~stickslip_ctrl.dde.bridge.to_statespace`)."""
+        from .bridge import to_statespace
+
+        return to_statespace(self, pade_order)
+
+    @classmethod
+    def from_statespace(cls, ss, delays=()) -> LinearDDE:
+        """A ``control.StateSpace`` with the delayed terms ``[(A_k, tau_k), ...]`` added
+        (:func:`~stickslip_ctrl.dde.bridge.from_statespace`; a nonzero ``D`` is rejected)."""
+        from .bridge import from_statespace
+
+        return from_statespace(ss, delays)
+
     def characteristic_matrix(self, s: complex) -> np.ndarray:
         """``Delta(s) = s I - A0 - sum_k A_k exp(-s tau_k)``."""
         M = s * np.eye(self.dimension, dtype=complex) - self.A0

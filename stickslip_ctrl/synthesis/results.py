@@ -8,6 +8,7 @@ the trade-off table).
 
 from __future__ import annotations
 
+import json
 import math
 import warnings
 from dataclasses import dataclass, field
@@ -98,6 +99,20 @@ class StateFeedbackDesign:
                       stacklevel=2)
         return self.alpha
 
+    def to_json(self) -> str:
+        """This design as JSON (:mod:`stickslip_ctrl.synthesis._serial`: gains, abscissa, convergence,
+        certificate; not the optimiser's runs, the line search or the robustness report)."""
+        from ._serial import state_feedback_dict
+
+        return json.dumps(state_feedback_dict(self), indent=1)
+
+    @classmethod
+    def from_json(cls, text: str) -> StateFeedbackDesign:
+        """A design saved by :meth:`to_json` (``optimizer``, ``record`` and ``robustness`` are ``None``)."""
+        from ._serial import load_state_feedback
+
+        return load_state_feedback(text)
+
     def __repr__(self) -> str:
         robust = ", robust" if self.robustness is not None else ""
         return (f"StateFeedbackDesign(method={self.method!r}{robust}, F={_gain_text(self.F)}, alpha={self.alpha:.6g}, "
@@ -144,7 +159,7 @@ class OutputFeedbackDesign:
     roots: np.ndarray
     observer: LinearDDE
     state_feedback: StateFeedbackDesign
-    optimizer: SpectralDesign
+    optimizer: SpectralDesign | None
     seconds: float = math.nan
     converged: bool = False
     stationarity: float = math.nan
@@ -152,6 +167,19 @@ class OutputFeedbackDesign:
     message: str = ""
     active_roots: int = 0
     robustness: RobustReport | None = field(default=None)
+
+    def to_json(self) -> str:
+        """This design as JSON (with its state feedback; not the optimisers' runs)."""
+        from ._serial import output_feedback_dict
+
+        return json.dumps(output_feedback_dict(self), indent=1)
+
+    @classmethod
+    def from_json(cls, text: str) -> OutputFeedbackDesign:
+        """A design saved by :meth:`to_json` (``optimizer`` and ``robustness`` are ``None``)."""
+        from ._serial import load_output_feedback
+
+        return load_output_feedback(text)
 
     def __repr__(self) -> str:
         robust = ", robust" if self.robustness is not None else ""

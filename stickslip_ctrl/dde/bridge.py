@@ -1,0 +1,146 @@
+"""A bridge to python-control, which has no delay systems: Pade state spaces and exact frequency responses.
+
+* :func:`to_statespace` replaces each delay by its Pade approximant (``control.pade``) and returns
+  a ``control.StateSpace``; its poles converge to the delay equation's rightmost roots as the
+  order grows.
+* :func:`from_statespace` adds delayed terms to a ``control.StateSpace`` (``D`` must be zero: a
+  delay equation here has no direct feedthrough).
+* :func:`frequency_response` is the exact ``C Delta(j w)^-1 B`` as a
+  ``control.FrequencyResponseData``; :func:`loop_frequency_response` the loop of a state feedback
+  ``u = F x`` broken at the plant input, ``L(j w) = -F Delta(j w)^-1 B``.
+
+Generic mathematics: nothing here knows about drilling.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._checks import check_count
+from ..errors import ArgumentError, ArgumentTypeError
+from .system import LinearDDE, as_real_matrix
+
+__all__ = ["to_statespace", "from_statespace", "frequency_response", "loop_frequency_response"]
+
+
+def _pade_blocks(tau: float, order: int):
+    """``(Ap, Bp, Cp, Dp)`` of the SISO Pade approximant of ``exp(-s tau)`` (order 0: the identity)."""
+    import control
+
+    if order == 0 or tau == 0.0:
+        return np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), np.ones((1, 1))
+    num, den = control.pade(tau, order)
+    siso = control.tf2ss(control.tf(num, den))
+    return (np.asarray(siso.A, float), np.asarray(siso.B, float), np.asarray(siso.C, float),
+            np.asarray(siso.D, float))
+
+
+def to_statespace(sys: LinearDDE, pade_order: int):
+    """A ``control.StateSpace`` with every delay of ``sys`` replaced by its order-``pade_order`` Pade approximant.
+
+    Parameters
+    ----------
+    sys : LinearDDE
+        ``x' = A0 x + sum_k A_k x(t - tau_k) + B u``, ``y = C x``.
+    pade_order : int
+        The order of each approximant (``control.pade``); the state grows by ``pade_order`` per
+        delayed state component (only the components a delay acts on, the nonzero columns of ``A_k``).
+
+    Returns
+    -------
+    control.StateSpace
+        State ``[x, z_1, ..., z_K]`` (``z_k`` the approximants' states), inputs ``u`` (one zero
+        input without ``B``), outputs ``y = C x`` (``x`` itself without ``C``), ``D = 0``.
+
+    Examples
+    --------
+    ``x' = -x(t - 1)``: the rightmost roots are ``W_0(-1) = -0.31813 +- 1.33724 i`` (Lambert W).
+
+    >>> import numpy as np
+    >>> from stickslip_ctrl.dde import LinearDDE
+    >>> from stickslip_ctrl.dde.bridge import to_statespace
+    >>> poles = to_statespace(LinearDDE(np.zeros((1, 1)), [(-np.eye(1), 1.0)]), 6).poles()
+    >>> complex(np.round(poles[np.argmax(poles.real)], 5)) in (-0.31813 + 1.33724j, -0.31813 - 1.33724j)
+    True
+    """
+    import control
+
+    if not isinstance(sys, LinearDDE):
+        raise ArgumentTypeError(f"sys must be a LinearDDE, got {type(sys).__name__}")
+    order = check_count("pade_order", pade_order, minimum=0)
+    d = sys.dimension
+    blocks, A_x = [], sys.A0.copy()
+    for Ak, tau in sys.delays:
+        used = np.flatnonzero(np.any(Ak != 0.0, axis=0))  # the components this delay acts on
+        Ap, Bp, Cp, Dp = _pade_blocks(tau, order)
+        m = used.size
+        S = np.zeros((m, d))
+        S[np.arange(m), used] = 1.0  # selects x_used
+        blocks.append((np.kron(np.eye(m), Ap), np.kron(np.eye(m), Bp) @ S, Ak[:, used] @ np.kron(np.eye(m), Cp)))
+        A_x = A_x + float(Dp[0, 0]) * Ak[:, used] @ S
+    n = d + sum(b[0].shape[0] for b in blocks)
+    A = np.zeros((n, n))
+    A[:d, :d] = A_x
+    start = d
+    for Az, Bz, Cz in blocks:
+        size = Az.shape[0]
+        A[start:start + size, start:start + size] = Az
+        A[start:start + size, :d] = Bz
+        A[:d, start:start + size] = Cz
+        start += size
+    B = np.zeros((n, 1 if sys.B is None else sys.B.shape[1]))  # python-control needs an input: a zero one
+    if sys.B is not None:
+        B[:d] = sys.B
+    C_x = np.eye(d) if sys.C is None else sys.C
+    C = np.hstack([C_x, np.zeros((C_x.shape[0], n - d))])
+    return control.StateSpace(A, B, C, np.zeros((C.shape[0], B.shape[1])))
+
+
+def from_statespace(ss, delays=()) -> LinearDDE:
+    """The delay equation ``x' = A x + sum_k A_k x(t - tau_k) + B u``, ``y = C x`` of a ``control.StateSpace``
+    with the delayed terms ``delays = [(A_k, tau_k), ...]`` added; a nonzero ``D`` is rejected, and an
+    all-zero ``B`` (what :func:`to_statespace` gives a system without input) becomes ``B = None``."""
+    import control
+
+    if not isinstance(ss, control.StateSpace):
+        raise ArgumentTypeError(f"ss must be a control.StateSpace, got {type(ss).__name__}")
+    if ss.isdtime(strict=True):
+        raise ArgumentError("ss must be a continuous-time system (dt = 0)")
+    D = np.asarray(ss.D, float)
+    if D.size and np.any(D != 0.0):
+        raise ArgumentError("ss has a direct feedthrough D != 0, which a LinearDDE (y = C x) cannot hold")
+    B = np.asarray(ss.B, float)
+    return LinearDDE(np.asarray(ss.A, float), list(delays), B=B if B.shape[1] and np.any(B) else None,
+                     C=np.asarray(ss.C, float))
+
+
+def _omega(omega) -> np.ndarray:
+    omega = np.atleast_1d(np.asarray(omega, dtype=float))
+    if omega.ndim != 1 or omega.size == 0 or not np.all(np.isfinite(omega)) or np.any(omega < 0):
+        raise ArgumentError("omega must be a non-empty 1-D array of finite frequencies >= 0")
+    return omega
+
+
+def frequency_response(sys: LinearDDE, omega):
+    """The exact ``C Delta(j w)^-1 B`` of ``sys`` at ``omega`` as a ``control.FrequencyResponseData``."""
+    import control
+
+    if sys.B is None or sys.C is None:
+        raise ArgumentError("frequency_response needs the input matrix B and the output matrix C")
+    omega = _omega(omega)
+    response = np.stack([sys.C @ np.linalg.solve(sys.characteristic_matrix(1j * w), sys.B) for w in omega], axis=-1)
+    return control.FrequencyResponseData(response, omega)
+
+
+def loop_frequency_response(sys: LinearDDE, F, omega):
+    """The loop of the state feedback ``u = F x`` broken at the plant input, ``L(j w) = -F Delta(j w)^-1 B``
+    (with the package's ``u = +F x`` the closed loop is ``1 + L = 0`` at its roots), as a
+    ``control.FrequencyResponseData``."""
+    import control
+
+    if sys.B is None:
+        raise ArgumentError("loop_frequency_response needs the input matrix B")
+    F = as_real_matrix(F, "F", (sys.B.shape[1], sys.dimension))
+    omega = _omega(omega)
+    response = np.stack([-F @ np.linalg.solve(sys.characteristic_matrix(1j * w), sys.B) for w in omega], axis=-1)
+    return control.FrequencyResponseData(response, omega)

@@ -1,0 +1,132 @@
+"""JSON forms of the design results (schema ``stickslip-ctrl/design``, version 1).
+
+A saved design keeps what a user needs to run, check and compare it: the gains, the abscissae,
+the convergence, the Theorem 1 certificate (``S``, ``X`` and the matrices it was checked on, so
+``certificate.verify()`` works again after loading), the certified intervals, the observer's
+model. Not kept: the optimiser's runs (``optimizer``), the LMI line search (``record``) and the
+robustness report (``robustness``, saved as a summary under ``"robustness_summary"`` and loaded as
+``None``): they are the search's history, not the design.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+
+from ..errors import ArgumentError
+
+SCHEMA, VERSION = "stickslip-ctrl/design", 1
+
+
+def _number(value):
+    return None if value is None or (isinstance(value, float) and math.isnan(value)) else float(value)
+
+
+def _pair(value):
+    return None if value is None else [float(v) for v in value]
+
+
+def _matrix(value):
+    return None if value is None else np.asarray(value, float).tolist()
+
+
+def _certificate(cert) -> dict | None:
+    if cert is None:
+        return None
+    return {"S": _matrix(cert.S), "X": _matrix(cert.X), "alpha": cert.alpha, "F": _matrix(cert.F),
+            "objective": cert.objective, "max_eigenvalue": cert.max_eigenvalue,
+            "min_eigenvalue_S": cert.min_eigenvalue_S, "A0": _matrix(cert.A0), "A1": _matrix(cert.A1),
+            "B": _matrix(cert.B), "vertices": [[_matrix(m) for m in v] for v in cert.vertices]}
+
+
+def _load_certificate(data):
+    from .lmi import RazumikhinCertificate
+
+    if data is None:
+        return None
+    arrays = {k: np.array(data[k]) for k in ("S", "X", "F", "A0", "A1", "B")}
+    vertices = tuple(tuple(np.array(m) for m in v) for v in data["vertices"])
+    scalars = {k: data[k] for k in ("alpha", "objective", "max_eigenvalue", "min_eigenvalue_S")}
+    return RazumikhinCertificate(vertices=vertices, **scalars, **arrays)
+
+
+def state_feedback_dict(design) -> dict:
+    from .. import __version__
+
+    robust = design.robustness
+    return {"schema": SCHEMA, "schema_version": VERSION, "package_version": __version__, "kind": "state_feedback",
+            "method": design.method, "F": _matrix(design.F), "alpha": design.alpha, "seconds": design.seconds,
+            "converged": design.converged, "stationarity": _number(design.stationarity),
+            "evaluations": design.evaluations, "message": design.message, "active_roots": design.active_roots,
+            "certificate": _certificate(design.certificate), "domain_level": _number(design.domain_level),
+            "domain_radius": _number(design.domain_radius), "certified_c": _pair(design.certified_c),
+            "certified_inverse_rho": _pair(design.certified_inverse_rho),
+            "robustness_summary": None if robust is None else {
+                "worst_abscissa": robust.check_worst_abscissa, "worst_point": robust.check_worst_point,
+                "nominal_abscissa": robust.nominal_abscissa, "converged": robust.converged,
+                "message": robust.message}}
+
+
+def _checked(data, kind: str) -> dict:
+    if isinstance(data, str):
+        try:
+            data = json.loads(data)
+        except json.JSONDecodeError as exc:
+            raise ArgumentError(f"not a JSON design: {exc}") from exc
+    if not isinstance(data, dict) or data.get("schema") != SCHEMA:
+        raise ArgumentError(f"not a saved design (schema {SCHEMA!r} expected)")
+    if data.get("schema_version") != VERSION:
+        raise ArgumentError(f"a design saved with schema version {data.get('schema_version')!r}; this version of the "
+                            f"package reads version {VERSION}")
+    if data.get("kind") != kind:
+        raise ArgumentError(f"a saved {data.get('kind')!r} design, not a {kind!r} one")
+    return data
+
+
+def load_state_feedback(data):
+    from .results import StateFeedbackDesign
+
+    data = _checked(data, "state_feedback")
+    nan = math.nan
+    return StateFeedbackDesign(
+        F=np.array(data["F"]), method=data["method"], alpha=data["alpha"], seconds=data["seconds"],
+        converged=data["converged"], stationarity=nan if data["stationarity"] is None else data["stationarity"],
+        evaluations=data["evaluations"], message=data["message"], active_roots=data["active_roots"],
+        certificate=_load_certificate(data["certificate"]), domain_level=data["domain_level"],
+        domain_radius=data["domain_radius"],
+        certified_c=None if data["certified_c"] is None else tuple(data["certified_c"]),
+        certified_inverse_rho=None if data["certified_inverse_rho"] is None else tuple(data["certified_inverse_rho"]))
+
+
+def output_feedback_dict(design) -> dict:
+    from .. import __version__
+
+    observer = design.observer
+    return {"schema": SCHEMA, "schema_version": VERSION, "package_version": __version__, "kind": "output_feedback",
+            "F": _matrix(design.F), "G": _matrix(design.G), "alpha": design.alpha, "beta": design.beta,
+            "roots": [[float(z.real), float(z.imag)] for z in design.roots],
+            "observer": {"A0": _matrix(observer.A0), "delays": [[_matrix(A), tau] for A, tau in observer.delays],
+                         "B": _matrix(observer.B), "C": _matrix(observer.C)},
+            "state_feedback": state_feedback_dict(design.state_feedback), "seconds": _number(design.seconds),
+            "converged": design.converged, "stationarity": _number(design.stationarity),
+            "evaluations": design.evaluations, "message": design.message, "active_roots": design.active_roots}
+
+
+def load_output_feedback(data):
+    from ..dde import LinearDDE
+    from .results import OutputFeedbackDesign
+
+    data = _checked(data, "output_feedback")
+    obs = data["observer"]
+    observer = LinearDDE(np.array(obs["A0"]), [(np.array(A), tau) for A, tau in obs["delays"]], B=np.array(obs["B"]),
+                         C=np.array(obs["C"]))
+    nan = math.nan
+    return OutputFeedbackDesign(
+        F=np.array(data["F"]), G=np.array(data["G"]), alpha=data["alpha"], beta=data["beta"],
+        roots=np.array([complex(re, im) for re, im in data["roots"]]), observer=observer,
+        state_feedback=load_state_feedback(data["state_feedback"]), optimizer=None,
+        seconds=nan if data["seconds"] is None else data["seconds"], converged=data["converged"],
+        stationarity=nan if data["stationarity"] is None else data["stationarity"], evaluations=data["evaluations"],
+        message=data["message"], active_roots=data["active_roots"])
