@@ -251,15 +251,12 @@ class _DelayedReader:
                 len(hist_list), count, n))
 
 
-@nb.njit(cache=True, inline="always")
-def _rate(A0, Ak, x, b, stage, i, past, counts, offsets, weights, Bu, forced, X, F, lagged, out):
-    """``A0 x + sum_k A_k x(t_i + c h - tau_k) (+ B u)`` into ``out`` for trajectory ``b``."""
-    n = x.size
+@nb.njit(cache=True, inline="always", fastmath=True)
+def _delayed(Ak, b, stage, i, past, counts, offsets, weights, X, F, lagged, out):
+    """``sum_k A_k x(t_i + c h - tau_k)`` into ``out`` for trajectory ``b`` (``c`` the stage's offset)."""
+    n = out.size
     for r in range(n):
-        acc = 0.0
-        for q in range(n):
-            acc += A0[r, q] * x[q]
-        out[r] = acc + (Bu[stage, i, r] if forced else 0.0)
+        out[r] = 0.0
     for k in range(Ak.shape[0]):
         if i < counts[k, stage]:
             for q in range(n):
@@ -280,26 +277,45 @@ def _rate(A0, Ak, x, b, stage, i, past, counts, offsets, weights, Bu, forced, X,
             out[r] += acc
 
 
-@nb.njit(cache=True, parallel=True)
+@nb.njit(cache=True, inline="always", fastmath=True)
+def _rate(A0, x, delayed, Bu, forced, stage, i, out):
+    """``A0 x + (the delayed terms) (+ B u)`` into ``out``."""
+    n = x.size
+    for r in range(n):
+        acc = delayed[r] + (Bu[stage, i, r] if forced else 0.0)
+        for q in range(n):
+            acc += A0[r, q] * x[q]
+        out[r] = acc
+
+
+@nb.njit(cache=True, parallel=True, fastmath=True)
 def _rk4_march(A0, Ak, x0, past, counts, offsets, weights, Bu, forced, h, steps, X, F):
+    """RK4 for each trajectory. The delayed terms do not depend on the stage's state, so they are
+    read once per stage time: at ``t_i + h/2`` for the two middle stages, and the one at ``t_i + h``
+    is the next step's at ``t_{i+1}`` (the same point of the same, already final, grid)."""
     n = A0.shape[0]
     for b in nb.prange(x0.shape[0]):
         k1, k2, k3, k4, y, lagged = np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+        d_start, d_half, d_end = np.empty(n), np.empty(n), np.empty(n)
         X[b, 0] = x0[b]
+        _delayed(Ak, b, 0, 0, past, counts, offsets, weights, X, F, lagged, d_start)
         for i in range(steps):
             x = X[b, i]
-            _rate(A0, Ak, x, b, 0, i, past, counts, offsets, weights, Bu, forced, X, F, lagged, k1)
+            _rate(A0, x, d_start, Bu, forced, 0, i, k1)
             F[b, i] = k1
+            _delayed(Ak, b, 1, i, past, counts, offsets, weights, X, F, lagged, d_half)
             for r in range(n):
                 y[r] = x[r] + 0.5 * h * k1[r]
-            _rate(A0, Ak, y, b, 1, i, past, counts, offsets, weights, Bu, forced, X, F, lagged, k2)
+            _rate(A0, y, d_half, Bu, forced, 1, i, k2)
             for r in range(n):
                 y[r] = x[r] + 0.5 * h * k2[r]
-            _rate(A0, Ak, y, b, 1, i, past, counts, offsets, weights, Bu, forced, X, F, lagged, k3)
+            _rate(A0, y, d_half, Bu, forced, 1, i, k3)
+            _delayed(Ak, b, 2, i, past, counts, offsets, weights, X, F, lagged, d_end)
             for r in range(n):
                 y[r] = x[r] + h * k3[r]
-            _rate(A0, Ak, y, b, 2, i, past, counts, offsets, weights, Bu, forced, X, F, lagged, k4)
+            _rate(A0, y, d_end, Bu, forced, 2, i, k4)
             for r in range(n):
                 X[b, i + 1, r] = x[r] + h / 6.0 * (k1[r] + 2.0 * k2[r] + 2.0 * k3[r] + k4[r])
-        _rate(A0, Ak, X[b, steps], b, 0, steps, past, counts, offsets, weights, Bu, forced, X, F, lagged, k1)
+                d_start[r] = d_end[r]
+        _rate(A0, X[b, steps], d_start, Bu, forced, 0, steps, k1)
         F[b, steps] = k1
