@@ -376,7 +376,9 @@ def sweep(designs: dict, *, params: DrillingParameters | None = None, grid=None,
     """Evaluate ``designs`` (name -> design, ``None`` for the open loop) over parameter variations.
 
     Give ``grid`` (dict field -> values: the full tensor grid) or ``samples`` with ``bounds`` (dict
-    field -> (low, high), seeded uniform). ``out``: a folder for the Parquet chunks (resumable).
+    field -> (low, high), seeded uniform). ``out``: a folder for the Parquet chunks (resumable), kept in
+    its subfolder ``chunks`` so that ``pandas.read_parquet(out / "chunks")`` reads the whole table; a
+    folder written by an earlier version (chunks beside ``sweep.json``) has them moved there and resumes.
     ``backend``: ``"embedded"`` (a local process pool of ``workers``, default the CPU count) or
     ``"dask"`` (``address`` of a scheduler, or None for a ``LocalCluster`` of ``workers``). Worker
     processes are spawned, so a script that calls this needs the ``if __name__ == "__main__":`` guard;
@@ -445,6 +447,7 @@ def sweep(designs: dict, *, params: DrillingParameters | None = None, grid=None,
     done: dict[int, pd.DataFrame] = {}
     if plan.out is not None:
         _write_manifest(plan, entries, len(tasks))
+        _move_old_chunks(plan.out)
         for task in tasks:
             frame = _reuse_chunk(plan.out, task)
             if frame is not None:
@@ -455,7 +458,8 @@ def sweep(designs: dict, *, params: DrillingParameters | None = None, grid=None,
     def store(task, frame):
         done[task["index"]] = frame
         if plan.out is not None:
-            tmp = _chunk_path(plan.out, task["index"]).with_suffix(".parquet.part")
+            # written beside the chunks folder, then moved in: read_parquet(out / CHUNKS) never sees a part file
+            tmp = plan.out / (_chunk_path(plan.out, task["index"]).name + ".part")
             frame.to_parquet(tmp, index=False)
             tmp.replace(_chunk_path(plan.out, task["index"]))
 
@@ -518,7 +522,11 @@ def _execute_pool(todo, store, bar, workers):
 
 
 def _execute_dask(todo, store, bar, address, workers):
-    from dask.distributed import Client, LocalCluster, as_completed
+    try:
+        from dask.distributed import Client, LocalCluster, as_completed
+    except ImportError as exc:
+        raise ImportError("backend='dask' needs Dask's distributed scheduler: python -m pip install "
+                          "'stickslip-ctrl[dask]'") from exc
 
     cluster = None
     if address is None:
@@ -558,8 +566,25 @@ def _worker_init(parent_pid: int) -> None:
     threading.Thread(target=watch, daemon=True, name="parent-watch").start()
 
 
+#: the sweep folder's subfolder of Parquet chunks (``pandas.read_parquet(out / CHUNKS)`` reads them all)
+CHUNKS = "chunks"
+
+
 def _chunk_path(out: Path, index: int) -> Path:
-    return out / f"chunk-{index:05d}.parquet"
+    return out / CHUNKS / f"chunk-{index:05d}.parquet"
+
+
+def _move_old_chunks(out: Path) -> None:
+    """Chunks written by an earlier version sit in ``out`` itself: move them into ``out / CHUNKS``."""
+    old = sorted(out.glob("chunk-*.parquet"))
+    (out / CHUNKS).mkdir(parents=True, exist_ok=True)
+    for path in old:
+        target = out / CHUNKS / path.name
+        if not target.exists():
+            path.replace(target)
+    if old:
+        warnings.warn(f"moved {len(old)} chunk(s) written by an earlier version of the package from {out} into "
+                      f"{out / CHUNKS}", stacklevel=3)
 
 
 def _reuse_chunk(out: Path, task: dict):
@@ -645,10 +670,11 @@ def _write_manifest(plan: SweepPlan, entries: dict, chunks: int) -> None:
 
 
 def _progress(total, initial, enabled):
-    try:
-        from tqdm.auto import tqdm
-    except ImportError:  # pragma: no cover - tqdm is a dependency
-        enabled = False
+    if enabled:  # imported only to show progress (tqdm.auto warns in a notebook without ipywidgets)
+        try:
+            from tqdm.auto import tqdm
+        except ImportError:  # pragma: no cover - tqdm is a dependency
+            enabled = False
     if not enabled:
         class _Null:
             def update(self, n):

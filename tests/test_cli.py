@@ -94,7 +94,7 @@ def test_sweep_command_writes_its_tables(tmp_path):
                  "--t-end", "40", "--workers", "1"])
     assert code == 0
     assert (out / "table.csv").exists() and (out / "robustness.csv").exists() and (out / "map.png").exists()
-    assert len(list(out.glob("chunk-*.parquet"))) >= 1
+    assert len(list(out.glob("chunks/chunk-*.parquet"))) >= 1
 
 
 def test_sweep_command_draws_seeded_monte_carlo_samples(tmp_path):
@@ -181,7 +181,7 @@ def test_sweep_interrupted_or_killed_leaves_no_workers_and_resumes(tmp_path, sig
     proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.monotonic() + 120
-    while not list(out.glob("chunk-*.parquet")) and time.monotonic() < deadline and proc.poll() is None:
+    while not list(out.glob("chunks/chunk-*.parquet")) and time.monotonic() < deadline and proc.poll() is None:
         time.sleep(0.2)
     workers = _children(proc.pid)
     assert proc.poll() is None and workers, "the sweep ended before it could be interrupted"
@@ -197,11 +197,11 @@ def test_sweep_interrupted_or_killed_leaves_no_workers_and_resumes(tmp_path, sig
     if signame == "SIGINT":
         assert proc.returncode == 130
         assert "interrupted; rerun the same command to resume" in err and "Traceback" not in err
-    finished = len(list(out.glob("chunk-*.parquet")))
+    finished = len(list(out.glob("chunks/chunk-*.parquet")))
     assert 1 <= finished < 10
     resumed = subprocess.run(argv, capture_output=True, text=True, timeout=300)
     assert resumed.returncode == 0, resumed.stderr
-    assert len(list(out.glob("chunk-*.parquet"))) == 10
+    assert len(list(out.glob("chunks/chunk-*.parquet"))) == 10
 
 
 @pytest.mark.parametrize("bounds, message", [

@@ -91,10 +91,20 @@ def test_interrupted_sweep_resumes_to_the_same_table(tmp_path, reference, lmi_de
     designs = {"open": None, "lmi": lmi_design}
     first = sweep(designs, grid=GRID, t_end=T_END, chunk_size=2, workers=1, out=tmp_path, progress=False)
     assert first.chunks_run == 3
-    (tmp_path / "chunk-00001.parquet").unlink()  # as if the sweep had stopped before this chunk
+    (tmp_path / "chunks" / "chunk-00001.parquet").unlink()  # as if the sweep had stopped before this chunk
     again = sweep(designs, grid=GRID, t_end=T_END, chunk_size=2, workers=1, out=tmp_path, progress=False)
     assert (again.chunks_reused, again.chunks_run) == (2, 1)
     pd.testing.assert_frame_equal(again.table, reference.table)
+    # the chunks folder reads as one table
+    stored = pd.read_parquet(tmp_path / "chunks").sort_values(["sample", "design"]).reset_index(drop=True)
+    expected = reference.table.sort_values(["sample", "design"]).reset_index(drop=True)
+    pd.testing.assert_frame_equal(stored[expected.columns], expected, check_dtype=False)
+    # a folder in the earlier layout (chunks beside sweep.json) has its chunks moved and resumes
+    for path in (tmp_path / "chunks").iterdir():
+        path.replace(tmp_path / path.name)
+    with pytest.warns(UserWarning, match="moved 3 chunk"):
+        old = sweep(designs, grid=GRID, t_end=T_END, chunk_size=2, workers=1, out=tmp_path, progress=False)
+    assert (old.chunks_reused, old.chunks_run) == (3, 0) and not list(tmp_path.glob("chunk-*.parquet"))
     with pytest.raises(ValueError, match="different sweep"):
         sweep(designs, grid=GRID, t_end=T_END + 5, chunk_size=2, workers=1, out=tmp_path, progress=False)
 
@@ -147,8 +157,9 @@ def test_foreign_or_broken_chunks_are_computed_again(tmp_path, reference, lmi_de
     sweep(designs, grid=GRID, t_end=T_END, chunk_size=2, workers=1, out=mine, progress=False)
     sweep(designs, grid={"omega0": [4.0, 4.5], "v0": [5.0]}, t_end=T_END, chunk_size=2, workers=1, out=other,
           progress=False)
-    (mine / "chunk-00001.parquet").write_bytes((other / "chunk-00000.parquet").read_bytes())
-    (mine / "chunk-00002.parquet").write_bytes(b"not parquet")
+    chunk = mine / "chunks" / "chunk-00001.parquet"
+    chunk.write_bytes((other / "chunks" / "chunk-00000.parquet").read_bytes())
+    (mine / "chunks" / "chunk-00002.parquet").write_bytes(b"not parquet")
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         again = sweep(designs, grid=GRID, t_end=T_END, chunk_size=2, workers=1, out=mine, progress=False)
@@ -194,3 +205,20 @@ def test_parse_grid():
     assert name == "omega0" and np.allclose(values, np.linspace(3, 9, 13))
     with pytest.raises(ValueError, match="start:stop:count"):
         parse_grid("omega0=3:9")
+
+
+def test_the_dask_backend_without_dask_names_the_extra(monkeypatch, lmi_design):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "dask.distributed", None)  # as if the extra were not installed
+    with pytest.raises(ImportError, match=r"stickslip-ctrl\[dask\]"):
+        sweep({"lmi": lmi_design}, grid=GRID, t_end=T_END, chunk_size=2, backend="dask", progress=False)
+
+
+def test_no_progress_bar_means_no_tqdm_import(monkeypatch, lmi_design):
+    import sys
+
+    for name in [m for m in sys.modules if m == "tqdm" or m.startswith("tqdm.")]:
+        monkeypatch.delitem(sys.modules, name)
+    result = sweep({"lmi": lmi_design}, grid={"omega0": [6.0]}, t_end=T_END, workers=1, progress=False)
+    assert len(result.table) == 1 and "tqdm.auto" not in sys.modules
