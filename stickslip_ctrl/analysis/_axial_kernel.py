@@ -19,6 +19,8 @@ import math
 import numba as nb
 import numpy as np
 
+from ..integrate.hermite_numba import hermite_weights
+
 SLIP, STICK, SLIP_UP = 0, 1, 2  # u~' > -1 (g = 0), u~' = -1 (g in [0, 1]), u~' < -1 (g = 1)
 
 #: statuses of :func:`integrate_to_limit_cycle`
@@ -56,11 +58,8 @@ def _read(T, U, W, count, s, u0):
     if i >= count - 1:
         return U[count - 1]
     h = T[i + 1] - T[i]
-    r = (s - T[i]) / h
-    r2 = r * r
-    r3 = r2 * r
-    return ((2 * r3 - 3 * r2 + 1) * U[i] + (r3 - 2 * r2 + r) * h * W[i] + (-2 * r3 + 3 * r2) * U[i + 1]
-            + (r3 - r2) * h * W[i + 1])
+    w00, w10, w01, w11 = hermite_weights((s - T[i]) / h, h)
+    return w00 * U[i] + w10 * W[i] + w01 * U[i + 1] + w11 * W[i + 1]
 
 
 @nb.njit(cache=True)
@@ -102,9 +101,8 @@ def _stick_exit(par, T, U, W, count, t, u, s, bound):
 
 @nb.njit(cache=True)
 def _cubic(r, h, f0, f1, d0, d1):
-    r2 = r * r
-    r3 = r2 * r
-    return (2 * r3 - 3 * r2 + 1) * f0 + (r3 - 2 * r2 + r) * h * d0 + (-2 * r3 + 3 * r2) * f1 + (r3 - r2) * h * d1
+    w00, w10, w01, w11 = hermite_weights(r, h)
+    return w00 * f0 + w10 * d0 + w01 * f1 + w11 * d1
 
 
 @nb.njit(cache=True)

@@ -15,17 +15,24 @@ from scipy.interpolate import CubicHermiteSpline
 
 from ..errors import ArgumentError
 
-__all__ = ["HermiteHistory", "hermite_interpolate", "hermite_cubic"]
+__all__ = ["HermiteHistory", "hermite_interpolate", "hermite_cubic", "hermite_weights"]
+
+
+def hermite_weights(r, h):
+    """The cubic Hermite weights of ``(x0, x0', x1, x1')`` at the fraction ``r`` (a float or an array) of
+    an interval of length ``h``: the package's one Python copy of the formula (the compiled one is
+    :func:`stickslip_ctrl.integrate.hermite_numba.hermite_weights`)."""
+    r2 = r * r
+    r3 = r2 * r
+    return 2 * r3 - 3 * r2 + 1, (r3 - 2 * r2 + r) * h, -2 * r3 + 3 * r2, (r3 - r2) * h
 
 
 def hermite_cubic(r: float, h: float, x0: float, d0: float, x1: float, d1: float) -> tuple[float, float]:
     """Value and slope of the cubic Hermite interpolant on an interval of length ``h`` at the fraction
-    ``r`` of it, from the end values ``x0, x1`` and end slopes ``d0, d1`` (the package's one scalar
-    copy of the formula; the compiled simulator has its own in
-    :mod:`stickslip_ctrl.integrate.hermite_numba`)."""
+    ``r`` of it, from the end values ``x0, x1`` and end slopes ``d0, d1``."""
+    w00, w10, w01, w11 = hermite_weights(r, h)
+    value = w00 * x0 + w10 * d0 + w01 * x1 + w11 * d1
     r2 = r * r
-    r3 = r2 * r
-    value = (2 * r3 - 3 * r2 + 1) * x0 + (r3 - 2 * r2 + r) * h * d0 + (-2 * r3 + 3 * r2) * x1 + (r3 - r2) * h * d1
     slope = ((6 * r2 - 6 * r) * (x0 - x1) / h + (3 * r2 - 4 * r + 1) * d0 + (3 * r2 - 2 * r) * d1)
     return value, slope
 

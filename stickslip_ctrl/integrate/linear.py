@@ -29,6 +29,7 @@ from scipy.interpolate import PPoly
 from .._checks import check_real
 from ..dde.system import LinearDDE
 from ..errors import ArgumentError, ArgumentTypeError
+from .history import hermite_weights
 
 __all__ = ["LinearDDESolution", "solve_linear_dde", "default_step"]
 
@@ -67,7 +68,7 @@ class LinearDDESolution:
             raise ArgumentError(f"t must lie in [0, {self.t[-1]:g}] (the grid's end), got values outside it")
         i = np.clip(np.floor(t / self.step).astype(int), 0, self.t.size - 2)
         r = (t - self.t[i]) / self.step
-        w00, w10, w01, w11 = (np.expand_dims(w, -1) for w in _hermite_weights(r, self.step))
+        w00, w10, w01, w11 = (np.expand_dims(w, -1) for w in hermite_weights(r, self.step))
         x, d = self.x, self.x_dot
         return w00 * x[..., i, :] + w10 * d[..., i, :] + w01 * x[..., i + 1, :] + w11 * d[..., i + 1, :]
 
@@ -131,11 +132,6 @@ def _history_values(hist, times: np.ndarray, n: int) -> np.ndarray:
             raise ArgumentError(f"the history spline must give {n} finite values per time, got shape {values.shape}")
         return values
     return np.array([_evaluate(hist, float(s), n, "history") for s in times]).reshape(times.size, n)
-
-
-def _hermite_weights(r, h: float):
-    r2, r3 = r * r, r * r * r
-    return 2 * r3 - 3 * r2 + 1, (r3 - 2 * r2 + r) * h, -2 * r3 + 3 * r2, (r3 - r2) * h
 
 
 def solve_linear_dde(sys: LinearDDE, t_end: float, history, u: Callable | None = None, *,
@@ -244,7 +240,7 @@ class _DelayedReader:
             base = math.floor(q + 1e-12)
             r = max(q - base, 0.0)
             self.offsets.append(base)
-            self.weights.append(_hermite_weights(r, h))
+            self.weights.append(hermite_weights(r, h))
             count = min(steps + 1, max(0, -base))  # the steps whose delayed point lies before 0
             times = np.arange(count) * h + (c * h - tau)
             self.past.append(np.array([_history_values(hist, times, n) for hist in hist_list]).reshape(
