@@ -77,12 +77,22 @@ def _contact(par, T, U, W, count, t, u):
 
 
 @nb.njit(cache=True)
+def _slip_accel(par, lagged, u, w, mode):
+    """``u~''`` in slip (``mode`` SLIP or SLIP_UP) from the delayed value ``lagged = u~(t - tau)``."""
+    a = -par[P_C] * w - par[P_K] * u + lagged
+    return a + par[P_L] if mode == SLIP_UP else a
+
+
+@nb.njit(cache=True)
 def _rk4(par, T, U, W, count, t, u, w, a, h, mode):
-    half = t + 0.5 * h
-    k2u, k2w = w + 0.5 * h * a, _accel(par, T, U, W, count, half, u + 0.5 * h * w, w + 0.5 * h * a, mode)
-    k3u, k3w = w + 0.5 * h * k2w, _accel(par, T, U, W, count, half, u + 0.5 * h * k2u, w + 0.5 * h * k2w, mode)
-    k4u, k4w = w + h * k3w, _accel(par, T, U, W, count, t + h, u + h * k3u, w + h * k3w, mode)
-    return u + h / 6 * (w + 2 * k2u + 2 * k3u + k4u), w + h / 6 * (a + 2 * k2w + 2 * k3w + k4w)
+    """One RK4 step in slip; the delayed value is read once per stage time (the two middle stages
+    share theirs). Returns the new ``(u, u')`` and ``u~(t + h - tau)``."""
+    lag_half = _read(T, U, W, count, t + 0.5 * h - par[P_TAU], par[P_U0])
+    lag_end = _read(T, U, W, count, t + h - par[P_TAU], par[P_U0])
+    k2u, k2w = w + 0.5 * h * a, _slip_accel(par, lag_half, u + 0.5 * h * w, w + 0.5 * h * a, mode)
+    k3u, k3w = w + 0.5 * h * k2w, _slip_accel(par, lag_half, u + 0.5 * h * k2u, w + 0.5 * h * k2w, mode)
+    k4u, k4w = w + h * k3w, _slip_accel(par, lag_end, u + h * k3u, w + h * k3w, mode)
+    return u + h / 6 * (w + 2 * k2u + 2 * k3u + k4u), w + h / 6 * (a + 2 * k2w + 2 * k3w + k4w), lag_end
 
 
 @nb.njit(cache=True)
@@ -234,17 +244,14 @@ def integrate_to_limit_cycle(par, step, t_end, w0, period_tol, keep, T, U, W, AC
             w = -1.0
             a = _accel(par, T, U, W, count, t, u, w, new_mode)
         else:
-            u1, w1 = _rk4(par, T, U, W, count, t, u, w, a, h, mode)
-            lagged = _read(T, U, W, count, t + h - tau, par[P_U0])  # read once: also the depth below
-            a1 = -par[P_C] * w1 - par[P_K] * u1 + lagged  # _accel with that read
-            if mode == SLIP_UP:
-                a1 += L
+            u1, w1, lagged = _rk4(par, T, U, W, count, t, u, w, a, h, mode)  # lagged: also the depth below
+            a1 = _slip_accel(par, lagged, u1, w1, mode)
             crossed = (w1 <= -1.0) if mode == SLIP else (w1 >= -1.0)
             if crossed and w != -1.0:
                 te = t + h * _brent(1, 0.0, 1.0, 1e-15, 1e-15, par, T, U, W, count, h, w + 1.0, w1 + 1.0, a, a1)
                 he = te - t
                 if he > 0:
-                    u1, _ = _rk4(par, T, U, W, count, t, u, w, a, he, mode)
+                    u1, _, _ = _rk4(par, T, U, W, count, t, u, w, a, he, mode)
                 t, u, w = te, u1, -1.0
                 new_mode = _mode_at_stick_velocity(par, T, U, W, count, t, u)
                 if new_mode == mode:  # grazing: keep the mode, step off the switching surface
