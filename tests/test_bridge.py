@@ -85,3 +85,36 @@ def test_the_module_examples_run():
 
     result = doctest.testmod(bridge)
     assert result.attempted > 0 and result.failed == 0
+
+
+def test_each_margin_is_confirmed_by_a_closed_loop_spectrum(design_model):
+    # the open loop is unstable (0.281 +- 0.952i, 0.064) and has a root at s = 0
+    from stickslip_ctrl.dde import spectral_abscissa
+    from stickslip_ctrl.dde.bridge import stability_margins
+
+    F = paper_gains()["F_spectral"]
+    margins = stability_margins(design_model, F)
+    assert 0.0 < margins.gain_lower < 1.0 and 0.0 < margins.delay_margin < np.inf
+    # F scaled by the lower gain margin puts a root on the imaginary axis at a phase crossover ...
+    roots = characteristic_roots(design_model.with_state_feedback(margins.gain_lower * F), count=2).roots
+    assert abs(roots[0].real) < 1e-9
+    assert min(abs(abs(roots[0].imag) - w) for w in margins.gain_frequencies) < 1e-7
+    # ... with stability on the design's side of it and instability beyond
+    assert spectral_abscissa(design_model.with_state_feedback(1.01 * margins.gain_lower * F)) < 0
+    assert spectral_abscissa(design_model.with_state_feedback(0.99 * margins.gain_lower * F)) > 0
+    # an input delay equal to the delay margin puts a root at j * delay_frequency
+    def delayed(theta):
+        return LinearDDE(design_model.A0, [*design_model.delays, (design_model.B @ F, theta)])
+
+    roots = characteristic_roots(delayed(margins.delay_margin), count=2).roots
+    assert abs(roots[0].real) < 1e-9 and abs(abs(roots[0].imag) - margins.delay_frequency) < 1e-7
+    assert spectral_abscissa(delayed(0.99 * margins.delay_margin)) < 0 < spectral_abscissa(
+        delayed(1.01 * margins.delay_margin))
+    # no upper gain margin found: larger gains stay stable here
+    assert margins.gain_upper == np.inf
+    assert spectral_abscissa(design_model.with_state_feedback(20.0 * F)) < 0
+    # one gain crossover, where |L| = 1; the delay confirmed above turns the phase there by w theta,
+    # which is therefore the phase margin
+    assert len(margins.crossovers) == 1
+    assert abs(abs(loop_frequency_response(design_model, F, list(margins.crossovers)).frdata[0, 0, 0]) - 1) < 1e-9
+    assert margins.phase_margin == pytest.approx(margins.delay_margin * margins.delay_frequency, rel=1e-12)

@@ -14,13 +14,16 @@ Generic mathematics: nothing here knows about drilling.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from .._checks import check_count
 from ..errors import ArgumentError, ArgumentTypeError
 from .system import LinearDDE, as_real_matrix
 
-__all__ = ["to_statespace", "from_statespace", "frequency_response", "loop_frequency_response"]
+__all__ = ["to_statespace", "from_statespace", "frequency_response", "loop_frequency_response", "StabilityMargins",
+           "stability_margins"]
 
 
 def _pade_blocks(tau: float, order: int):
@@ -144,3 +147,106 @@ def loop_frequency_response(sys: LinearDDE, F, omega):
     omega = _omega(omega)
     response = np.stack([-F @ np.linalg.solve(sys.characteristic_matrix(1j * w), sys.B) for w in omega], axis=-1)
     return control.FrequencyResponseData(response, omega)
+
+
+@dataclass(frozen=True)
+class StabilityMargins:
+    """Stability margins of a state feedback ``u = F x`` on a delay equation, from the exact loop
+    ``L(j w) = -F Delta(j w)^-1 B`` (:func:`stability_margins`).
+
+    Attributes
+    ----------
+    gain_upper, gain_lower : float
+        The gain factors ``k`` (on ``F``) nearest above and below 1 at which a root reaches the
+        imaginary axis: ``k F`` is stabilising for ``gain_lower < k < gain_upper`` (inf / 0 when
+        none is found). ``k = 0`` counts when the open loop has a root at ``s = 0``.
+    gain_frequencies : tuple of float
+        The phase-crossover frequencies (``L`` real and negative) the gain margins come from.
+    phase_margin : float
+        The smallest phase change (radians, absolute) that puts a root on the imaginary axis,
+        over the gain crossovers ``|L(j w)| = 1``; inf without one.
+    delay_margin : float
+        The smallest added input delay ``theta`` (``u(t) = F x(t - theta)``) that does; inf without
+        a gain crossover.
+    delay_frequency : float
+        The frequency of the root the delay margin puts on the axis.
+    crossovers : tuple of float
+        The gain-crossover frequencies.
+    """
+
+    gain_upper: float
+    gain_lower: float
+    gain_frequencies: tuple[float, ...]
+    phase_margin: float
+    delay_margin: float
+    delay_frequency: float
+    crossovers: tuple[float, ...]
+
+
+def _loop(sys: LinearDDE, F: np.ndarray, w: float) -> complex:
+    return complex((-F @ np.linalg.solve(sys.characteristic_matrix(1j * w), sys.B))[0, 0])
+
+
+def _crossings(values: np.ndarray, omega: np.ndarray, refine) -> list[float]:
+    """The roots of a real function of w sampled as ``values`` on ``omega``, refined by ``refine(a, b)``."""
+    out = []
+    for k in np.flatnonzero(np.sign(values[:-1]) * np.sign(values[1:]) < 0):
+        out.append(refine(omega[k], omega[k + 1]))
+    return out
+
+
+def stability_margins(sys: LinearDDE, F, *, omega_max: float | None = None, points: int = 20000) -> StabilityMargins:
+    """Gain, phase and delay margins of ``u = F x`` (one input) from the exact frequency response.
+
+    The loop is broken at the plant input, ``L(j w) = -F Delta(j w)^-1 B`` (the package's ``u = +F x``:
+    the closed loop's roots solve ``1 + L = 0``). ``L`` is sampled on ``points`` log-spaced
+    frequencies in ``[1e-4, omega_max]`` (default: 20 times ``||A0|| + sum ||A_k|| + ||B F||``, beyond
+    which ``|L|`` only falls) and each sign change refined by Brent's method. The open loop may be
+    unstable and may have a root at ``s = 0``: margins are read as the gains, phases and delays at
+    which a closed-loop root reaches the imaginary axis, nearest to the design, so they need no
+    encirclement count; ``w = 0`` is left out of the sampling (an indentation around a root there)
+    and counted separately (``k = 0``).
+
+    Returns
+    -------
+    StabilityMargins
+
+    Raises
+    ------
+    ArgumentError
+        ``sys`` has no single input, or ``F`` has the wrong shape.
+    """
+    from scipy.optimize import brentq
+
+    if sys.B is None or sys.B.shape[1] != 1:
+        raise ArgumentError("stability_margins needs a single-input system (B of shape (d, 1))")
+    F = as_real_matrix(F, "F", (1, sys.dimension))
+    points = check_count("points", points, minimum=100)
+    if omega_max is None:
+        scale = np.linalg.norm(sys.A0, 2) + sum(np.linalg.norm(A, 2) for A, _ in sys.delays)
+        omega_max = 20.0 * float(scale + np.linalg.norm(sys.B @ F, 2))
+    omega = np.logspace(-4.0, np.log10(float(omega_max)), int(points))
+    L = np.array([_loop(sys, F, w) for w in omega])
+
+    def imag(w):
+        return _loop(sys, F, w).imag
+
+    def magnitude(w):
+        return abs(_loop(sys, F, w)) - 1.0
+
+    phase = [w for w in _crossings(L.imag, omega, lambda a, b: brentq(imag, a, b, xtol=1e-14))
+             if _loop(sys, F, w).real < 0]
+    gains = [-1.0 / _loop(sys, F, w).real for w in phase]
+    at_zero = np.linalg.svd(sys.characteristic_matrix(0.0), compute_uv=False)
+    singular = at_zero[-1] <= 1e-10 * max(at_zero[0], 1.0)  # an open-loop root at s = 0
+    above = [k for k in gains if k > 1.0]
+    below = [k for k in gains if k < 1.0] + ([0.0] if singular else [])
+    cross = _crossings(np.abs(L) - 1.0, omega, lambda a, b: brentq(magnitude, a, b, xtol=1e-14))
+    # exp(-j phi) L = -1 at a crossover: phi = arg(-L); an input delay theta gives phi = w theta (mod 2 pi)
+    phases = [float(np.angle(-_loop(sys, F, w))) for w in cross]
+    delays = [float(np.mod(p, 2 * np.pi)) / w for p, w in zip(phases, cross, strict=True)]
+    best = int(np.argmin(delays)) if delays else None
+    return StabilityMargins(gain_upper=min(above, default=np.inf), gain_lower=max(below, default=0.0),
+                            gain_frequencies=tuple(phase), phase_margin=min((abs(p) for p in phases), default=np.inf),
+                            delay_margin=delays[best] if best is not None else np.inf,
+                            delay_frequency=cross[best] if best is not None else np.nan, crossovers=tuple(cross))
