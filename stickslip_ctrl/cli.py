@@ -20,6 +20,8 @@ def _parser() -> argparse.ArgumentParser:
                                           "summary.json (and what else is available) into --out.")
     rep.add_argument("--out", required=True, help="output folder (created if missing)")
     rep.add_argument("--quick", action="store_true", help="a smaller, faster run")
+    rep.add_argument("--format", choices=["png", "pdf", "svg"], default="png",
+                     help="figure format (png at 150 dpi; default png)")
     sw = commands.add_parser("sweep", help="robustness of designs across parameters (resumable)",
                              description="Evaluate designs over a parameter grid or seeded Monte Carlo samples on "
                                          "the full model; writes "
@@ -59,7 +61,7 @@ def main(argv: list[str] | None = None) -> int:
         if not args.out.strip():
             parser.error("argument --out: must name a folder, got an empty path")
         try:
-            reproduce(args.out, quick=args.quick, log=lambda message: print(message, flush=True))
+            reproduce(args.out, quick=args.quick, log=lambda message: print(message, flush=True), format=args.format)
         except Exception as exc:  # report the failing step and exit non-zero
             print(f"stickslip-ctrl reproduce failed: {type(exc).__name__}: {exc}", file=sys.stderr)
             return 1

@@ -22,6 +22,7 @@ from .analysis.figures import (
     fig7_averaged_torques,
 )
 from .dde import characteristic_roots, spectral_abscissa
+from .dde.bridge import margins_figure, stability_margins
 from .errors import ArgumentError
 from .params import besselink2016
 from .robustness import benchmark_box
@@ -50,13 +51,22 @@ def _pair(computed, paper=None) -> dict:
     return {"computed": computed, "paper": paper}
 
 
-def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None] = print) -> dict:
+#: the figure formats :func:`reproduce` writes, and their resolution (raster formats)
+FORMATS, DPI = ("png", "pdf", "svg"), 150
+
+
+def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None] = print,
+              format: str = "png") -> dict:
     """Run what the package can reproduce; write figures, ``summary.json`` and ``report.md`` into ``out``.
+
+    ``format``: ``"png"`` (at 150 dpi), ``"pdf"`` or ``"svg"``.
 
     ``out`` must name a folder (an empty string is refused rather than taken as the working directory).
     """
     if not str(out).strip():
         raise ArgumentError("out must name a folder for the results, got an empty path")
+    if format not in FORMATS:
+        raise ArgumentError(f"format must be one of {FORMATS}, got {format!r}")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     params = besselink2016()
@@ -64,8 +74,8 @@ def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None
     figures: dict[str, str] = {}
 
     def save(name: str, fig, caption: str) -> None:
-        path = out / f"{name}.png"
-        fig.savefig(path, dpi=110, bbox_inches="tight")
+        path = out / f"{name}.{format}"
+        fig.savefig(path, dpi=DPI, bbox_inches="tight")
         figures[name] = caption
         log(f"  wrote {path}")
 
@@ -113,6 +123,11 @@ def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None
     marks = {"Theorem 1 (LMI)": (float(np.linalg.norm(lmi.F)), lmi.alpha),
              "the paper's -F_opt of (50)": (float(np.linalg.norm(gains["F_spectral"])), paper_alpha)}
     save("fig13", tradeoff_figure(front, marks), "Fig. 13: decay rate against gain, state feedback")
+    margins = stability_margins(model.system, spectral.F)
+    save("fig14", margins_figure(model.system, spectral.F, margins=margins),
+         "Fig. 14: Bode and Nyquist plots of the spectral state feedback's exact loop, margins marked")
+    log(f"  margins of the spectral F: gain down to {margins.gain_lower:.3f}x (up to {margins.gain_upper:.3g}x), "
+        f"phase {np.degrees(margins.phase_margin):.1f} deg, input delay {margins.delay_margin:.4g}")
     log("  trade-off: " + ", ".join(f"||F|| <= {r.gain_limit:.0f}: alpha {r.abscissa:.3f}" for r in front.itertuples()))
 
     box = benchmark_box(params)
@@ -195,6 +210,7 @@ def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None
         },
         "quick": bool(quick),
         "figures": figures,
+        "figure_format": format,
         "wall_time_s": time.perf_counter() - started,
     }
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
@@ -246,6 +262,7 @@ def _report(summary: dict) -> str:
         lines.append(f"| {name} | {v['status']} | {v['torsional_stick_fraction']:.3f} | {v['bit_speed_range']:.4f} "
                      f"| {v['stick_slip_eliminated']} |")
     lines.append("")
-    for name, caption in summary["figures"].items():
-        lines += [f"## {caption}", "", f"![{caption}]({name}.png)", ""]
+    suffix = summary.get("figure_format", "png")
+    for name, caption in sorted(summary["figures"].items()):  # in the paper's order
+        lines += [f"## {caption}", "", f"![{caption}]({name}.{suffix})", ""]
     return "\n".join(lines) + "\n"

@@ -66,12 +66,14 @@ def test_reproduce_quick_writes_everything_and_matches_the_api(tmp_path, model):
     front = summary["tradeoff"]
     assert [row["gain_limit"] for row in front] == sorted(row["gain_limit"] for row in front)
     assert all(b["abscissa"] <= a["abscissa"] for a, b in zip(front, front[1:], strict=False))  # warm-started: monotone
-    names = {f"fig{k:02d}" for k in range(3, 14)}
+    names = {f"fig{k:02d}" for k in range(3, 15)}
     assert set(summary["figures"]) == names
     report = (out / "report.md").read_text()
     for name in names:
         assert (out / f"{name}.png").stat().st_size > 0
         assert f"({name}.png)" in report
+    positions = [report.index(f"({name}.png)") for name in sorted(names)]
+    assert positions == sorted(positions)  # the figures in order
     assert "| fig8_lmi | ok |" in report
     assert "| spectral_state_feedback | **NO** |" in report
 

@@ -1,8 +1,10 @@
 """Figures 4-7 of the paper. Each function returns a :class:`matplotlib.figure.Figure`.
 
 The figures are built on ``Figure`` objects directly (no pyplot state), so they work in
-scripts, notebooks and headless CI alike. The data behind each figure comes from the public
-analysis functions; tests check those, not the pixels.
+scripts, notebooks and headless CI alike. A one-panel figure draws on ``ax=`` when given (an
+axes of the caller's figure, as matplotlib-based libraries do), a several-panel one into
+``fig=``. The data behind each figure comes from the public analysis functions; tests check
+those, not the pixels.
 """
 
 from __future__ import annotations
@@ -12,12 +14,14 @@ import math
 import numpy as np
 from matplotlib.figure import Figure
 
+from .._figures import axes_for, panels_for
 from ..params import DrillingParameters, besselink2016
 from .averaging import fast_time_averaged_coefficients
 from .axial import axial_limit_cycle, axial_stability_chart
 from .torsional import averaged_torques
 
 __all__ = ["fig4_stability_chart", "fig5_axial_limit_cycle", "fig6_averaged_contact", "fig7_averaged_torques"]
+
 
 
 def stability_mask(chart, taus: np.ndarray) -> np.ndarray:
@@ -30,10 +34,9 @@ def stability_mask(chart, taus: np.ndarray) -> np.ndarray:
 
 
 def fig4_stability_chart(gamma_bars=(0.0, 0.2, 0.4, 0.6), *, tau_max: float = 40.0, eta_bar2_max: float = 2.0,
-                         points: int = 300) -> Figure:
+                         points: int = 300, ax=None) -> Figure:
     """Fig. 4: stability of the axial equilibrium (22) in the ``(taub_n, etab^2)`` plane."""
-    fig = Figure(figsize=(7, 4.5))
-    ax = fig.add_subplot()
+    fig, ax = axes_for(ax, (8, 4.5))
     taus = np.linspace(0.0, tau_max, 800)
     for k, gamma_bar in enumerate(gamma_bars):
         chart = axial_stability_chart(gamma_bar, tau_max=tau_max, eta_bar2_max=eta_bar2_max, points=points)
@@ -45,17 +48,16 @@ def fig4_stability_chart(gamma_bars=(0.0, 0.2, 0.4, 0.6), *, tau_max: float = 40
     ax.set_xlabel(r"delay $\bar\tau_n$")
     ax.set_ylabel(r"stiffness $\bar\eta^2$")
     ax.set_title("Fig. 4: axial stability (grey: stable for the first damping)")
-    ax.legend(loc="upper right")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)  # beside the chart, off the data
     return fig
 
 
 def fig5_axial_limit_cycle(params: DrillingParameters | None = None, *, eta_bar2: float = 0.1,
-                           gamma_bar: float = 0.05, tau_bar_n: float = 10.0) -> Figure:
+                           gamma_bar: float = 0.05, tau_bar_n: float = 10.0, fig=None) -> Figure:
     """Fig. 5: one period of the axial stick-slip limit cycle: ``u~``, ``delta`` and ``g``."""
     params = params or besselink2016()
     cycle = axial_limit_cycle(eta_bar2, gamma_bar, tau_bar_n, lam_over_v0_bar=params.lam / params.v0_bar)
-    fig = Figure(figsize=(7, 6))
-    axes = fig.subplots(3, 1, sharex=True)
+    fig, axes = panels_for(fig, 3, (7, 6), sharex=True)
     axes[0].plot(cycle.t, cycle.u)
     axes[0].set_ylabel(r"$\tilde u$")
     axes[1].plot(cycle.t, cycle.delta)
@@ -67,10 +69,9 @@ def fig5_axial_limit_cycle(params: DrillingParameters | None = None, *, eta_bar2
     return fig
 
 
-def fig6_averaged_contact(eta_bar2: float = 0.1, gamma_bars=(0.05, 0.2, 0.4), *, delays=None) -> Figure:
+def fig6_averaged_contact(eta_bar2: float = 0.1, gamma_bars=(0.05, 0.2, 0.4), *, delays=None, ax=None) -> Figure:
     """Fig. 6: the average of ``(lambda/v0b) g`` over the limit cycle against the delay, with the fitted lines."""
-    fig = Figure(figsize=(7, 4.5))
-    ax = fig.add_subplot()
+    fig, ax = axes_for(ax, (7, 4.5))
     eta_bar = math.sqrt(eta_bar2)
     for k, gamma_bar in enumerate(gamma_bars):
         coefficients = fast_time_averaged_coefficients(gamma_bar, eta_bar, delays=delays)
@@ -87,13 +88,12 @@ def fig6_averaged_contact(eta_bar2: float = 0.1, gamma_bars=(0.05, 0.2, 0.4), *,
     return fig
 
 
-def fig7_averaged_torques(params: DrillingParameters | None = None, *, speed_range=(0.3, 2.0)) -> Figure:
+def fig7_averaged_torques(params: DrillingParameters | None = None, *, speed_range=(0.3, 2.0), ax=None) -> Figure:
     """Fig. 7: averaged cutting, contact and total torque-on-bit against the bit speed (27), (28)."""
     params = params or besselink2016()
     speeds = np.linspace(speed_range[0] * params.omega0, speed_range[1] * params.omega0, 300)
     torques = averaged_torques(params, speeds)
-    fig = Figure(figsize=(7, 4.5))
-    ax = fig.add_subplot()
+    fig, ax = axes_for(ax, (7, 4.5))
     ax.plot(speeds, torques.cutting, label=r"cutting $n v_0 (\tau_n - \tau_{n0})$")
     ax.plot(speeds, torques.contact, label=r"contact $-n\beta v_0 A(\tau_n - \tau_n^{crit})$")
     ax.plot(speeds, torques.total, "k", label="total")

@@ -23,7 +23,7 @@ from ..errors import ArgumentError, ArgumentTypeError
 from .system import LinearDDE, as_real_matrix
 
 __all__ = ["to_statespace", "from_statespace", "frequency_response", "loop_frequency_response", "StabilityMargins",
-           "stability_margins"]
+           "stability_margins", "margins_figure"]
 
 
 def _pade_blocks(tau: float, order: int):
@@ -250,3 +250,55 @@ def stability_margins(sys: LinearDDE, F, *, omega_max: float | None = None, poin
                             gain_frequencies=tuple(phase), phase_margin=min((abs(p) for p in phases), default=np.inf),
                             delay_margin=delays[best] if best is not None else np.inf,
                             delay_frequency=cross[best] if best is not None else np.nan, crossovers=tuple(cross))
+
+
+def margins_figure(sys: LinearDDE, F, *, omega=None, margins: StabilityMargins | None = None, fig=None):
+    """Bode (magnitude, phase) and Nyquist plots of the exact loop ``L(j w)`` with the margins marked.
+
+    ``omega``: the frequencies (default log-spaced over four decades around the crossovers);
+    ``margins``: from :func:`stability_margins` (computed when not given). Draws into ``fig`` when
+    given; returns the figure. The Nyquist curve is drawn for ``w > 0`` with its mirror dashed; the
+    open loop's root at ``s = 0`` (if any) sends it to infinity as ``w -> 0``, so the view is
+    limited to the region around ``-1``.
+    """
+    from matplotlib.figure import Figure
+    from matplotlib.patches import Circle
+
+    margins = stability_margins(sys, F) if margins is None else margins
+    marked = [*margins.crossovers, *margins.gain_frequencies]
+    if omega is None:
+        centre = float(np.median(marked)) if marked else 1.0
+        omega = np.logspace(np.log10(centre) - 2.5, np.log10(centre) + 1.5, 2000)
+    omega = _omega(omega)
+    L = loop_frequency_response(sys, F, omega).frdata[0, 0]
+    fig = Figure(figsize=(10, 5)) if fig is None else fig
+    axes = fig.subplot_mosaic([["magnitude", "nyquist"], ["phase", "nyquist"]])
+    axes["magnitude"].loglog(omega, np.abs(L))
+    axes["magnitude"].axhline(1.0, color="0.6", linewidth=0.8)
+    axes["phase"].semilogx(omega, np.degrees(np.unwrap(np.angle(L))))
+    for w in margins.crossovers:
+        axes["magnitude"].axvline(w, color="tab:green", linestyle="--", linewidth=0.8)
+        axes["phase"].axvline(w, color="tab:green", linestyle="--", linewidth=0.8)
+    for w in margins.gain_frequencies:
+        axes["phase"].axvline(w, color="tab:red", linestyle=":", linewidth=0.8)
+    axes["magnitude"].set_ylabel("|L(jw)|")
+    axes["phase"].set_ylabel("arg L(jw) (degrees)")
+    axes["phase"].set_xlabel("w (scaled)")
+    axes["magnitude"].set_title(f"phase margin {np.degrees(margins.phase_margin):.1f} deg, delay margin "
+                                f"{margins.delay_margin:.4g} (green: |L| = 1)", fontsize=9)
+    nyq = axes["nyquist"]
+    nyq.plot(L.real, L.imag, color="tab:blue")
+    nyq.plot(L.real, -L.imag, color="tab:blue", linestyle="--", linewidth=0.7)
+    nyq.plot([-1.0], [0.0], "r+", ms=12)
+    for k in (margins.gain_lower, margins.gain_upper):
+        if 0 < k < np.inf:
+            nyq.plot([-1.0 / k], [0.0], "rx", ms=8)
+    nyq.add_patch(Circle((0, 0), 1.0, fill=False, color="0.6", linewidth=0.8))
+    nyq.set_xlim(-3, 2)
+    nyq.set_ylim(-2.5, 2.5)
+    nyq.set_aspect("equal")
+    nyq.set_xlabel("Re L")
+    nyq.set_ylabel("Im L")
+    nyq.set_title(f"Nyquist (x: -1/k at the gain margins; lower {margins.gain_lower:.3g}, upper "
+                  f"{margins.gain_upper:.3g})", fontsize=9)
+    return fig

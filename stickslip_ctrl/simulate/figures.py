@@ -4,24 +4,28 @@ from __future__ import annotations
 
 from matplotlib.figure import Figure
 
+from .._figures import panels_for
 from .core import SimulationResult
 
 __all__ = ["velocity_figure", "observer_error_figures"]
 
 
-def velocity_figure(result: SimulationResult, title: str, *, index: int = 0) -> Figure:
-    """The bit's axial velocity ``u'`` and angular velocity ``phi'`` against time (as in Figs. 3, 8-10)."""
+def velocity_figure(result: SimulationResult, title: str, *, index: int = 0, fig: Figure | None = None) -> Figure:
+    """The bit's axial velocity ``u'`` and angular velocity ``phi'`` against time (as in Figs. 3, 8-10).
+
+    Both are deviations from the nominal motion (``v0``, ``omega0``): the dotted lines mark the bit
+    standing still. Draws into ``fig`` when given.
+    """
     p = result.params[index]
     u_dot = result.u_dot if not result.batched else result.u_dot[index]
     phi_dot = result.phi_dot if not result.batched else result.phi_dot[index]
-    fig = Figure(figsize=(8, 5.5))
-    axes = fig.subplots(2, 1, sharex=True)
+    fig, axes = panels_for(fig, 2, (8, 5.5), sharex=True)
     axes[0].plot(result.t, u_dot, linewidth=0.3)
     axes[0].axhline(-p.v0, color="0.5", linestyle=":", linewidth=0.8)
-    axes[0].set_ylabel(r"$\dot u$ (dotted: axial stick)")
+    axes[0].set_ylabel(r"$\dot u$: axial speed $-\,v_0$" "\n(dotted: axial stick)")
     axes[1].plot(result.t, phi_dot, linewidth=0.8)
     axes[1].axhline(-p.omega0, color="0.5", linestyle=":", linewidth=0.8)
-    axes[1].set_ylabel(r"$\dot\varphi$ (dotted: torsional stick)")
+    axes[1].set_ylabel(r"$\dot\varphi$: bit speed $-\,\omega_0$" "\n(dotted: torsional stick)")
     axes[1].set_xlabel(r"time $\tau$")
     axes[0].set_title(title)
     return fig

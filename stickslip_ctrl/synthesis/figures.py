@@ -11,13 +11,9 @@ def tradeoff_figure(front, marks: dict | None = None, *, ax=None):
     ``marks``: label -> (gain norm, abscissa) of other gains to place on the same axes (the LMI
     gain, the paper's printed gain). Draws on ``ax`` if given; returns the figure.
     """
-    from matplotlib.figure import Figure
+    from .._figures import axes_for
 
-    if ax is None:
-        fig = Figure(figsize=(6.0, 4.0))
-        ax = fig.subplots()
-    else:
-        fig = ax.figure
+    fig, ax = axes_for(ax, (6.0, 4.0))
     ok = front[front.stabilizing]
     ax.plot(ok.gain_limit, ok.abscissa, "o-", color="tab:blue", label="spectral optimum at the gain limit")
     unconverged = ok[~ok.converged]
