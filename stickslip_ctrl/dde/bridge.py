@@ -294,8 +294,10 @@ def margins_figure(sys: LinearDDE, F, *, omega=None, margins: StabilityMargins |
         if 0 < k < np.inf:
             nyq.plot([-1.0 / k], [0.0], "rx", ms=8)
     nyq.add_patch(Circle((0, 0), 1.0, fill=False, color="0.6", linewidth=0.8))
-    nyq.set_xlim(-3, 2)
-    nyq.set_ylim(-2.5, 2.5)
+    marks = [-1.0 / k for k in (margins.gain_lower, margins.gain_upper) if 0 < k < np.inf]
+    left = min([-3.0, *[m - 0.5 for m in marks]])  # -1 and every -1/k in view
+    nyq.set_xlim(left, 2.0)
+    nyq.set_ylim(-0.5 * (2.0 - left), 0.5 * (2.0 - left))
     nyq.set_aspect("equal")
     nyq.set_xlabel("Re L")
     nyq.set_ylabel("Im L")
