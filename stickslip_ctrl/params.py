@@ -20,7 +20,7 @@ import math
 from dataclasses import dataclass
 
 from ._checks import check_count, check_real
-from .errors import ArgumentError, ArgumentTypeError
+from .errors import ArgumentTypeError
 
 __all__ = ["DrillingParameters", "PhysicalDrillingSystem", "besselink2016"]
 
@@ -31,12 +31,15 @@ class _Validated:
     _POSITIVE: tuple[str, ...] = ()
     _NONNEGATIVE: tuple[str, ...] = ()
     _COUNTS: tuple[str, ...] = ()
+    #: the unit of each field, named in its error message (SI classes)
+    _UNITS: dict[str, str] = {}
 
     def __post_init__(self) -> None:
         owner = type(self).__name__
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
-            label = f"{owner}.{f.name}"
+            unit = self._UNITS.get(f.name)
+            label = f"{owner}.{f.name}" + (f" [{unit}]" if unit else "")
             if f.name in self._COUNTS:
                 checked = check_count(label, value)
             else:
@@ -161,17 +164,12 @@ class PhysicalDrillingSystem(_Validated):
     V0: float
     Omega0: float
 
-    _POSITIVE = ("M", "K", "C", "I1", "I2", "a", "eps", "zeta", "sigma", "l")
+    _POSITIVE = ("M", "K", "C", "I1", "I2", "a", "eps", "zeta", "sigma", "l", "V0", "Omega0")
     _NONNEGATIVE = ("D", "mu", "xi")
     _COUNTS = ("n",)
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        if not self.nominal_depth_of_cut > 0.0:
-            raise ArgumentError(
-                "PhysicalDrillingSystem: the nominal depth of cut d0 = 2 pi V0/(n Omega0) of (8) "
-                f"must be > 0, got d0 = {self.nominal_depth_of_cut!r} "
-                f"(V0 = {self.V0!r}, Omega0 = {self.Omega0!r}; both must be > 0)")
+    _UNITS = {"M": "kg", "D": "N s/m", "K": "N/m", "C": "N m/rad", "I1": "kg m^2", "I2": "kg m^2", "a": "m",
+              "eps": "Pa", "zeta": "-", "sigma": "Pa", "l": "m", "mu": "-", "xi": "-", "V0": "m/s",
+              "Omega0": "rad/s"}
 
     @property
     def time_scale(self) -> float:

@@ -111,19 +111,24 @@ def test_physical_system_scaling():
     assert p.eta ** 2 / p.psi == pytest.approx(7.0e5 / (0.6 * 5.0e7 * 0.108))
 
 
-@pytest.mark.parametrize("field", ["V0", "Omega0"])
-def test_physical_system_rejects_nonpositive_depth_of_cut(field):
-    with pytest.raises(ValueError, match="nominal depth of cut"):
-        PhysicalDrillingSystem(**{**PHYSICAL, field: -PHYSICAL[field]})
+@pytest.mark.parametrize("changes", [{"V0": -0.01}, {"Omega0": -10.47}, {"V0": -1.0, "Omega0": -10.0}])
+def test_physical_system_rejects_negative_speeds_on_construction(changes):
+    # both negative give a positive depth of cut 2 pi V0/(n Omega0): each speed is checked itself
+    field = next(iter(changes))
+    unit = {"V0": "m/s", "Omega0": "rad/s"}[field]
+    with pytest.raises(ValueError, match=rf"PhysicalDrillingSystem\.{field} \[{unit}\] must be > 0"):
+        PhysicalDrillingSystem(**{**PHYSICAL, **changes})
 
 
-@pytest.mark.parametrize("field", ["M", "K", "C", "I1", "I2", "a", "eps", "zeta", "sigma", "l"])
-def test_physical_positive_fields(field):
-    with pytest.raises(ValueError, match=rf"PhysicalDrillingSystem\.{field} must be > 0"):
+@pytest.mark.parametrize("field, unit", [("M", "kg"), ("K", "N/m"), ("C", "N m/rad"), ("I1", "kg m\\^2"),
+                                         ("I2", "kg m\\^2"), ("a", "m"), ("eps", "Pa"), ("zeta", "-"),
+                                         ("sigma", "Pa"), ("l", "m")])
+def test_physical_positive_fields(field, unit):
+    with pytest.raises(ValueError, match=rf"PhysicalDrillingSystem\.{field} \[{unit}\] must be > 0"):
         PhysicalDrillingSystem(**{**PHYSICAL, field: 0.0})
 
 
-@pytest.mark.parametrize("field", ["D", "mu", "xi"])
-def test_physical_nonnegative_fields(field):
-    with pytest.raises(ValueError, match=rf"PhysicalDrillingSystem\.{field} must be >= 0"):
+@pytest.mark.parametrize("field, unit", [("D", "N s/m"), ("mu", "-"), ("xi", "-")])
+def test_physical_nonnegative_fields(field, unit):
+    with pytest.raises(ValueError, match=rf"PhysicalDrillingSystem\.{field} \[{unit}\] must be >= 0"):
         PhysicalDrillingSystem(**{**PHYSICAL, field: -1.0})
