@@ -63,14 +63,6 @@ def _read(T, U, W, count, s, u0):
 
 
 @nb.njit(cache=True)
-def _accel(par, T, U, W, count, t, u, w, mode):
-    if mode == STICK:
-        return 0.0
-    a = -par[P_C] * w - par[P_K] * u + _read(T, U, W, count, t - par[P_TAU], par[P_U0])
-    return a + par[P_L] if mode == SLIP_UP else a
-
-
-@nb.njit(cache=True)
 def _contact(par, T, U, W, count, t, u):
     """(lambda/v0b) g that keeps the stick: ``(etab^2 + 1) u - u(t - tau) - gammab``."""
     return par[P_K] * u - _read(T, U, W, count, t - par[P_TAU], par[P_U0]) - par[P_C]
@@ -81,6 +73,14 @@ def _slip_accel(par, lagged, u, w, mode):
     """``u~''`` in slip (``mode`` SLIP or SLIP_UP) from the delayed value ``lagged = u~(t - tau)``."""
     a = -par[P_C] * w - par[P_K] * u + lagged
     return a + par[P_L] if mode == SLIP_UP else a
+
+
+@nb.njit(cache=True)
+def _accel(par, T, U, W, count, t, u, w, mode):
+    """``u~''`` at ``t`` in ``mode`` (0 in stick), reading the delayed value from the history."""
+    if mode == STICK:
+        return 0.0
+    return _slip_accel(par, _read(T, U, W, count, t - par[P_TAU], par[P_U0]), u, w, mode)
 
 
 @nb.njit(cache=True)
