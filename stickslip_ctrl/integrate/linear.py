@@ -214,7 +214,7 @@ def _march(sys: LinearDDE, histories: list[Callable], u, h: float, steps: int) -
             counts[k, c], offsets[k, c], weights[k, c] = count, reader.offsets[c], reader.weights[c]
     delay_matrices = np.array([Ak for Ak, _ in sys.delays]).reshape(K, n, n)
     Bu = _inputs(sys, u, h, steps)
-    Bu = np.zeros((len(_STAGES), 1, n)) if Bu is None else np.array(Bu)
+    Bu = np.zeros((len(_STAGES), 1, n)) if Bu is None else Bu
     X, F = np.empty((batch, steps + 1, n)), np.empty((batch, steps + 1, n))  # every entry is written
     _rk4_march(np.ascontiguousarray(sys.A0), delay_matrices, x0, past, counts, offsets, weights, Bu,
                u is not None, h, steps, X, F)
@@ -222,11 +222,13 @@ def _march(sys: LinearDDE, histories: list[Callable], u, h: float, steps: int) -
 
 
 def _inputs(sys: LinearDDE, u, h: float, steps: int):
-    """``B u`` at every stage time: a list over the stage offsets of arrays (steps + 1, n), or None."""
+    """``B u`` at every stage time, an array (stages, steps + 1, n), or None. The stage times are the
+    half-step grid (a step's end is the next step's start), so ``u`` is called once at each."""
     if u is None:
         return None
     m = sys.B.shape[1]
-    return [np.array([sys.B @ _evaluate(u, (i + c) * h, m, "u") for i in range(steps + 1)]) for c in _STAGES]
+    half = np.array([sys.B @ _evaluate(u, k * 0.5 * h, m, "u") for k in range(2 * steps + 3)])
+    return np.stack([half[round(2 * c)::2][:steps + 1] for c in _STAGES])
 
 
 class _DelayedReader:
