@@ -33,7 +33,7 @@ from .history import hermite_weights
 
 __all__ = ["LinearDDESolution", "solve_linear_dde", "default_step"]
 
-#: RK4 stages: their offsets within a step (the two middle stages share 1/2) and weights
+#: the RK4 stage times, as offsets within a step (the two middle stages share 1/2)
 _STAGES = (0.0, 0.5, 1.0)
 #: the default step resolves the fastest time scale this many times
 _STEPS_PER_SCALE = 10
@@ -201,17 +201,7 @@ def _march(sys: LinearDDE, histories: list[Callable], u, h: float, steps: int) -
     """The RK4 steps for the whole batch: states ``X`` and derivatives ``F``, shape (batch, steps + 1, n)."""
     n, batch, K = sys.dimension, len(histories), len(sys.delays)
     x0 = np.array([_evaluate(hist, 0.0, n, "history") for hist in histories])
-    readers = [_DelayedReader(hist_list=histories, tau=tau, h=h, steps=steps, n=n) for _, tau in sys.delays]
-    longest = max([p.shape[1] for r in readers for p in r.past], default=0)
-    past = np.zeros((batch, K, len(_STAGES), max(longest, 1), n))
-    counts = np.zeros((K, len(_STAGES)), np.int64)
-    offsets = np.zeros((K, len(_STAGES)), np.int64)
-    weights = np.zeros((K, len(_STAGES), 4))
-    for k, reader in enumerate(readers):
-        for c in range(len(_STAGES)):
-            count = reader.past[c].shape[1]
-            past[:, k, c, :count] = reader.past[c]
-            counts[k, c], offsets[k, c], weights[k, c] = count, reader.offsets[c], reader.weights[c]
+    past, counts, offsets, weights = _delay_tables(sys, histories, h, steps)
     delay_matrices = np.array([Ak for Ak, _ in sys.delays]).reshape(K, n, n)
     Bu = _inputs(sys, u, h, steps)
     Bu = np.zeros((len(_STAGES), 1, n)) if Bu is None else Bu
@@ -231,22 +221,29 @@ def _inputs(sys: LinearDDE, u, h: float, steps: int):
     return np.stack([half[round(2 * c)::2][:steps + 1] for c in _STAGES])
 
 
-class _DelayedReader:
-    """``x(t_i + c h - tau)`` for every step ``i`` and stage offset ``c``: the history before 0
-    (evaluated once, up front), the Hermite interpolant of the grid after it (fixed weights)."""
+def _delay_tables(sys: LinearDDE, histories: list[Callable], h: float, steps: int):
+    """How ``x(t_i + c h - tau_k)`` is read for every step ``i``, stage offset ``c`` and delay ``k``.
 
-    def __init__(self, hist_list, tau: float, h: float, steps: int, n: int):
-        self.past, self.offsets, self.weights = [], [], []
-        for c in _STAGES:
-            q = c - tau / h  # the delayed point lies q steps after t_i
+    On the uniform grid the delayed point lies ``q = c - tau_k / h`` steps after ``t_i``: the
+    first ``counts[k, c]`` steps read the history before 0 (``past``, evaluated once, up front),
+    the others the Hermite interpolant on grid interval ``i + offsets[k, c]`` with the fixed
+    ``weights[k, c]``.
+    """
+    n, K, S = sys.dimension, len(sys.delays), len(_STAGES)
+    counts, offsets, weights = np.zeros((K, S), np.int64), np.zeros((K, S), np.int64), np.zeros((K, S, 4))
+    for k, (_, tau) in enumerate(sys.delays):
+        for j, c in enumerate(_STAGES):
+            q = c - tau / h
             base = math.floor(q + 1e-12)
-            r = max(q - base, 0.0)
-            self.offsets.append(base)
-            self.weights.append(hermite_weights(r, h))
-            count = min(steps + 1, max(0, -base))  # the steps whose delayed point lies before 0
-            times = np.arange(count) * h + (c * h - tau)
-            self.past.append(np.array([_history_values(hist, times, n) for hist in hist_list]).reshape(
-                len(hist_list), count, n))
+            offsets[k, j], weights[k, j] = base, hermite_weights(max(q - base, 0.0), h)
+            counts[k, j] = min(steps + 1, max(0, -base))  # the steps whose delayed point lies before 0
+    past = np.zeros((len(histories), K, S, max(int(counts.max(initial=0)), 1), n))
+    for k, (_, tau) in enumerate(sys.delays):
+        for j, c in enumerate(_STAGES):
+            times = np.arange(counts[k, j]) * h + (c * h - tau)
+            for b, hist in enumerate(histories):
+                past[b, k, j, :counts[k, j]] = _history_values(hist, times, n)
+    return past, counts, offsets, weights
 
 
 @nb.njit(cache=True, inline="always", fastmath=True)
