@@ -187,7 +187,7 @@ def _lmi(problem: _Problem, *, c_margin: float | None = None, objective: str = "
          gain_bound: float | None = None, **solver) -> StateFeedbackDesign:
     """Theorem 1 at the nominal point (with the margin in ``c``), minimising the gain bound or
     maximising the certified domain along ``phi'`` under ``||F||_2 <= gain_bound``."""
-    model, omega0 = problem.model, problem.omega0
+    model = problem.model
     if objective not in ("gain", "domain"):
         raise ArgumentError(f"objective must be 'gain' or 'domain', got {objective!r}")
     if objective == "domain":
@@ -200,13 +200,22 @@ def _lmi(problem: _Problem, *, c_margin: float | None = None, objective: str = "
         c_margin = DEFAULT_C_MARGIN if _coefficients(model, strict=False) is not None else 0.0
     c_margin = check_real("c_margin", c_margin, nonnegative=True)
     cert, record = razumikhin_state_feedback(model, vertices=_margin_vertices(model, c_margin), **solver)
-    closed = model.with_state_feedback(cert.F)
+    return _certified_design(problem, cert, record, spectral_abscissa(model.with_state_feedback(cert.F)),
+                             record.message)
+
+
+def _certified_design(problem: _Problem, cert: RazumikhinCertificate, record, alpha: float, message: str,
+                      robustness: RobustReport | None = None) -> StateFeedbackDesign:
+    """The design of a Theorem 1 certificate: its gain, domain estimate (with ``omega0``), line search
+    and, for a design model of the form (34), the certified intervals of ``c`` and ``1/rho``."""
+    omega0 = problem.omega0
     return StateFeedbackDesign(
-        F=cert.F, method="lmi", alpha=spectral_abscissa(closed), seconds=problem.elapsed(), certificate=cert,
+        F=cert.F, method="lmi", alpha=alpha, seconds=problem.elapsed(), certificate=cert,
         domain_level=cert.domain_level(_E2, omega0) if omega0 is not None else None,
         domain_radius=cert.domain_radius(_E2, omega0) if omega0 is not None else None, record=record,
-        converged=record.converged, evaluations=len(record.trials), message=record.message,
-        active_roots=_active_roots(closed), **(certified_ranges(cert) if _coefficients(model, strict=False) else {}))
+        converged=record.converged, evaluations=len(record.trials), message=message,
+        active_roots=_active_roots(problem.model.with_state_feedback(cert.F)), robustness=robustness,
+        **(certified_ranges(cert) if _coefficients(problem.model, strict=False) else {}))
 
 
 def _polytopic_lmi(problem: _Problem, *, check_points: int = DEFAULT_CHECK_POINTS, **solver) -> StateFeedbackDesign:
@@ -224,13 +233,7 @@ def _polytopic_lmi(problem: _Problem, *, check_points: int = DEFAULT_CHECK_POINT
                           scenarios=tuple(dict(zip(("c", "rho"), _coefficients(v)[:2], strict=True)) for v in vertices),
                           rounds=1, converged=record.converged, message=polytope + record.message,
                           check_points=check_points)
-    omega0 = problem.omega0
-    return StateFeedbackDesign(
-        F=cert.F, method="lmi", alpha=nominal, seconds=problem.elapsed(), certificate=cert,
-        domain_level=cert.domain_level(_E2, omega0), domain_radius=cert.domain_radius(_E2, omega0), record=record,
-        converged=record.converged, evaluations=len(record.trials), message=report.message,
-        active_roots=_active_roots(problem.model.with_state_feedback(cert.F)), robustness=report,
-        **certified_ranges(cert))
+    return _certified_design(problem, cert, record, nominal, report.message, robustness=report)
 
 
 def _spectral(problem: _Problem, *, start_from_lmi: bool = True, **search) -> StateFeedbackDesign:
