@@ -24,6 +24,11 @@ def _number(value):
     return None if value is None or (isinstance(value, float) and math.isnan(value)) else float(value)
 
 
+def _float(value) -> float:
+    """The inverse of :func:`_number`: ``None`` (a NaN that JSON cannot hold) back to NaN."""
+    return math.nan if value is None else float(value)
+
+
 def _pair(value):
     return None if value is None else [float(v) for v in value]
 
@@ -32,13 +37,16 @@ def _matrix(value):
     return None if value is None else np.asarray(value, float).tolist()
 
 
+#: the fields of a RazumikhinCertificate kept in a saved design
+_CERT_ARRAYS = ("S", "X", "F", "A0", "A1", "B")
+_CERT_SCALARS = ("alpha", "objective", "max_eigenvalue", "min_eigenvalue_S")
+
+
 def _certificate(cert) -> dict | None:
     if cert is None:
         return None
-    return {"S": _matrix(cert.S), "X": _matrix(cert.X), "alpha": cert.alpha, "F": _matrix(cert.F),
-            "objective": cert.objective, "max_eigenvalue": cert.max_eigenvalue,
-            "min_eigenvalue_S": cert.min_eigenvalue_S, "A0": _matrix(cert.A0), "A1": _matrix(cert.A1),
-            "B": _matrix(cert.B), "vertices": [[_matrix(m) for m in v] for v in cert.vertices]}
+    return {**{k: _matrix(getattr(cert, k)) for k in _CERT_ARRAYS}, **{k: getattr(cert, k) for k in _CERT_SCALARS},
+            "vertices": [[_matrix(m) for m in v] for v in cert.vertices]}
 
 
 def _load_certificate(data):
@@ -46,9 +54,9 @@ def _load_certificate(data):
 
     if data is None:
         return None
-    arrays = {k: np.array(data[k]) for k in ("S", "X", "F", "A0", "A1", "B")}
+    arrays = {k: np.array(data[k]) for k in _CERT_ARRAYS}
     vertices = tuple(tuple(np.array(m) for m in v) for v in data["vertices"])
-    scalars = {k: data[k] for k in ("alpha", "objective", "max_eigenvalue", "min_eigenvalue_S")}
+    scalars = {k: data[k] for k in _CERT_SCALARS}
     return RazumikhinCertificate(vertices=vertices, **scalars, **arrays)
 
 
@@ -89,10 +97,9 @@ def load_state_feedback(data):
     from .results import StateFeedbackDesign
 
     data = _checked(data, "state_feedback")
-    nan = math.nan
     return StateFeedbackDesign(
         F=np.array(data["F"]), method=data["method"], alpha=data["alpha"], seconds=data["seconds"],
-        converged=data["converged"], stationarity=nan if data["stationarity"] is None else data["stationarity"],
+        converged=data["converged"], stationarity=_float(data["stationarity"]),
         evaluations=data["evaluations"], message=data["message"], active_roots=data["active_roots"],
         certificate=_load_certificate(data["certificate"]), domain_level=data["domain_level"],
         domain_radius=data["domain_radius"],
@@ -122,11 +129,10 @@ def load_output_feedback(data):
     obs = data["observer"]
     observer = LinearDDE(np.array(obs["A0"]), [(np.array(A), tau) for A, tau in obs["delays"]], B=np.array(obs["B"]),
                          C=np.array(obs["C"]))
-    nan = math.nan
     return OutputFeedbackDesign(
         F=np.array(data["F"]), G=np.array(data["G"]), alpha=data["alpha"], beta=data["beta"],
         roots=np.array([complex(re, im) for re, im in data["roots"]]), observer=observer,
         state_feedback=load_state_feedback(data["state_feedback"]), optimizer=None,
-        seconds=nan if data["seconds"] is None else data["seconds"], converged=data["converged"],
-        stationarity=nan if data["stationarity"] is None else data["stationarity"], evaluations=data["evaluations"],
+        seconds=_float(data["seconds"]), converged=data["converged"],
+        stationarity=_float(data["stationarity"]), evaluations=data["evaluations"],
         message=data["message"], active_roots=data["active_roots"])
