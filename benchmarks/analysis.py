@@ -61,8 +61,10 @@ def new_pairs(params, count: int = 40):
         start = time.perf_counter()
         fast_time_averaged_coefficients(g, e)
         times.append((time.perf_counter() - start) * 1e3)
+    slowest = sorted(range(count), key=times.__getitem__)[-3:][::-1]
     print(f"averaging, new (gamma_bar, eta_bar) pair, {count} pairs (+-20 % on psi, eta, gamma): median "
-          f"{statistics.median(times):.1f} ms, max {max(times):.1f} ms [<= 50 ms]")
+          f"{statistics.median(times):.1f} ms, max {max(times):.1f} ms [<= 50 ms]; slowest: "
+          + ", ".join(f"#{i} {times[i]:.1f} ms" for i in slowest))
     sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
     from reference_axial import reference_limit_cycle
 

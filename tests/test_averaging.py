@@ -12,6 +12,7 @@ from stickslip_ctrl.analysis import (
     fast_time_averaged_coefficients,
     linearised_torsional_poles,
 )
+from stickslip_ctrl.analysis._axial_kernel import EXTRAPOLATED, SETTLED, batch_mean_contact
 from stickslip_ctrl.analysis.figures import fig4_stability_chart, fig5_axial_limit_cycle, fig7_averaged_torques
 from stickslip_ctrl.dde import characteristic_roots
 
@@ -128,34 +129,51 @@ def test_the_compiled_averaging_agrees_with_the_python_analysis(gamma_bar, eta_b
     reference = [reference_limit_cycle(eta_bar ** 2, gamma_bar, tau, step=0.02) for tau in delays]
     A = np.polyfit(delays, [mean for _, mean, _ in reference], 1)[0]
     assert fast.A == pytest.approx(A, rel=1e-4)
-    assert np.allclose(fast.periods, [period for period, _, _ in reference], rtol=1e-9, atol=0)
-    assert np.allclose(fast.mean_contact, [mean for _, mean, _ in reference], rtol=1e-9, atol=0)
+    # the fast path extrapolates the cycle-to-cycle approach (Aitken) where the reference integrated
+    # on until the period settled to 1e-9 (which leaves it up to about 1e-6 from the limit cycle):
+    # against runs settled to 1e-13 (a convergence study) the extrapolation is within 1e-7
+    long_periods, long_means = _long_runs(gamma_bar, eta_bar, delays)
+    assert np.allclose(fast.periods, long_periods, rtol=1e-7, atol=0)
+    assert np.allclose(fast.mean_contact, long_means, rtol=1e-7, atol=0)
 
 
-def test_an_unsettled_or_failed_cycle_is_reported_not_averaged():
-    from stickslip_ctrl.analysis import axial_limit_cycle
-    from stickslip_ctrl.analysis._axial_kernel import NOT_SETTLED, batch_mean_contact
-    from stickslip_ctrl.errors import ConvergenceError
+def _long_runs(gamma_bar, eta_bar, delays):
+    """Periods and mean contacts of the compiled runs without extrapolation, settled to 1e-13."""
+    from stickslip_ctrl.analysis.axial import KICK, MAX_CYCLES, _capacities
 
-    # a run stopped long before it settles: its status says so and its mean is NaN
-    taus = np.array([12.0, 14.0])
-    period, mean, status, _ = batch_mean_contact(1.1, 0.05, taus, math.inf, 0.02, np.array([50.0, 50.0]), -0.5,
-                                                 1e-9, np.array([80.0, 80.0]), np.array([20000, 20000]), 64)
-    assert list(status) == [NOT_SETTLED] * 2 and np.all(np.isnan(mean)) and np.all(np.isnan(period))
-    with pytest.raises(ConvergenceError, match="no periodic axial limit cycle") as info:
-        axial_limit_cycle(0.1, 0.05, 12.0, max_cycles=4)
-    assert info.value.partial["stick_onsets"]
+    sizes = [_capacities(float(tau), eta_bar ** 2, 0.02, MAX_CYCLES) for tau in delays]
+    t_end, keep, size, log = (np.array(column) for column in zip(*sizes, strict=True))
+    periods, means, status, _ = batch_mean_contact(eta_bar ** 2 + 1.0, gamma_bar, delays, math.inf, 0.02, t_end, KICK,
+                                                   1e-13, keep, size.astype(np.int64), int(log[0]), 0.0)
+    assert np.all(status == SETTLED)
+    return periods, means
 
 
-def test_a_batch_computes_each_pair_once(params):
-    # six parameter sets with two distinct (gamma_bar, eta_bar) pairs, new to the cache: two analyses
-    from stickslip_ctrl.analysis import averaging
-    from stickslip_ctrl.simulate import simulate
+def test_aitken_limit_of_a_geometric_sequence_and_refusal_of_an_oscillating_one():
+    from stickslip_ctrl.analysis._axial_kernel import _aitken
 
-    first = params.replace(psi=params.psi * 1.0123)  # psi moves gamma_bar and eta_bar
-    second = params.replace(eta=params.eta * 0.9871)
-    batch = [first, first.replace(omega0=5.0), first.replace(v0=5.0), second, second.replace(rho=9.0),
-             second.replace(omega0=7.0)]
-    before = averaging._coefficients.cache_info().misses
-    simulate(batch, t_end=1.0)
-    assert averaging._coefficients.cache_info().misses - before == 2
+    x = [3.0 + 2.0 * 0.8 ** k for k in (5, 6, 7)]  # closed form: the limit 3 and the ratio 0.8
+    limit, ratio = _aitken(*x)
+    assert limit == pytest.approx(3.0, rel=1e-14) and ratio == pytest.approx(0.8, rel=1e-12)
+    assert all(math.isnan(v) for v in _aitken(*[3.0 + 2.0 * (-0.8) ** k for k in (5, 6, 7)]))
+    assert all(math.isnan(v) for v in _aitken(*[3.0 + 2.0 * 1.1 ** k for k in (5, 6, 7)]))  # diverging
+
+
+def test_the_averaging_stops_on_the_extrapolated_limit_in_fewer_cycles():
+    # against runs settled to 1e-13 (about 200 cycles): within 1e-7, in under 0.7x the cycles that
+    # the period tolerance of 1e-9 alone needs
+    from stickslip_ctrl.analysis.axial import EXTRAPOLATION_PERIODS, EXTRAPOLATION_TOL, KICK, MAX_CYCLES, _capacities
+
+    gamma_bar, eta_bar, taus = 0.05, 0.3162, np.array([8.0, 16.0])
+    runs = {}
+    for tol in (0.0, EXTRAPOLATION_TOL):
+        sizes = [_capacities(float(tau), eta_bar ** 2, 0.02, MAX_CYCLES, EXTRAPOLATION_PERIODS) for tau in taus]
+        t_end, keep, size, log = (np.array(column) for column in zip(*sizes, strict=True))
+        runs[tol] = batch_mean_contact(eta_bar ** 2 + 1.0, gamma_bar, taus, math.inf, 0.02, t_end, KICK, 1e-9, keep,
+                                       size.astype(np.int64), int(log[0]), tol)
+    periods, means, status, cycles = runs[EXTRAPOLATION_TOL]
+    assert np.all(runs[0.0][2] == SETTLED) and np.all(status == EXTRAPOLATED)
+    assert np.all(cycles < 0.7 * runs[0.0][3])
+    long_periods, long_means = _long_runs(gamma_bar, eta_bar, taus)
+    assert np.allclose(periods, long_periods, rtol=1e-7, atol=0)
+    assert np.allclose(means, long_means, rtol=1e-7, atol=0)

@@ -5,8 +5,9 @@ in the slip phases, the exact stick phase (``u~' = -1``, ``u~`` falling at unit 
 instants located inside the step (Brent's method on the cubic Hermite interpolant of ``u~' + 1``
 and on the stick's contact value), the delay's kinks (a switch at ``t`` gives one at ``t + taub_n``)
 made step ends, and a cubic Hermite history of ``u~``. It runs from the equilibrium history with
-a kick until the stick-to-stick time has settled, then integrates the mean contact (23) over the
-last period by composite 4-point Gauss quadrature.
+a kick until the stick-to-stick time has settled (or, for the averaging, until the Aitken
+extrapolations of the periods and mean contacts have), then integrates the mean contact (23)
+over the last period by composite 4-point Gauss quadrature.
 
 Array layout of the history (capacity ``n``): ``T`` times, ``U`` values of ``u~``, ``W`` its
 derivative, ``ACC`` the second derivative (for reading ``u~'`` back by Hermite interpolation).
@@ -23,14 +24,22 @@ from ..integrate.hermite_numba import hermite_weights
 
 SLIP, STICK, SLIP_UP = 0, 1, 2  # u~' > -1 (g = 0), u~' = -1 (g in [0, 1]), u~' < -1 (g = 1)
 
-#: statuses of :func:`integrate_to_limit_cycle`
-SETTLED, NOT_SETTLED, BOUNCE, HISTORY_FULL, LOG_FULL = 0, 1, 2, 3, 4
+#: statuses of :func:`integrate_to_limit_cycle` (``EXTRAPOLATED``: settled by :func:`_extrapolation_settled`)
+SETTLED, NOT_SETTLED, BOUNCE, HISTORY_FULL, LOG_FULL, EXTRAPOLATED = 0, 1, 2, 3, 4, 5
 
 #: the constants of one run (``par``): k = etab^2 + 1, c = gammab, taub_n, lambda/v0b, u0
 P_K, P_C, P_TAU, P_L, P_U0 = 0, 1, 2, 3, 4
 #: the scalars of one run's result (``info``)
 I_STATUS, I_COUNT, I_SWITCHES, I_ONSETS, I_TIME, I_U, I_W = 0, 1, 2, 3, 4, 5, 6
 N_INFO = 7
+#: the extrapolation's record (``ex``): the last three cycles' periods (oldest first), their Aitken
+#: limit and ratio of successive differences; the same for the mean contacts, and the cycle (numbered
+#: by its closing stick onset) whose mean was recorded last
+X_PERIODS, X_PERIOD_LIMIT, X_PERIOD_RATIO, X_MEANS, X_MEAN_LIMIT, X_MEAN_CYCLE = 0, 3, 4, 5, 8, 9
+N_EX = 10
+#: extrapolate only from this many cycles on (the first cycles grow from the equilibrium, not yet
+#: geometrically), and only while successive ratio estimates agree this well
+MIN_EXTRAPOLATION_CYCLES, RATIO_AGREEMENT = 10, 1e-2
 
 _GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(4)
 
@@ -199,10 +208,72 @@ def _settled(onsets, n_onsets, period_tol):
 
 
 @nb.njit(cache=True)
-def integrate_to_limit_cycle(par, step, t_end, w0, period_tol, keep, T, U, W, ACC, SW_T, SW_M, ONSETS, info):
+def _aitken(x0, x1, x2):
+    """Aitken's delta-squared limit of three terms of a geometrically converging sequence and the
+    ratio ``(x2 - x1)/(x1 - x0)``; ``(nan, nan)`` unless that ratio lies in (0, 1) (a monotone
+    geometric approach), ``(x2, 0)`` once the sequence stands still."""
+    d1, d2 = x1 - x0, x2 - x1
+    if d2 == 0.0:
+        return x2, 0.0
+    if d1 == 0.0 or not 0.0 < d2 / d1 < 1.0:
+        return math.nan, math.nan
+    r = d2 / d1
+    return x2 + d2 * r / (1.0 - r), r
+
+
+@nb.njit(cache=True)
+def _push(ex, at, value):
+    """Shift ``value`` into the three-term record starting at ``ex[at]``."""
+    ex[at], ex[at + 1], ex[at + 2] = ex[at + 1], ex[at + 2], value
+
+
+@nb.njit(cache=True)
+def _period_limit_settled(ex, cycles, period, tol):
+    """Record the latest ``period``; True when its Aitken limit moved by at most ``tol`` (relative)
+    since the previous cycle and the two latest ratio estimates agree to ``RATIO_AGREEMENT``.
+
+    Past the growth from the equilibrium the approach to the limit cycle is geometric with one real
+    dominant Floquet multiplier (about 0.89 per cycle near the default parameters), which this
+    detects; any other approach (oscillating, complex) never passes and the run goes on."""
+    _push(ex, X_PERIODS, period)
+    if cycles < MIN_EXTRAPOLATION_CYCLES:
+        ex[X_PERIOD_LIMIT] = ex[X_PERIOD_RATIO] = math.nan
+        return False
+    limit, ratio = _aitken(ex[X_PERIODS], ex[X_PERIODS + 1], ex[X_PERIODS + 2])
+    settled = (abs(limit - ex[X_PERIOD_LIMIT]) <= tol * limit
+               and abs(ratio - ex[X_PERIOD_RATIO]) <= RATIO_AGREEMENT * ratio)  # False on any nan
+    ex[X_PERIOD_LIMIT], ex[X_PERIOD_RATIO] = limit, ratio
+    return settled
+
+
+@nb.njit(cache=True)
+def _mean_limit_settled(ex, par, step, T, U, W, count, SW_T, SW_M, n_sw, ONSETS, n_on, tol):
+    """Record the mean contact (23) of the latest cycle (and of the three before it, when the record
+    does not hold the previous one: means are computed only once the periods have settled, they
+    cost more than the integration); True when its Aitken limit moved by at most ``tol`` (relative)."""
+    last = n_on - 1
+    first = last if ex[X_MEAN_CYCLE] == last - 1 else last - 3
+    settled = False
+    for j in range(first, last + 1):
+        _push(ex, X_MEANS, mean_contact(par, step, T, U, W, count, SW_T, SW_M, n_sw, ONSETS[j - 1], ONSETS[j]))
+        limit, _ = _aitken(ex[X_MEANS], ex[X_MEANS + 1], ex[X_MEANS + 2])
+        settled = abs(limit - ex[X_MEAN_LIMIT]) <= tol * abs(limit)  # False on any nan
+        ex[X_MEAN_LIMIT] = limit
+    ex[X_MEAN_CYCLE] = last
+    return settled
+
+
+@nb.njit(cache=True)
+def integrate_to_limit_cycle(par, step, t_end, w0, period_tol, keep, T, U, W, ACC, SW_T, SW_M, ONSETS, info,
+                             extrapolation_tol, ex):
     """Integrate (19) from the constant history ``u0`` with ``u~'(0) = w0`` until the stick-to-stick
     time settles (``SETTLED``) or ``t_end`` (``NOT_SETTLED``); ``BOUNCE`` if the depth of cut turns
     negative, ``HISTORY_FULL`` / ``LOG_FULL`` if an array ran out. Fills the arrays and ``info``.
+
+    With ``extrapolation_tol > 0`` (0 turns it off; ``ex`` is then unused, else it starts as NaN)
+    the run also stops (``EXTRAPOLATED``) when the Aitken limits of the periods and then of the
+    mean contacts settle (:func:`_period_limit_settled`, :func:`_mean_limit_settled`); the limits
+    are then in ``ex``, and ``keep`` must also cover the last four cycles.
 
     When the history arrays are full, the samples older than ``keep`` before the current time are
     dropped (every read lies within the delay, so this changes no number; ``keep`` must also cover
@@ -269,9 +340,15 @@ def integrate_to_limit_cycle(par, step, t_end, w0, period_tol, keep, T, U, W, AC
             if new_mode == STICK:
                 ONSETS[n_on] = t
                 n_on += 1
+                count = _append(T, U, W, ACC, count, t, u, w, a)  # the onset closes the last cycle
                 if _settled(ONSETS, n_on, period_tol):
-                    count = _append(T, U, W, ACC, count, t, u, w, a)
                     status = SETTLED
+                    break
+                if (extrapolation_tol > 0.0 and n_on >= 2
+                        and _period_limit_settled(ex, n_on - 1, t - ONSETS[n_on - 2], extrapolation_tol)
+                        and _mean_limit_settled(ex, par, step, T, U, W, count, SW_T, SW_M, n_sw, ONSETS, n_on,
+                                                extrapolation_tol)):
+                    status = EXTRAPOLATED
                     break
             mode = new_mode
         count = _append(T, U, W, ACC, count, t, u, w, a)
@@ -327,8 +404,11 @@ def _piece(par, step, T, U, W, count, a, b, mode):
 
 
 @nb.njit(cache=True, parallel=True)
-def batch_mean_contact(k, c, taus, L, step, t_ends, w0, period_tol, keep, capacity, log_capacity):
-    """Limit-cycle period and mean contact at each delay of ``taus`` in parallel; statuses per delay."""
+def batch_mean_contact(k, c, taus, L, step, t_ends, w0, period_tol, keep, capacity, log_capacity,
+                       extrapolation_tol=0.0):
+    """Limit-cycle period and mean contact at each delay of ``taus`` in parallel; statuses per delay
+    (``SETTLED``: those of the last cycle; ``EXTRAPOLATED``: the Aitken limits, see
+    :func:`integrate_to_limit_cycle`)."""
     n = taus.size
     period, mean, status, cycles = np.full(n, np.nan), np.full(n, np.nan), np.zeros(n, np.int64), np.zeros(n, np.int64)
     # the cost grows with the delay and prange hands each thread one contiguous block: order the
@@ -343,13 +423,15 @@ def batch_mean_contact(k, c, taus, L, step, t_ends, w0, period_tol, keep, capaci
         size = int(capacity[j])
         T, U, W, ACC = np.empty(size), np.empty(size), np.empty(size), np.empty(size)
         SW_T, SW_M, ONSETS = np.empty(log_capacity), np.empty(log_capacity, np.int64), np.empty(log_capacity)
-        info = np.zeros(N_INFO)
+        info, ex = np.zeros(N_INFO), np.full(N_EX, np.nan)
         integrate_to_limit_cycle(par, step, t_ends[j], w0, period_tol, keep[j], T, U, W, ACC, SW_T, SW_M, ONSETS,
-                                 info)
+                                 info, extrapolation_tol, ex)
         status[j] = int(info[I_STATUS])
         n_on = int(info[I_ONSETS])
         cycles[j] = n_on - 1
-        if status[j] == SETTLED:
+        if status[j] == EXTRAPOLATED:
+            period[j], mean[j] = ex[X_PERIOD_LIMIT], ex[X_MEAN_LIMIT]
+        elif status[j] == SETTLED:
             t0, t1 = ONSETS[n_on - 2], ONSETS[n_on - 1]
             period[j] = t1 - t0
             mean[j] = mean_contact(par, step, T, U, W, int(info[I_COUNT]), SW_T, SW_M,

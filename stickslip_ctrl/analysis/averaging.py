@@ -21,8 +21,10 @@ import numpy as np
 from .._checks import check_real
 from ..errors import ArgumentError, ArgumentTypeError, NoAxialLimitCycleError
 from ..params import DrillingParameters
-from ._axial_kernel import SETTLED, batch_mean_contact
+from ._axial_kernel import EXTRAPOLATED, SETTLED, batch_mean_contact
 from .axial import (
+    EXTRAPOLATION_PERIODS,
+    EXTRAPOLATION_TOL,
     KICK,
     MAX_CYCLES,
     PERIOD_TOL,
@@ -57,7 +59,7 @@ class AveragedCoefficients:
     fit_zero : where the fitted line crosses zero (fast time): agrees with ``tau_bar_crit``
         within a few per cent.
     delays, mean_contact : the fast-time delays of the fit and the averages found there.
-    periods : the limit-cycle periods at those delays.
+    periods : the limit-cycle periods at those delays (extrapolated, see :func:`averaged_contact`).
     fit_rms : root-mean-square residual of the linear fit.
     """
 
@@ -97,8 +99,13 @@ def averaged_contact(eta_bar2: float, gamma_bar: float, delays, *, step: float =
 
     The limit cycles are those of :func:`~stickslip_ctrl.analysis.axial.axial_limit_cycle` (its
     defaults, with the RK4 ``step``), computed by the compiled integrator for all delays at once
-    and in parallel (a new ``(gammab, etab)`` costs tens of milliseconds). A delay whose run fails
-    is run again through :func:`axial_limit_cycle`, which raises the named error with its evidence.
+    and in parallel. The approach to the cycle is geometric (one real Floquet multiplier, about
+    0.89 per cycle here), so each run stops as soon as the Aitken extrapolations of its periods and
+    mean contacts settle to 1e-8 (relative), in about half the cycles the period tolerance alone
+    needs; the values returned are those limits, within 1e-7 of runs settled to a period tolerance
+    of 1e-13 on the tested grid (+-20 % on psi, eta, gamma). A new ``(gammab, etab)`` costs about
+    20 ms on two cores. A delay whose run fails is run again through :func:`axial_limit_cycle`,
+    which raises the named error with its evidence.
     """
     delays = np.atleast_1d(np.asarray(delays, dtype=float))
     if delays.ndim != 1 or delays.size == 0 or not np.all(np.isfinite(delays)):
@@ -106,12 +113,13 @@ def averaged_contact(eta_bar2: float, gamma_bar: float, delays, *, step: float =
     eta_bar2, gamma_bar, step = float(eta_bar2), float(gamma_bar), float(step)
     for tau in delays:  # the argument checks of a single cycle (step, critical delay), before any run
         _check_cycle_arguments(eta_bar2, gamma_bar, float(tau), math.inf, step, MAX_CYCLES)
-    sizes = [_capacities(float(tau), eta_bar2, step, MAX_CYCLES) for tau in delays]
+    sizes = [_capacities(float(tau), eta_bar2, step, MAX_CYCLES, EXTRAPOLATION_PERIODS) for tau in delays]
     t_end, keep, size, log = (np.array(column) for column in zip(*sizes, strict=True))
     periods, means, statuses, _ = batch_mean_contact(eta_bar2 + 1.0, gamma_bar, delays, math.inf, step, t_end, KICK,
-                                                     PERIOD_TOL, keep, size.astype(np.int64), int(log[0]))
+                                                     PERIOD_TOL, keep, size.astype(np.int64), int(log[0]),
+                                                     EXTRAPOLATION_TOL)
     for tau, status in zip(delays, statuses, strict=True):
-        if status != SETTLED:
+        if status not in (SETTLED, EXTRAPOLATED):
             axial_limit_cycle(eta_bar2, gamma_bar, float(tau), step=step)  # raises with the evidence
     return means, periods
 

@@ -152,16 +152,21 @@ class AxialLimitCycle:
 #: defaults of :func:`axial_limit_cycle`: at most this many cycles, until four successive
 #: stick-to-stick times agree to this relative tolerance, from the equilibrium kicked to this speed
 MAX_CYCLES, PERIOD_TOL, KICK = 400, 1e-9, -0.5
+#: the averaging's runs also stop once the extrapolated period and mean contact settle to this
+#: relative tolerance (see ``_axial_kernel.integrate_to_limit_cycle``); over its last four cycles
+EXTRAPOLATION_TOL, EXTRAPOLATION_PERIODS = 1e-8, 4
 
 
-def _capacities(tau_bar_n: float, eta_bar2: float, step: float, max_cycles: int) -> tuple[float, float, int, int]:
+def _capacities(tau_bar_n: float, eta_bar2: float, step: float, max_cycles: int,
+                periods_read: int = 1) -> tuple[float, float, int, int]:
     """End time, history kept, history capacity and switch-log capacity of a limit-cycle run.
 
-    The history keeps ``3 (taub_n + 2 pi / sqrt(etab^2 + 1))`` of the past, more than the last
-    period (at most ``taub_n + 2 pi / sqrt(etab^2 + 1)``) and the delay before it that are read.
+    The history keeps ``(periods_read + 2) (taub_n + 2 pi / sqrt(etab^2 + 1))`` of the past, more
+    than the last ``periods_read`` periods (each at most ``taub_n + 2 pi / sqrt(etab^2 + 1)``) and
+    the delay before them that are read afterwards.
     """
     t_cap = max_cycles * (tau_bar_n + 2.0 * math.pi / math.sqrt(eta_bar2 + 1.0))
-    keep = 3.0 * (tau_bar_n + 2.0 * math.pi / math.sqrt(eta_bar2 + 1.0))
+    keep = (periods_read + 2.0) * (tau_bar_n + 2.0 * math.pi / math.sqrt(eta_bar2 + 1.0))
     log = 6 * max_cycles + 16  # a slip-stick-slip cycle switches two or three times
     return t_cap, keep, int(min(t_cap, 4.0 * keep) / step) + 2 * log + 16, log
 
@@ -173,7 +178,7 @@ def _run_to_limit_cycle(eta_bar2, gamma_bar, tau_bar_n, L, step, max_cycles, per
     T, U, W, ACC = (np.empty(size) for _ in range(4))
     SW_T, SW_M, ONSETS, info = np.empty(log), np.empty(log, np.int64), np.empty(log), np.zeros(_ak.N_INFO)
     _ak.integrate_to_limit_cycle(par, step, t_cap, initial_velocity, period_tol, keep, T, U, W, ACC, SW_T, SW_M,
-                                 ONSETS, info)
+                                 ONSETS, info, 0.0, np.empty(_ak.N_EX))
     status, count, n_sw, n_on = (int(v) for v in info[:4])
     onsets = ONSETS[:n_on].copy()
     _raise_for(status, info, onsets, eta_bar2, gamma_bar, tau_bar_n, max_cycles, t_cap)
