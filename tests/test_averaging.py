@@ -177,3 +177,20 @@ def test_the_averaging_stops_on_the_extrapolated_limit_in_fewer_cycles():
     long_periods, long_means = _long_runs(gamma_bar, eta_bar, taus)
     assert np.allclose(periods, long_periods, rtol=1e-7, atol=0)
     assert np.allclose(means, long_means, rtol=1e-7, atol=0)
+
+
+def test_without_a_geometric_approach_the_run_goes_on_to_the_period_tolerance():
+    # at etab = 0.8 (far outside +-20 % of the defaults) the approach to the cycle is not monotone
+    # geometric: the extrapolation never accepts, and the result is the plain settled run's, unchanged
+    from stickslip_ctrl.analysis.averaging import default_fit_delays
+    from stickslip_ctrl.analysis.axial import EXTRAPOLATION_PERIODS, EXTRAPOLATION_TOL, KICK, MAX_CYCLES, _capacities
+
+    gamma_bar, eta_bar = 0.05, 0.8
+    taus = default_fit_delays(gamma_bar, eta_bar)[:2]
+    sizes = [_capacities(float(tau), eta_bar ** 2, 0.02, MAX_CYCLES, EXTRAPOLATION_PERIODS) for tau in taus]
+    t_end, keep, size, log = (np.array(column) for column in zip(*sizes, strict=True))
+    runs = [batch_mean_contact(eta_bar ** 2 + 1.0, gamma_bar, taus, math.inf, 0.02, t_end, KICK, 1e-9, keep,
+                               size.astype(np.int64), int(log[0]), tol) for tol in (0.0, EXTRAPOLATION_TOL)]
+    assert np.all(runs[1][2] == SETTLED)
+    for plain, extrapolating in zip(runs[0], runs[1], strict=True):
+        assert np.array_equal(plain, extrapolating)
