@@ -22,12 +22,24 @@ def _parser() -> argparse.ArgumentParser:
     rep.add_argument("--quick", action="store_true", help="a smaller, faster run")
     rep.add_argument("--format", choices=["png", "pdf", "svg"], default="png",
                      help="figure format (png at 150 dpi; default png)")
+    rep.add_argument("--rig", default=None, metavar="FILE",
+                     help="a rig file (TOML, SI or scaled; see stickslip_ctrl.rig): its numbers instead of the "
+                          "paper's default parameters")
+    des = commands.add_parser("design", help="design a controller for a rig file and check it on the full model",
+                              description="Design one controller for a rig (default: the package's default "
+                                          "parameters) and write design.json and report.md (gains in scaled and "
+                                          "SI units, spectrum, margins, a full-model check) into --out.")
+    des.add_argument("--rig", default=None, metavar="FILE", help="a rig file (TOML; default: besselink2016())")
+    des.add_argument("--method", required=True, choices=["lmi", "spectral", "output"],
+                     help="lmi: Theorem 1; spectral: minimal spectral abscissa; output: observer-based output "
+                          "feedback on the surface measurements")
+    des.add_argument("--out", required=True, help="output folder (created if missing)")
     sw = commands.add_parser("sweep", help="robustness of designs across parameters (resumable)",
                              description="Evaluate designs over a parameter grid or seeded Monte Carlo samples on "
                                          "the full model; writes "
                                          "Parquet chunks, table.csv, robustness.csv and map.png into --out.")
     sw.add_argument("--design", action="append", choices=["open", "lmi", "spectral", "output", "robust"],
-                    required=True, help="a design to evaluate (repeatable); robust: the worst-case spectral state "
+                    default=None, help="a design to evaluate (repeatable); robust: the worst-case spectral state "
                                         "feedback over --robust-bounds")
     sw.add_argument("--robust-bounds", action="append", default=None, metavar="FIELD=LOW:HIGH",
                     help="an uncertain field of the robust design (repeatable; default: the benchmark box "
@@ -40,6 +52,12 @@ def _parser() -> argparse.ArgumentParser:
                     help="an interval of a DrillingParameters field for --samples (repeatable)")
     sw.add_argument("--seed", type=int, default=0, help="seed of the --samples draw (default 0)")
     sw.add_argument("--out", required=True, help="output folder (an existing one resumes its sweep)")
+    sw.add_argument("--rig", default=None, metavar="FILE",
+                    help="a rig file (TOML): the nominal point of the sweep and its designs (the grid and bounds "
+                         "stay in the scaled fields of DrillingParameters)")
+    sw.add_argument("--gain", action="append", default=None, metavar="FILE",
+                    help="a saved design (design.json of 'stickslip-ctrl design') or a bare gain F (a JSON list "
+                         "of four numbers) to evaluate too (repeatable)")
     sw.add_argument("--t-end", type=float, default=60.0,
                     help="simulated time per sample (default 60; the verdict window needs at least three torsional "
                          "periods after each design's transient, and the sweep says the minimum)")
@@ -61,12 +79,27 @@ def main(argv: list[str] | None = None) -> int:
         if not args.out.strip():
             parser.error("argument --out: must name a folder, got an empty path")
         try:
-            reproduce(args.out, quick=args.quick, log=lambda message: print(message, flush=True), format=args.format)
+            rig = _rig(args.rig)
+            reproduce(args.out, quick=args.quick, log=lambda message: print(message, flush=True), format=args.format,
+                      rig=rig)
         except Exception as exc:  # report the failing step and exit non-zero
             print(f"stickslip-ctrl reproduce failed: {type(exc).__name__}: {exc}", file=sys.stderr)
             return 1
         return 0
+    if args.command == "design":
+        if not args.out.strip():
+            parser.error("argument --out: must name a folder, got an empty path")
+        try:
+            from .rig_design import design_rig
+
+            design_rig(_rig(args.rig), args.method, args.out, log=lambda message: print(message, flush=True))
+        except Exception as exc:
+            print(f"stickslip-ctrl design failed: {type(exc).__name__}: {exc}", file=sys.stderr)
+            return 1
+        return 0
     if args.command == "sweep":
+        if not args.design and not args.gain:
+            parser.error("give at least one --design or --gain to evaluate")
         if not args.out.strip():
             parser.error("argument --out: must name a folder, got an empty path")
         if args.workers is not None and args.workers < 1:
@@ -93,6 +126,45 @@ def main(argv: list[str] | None = None) -> int:
     return 2
 
 
+def _rig(path):
+    """The rig of ``--rig`` (``None`` without one: the default parameters)."""
+    if path is None:
+        return None
+    from .rig import load_rig
+
+    return load_rig(path)
+
+
+def _saved_gain(path: str):
+    """A design from ``design.json``, or a bare gain from a JSON list (``--gain``)."""
+    import json
+    from pathlib import Path
+
+    import numpy as np
+
+    from .errors import ArgumentError
+    from .synthesis import OutputFeedbackDesign, StateFeedbackDesign
+
+    file = Path(path)
+    if not file.is_file():
+        raise FileNotFoundError(f"--gain: no file at {path!r}")
+    text = file.read_text(encoding="utf-8")
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise ArgumentError(f"--gain {path}: not JSON ({exc})") from exc
+    if isinstance(data, dict):
+        kind = data.get("kind")
+        loader = {"state_feedback": StateFeedbackDesign, "output_feedback": OutputFeedbackDesign}.get(kind)
+        if loader is None:
+            raise ArgumentError(f"--gain {path}: not a saved design (kind {kind!r})")
+        return loader.from_json(text)
+    gain = np.asarray(data, dtype=float)
+    if gain.size != 4:
+        raise ArgumentError(f"--gain {path}: a bare gain F holds four numbers, got shape {gain.shape}")
+    return gain.reshape(1, 4)
+
+
 def _sweep(args) -> None:
     from pathlib import Path
 
@@ -104,23 +176,29 @@ def _sweep(args) -> None:
     grid = dict(parse_grid(text) for text in args.grid) if args.grid else None
     bounds = dict(parse_bounds(text) for text in args.bounds) if args.bounds else None
     samples = {"grid": grid} if grid else {"samples": args.samples, "bounds": bounds, "seed": args.seed}
-    params = besselink2016()
+    rig = _rig(args.rig)
+    params = besselink2016() if rig is None else rig.params
+    target = params if rig is None else rig.design_target
+    names = list(dict.fromkeys(args.design or []))
+    saved = {f"gain:{Path(path).stem}" if len(args.gain) == 1 else f"gain{i}:{Path(path).stem}": _saved_gain(path)
+             for i, path in enumerate(args.gain or [])}
     box = dict(parse_bounds(text) for text in args.robust_bounds) if args.robust_bounds else benchmark_box(params)
-    if "robust" in args.design:
+    if "robust" in names:
         as_uncertainty(params, box)  # checked before any design work
     # the grid, the horizon and the folder are checked before any design work
-    plan_sweep(params=params, **samples, t_end=args.t_end, out=args.out, open_loop="open" in args.design)
+    plan_sweep(params=params, **samples, t_end=args.t_end, out=args.out, open_loop="open" in names)
     designs = {}
-    for name in dict.fromkeys(args.design):
+    for name in names:
         print(f"designing {name} ...", flush=True)
         if name == "open":
             designs[name] = None
         elif name in ("lmi", "spectral"):
-            designs[name] = design_state_feedback(params, name)
+            designs[name] = design_state_feedback(target, name)
         elif name == "robust":
-            designs[name] = design_state_feedback(params, "spectral", uncertainty=box)
+            designs[name] = design_state_feedback(target, "spectral", uncertainty=box)
         else:
-            designs[name] = design_output_feedback(params)
+            designs[name] = design_output_feedback(target)
+    designs.update(saved)
     result = sweep(designs, params=params, **samples, t_end=args.t_end, out=args.out, backend=args.backend,
                    address=args.address, workers=args.workers)
     out = Path(args.out)

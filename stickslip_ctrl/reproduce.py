@@ -23,8 +23,9 @@ from .analysis.figures import (
 )
 from .dde import characteristic_roots, spectral_abscissa
 from .dde.bridge import margins_figure, stability_margins
-from .errors import ArgumentError
+from .errors import ArgumentError, ArgumentTypeError
 from .params import besselink2016
+from .rig import Rig
 from .robustness import benchmark_box
 from .simulate import RIG_SPEED_GAIN
 from .simulate.figures import observer_error_figures, velocity_figure
@@ -56,10 +57,15 @@ FORMATS, DPI = ("png", "pdf", "svg"), 150
 
 
 def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None] = print,
-              format: str = "png") -> dict:
+              format: str = "png", rig: Rig | None = None) -> dict:
     """Run what the package can reproduce; write figures, ``summary.json`` and ``report.md`` into ``out``.
 
     ``format``: ``"png"`` (at 150 dpi), ``"pdf"`` or ``"svg"``.
+
+    ``rig``: run the same analysis, designs and scenarios on a rig file's system
+    (:func:`~stickslip_ctrl.rig.load_rig`) instead of the default parameters; the paper's numbers
+    and printed gains, which belong to the paper's rig, are then left out, and an SI rig's gains and
+    closed-loop metrics are also reported in SI units.
 
     ``out`` must name a folder (an empty string is refused rather than taken as the working directory).
     """
@@ -67,9 +73,13 @@ def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None
         raise ArgumentError("out must name a folder for the results, got an empty path")
     if format not in FORMATS:
         raise ArgumentError(f"format must be one of {FORMATS}, got {format!r}")
+    if rig is not None and not isinstance(rig, Rig):
+        raise ArgumentTypeError(f"rig must be a Rig (stickslip_ctrl.rig.load_rig), got {type(rig).__name__}")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    params = besselink2016()
+    params = besselink2016() if rig is None else rig.params
+    target = params if rig is None else rig.design_target  # what the designs and scenarios run on
+    paper = PAPER_VALUES if rig is None else {}
     started = time.perf_counter()
     figures: dict[str, str] = {}
 
@@ -96,19 +106,21 @@ def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None
     alpha_speed_loop = spectral_abscissa(speed_loop)
     save("fig07", fig7_averaged_torques(params), "Fig. 7: averaged torque-on-bit")
     log(f"  A = {model.A:.5f}, tau_n^crit = {model.tau_crit:.5f}, c = {model.c:.5f}, "
-        f"alpha(F = 0) = {spectrum.abscissa:.5f} (paper {PAPER_VALUES['alpha_open_loop']}), "
+        f"alpha(F = 0) = {spectrum.abscissa:.5f} (paper {paper.get('alpha_open_loop', '-')}), "
         f"constant-torque drift root {drift:.5f}, with the rig's speed loop alpha = {alpha_speed_loop:.5f}")
 
     log("controller synthesis (Section V): Theorem 1 LMI, spectral state feedback, observer")
     budget = {"max_evaluations": 600} if quick else {}
-    lmi = design_state_feedback(params, "lmi")
+    lmi = design_state_feedback(target, "lmi")
     log(f"  LMI: alpha* = {lmi.certificate.alpha:.4f}, alpha(F) = {lmi.alpha:.4f}, "
         f"certificate max eigenvalue {lmi.certificate.max_eigenvalue:.2e} ({lmi.seconds:.1f} s)")
-    spectral = design_state_feedback(params, "spectral", **budget)
-    log(f"  spectral F: alpha(F) = {spectral.alpha:.4f} (paper -1.3029) ({spectral.seconds:.1f} s)")
+    spectral = design_state_feedback(target, "spectral", **budget)
+    log(f"  spectral F: alpha(F) = {spectral.alpha:.4f} (paper {paper.get('alpha_state_feedback_spectral', '-')}) "
+        f"({spectral.seconds:.1f} s)")
     # one spectral F everywhere, as the paper uses one F_opt: the spectral scenario and Figs. 10-12
-    output = design_output_feedback(params, state_feedback=spectral, **budget)
-    log(f"  observer G: beta(G) = {output.beta:.4f} (paper -3.2955) ({output.optimizer.seconds:.1f} s)")
+    output = design_output_feedback(target, state_feedback=spectral, **budget)
+    log(f"  observer G: beta(G) = {output.beta:.4f} (paper {paper.get('beta_observer', '-')}) "
+        f"({output.optimizer.seconds:.1f} s)")
     convergence = {"lmi": _convergence(lmi), "spectral_state_feedback": _convergence(spectral),
                    "observer": _convergence(output)}
     for name, entry in convergence.items():
@@ -120,8 +132,9 @@ def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None
     limits = (500.0, 1500.0, DEFAULT_F_LIMIT) if quick else (250.0, 500.0, 1000.0, 2000.0, DEFAULT_F_LIMIT, 6000.0,
                                                               1e4)
     front = tradeoff(params, limits, **({"max_evaluations": 300, "n_starts": 3} if quick else {}))
-    marks = {"Theorem 1 (LMI)": (float(np.linalg.norm(lmi.F)), lmi.alpha),
-             "the paper's -F_opt of (50)": (float(np.linalg.norm(gains["F_spectral"])), paper_alpha)}
+    marks = {"Theorem 1 (LMI)": (float(np.linalg.norm(lmi.F)), lmi.alpha)}
+    if rig is None:  # the paper's printed gain means something on the paper's rig only
+        marks["the paper's -F_opt of (50)"] = (float(np.linalg.norm(gains["F_spectral"])), paper_alpha)
     save("fig13", tradeoff_figure(front, marks), "Fig. 13: decay rate against gain, state feedback")
     margins = stability_margins(model.system, spectral.F)
     save("fig14", margins_figure(model.system, spectral.F, margins=margins),
@@ -132,7 +145,7 @@ def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None
 
     box = benchmark_box(params)
     robust_budget = {"max_evaluations": 600, "check_points": 3} if quick else {}
-    robust = design_state_feedback(params, "spectral", uncertainty=box, **robust_budget)
+    robust = design_state_feedback(target, "spectral", uncertainty=box, **robust_budget)
     report = robust.robustness
     convergence["robust_state_feedback"] = _convergence(robust)
     log(f"  robust F over omega0 in [3, 9], v0 in [0.5, 1.5] x nominal: nominal alpha {robust.alpha:.4f} "
@@ -142,15 +155,15 @@ def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None
     log("full model (12)-(15), (18): the scenarios of Figs. 3 and 8-12")
     horizon = 50.0 if quick else 100.0
     runs = {
-        "fig3": validate(params, None, "fig3", t_end=horizon),
-        "fig8_lmi": validate(params, lmi, "fig8", t_end=horizon),
-        "fig8_spectral": validate(params, spectral, "fig8", t_end=horizon),
-        "fig8_robust": validate(params, robust, "fig8", t_end=horizon),
-        "fig9": validate(params, lmi, "fig9", t_end=horizon),
-        "fig10": validate(params, output, "fig10", t_end=horizon),
+        "fig3": validate(target, None, "fig3", t_end=horizon),
+        "fig8_lmi": validate(target, lmi, "fig8", t_end=horizon),
+        "fig8_spectral": validate(target, spectral, "fig8", t_end=horizon),
+        "fig8_robust": validate(target, robust, "fig8", t_end=horizon),
+        "fig9": validate(target, lmi, "fig9", t_end=horizon),
+        "fig10": validate(target, output, "fig10", t_end=horizon),
         # the constant-torque readings of the open loop: no stable mean speed (drift root above)
-        "fig3_constant_torque": validate(params, None, "fig3", t_end=horizon, baseline="constant_torque"),
-        "fig3_nominal_torque": validate(params, None, "fig3", t_end=horizon, baseline="nominal_torque"),
+        "fig3_constant_torque": validate(target, None, "fig3", t_end=horizon, baseline="constant_torque"),
+        "fig3_nominal_torque": validate(target, None, "fig3", t_end=horizon, baseline="nominal_torque"),
     }
     for name, v in runs.items():
         log(f"  {name}: {v.status}, torsional stick fraction (window {v.final_window[0]:.1f}-{v.final_window[1]:.0f}) "
@@ -171,9 +184,11 @@ def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None
 
     summary = {
         "parameters": params.as_dict(),
-        "parameters_note": "besselink2016(): a reconstruction of the paper's lost Table I",
-        "alpha_open_loop": _pair(spectrum.abscissa, PAPER_VALUES["alpha_open_loop"]),
-        "axial_period": _pair(cycle.period, PAPER_VALUES["axial_period"]),
+        "parameters_note": ("besselink2016(): a reconstruction of the paper's lost Table I" if rig is None
+                            else f"rig file {rig.source}: {rig.name}"),
+        "physical": None if rig is None or rig.physical is None else rig.physical.as_dict(),
+        "alpha_open_loop": _pair(spectrum.abscissa, paper.get("alpha_open_loop")),
+        "axial_period": _pair(cycle.period, paper.get("axial_period")),
         "A": _pair(model.A),
         "tau_n_crit": _pair({"slow": model.tau_crit, "fast": model.tau_crit * params.sqrt_npsi}),
         "c": _pair(model.c, None),
@@ -183,10 +198,11 @@ def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None
         "rig_speed_gain": RIG_SPEED_GAIN,
         "alpha_rig_speed_loop": alpha_speed_loop,
         "feedforward_torque": model.feedforward,
-        "alpha_state_feedback_spectral": _pair(spectral.alpha,
-                                               PAPER_VALUES["alpha_state_feedback_spectral"]),
-        "beta_observer": _pair(output.beta, PAPER_VALUES["beta_observer"]),
-        "paper_gains_on_this_model": {"alpha(-F_opt)": paper_alpha, "beta(G_opt)": paper_beta},
+        "alpha_state_feedback_spectral": _pair(spectral.alpha, paper.get("alpha_state_feedback_spectral")),
+        "beta_observer": _pair(output.beta, paper.get("beta_observer")),
+        "paper_gains_on_this_model": ({"alpha(-F_opt)": paper_alpha, "beta(G_opt)": paper_beta} if rig is None
+                                      else None),
+        "si": None if rig is None or rig.physical is None else _si_summary(lmi, spectral, output, runs),
         "convergence": convergence,
         "tradeoff": front.to_dict(orient="records"),
         "designs": {
@@ -219,6 +235,30 @@ def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None
     return summary
 
 
+def _si_summary(lmi, spectral, output, runs) -> dict:
+    """The designs' gains per state and the scenarios' metrics in SI units (an SI rig)."""
+    return {"gains": {"lmi": lmi.F_si.rows(), "spectral_state_feedback": spectral.F_si.rows(),
+                      "output_feedback_G": output.G_si.si.tolist()},
+            "scenarios": {name: v.si() for name, v in runs.items()}}
+
+
+def _si_report(si: dict | None) -> list[str]:
+    if si is None:
+        return []
+    lines = ["## In SI units", "", "| design | state | scaled gain | SI gain |", "|---|---|---|---|"]
+    for name, rows in si["gains"].items():
+        if name != "output_feedback_G":
+            lines += [f"| {name} | {r['state']} [{r['state_unit']}] | {r['scaled_gain']:.5g} | {r['si_gain']:.5g} "
+                      f"{r['si_unit']} |" for r in rows]
+    lines += ["", "| scenario | bit-speed range (rpm) | peak feedback torque (N m) | nominal torque R0 (N m) "
+              "| first torsional stick (s) |", "|---|---|---|---|---|"]
+    for name, m in si["scenarios"].items():
+        stick = "" if m["first_torsional_stick_s"] is None else f"{m['first_torsional_stick_s']:.4g}"
+        lines.append(f"| {name} | {m['bit_speed_range_rpm']:.4g} | {m['peak_controller_torque_Nm']:.4g} "
+                     f"| {m['nominal_torque_Nm']:.4g} | {stick} |")
+    return lines + [""]
+
+
 def _convergence(design) -> dict:
     """Whether a design's search converged, with its evidence (JSON-ready)."""
     stationarity = design.stationarity
@@ -228,9 +268,13 @@ def _convergence(design) -> dict:
 
 
 def _report(summary: dict) -> str:
+    note = summary["parameters_note"]
+    paper_rig = summary["paper_gains_on_this_model"] is not None
     lines = ["# stickslip-ctrl reproduce", "",
-             "Default parameters: `besselink2016()`, a reconstruction of the paper's lost Table I.", "",
-             "| quantity | computed | paper |", "|---|---|---|"]
+             ("Default parameters: `besselink2016()`, a reconstruction of the paper's lost Table I." if paper_rig
+              else f"Parameters of the {note}; the paper's numbers belong to the paper's rig and are left out."), "",
+             "| quantity | computed | paper |" if paper_rig else "| quantity | computed |",
+             "|---|---|---|" if paper_rig else "|---|---|"]
     for key in ("alpha_open_loop", "alpha_state_feedback_spectral", "beta_observer", "axial_period", "A",
                 "tau_n_crit", "c"):
         entry = summary[key]
@@ -240,7 +284,7 @@ def _report(summary: dict) -> str:
         else:
             text = f"{computed:.6g}"
         paper = "" if entry["paper"] is None else entry["paper"]
-        lines.append(f"| `{key}` | {text} | {paper} |")
+        lines.append(f"| `{key}` | {text} | {paper} |" if paper_rig else f"| `{key}` | {text} |")
     lines += ["", "| design | converged | evaluations | stationarity (relative) | active roots | how it stopped |",
               "|---|---|---|---|---|---|"]
     for name, entry in summary["convergence"].items():
@@ -262,6 +306,7 @@ def _report(summary: dict) -> str:
         lines.append(f"| {name} | {v['status']} | {v['torsional_stick_fraction']:.3f} | {v['bit_speed_range']:.4f} "
                      f"| {v['stick_slip_eliminated']} |")
     lines.append("")
+    lines += _si_report(summary.get("si"))
     suffix = summary.get("figure_format", "png")
     for name, caption in sorted(summary["figures"].items()):  # in the paper's order
         lines += [f"## {caption}", "", f"![{caption}]({name}.{suffix})", ""]

@@ -38,6 +38,7 @@ from pathlib import Path
 import numpy as np
 
 from ._checks import check_count, check_real
+from .dde.system import as_real_matrix
 from .errors import ArgumentError, ArgumentTypeError
 from .params import DrillingParameters, besselink2016
 from .verdict import stick_slip_eliminated
@@ -207,9 +208,12 @@ def _design_entries(designs: dict):
             entries[name] = ("output", np.asarray(design.F), np.asarray(design.G))
         elif isinstance(design, StateFeedbackDesign):
             entries[name] = ("state", np.asarray(design.F), None)
+        elif isinstance(design, (np.ndarray, list, tuple)):
+            entries[name] = ("state", as_real_matrix(design, f"design {name!r} (a bare gain F)", (1, 4)), None)
         else:
-            raise ArgumentTypeError(f"design {name!r} must be None (open loop), a StateFeedbackDesign or an "
-                            f"OutputFeedbackDesign, got {type(design).__name__}")
+            raise ArgumentTypeError(f"design {name!r} must be None (open loop), a StateFeedbackDesign, an "
+                                    f"OutputFeedbackDesign or a bare gain F of shape (1, 4), got "
+                                    f"{type(design).__name__}")
     return entries
 
 
@@ -395,7 +399,8 @@ def sweep(designs: dict, *, params: DrillingParameters | None = None, grid=None,
     Parameters
     ----------
     designs : dict
-        Name -> design (a design object, a gain, or ``None`` for the rig's open loop).
+        Name -> design (a design object, a bare state-feedback gain ``F`` of shape (1, 4), or
+        ``None`` for the rig's open loop).
     params : DrillingParameters, optional
         The nominal point (default :func:`~stickslip_ctrl.params.besselink2016`).
     grid, samples, bounds, seed

@@ -29,7 +29,7 @@ from .analysis import axial_limit_cycle, torsional_design_model
 from .dde import spectral_abscissa
 from .dde.system import as_real_matrix
 from .errors import ArgumentError, ArgumentTypeError
-from .params import DrillingParameters
+from .params import DrillingParameters, PhysicalDrillingSystem
 from .simulate import (
     RIG_SPEED_GAIN,
     OpenLoop,
@@ -41,6 +41,7 @@ from .simulate import (
     state_feedback,
 )
 from .synthesis import OutputFeedbackDesign, StateFeedbackDesign
+from .units import RAD_PER_S_TO_RPM
 from .verdict import loop_abscissa, stick_slip_eliminated, torsional_period, transient_end, verdict_window
 
 __all__ = ["SCENARIOS", "BASELINES", "ValidationResult", "validate"]
@@ -95,6 +96,32 @@ class ValidationResult:
     history_level: float | None = None
     certified_level: float | None = None
     inside_certified_domain: bool | None = None
+    physical: PhysicalDrillingSystem | None = field(default=None, repr=False)
+
+    def si(self) -> dict:
+        """The metrics in an engineer's units (needs a run of a :class:`PhysicalDrillingSystem`):
+        times [s], bit speeds [rpm], the axial velocity range [m/s] and torques [N m]."""
+        system = self.physical
+        if system is None:
+            raise ArgumentError("this validation ran on scaled parameters; pass a PhysicalDrillingSystem to "
+                                "validate() for metrics in SI units")
+        t_star, rpm = system.time_scale, RAD_PER_S_TO_RPM / system.time_scale
+
+        def seconds(value):
+            return None if value is None else float(value) * t_star
+
+        return {
+            "t_end_s": seconds(self.t_end), "final_window_s": [seconds(v) for v in self.final_window],
+            "first_torsional_stick_s": seconds(self.first_torsional_stick),
+            "nominal_speed_rpm": system.Omega0 * RAD_PER_S_TO_RPM,
+            "bit_speed_range_rpm": self.bit_speed_range * rpm,
+            "bit_speed_range_after_first_stick_rpm": self.bit_speed_range_after_first_stick * rpm,
+            "axial_velocity_range_m_per_s": self.axial_amplitude * system.length_scale / t_star,
+            "nominal_torque_Nm": system.nominal_torque,
+            "peak_controller_torque_Nm": self.peak_controller_torque * system.C,
+            "torsional_stick_fraction": self.torsional_stick_fraction,
+            "stick_slip_eliminated": self.stick_slip_eliminated,
+        }
 
     def as_dict(self) -> dict:
         """JSON-ready metrics."""
@@ -130,8 +157,9 @@ def validate(params: DrillingParameters, design=None, scenario: str = "fig8", *,
 
     Parameters
     ----------
-    params : DrillingParameters
-        The plant.
+    params : DrillingParameters or PhysicalDrillingSystem
+        The plant (an SI system is scaled by (16)-(17), and :meth:`ValidationResult.si` then gives
+        the metrics in rpm, N m and seconds).
     design : StateFeedbackDesign, OutputFeedbackDesign, array or None
         The controller (a bare gain ``F`` of shape (1, 4) is state feedback); ``None`` runs the
         open loop.
@@ -171,6 +199,8 @@ def validate(params: DrillingParameters, design=None, scenario: str = "fig8", *,
     >>> validate(params, design_state_feedback(params, "lmi"), "fig8").stick_slip_eliminated
     True
     """
+    physical = params if isinstance(params, PhysicalDrillingSystem) else None
+    params = params.scaled() if physical is not None else params
     if baseline not in BASELINES:
         raise ArgumentError(f"baseline must be one of {BASELINES}, got {baseline!r}")
     if scenario not in SCENARIOS:
@@ -234,7 +264,7 @@ def validate(params: DrillingParameters, design=None, scenario: str = "fig8", *,
         peak_controller_torque=peak, time_scale_ratio=ratio, observer_error_envelope=envelope,
         bit_bounce=events.bit_bounce,
         stick_slip_eliminated=stick_slip_eliminated(run.status, stick_fraction, events.bit_bounce),
-        loop_abscissa=float(alpha), simulation=run, **_certified_domain(design, model, run, on))
+        loop_abscissa=float(alpha), simulation=run, physical=physical, **_certified_domain(design, model, run, on))
 
 
 def _certified_domain(design, model, run, switch_on: float) -> dict:

@@ -151,7 +151,8 @@ class AxialLimitCycle:
 
 #: defaults of :func:`axial_limit_cycle`: at most this many cycles, until four successive
 #: stick-to-stick times agree to this relative tolerance, from the equilibrium kicked to this speed
-MAX_CYCLES, PERIOD_TOL, KICK = 400, 1e-9, -0.5
+#: (a weakly damped, soft axial string such as the example rig's, etab^2 = 0.0068, needs about 700)
+MAX_CYCLES, PERIOD_TOL, KICK = 2000, 1e-9, -0.5
 #: the averaging's runs also stop once the extrapolated period and mean contact settle to this
 #: relative tolerance (see ``_axial_kernel.integrate_to_limit_cycle``); over its last four cycles
 EXTRAPOLATION_TOL, EXTRAPOLATION_PERIODS = 1e-8, 4

@@ -359,8 +359,8 @@ def simulate(params, *, t_end: float, controller=None, initial=None, step: float
         feedforward and the top-drive speed loop, :mod:`.controllers`).
     initial : InitialConditions, one or one per parameter set. Default:
         ``fig3_initial_conditions(p)``. (Both defaults need each sample's design model: the averaging
-        analysis runs once per distinct ``(gammab, etab)``, about 50 ms each on two cores, and is
-        cached; a batch of 1,000 samples that all vary psi, eta or gamma spends about a minute on it.)
+        analysis runs once per distinct ``(gammab, etab)``, about 20-30 ms each on two cores, and is
+        cached; a batch of 1,000 samples that all vary psi, eta or gamma spends 20-30 s on it.)
     step : RK4 step in slow time; default the smaller of ``DEFAULT_FAST_STEP/sqrt(n psi)`` (0.1 in
         fast time, about 120 steps per axial stick-slip period) and
         ``1/(1 + max(max|F|, k)/rho + max|G|)``, ``k`` the speed gain of the rig's open loop.

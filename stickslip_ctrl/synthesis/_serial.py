@@ -60,11 +60,27 @@ def _load_certificate(data):
     return RazumikhinCertificate(vertices=vertices, **scalars, **arrays)
 
 
+def _system(value):
+    return None if value is None else value.as_dict()
+
+
+def _load_systems(data) -> dict:
+    """The ``parameters`` and ``physical`` of a saved design (absent in files written before them)."""
+    from ..params import DrillingParameters, PhysicalDrillingSystem
+
+    loaded = {}
+    for key, cls in (("parameters", DrillingParameters), ("physical", PhysicalDrillingSystem)):
+        value = data.get(key)
+        loaded[key] = None if value is None else cls(**value)
+    return loaded
+
+
 def state_feedback_dict(design) -> dict:
     from .. import __version__
 
     robust = design.robustness
     return {"schema": SCHEMA, "schema_version": VERSION, "package_version": __version__, "kind": "state_feedback",
+            "parameters": _system(design.parameters), "physical": _system(design.physical),
             "method": design.method, "F": _matrix(design.F), "alpha": design.alpha, "seconds": design.seconds,
             "converged": design.converged, "stationarity": _number(design.stationarity),
             "evaluations": design.evaluations, "message": design.message, "active_roots": design.active_roots,
@@ -104,7 +120,8 @@ def load_state_feedback(data):
         certificate=_load_certificate(data["certificate"]), domain_level=data["domain_level"],
         domain_radius=data["domain_radius"],
         certified_c=None if data["certified_c"] is None else tuple(data["certified_c"]),
-        certified_inverse_rho=None if data["certified_inverse_rho"] is None else tuple(data["certified_inverse_rho"]))
+        certified_inverse_rho=None if data["certified_inverse_rho"] is None else tuple(data["certified_inverse_rho"]),
+        **_load_systems(data))
 
 
 def output_feedback_dict(design) -> dict:
@@ -112,6 +129,7 @@ def output_feedback_dict(design) -> dict:
 
     observer = design.observer
     return {"schema": SCHEMA, "schema_version": VERSION, "package_version": __version__, "kind": "output_feedback",
+            "parameters": _system(design.parameters), "physical": _system(design.physical),
             "F": _matrix(design.F), "G": _matrix(design.G), "alpha": design.alpha, "beta": design.beta,
             "roots": [[float(z.real), float(z.imag)] for z in design.roots],
             "observer": {"A0": _matrix(observer.A0), "delays": [[_matrix(A), tau] for A, tau in observer.delays],
@@ -135,4 +153,4 @@ def load_output_feedback(data):
         state_feedback=load_state_feedback(data["state_feedback"]), optimizer=None,
         seconds=_float(data["seconds"]), converged=data["converged"],
         stationarity=_float(data["stationarity"]), evaluations=data["evaluations"],
-        message=data["message"], active_roots=data["active_roots"])
+        message=data["message"], active_roots=data["active_roots"], **_load_systems(data))

@@ -28,7 +28,7 @@ import numpy as np
 from .._checks import check_count, check_options, check_real, keyword_parameters
 from ..dde import LinearDDE, SpectrumConvergenceError, characteristic_roots, spectral_abscissa
 from ..errors import ArgumentError, ArgumentTypeError
-from ..params import DrillingParameters
+from ..params import DrillingParameters, PhysicalDrillingSystem
 from .lmi import LMIInfeasibleError, RazumikhinCertificate, razumikhin_state_feedback
 from .results import OutputFeedbackDesign, StateFeedbackDesign
 from .robust import (
@@ -305,8 +305,9 @@ def design_state_feedback(params, method: str = "lmi", *, uncertainty=None, gain
 
     Parameters
     ----------
-    params : DrillingParameters or LinearDDE
-        A parameter set (its design model (34) comes from the averaging analysis) or a 4-state
+    params : DrillingParameters, PhysicalDrillingSystem or LinearDDE
+        A parameter set (its design model (34) comes from the averaging analysis), an SI system
+        (scaled by (16)-(17); the design's ``F_si`` then gives the gain in SI units), or a 4-state
         design model with an input matrix and one delay.
     method : {"lmi", "spectral"}
         ``"lmi"``: Theorem 1, (37), with the smallest certified bound on ``||F||_2`` over a line
@@ -372,6 +373,7 @@ def design_state_feedback(params, method: str = "lmi", *, uncertainty=None, gain
     started = time.perf_counter()
     if method not in METHODS:
         raise ArgumentError(f"method must be one of {METHODS}, got {method!r}")
+    params, physical = _scaled(params)
     model, omega0 = _design_model(params)
     entry = _STATE_FEEDBACK[(method, uncertainty is not None)]
     check_options(options, entry.options, f"design_state_feedback(method={method!r})")
@@ -382,7 +384,26 @@ def design_state_feedback(params, method: str = "lmi", *, uncertainty=None, gain
     if "starts" in search and ("n_starts" in search or "start_from_lmi" in options):
         raise ArgumentError("give starts (the starting gains) or n_starts / start_from_lmi (the default starts), "
                             "not both")
-    return entry.build(_Problem(params, model, omega0, uncertainty, started), **search, **options)
+    design = entry.build(_Problem(params, model, omega0, uncertainty, started), **search, **options)
+    return _for_system(design, params, physical)
+
+
+def _scaled(params):
+    """``(scaled parameters or model, the SI system or None)`` of a design function's target."""
+    if isinstance(params, PhysicalDrillingSystem):
+        return params.scaled(), params
+    return params, None
+
+
+def _for_system(design, params, physical):
+    """The design with the parameter set (and SI system) it was made for attached."""
+    scaled = params if isinstance(params, DrillingParameters) else None
+    changes = {"parameters": scaled, "physical": physical}
+    if isinstance(design, OutputFeedbackDesign):
+        given = design.state_feedback
+        if (given.parameters, given.physical) != (scaled, physical):  # a given design made for them stays itself
+            changes["state_feedback"] = dataclasses.replace(given, **changes)
+    return dataclasses.replace(design, **changes)
 
 
 def _spectral_starts(model: LinearDDE, search: dict, start_from_lmi: bool, default_count: int) -> dict:
@@ -488,8 +509,9 @@ def design_output_feedback(params, *, state_feedback: StateFeedbackDesign | None
 
     Parameters
     ----------
-    params : DrillingParameters or LinearDDE
-        As for :func:`design_state_feedback`; a design model needs the output matrix ``C`` of (38).
+    params : DrillingParameters, PhysicalDrillingSystem or LinearDDE
+        As for :func:`design_state_feedback` (an SI system gives ``F_si`` and ``G_si``); a design
+        model needs the output matrix ``C`` of (38).
     state_feedback : StateFeedbackDesign, optional
         A design whose ``F`` is used unchanged (not with ``state_feedback_method`` or
         ``state_feedback_options``). Without it, :func:`design_state_feedback` is called with
@@ -531,6 +553,7 @@ def design_output_feedback(params, *, state_feedback: StateFeedbackDesign | None
     (True, (4, 2), True)
     """
     started = time.perf_counter()
+    params, physical = _scaled(params)
     model, _ = _design_model(params)
     if model.C is None:
         raise ArgumentError("the design model needs an output matrix C (the surface measurements of (38))")
@@ -554,14 +577,14 @@ def design_output_feedback(params, *, state_feedback: StateFeedbackDesign | None
         raise NoStabilizingGainError(
             f"no observer gain with ||G|| <= {observer.gain_limit:g} found that makes (45) stable: the best has "
             f"beta = {beta:.4g}", gain=observer.gain, abscissa=beta, design=observer)
-    return OutputFeedbackDesign(
+    return _for_system(OutputFeedbackDesign(
         F=sf.F, G=observer.gain, alpha=sf.alpha, beta=beta,
         roots=_rightmost_union(model.with_state_feedback(sf.F), error, count=4),
         observer=LinearDDE(model.A0, model.delays, B=model.B, C=model.C), state_feedback=sf, optimizer=observer,
         seconds=time.perf_counter() - started,
         converged=observer.converged if report is None else report.converged, stationarity=observer.stationarity,
         evaluations=observer.evaluations, message=observer.message if report is None else report.message,
-        active_roots=_active_roots(error), robustness=report)
+        active_roots=_active_roots(error), robustness=report), params, physical)
 
 
 def _given_or_designed(params, uncertainty, state_feedback, method, options) -> StateFeedbackDesign:

@@ -16,6 +16,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..dde import LinearDDE
+from ..errors import ArgumentError
+from ..params import DrillingParameters, PhysicalDrillingSystem
 from .lmi import LineSearch, RazumikhinCertificate
 from .robust import RobustReport
 from .spectral import SpectralDesign
@@ -25,6 +27,14 @@ __all__ = ["StateFeedbackDesign", "OutputFeedbackDesign"]
 
 def _gain_text(gain: np.ndarray) -> str:
     return np.array2string(np.asarray(gain), precision=5, separator=", ", max_line_width=10_000)
+
+
+def _physical(design) -> PhysicalDrillingSystem:
+    if design.physical is None:
+        raise ArgumentError(f"this {type(design).__name__} was designed from scaled parameters (or a model), so it "
+                            "has no SI units: design from a PhysicalDrillingSystem, or convert with "
+                            "stickslip_ctrl.units.state_feedback_in_si(design.F, system)")
+    return design.physical
 
 
 @dataclass(frozen=True, repr=False)
@@ -72,6 +82,11 @@ class StateFeedbackDesign:
     certified_c, certified_inverse_rho : (float, float) or None
         LMI on a design model of the form (34): the intervals of ``c`` and ``1/rho`` over which
         the certificate's own ``(S, X)`` still satisfy (37).
+    parameters : DrillingParameters or None
+        The scaled parameters designed for (``None`` for a design from a model).
+    physical : PhysicalDrillingSystem or None
+        The SI system designed for, when the design was given one; then :attr:`F_si` holds the
+        gain in SI units.
     """
 
     F: np.ndarray
@@ -91,6 +106,16 @@ class StateFeedbackDesign:
     robustness: RobustReport | None = None
     certified_c: tuple[float, float] | None = None
     certified_inverse_rho: tuple[float, float] | None = None
+    parameters: DrillingParameters | None = None
+    physical: PhysicalDrillingSystem | None = None
+
+    @property
+    def F_si(self):
+        """``F`` in SI units (:class:`~stickslip_ctrl.units.SIGain`: torque [N m] per rad and per
+        rad/s of each state); needs a design from a :class:`~stickslip_ctrl.params.PhysicalDrillingSystem`."""
+        from ..units import state_feedback_in_si
+
+        return state_feedback_in_si(self.F, _physical(self))
 
     @property
     def spectral_abscissa(self) -> float:
@@ -150,6 +175,8 @@ class OutputFeedbackDesign:
         How many roots of (45) (conjugates counted) lie within 1e-4 of ``beta``.
     robustness : RobustReport or None
         For a design over an uncertainty set, the worst case of the whole loop.
+    parameters, physical : DrillingParameters, PhysicalDrillingSystem or None
+        As for :class:`StateFeedbackDesign`; with ``physical``, :attr:`F_si` and :attr:`G_si`.
     """
 
     F: np.ndarray
@@ -167,6 +194,22 @@ class OutputFeedbackDesign:
     message: str = ""
     active_roots: int = 0
     robustness: RobustReport | None = field(default=None)
+    parameters: DrillingParameters | None = None
+    physical: PhysicalDrillingSystem | None = None
+
+    @property
+    def F_si(self):
+        """``F`` in SI units (see :attr:`StateFeedbackDesign.F_si`)."""
+        from ..units import state_feedback_in_si
+
+        return state_feedback_in_si(self.F, _physical(self))
+
+    @property
+    def G_si(self):
+        """``G`` in SI units (:class:`~stickslip_ctrl.units.SIObserverGain`)."""
+        from ..units import observer_gain_in_si
+
+        return observer_gain_in_si(self.G, _physical(self))
 
     def to_json(self) -> str:
         """This design as JSON (with its state feedback; not the optimisers' runs)."""

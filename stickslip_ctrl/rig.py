@@ -1,0 +1,140 @@
+"""Rig files: a drilling system described in a TOML file, in SI or in scaled units.
+
+A rig file holds an optional ``name`` and exactly one table:
+
+* ``[physical]``: the sixteen SI fields of :class:`~stickslip_ctrl.params.PhysicalDrillingSystem`
+  (``M`` [kg], ``D`` [N s/m], ``K`` [N/m], ``C`` [N m/rad], ``I1``, ``I2`` [kg m^2], ``n``, ``a`` [m],
+  ``eps`` [Pa], ``zeta``, ``sigma`` [Pa], ``l`` [m], ``mu``, ``xi``, ``V0`` [m/s], ``Omega0`` [rad/s]),
+  scaled by (16)-(17);
+* ``[scaled]``: the nine fields of :class:`~stickslip_ctrl.params.DrillingParameters`.
+
+Every key is checked: an unknown or missing one, a wrong type or a value out of range is a
+:class:`RigFileError` naming the file, the key and (SI) its unit. The package ships one example,
+:func:`example_rig` (``stickslip_ctrl/rigs/example.toml``, each value's source in a comment).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import tomllib
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+from .errors import ArgumentError, StickSlipError
+from .params import DrillingParameters, PhysicalDrillingSystem
+
+__all__ = ["Rig", "RigFileError", "load_rig", "read_rig", "example_rig", "example_rig_path"]
+
+#: the tables a rig file may hold, and the class each describes
+TABLES = {"physical": PhysicalDrillingSystem, "scaled": DrillingParameters}
+
+
+class RigFileError(ArgumentError):
+    """A rig file that cannot be read as a drilling system (the message names the file and key)."""
+
+
+@dataclass(frozen=True)
+class Rig:
+    """A drilling system read from a rig file.
+
+    Attributes
+    ----------
+    name : str
+        The file's ``name`` (its file name when it has none).
+    params : DrillingParameters
+        The scaled parameters (for a ``[physical]`` rig, ``physical.scaled()``).
+    physical : PhysicalDrillingSystem or None
+        The SI description, ``None`` for a ``[scaled]`` rig.
+    source : str
+        Where it was read from.
+    """
+
+    name: str
+    params: DrillingParameters
+    physical: PhysicalDrillingSystem | None
+    source: str
+
+    @property
+    def design_target(self) -> DrillingParameters | PhysicalDrillingSystem:
+        """What the design functions take: the SI system when there is one (gains then in SI too)."""
+        return self.physical if self.physical is not None else self.params
+
+
+def _table(data: dict, source: str) -> tuple[str, dict]:
+    extra = sorted(set(data) - set(TABLES) - {"name"})
+    if extra:
+        raise RigFileError(f"{source}: unknown key(s) {extra}; a rig file holds 'name' and one table, "
+                           f"[physical] (SI) or [scaled]")
+    tables = [t for t in TABLES if t in data]
+    if len(tables) != 1:
+        raise RigFileError(f"{source}: a rig file holds exactly one table, [physical] (SI) or [scaled]; "
+                           f"found {['[' + t + ']' for t in tables] or 'none'}")
+    table = data[tables[0]]
+    if not isinstance(table, dict):
+        raise RigFileError(f"{source}: '{tables[0]}' must be a table ([{tables[0]}]), got {type(table).__name__}")
+    return tables[0], table
+
+
+def _build(kind: str, table: dict, source: str):
+    cls = TABLES[kind]
+    fields = [f.name for f in dataclasses.fields(cls)]
+    unknown, missing = sorted(set(table) - set(fields)), [f for f in fields if f not in table]
+    if unknown or missing:
+        units = getattr(cls, "_UNITS", {})
+        named = [f"{f} [{units[f]}]" if f in units else f for f in missing]
+        raise RigFileError(f"{source}: [{kind}] " + "; ".join(
+            part for part in (f"unknown key(s) {unknown}" if unknown else "",
+                              f"missing key(s) {named}" if missing else "") if part)
+                           + f"; the keys of [{kind}] are {fields}")
+    try:
+        return cls(**table)
+    except StickSlipError as exc:  # the field's own check, with its unit
+        raise RigFileError(f"{source}: [{kind}] {exc}") from exc
+
+
+def read_rig(text: str, *, source: str = "<string>") -> Rig:
+    """A :class:`Rig` from the text of a rig file (see the module docstring for the format)."""
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise RigFileError(f"{source}: not a valid TOML file: {exc}") from exc
+    kind, table = _table(data, source)
+    system = _build(kind, table, source)
+    name = data.get("name", Path(source).stem)
+    if not isinstance(name, str):
+        raise RigFileError(f"{source}: 'name' must be a string, got {type(name).__name__}")
+    if isinstance(system, PhysicalDrillingSystem):
+        return Rig(name=name, params=system.scaled(), physical=system, source=source)
+    return Rig(name=name, params=system, physical=None, source=source)
+
+
+def load_rig(path) -> Rig:
+    """A :class:`Rig` from the rig file at ``path`` (``FileNotFoundError`` when there is none)."""
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"no rig file at {str(path)!r}")
+    return read_rig(path.read_text(encoding="utf-8"), source=str(path))
+
+
+def example_rig_path() -> Path:
+    """The example rig shipped with the package (``stickslip_ctrl/rigs/example.toml``)."""
+    return Path(str(resources.files("stickslip_ctrl") / "rigs" / "example.toml"))
+
+
+def example_rig() -> Rig:
+    """The example rig: 3,000 m of 5-inch pipe, 150 m of 8-inch collars, an 8.5-inch four-bladed
+    drag bit in medium-hard rock at 60 rpm and 11 m/h (every value's source is in the file).
+
+    Its torsional design model (32)-(34) is that of :func:`~stickslip_ctrl.besselink2016` to a
+    fraction of a per cent; its axial parameters cannot be (a steel string has ``eta`` near 2,
+    the default 12.08), and the file states each deviation.
+
+    Examples
+    --------
+    >>> from stickslip_ctrl.rig import example_rig
+    >>> p = example_rig().params
+    >>> round(p.omega0, 3), p.rho, round(p.psi, 1), round(p.eta, 3), round(p.eta_bar ** 2, 5)
+    (6.007, 10.0, 131.2, 1.885, 0.00677)
+    """
+    return load_rig(example_rig_path())
