@@ -31,7 +31,7 @@ from .simulate import RIG_SPEED_GAIN
 from .simulate.figures import observer_error_figures, velocity_figure
 from .synthesis import DEFAULT_F_LIMIT, design_output_feedback, design_state_feedback, paper_gains, tradeoff
 from .synthesis.figures import tradeoff_figure
-from .validation import validate
+from .validation import SCENARIOS, validate
 
 __all__ = ["reproduce", "PAPER_VALUES"]
 
@@ -128,6 +128,7 @@ def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None
     gains = paper_gains()
     paper_alpha = spectral_abscissa(model.system.with_state_feedback(gains["F_spectral"]))
     paper_beta = spectral_abscissa(model.system.observer_error(gains["G_spectral"]))
+    paper_theorem1_alpha = spectral_abscissa(model.system.with_state_feedback(gains["F_theorem1"]))
 
     limits = (500.0, 1500.0, DEFAULT_F_LIMIT) if quick else (250.0, 500.0, 1000.0, 2000.0, DEFAULT_F_LIMIT, 6000.0,
                                                               1e4)
@@ -165,18 +166,27 @@ def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None
         "fig3_constant_torque": validate(target, None, "fig3", t_end=horizon, baseline="constant_torque"),
         "fig3_nominal_torque": validate(target, None, "fig3", t_end=horizon, baseline="nominal_torque"),
     }
+    if rig is None:  # the paper's printed gains on this model, on the full model too
+        runs["fig8_paper_F_opt"] = validate(target, gains["F_spectral"], "fig8", t_end=horizon)
+        runs["fig8_paper_theorem1"] = validate(target, gains["F_theorem1"], "fig8", t_end=horizon)
     for name, v in runs.items():
         log(f"  {name}: {v.status}, torsional stick fraction (window {v.final_window[0]:.1f}-{v.final_window[1]:.0f}) "
             f"{v.torsional_stick_fraction:.3f}, "
             f"bit-speed range {v.bit_speed_range:.4f}, eliminated: {v.stick_slip_eliminated}")
     fig3_title = f"Fig. 3: open loop (R - R0 = R_ff - {RIG_SPEED_GAIN:g} theta')"
-    save("fig03", velocity_figure(runs["fig3"].simulation, fig3_title),
+    axial_period = cycle.period / params.sqrt_npsi  # slow time
+    zoom = (horizon - 3.0 * axial_period, horizon)
+    save("fig03", velocity_figure(runs["fig3"].simulation, fig3_title, torque=True),
          "Fig. 3: open loop, full model")
-    save("fig08", velocity_figure(runs["fig8_lmi"].simulation, "Fig. 8: Theorem 1 state feedback"),
-         "Fig. 8: state feedback (LMI gain)")
-    save("fig09", velocity_figure(runs["fig9"].simulation, "Fig. 9: state feedback switched on at 25"),
-         "Fig. 9: state feedback switched on at tau = 25")
-    save("fig10", velocity_figure(runs["fig10"].simulation, "Fig. 10: observer-based output feedback"),
+    save("fig08", velocity_figure(runs["fig8_lmi"].simulation, "Fig. 8: Theorem 1 state feedback", torque=True,
+                                  zoom=zoom),
+         "Fig. 8: state feedback (LMI gain), with the last three axial periods zoomed")
+    switch_on = SCENARIOS["fig9"][1]
+    save("fig09", velocity_figure(runs["fig9"].simulation, f"Fig. 9: state feedback switched on at {switch_on:g}",
+                                  torque=True, switch_on=switch_on),
+         f"Fig. 9: state feedback switched on at tau = {switch_on:g}")
+    save("fig10", velocity_figure(runs["fig10"].simulation, "Fig. 10: observer-based output feedback",
+                                  torque=True),
          "Fig. 10: observer-based output feedback")
     fig11, fig12 = observer_error_figures(runs["fig10"].simulation, model)
     save("fig11", fig11, "Fig. 11: observer errors in theta, theta'")
@@ -204,6 +214,9 @@ def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None
                                       else None),
         "si": None if rig is None or rig.physical is None else _si_summary(lmi, spectral, output, runs),
         "convergence": convergence,
+        "design_table": _design_table(lmi, spectral, output, robust, runs, paper=None if rig is not None else {
+            "F_spectral": (gains["F_spectral"], paper_alpha), "F_theorem1": (gains["F_theorem1"], paper_theorem1_alpha),
+            "G_spectral": (gains["G_spectral"], paper_beta)}),
         "tradeoff": front.to_dict(orient="records"),
         "designs": {
             "lmi": {"F": lmi.F.tolist(), "alpha": lmi.alpha, "lmi_alpha": lmi.certificate.alpha,
@@ -233,6 +246,32 @@ def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None
     (out / "report.md").write_text(_report(summary))
     log(f"wrote {out / 'summary.json'} and {out / 'report.md'}")
     return summary
+
+
+def _design_table(lmi, spectral, output, robust, runs, *, paper) -> list[dict]:
+    """One row per design (the paper's printed gains on this model included, on the paper's rig):
+    gain norm, abscissae, and the Fig. 8 (state) or Fig. 10 (output) run on the full model."""
+    def row(name, F, alpha, run, G=None, beta=None):
+        return {"design": name, "F_norm": float(np.linalg.norm(F)), "alpha": float(alpha),
+                "G_norm": None if G is None else float(np.linalg.norm(G)),
+                "beta": None if beta is None else float(beta),
+                "scenario": None if run is None else run.scenario,
+                "eliminated": None if run is None else bool(run.stick_slip_eliminated),
+                "peak_feedback_torque": None if run is None else float(run.peak_controller_torque)}
+
+    rows = [row("Theorem 1 (LMI)", lmi.F, lmi.alpha, runs["fig8_lmi"]),
+            row("spectral state feedback", spectral.F, spectral.alpha, runs["fig8_spectral"]),
+            row("robust spectral state feedback", robust.F, robust.alpha, runs["fig8_robust"]),
+            row("observer-based output feedback", output.F, output.alpha, runs["fig10"], output.G, output.beta)]
+    if paper is not None:
+        F, alpha = paper["F_spectral"]
+        rows.append(row("the paper's -F_opt of (50)", F, alpha, runs["fig8_paper_F_opt"]))
+        F, alpha = paper["F_theorem1"]
+        rows.append(row("the paper's printed Theorem 1 gain", F, alpha, runs["fig8_paper_theorem1"]))
+        G, beta = paper["G_spectral"]
+        rows.append(row("the paper's G_opt of (50), with its -F_opt", paper["F_spectral"][0], paper["F_spectral"][1],
+                        None, G, beta))
+    return rows
 
 
 def _si_summary(lmi, spectral, output, runs) -> dict:
@@ -292,6 +331,15 @@ def _report(summary: dict) -> str:
         stationarity = "" if entry["stationarity"] is None else f"{entry['stationarity']:.2e}"
         lines.append(f"| {name} | {flag} | {entry['evaluations']} | {stationarity} | {entry['active_roots']} "
                      f"| {entry['message']} |")
+    lines += ["", "| design | norm of F | alpha (44) | norm of G | beta (45) | full model | eliminated "
+              "| peak feedback torque |", "|---|---|---|---|---|---|---|---|"]
+    for r in summary["design_table"]:
+        g = "" if r["G_norm"] is None else f"{r['G_norm']:.4g}"
+        b = "" if r["beta"] is None else f"{r['beta']:.4f}"
+        run = (("", "", "") if r["scenario"] is None
+               else (r["scenario"], r["eliminated"], f"{r['peak_feedback_torque']:.4g}"))
+        lines.append(f"| {r['design']} | {r['F_norm']:.4g} | {r['alpha']:.4f} | {g} | {b} | {run[0]} | {run[1]} "
+                     f"| {run[2]} |")
     rob = summary["designs"]["robust_state_feedback"]
     lines += ["", "Robust state feedback over the benchmark box (omega0 in [3, 9], v0 in [0.5, 1.5] x nominal):",
               "", "| | nominal alpha | worst alpha (check grid) | peak controller torque, Fig. 8 scenario |",

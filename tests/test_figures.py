@@ -1,5 +1,6 @@
 """Figure functions draw where they are told: on the caller's axes (ax=) or into the caller's figure (fig=)."""
 
+import numpy as np
 import pandas as pd
 import pytest
 from matplotlib.figure import Figure
@@ -57,3 +58,14 @@ def test_figure_formats_are_checked_before_any_work(tmp_path):
     assert not (tmp_path / "r").exists() or not any((tmp_path / "r").iterdir())
     with pytest.raises(SystemExit):
         main(["reproduce", "--out", str(tmp_path / "r"), "--format", "bmp"])
+
+
+def test_the_velocity_figure_adds_torque_switch_on_and_zoom_panels(params):
+    run = simulate(params, t_end=4.0)
+    fig = velocity_figure(run, "run", torque=True, switch_on=1.5, zoom=(3.0, 3.5))
+    axial, bit, torque, zoomed = fig.axes
+    assert np.allclose(torque.lines[0].get_ydata(), run.torque)  # the recorded top-drive torque R - R0
+    assert all(any(np.allclose(line.get_xdata(), 1.5) for line in ax.lines) for ax in (axial, bit, torque))
+    assert zoomed.get_xlim() == (3.0, 3.5) and zoomed.lines[0].get_xdata().min() >= 3.0
+    with pytest.raises(ValueError, match="zoom"):
+        velocity_figure(run, "run", zoom=(2.0, 1.0))
