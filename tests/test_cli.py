@@ -45,7 +45,17 @@ def test_reproduce_quick_writes_everything_and_matches_the_api(tmp_path, model):
     assert summary["beta_observer"]["computed"] == pytest.approx(spectral_abscissa(model.system.observer_error(G)),
                                                                  abs=1e-9)
     assert set(designs["scenarios"]) == {"fig3", "fig8_lmi", "fig8_spectral", "fig8_robust", "fig9", "fig10",
-                                         "fig3_constant_torque", "fig3_nominal_torque"}
+                                         "fig3_constant_torque", "fig3_nominal_torque", "fig8_paper_F_opt",
+                                         "fig8_paper_theorem1"}
+    # a row for every design, the paper's printed gains on this model included (recomputed here)
+    from stickslip_ctrl.synthesis import paper_gains
+
+    rows = {row["design"]: row for row in summary["design_table"]}
+    paper_F = paper_gains()["F_spectral"]
+    assert rows["the paper's -F_opt of (50)"]["alpha"] == pytest.approx(
+        spectral_abscissa(model.system.with_state_feedback(paper_F)), abs=1e-9)
+    assert rows["the paper's -F_opt of (50)"]["F_norm"] == pytest.approx(np.linalg.norm(paper_F))
+    assert len(rows) == 7 and "the paper's -F_opt of (50)" in (tmp_path / "results" / "report.md").read_text()
     assert designs["scenarios"]["fig8_lmi"]["stick_slip_eliminated"] is True
     # one spectral F everywhere (the paper's one F_opt): the spectral scenario and Figs. 10-12
     assert designs["output_feedback"]["F"] == designs["spectral_state_feedback"]["F"]
