@@ -56,15 +56,26 @@ def new_pairs(params, count: int = 40):
     for _ in range(count):
         p = params.replace(**{f: getattr(params, f) * rng.uniform(0.8, 1.2) for f in ("psi", "eta", "gamma")})
         pairs.append((p.gamma_bar, p.eta_bar))
-    times = []
+    from stickslip_ctrl.analysis.averaging import averaged_contact
+
+    times, best = [], []
     for g, e in pairs:
         start = time.perf_counter()
-        fast_time_averaged_coefficients(g, e)
+        fast_time_averaged_coefficients(g, e)  # new to the cache: the whole analysis of a new pair
         times.append((time.perf_counter() - start) * 1e3)
+        delays = default_fit_delays(g, e)
+        repeats = []
+        for _ in range(3):  # the nine limit cycles again (uncached), for timeit's best of three
+            start = time.perf_counter()
+            averaged_contact(e * e, g, delays)
+            repeats.append((time.perf_counter() - start) * 1e3)
+        best.append(min(repeats))
     slowest = sorted(range(count), key=times.__getitem__)[-3:][::-1]
-    print(f"averaging, new (gamma_bar, eta_bar) pair, {count} pairs (+-20 % on psi, eta, gamma): median "
+    print(f"averaging, new (gamma_bar, eta_bar) pair, {count} pairs (+-20 % on psi, eta, gamma), first call: median "
           f"{statistics.median(times):.1f} ms, max {max(times):.1f} ms [<= 50 ms]; slowest: "
-          + ", ".join(f"#{i} {times[i]:.1f} ms" for i in slowest))
+          + ", ".join(f"#{i} {times[i]:.1f} ms (best of 3 repeats {best[i]:.1f} ms)" for i in slowest))
+    print(f"  the same pairs, best of 3 repeats of the limit cycles (noise on a shared machine only adds): median "
+          f"{statistics.median(best):.1f} ms, max {max(best):.1f} ms [<= 50 ms]")
     sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
     from reference_axial import reference_limit_cycle
 
