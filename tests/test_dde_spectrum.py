@@ -360,3 +360,17 @@ def test_a_close_real_pair_found_by_stalled_newton_is_resolved_from_its_moments(
     for s in real:
         assert abs(refine_root(sys, s) - s) <= 1e-9
     assert characteristic_roots(sys, count=1).count_certificate.count == 1
+
+
+def test_an_ill_conditioned_pair_at_a_spectral_optimum_converges_at_a_low_degree(model):
+    # A gain met by the spectral design near its optimum: the rightmost roots are a real double
+    # root split into a pair with imaginary part 5e-4, whose refined positions wobble by ~1e-7 from
+    # degree to degree. The fast path (complete=False) must stop at a low degree (it used to grow
+    # to max_nodes and fail), with the roots the complete, counted search finds.
+    F = np.array([[-1387.716549556141, -2931.90005651194, -957.9762859240826, -161.44225533551176]])
+    closed = model.system.with_state_feedback(F)
+    fast = characteristic_roots(closed, count=2, complete=False)
+    counted = characteristic_roots(closed, count=2)
+    assert fast.nodes <= 27 and counted.count_certificate is not None
+    assert np.allclose(np.sort_complex(fast.roots), np.sort_complex(counted.roots), rtol=1e-6, atol=0)
+    assert abs(fast.roots[0].imag) < 1e-3 and fast.roots[0].real == pytest.approx(-3.8276, abs=1e-4)

@@ -56,6 +56,8 @@ _NEWTON_REACH = 0.25
 # A selected root counts as resolved once its collocation eigenvalue lies this close
 # (relative) to the Newton-refined root: the collocation has stopped moving it.
 _MOVE_TOL = 1e-6
+# A refined root with a relative residual below this is exact to rounding.
+_EXACT_RESIDUAL = 1e-13
 # Refined roots closer than this (relative) are one root, counted with multiplicity.
 _MERGE_TOL = 1e-6
 # Roots this close (relative) form a cluster: a near-multiple root, which Newton resolves only to
@@ -763,6 +765,14 @@ def _unconverged(result: CharacteristicRoots, near, previous, size: float) -> li
     # at this degree and at the previous one (for near-multiple roots, the same cluster means).
     if previous is not None and (_same_roots(previous[0].roots, roots, 1e-8)
                                  or _same_clusters(previous[1], near, 1e-8)):
+        return []
+    # Roots that Newton made exact to rounding but that still move between degrees are
+    # ill-conditioned: a near-multiple root just outside _CLUSTER_RADIUS (a real double root split
+    # into a pair with an imaginary part of 1e-4, found at a spectral optimum), whose refined
+    # position wobbles by about 1e-7 whatever the degree. Two degrees agreeing to _MOVE_TOL is then
+    # all the convergence there is (without this the degree grew to max_nodes, about 0.1 s a call).
+    if (previous is not None and np.all(result.residuals <= _EXACT_RESIDUAL)
+            and _same_roots(previous[0].roots, roots, _MOVE_TOL)):
         return []
     return [f"the collocation still moves the roots by up to {result.collocation_errors.max():.2e}"]
 
