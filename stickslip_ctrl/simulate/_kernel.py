@@ -8,17 +8,19 @@ no step straddles a switch. The delayed values come from a cubic Hermite history
 every stage by safeguarded Newton on that history. A batch runs trajectories in parallel,
 each with its own parameters, controller and initial history (``numba.prange``).
 
-Array layouts (all float64):
+Array layouts (all float64), each named once below and used by name everywhere (``core`` and
+``controllers`` import them from here):
 
-* ``par``: n, psi, eta, gamma, lam, beta, rho, omega0, v0, tau_n0, model (0 full (12)-(15),
-  1 averaged torsional (30)-(31), 2 axial (12) alone at the nominal bit speed: the constant delay
-  of the fast axial model (19)), A, tau_crit
-* ``ctrl``: kind (0 open loop, 1 state feedback, 2 observer-based), R_ff, twist offset, switch-on
-  time, F[4], G[4x2 row-major], observer A0[4x4], A1[4x4], B[4], observer delay, the rig's
-  top-drive speed gain k (``R_fb = -k theta'`` for the open loop and before the switch-on)
-* state ``y``: u, u', phi, phi', theta, theta', xhat[4]
-* history columns: u, phi, xhat[4]
-* output fields: see ``FIELDS``
+* ``par`` (``P_*``): the scaled parameters, the model code (``MODEL_*``: the full model (12)-(15),
+  the averaged torsional model (30)-(31), or the axial model (12) alone at the nominal bit speed,
+  the constant delay of the fast axial model (19)), and the averaged ``A`` and ``tau_crit``;
+* ``ctrl`` (``C_*``): the controller kind (``KIND_*``: open loop, state feedback, observer-based),
+  the feedforward ``R_ff``, the twist offset, the switch-on time, ``F`` (4), ``G`` (4 x 2 row-major),
+  the observer's ``A0`` and ``A1`` (4 x 4 row-major), ``B`` (4) and delay, and the rig's top-drive
+  speed gain ``k`` (``R_fb = -k theta'`` for the open loop and before the switch-on);
+* the state ``y`` (``Y_*``): u, u', phi, phi', theta, theta', xhat (4);
+* the algebraic values ``aux`` (``A_*``) of the right-hand side; the event functions (``E_*``);
+* history columns (``H_*``): u, phi, xhat (4); output fields: ``FIELDS`` (``O_*``).
 """
 
 from __future__ import annotations
@@ -33,16 +35,43 @@ from ..integrate.hermite_numba import compact, hermite_value, hermite_weights, l
 FIELDS = ("u", "u_dot", "phi", "phi_dot", "theta", "theta_dot", "g", "tau_n", "depth_of_cut", "torque",
           "torque_on_bit", "xhat1", "xhat2", "xhat3", "xhat4")
 N_FIELDS = len(FIELDS)
+(O_U, O_U_DOT, O_PHI, O_PHI_DOT, O_THETA, O_THETA_DOT, O_G, O_TAU_N, O_DEPTH, O_TORQUE, O_BIT_TORQUE,
+ O_XHAT) = range(12)
+
+#: ``par``
+(P_N, P_PSI, P_ETA, P_GAMMA, P_LAM, P_BETA, P_RHO, P_OMEGA0, P_V0, P_TAU_N0, P_MODEL, P_A,
+ P_TAU_CRIT) = range(13)
+N_PAR = 13
+MODEL_FULL, MODEL_AVERAGED, MODEL_AXIAL = 0.0, 1.0, 2.0
+
+#: ``ctrl``
+C_KIND, C_FEEDFORWARD, C_TWIST, C_SWITCH_ON, C_F, C_G, C_OBS_A0, C_OBS_A1, C_OBS_B = 0, 1, 2, 3, 4, 8, 16, 32, 48
+C_OBS_DELAY, C_SPEED_GAIN = 52, 53
+CTRL_SIZE = 54
+KIND_OPEN, KIND_STATE, KIND_OBSERVER = 0, 1, 2
+
+#: the state ``y``
+Y_U, Y_U_DOT, Y_PHI, Y_PHI_DOT, Y_THETA, Y_THETA_DOT, Y_XHAT = range(7)
 N_STATE = 10
+#: history columns
+H_U, H_PHI, H_XHAT = 0, 1, 2
 N_HIST = 6
-N_AUX = 8  # tau_n, g, depth, R - R0, torque on bit, lambda g (Filippov value), stick margin, d tau_n/dt
+#: ``aux``: tau_n, g, depth of cut, R - R0, torque on bit, lambda g (the Filippov value at u' = -v0),
+#: the slip margin (-phi'' that slip would have), d tau_n/dt
+A_TAU, A_G, A_DEPTH, A_TORQUE, A_BIT_TORQUE, A_LAMBDA_G, A_SLIP_MARGIN, A_TAU_RATE = range(8)
+N_AUX = 8
+#: event functions (positive while nothing happens): axial, axial upper bound, torsional, bounce,
+#: the delayed time reaching the history's derivative jump
+E_AXIAL, E_AXIAL_UPPER, E_TORSIONAL, E_BOUNCE, E_DELAY_KINK = range(5)
+N_EV = 5
+#: the two history read cursors: of the delayed time t - tau_n, and of the observer's t - tau
+CURSOR_DELAY, CURSOR_OBSERVER = 0, 1
 N_INFO = 8
 
 AX_SLIP, AX_STICK, AX_UP = 0, 1, 2
 TO_ROLL, TO_STUCK = 0, 1
 
 STATUS_OK, STATUS_BOUNCE, STATUS_DELAY, STATUS_STEP, STATUS_AVERAGED_STICK = 0, 1, 2, 3, 4
-N_PAR = 13
 
 EV_AXIAL_STICK_START, EV_AXIAL_STICK_END = 1, 2
 EV_LIFT_START, EV_LIFT_END = 3, 4
@@ -66,7 +95,7 @@ def _solve_delay(t, phi_now, T, V, DL, DR, count, cursor, guess, omega0, target)
     earliest = t - T[0]
     r = math.inf
     ph = 0.0
-    i = cursor[0]
+    i = cursor[CURSOR_DELAY]
     for _ in range(200):
         if tau > earliest:
             # the history does not reach back that far: is the root beyond it?
@@ -76,8 +105,8 @@ def _solve_delay(t, phi_now, T, V, DL, DR, count, cursor, guess, omega0, target)
             tau = 0.5 * (lo + hi)
             continue
         s = t - tau
-        i = locate(T, count, s, cursor[0])
-        cursor[0] = i
+        i = locate(T, count, s, cursor[CURSOR_DELAY])
+        cursor[CURSOR_DELAY] = i
         t0 = T[i]
         h = T[i + 1] - t0
         q = (s - t0) / h
@@ -104,14 +133,28 @@ def _solve_delay(t, phi_now, T, V, DL, DR, count, cursor, guess, omega0, target)
     return tau, abs(r) <= 1e-10 * target, ph, i, slope
 
 
+@nb.njit(cache=True, inline="always")
+def _feedback_torque(ctrl, t, phi, phi_dot, theta, theta_dot, xhat):
+    """``R_fb`` at ``t``: the state feedback ``F x`` (32) or the observer's ``F xhat`` (42) from the
+    switch-on, else the rig's speed loop ``-k theta'`` (zero gain: a constant torque). The one
+    formula of both the applied (:func:`_rhs`) and the recorded (:func:`_record`) torque."""
+    kind = int(ctrl[C_KIND])
+    if kind == KIND_STATE and t >= ctrl[C_SWITCH_ON]:
+        return (ctrl[C_F] * (phi - ctrl[C_TWIST]) + ctrl[C_F + 1] * phi_dot + ctrl[C_F + 2] * theta
+                + ctrl[C_F + 3] * theta_dot)
+    if kind == KIND_OBSERVER and t >= ctrl[C_SWITCH_ON]:
+        return ctrl[C_F] * xhat[0] + ctrl[C_F + 1] * xhat[1] + ctrl[C_F + 2] * xhat[2] + ctrl[C_F + 3] * xhat[3]
+    return -ctrl[C_SPEED_GAIN] * theta_dot
+
+
 @nb.njit(cache=True)
 def _rhs(t, y, ax, to, par, ctrl, T, V, DL, DR, count, cursor, tau_guess, dy, aux):
     """Right-hand side of (12)-(14) and the observer (42); fills ``dy`` and ``aux``; returns a status."""
-    n, psi, eta, gamma, lam, beta, rho, omega0, v0, tau_n0 = (par[0], par[1], par[2], par[3], par[4],
-                                                               par[5], par[6], par[7], par[8], par[9])
+    n, psi, eta, gamma, lam = par[P_N], par[P_PSI], par[P_ETA], par[P_GAMMA], par[P_LAM]
+    beta, rho, omega0, v0, tau_n0 = par[P_BETA], par[P_RHO], par[P_OMEGA0], par[P_V0], par[P_TAU_N0]
     npsi = n * psi
     eta2 = eta * eta
-    u, ud, ph, phd, th, thd = y[0], y[1], y[2], y[3], y[4], y[5]
+    u, ud, ph, phd, th, thd = y[Y_U], y[Y_U_DOT], y[Y_PHI], y[Y_PHI_DOT], y[Y_THETA], y[Y_THETA_DOT]
     tau, ok, phi_d, i, slope_d = _solve_delay(t, ph, T, V, DL, DR, count, cursor, tau_guess, omega0, _TWO_PI / n)
     if not ok:
         return STATUS_DELAY
@@ -122,25 +165,19 @@ def _rhs(t, y, ax, to, par, ctrl, T, V, DL, DR, count, cursor, tau_guess, dy, au
     dd = v0 * (tau - tau_n0) + u - u_d  # depth-of-cut deviation, (12)-(13)
     depth = v0 * tau + u - u_d          # scaled depth of cut d/L*, (5)
 
-    kind = int(ctrl[0])
-    if kind == 1 and t >= ctrl[3]:
-        r_fb = ctrl[4] * (ph - ctrl[2]) + ctrl[5] * phd + ctrl[6] * th + ctrl[7] * thd
-    elif kind == 2 and t >= ctrl[3]:
-        r_fb = ctrl[4] * y[6] + ctrl[5] * y[7] + ctrl[6] * y[8] + ctrl[7] * y[9]
-    else:
-        r_fb = -ctrl[53] * thd  # the rig's speed loop (zero gain: constant torque)
-    r_pert = ctrl[1] + r_fb
+    r_fb = _feedback_torque(ctrl, t, ph, phd, th, thd, y[Y_XHAT:])
+    r_pert = ctrl[C_FEEDFORWARD] + r_fb
 
     lam_g = dd + (eta2 * u - gamma * v0) / npsi  # the Filippov value of lambda g at u' = -v0
     slip_margin = 0.0
-    if par[10] == 1.0:
+    if par[P_MODEL] == MODEL_AVERAGED:
         # averaged torsional dynamics (30): the axial state is not integrated
-        A, tau_crit = par[11], par[12]
-        dy[0] = 0.0
-        dy[1] = 0.0
-        dy[2] = phd
+        A, tau_crit = par[P_A], par[P_TAU_CRIT]
+        dy[Y_U] = 0.0
+        dy[Y_U_DOT] = 0.0
+        dy[Y_PHI] = phd
         bit_torque = -n * v0 * beta * A * (tau_n0 - tau_crit) + n * v0 / omega0 * (beta * A - 1.0) * (ph - phi_d)
-        dy[3] = -(ph - th) - bit_torque
+        dy[Y_PHI_DOT] = -(ph - th) - bit_torque
         g = 0.0
     else:
         if ax == AX_SLIP:
@@ -153,49 +190,50 @@ def _rhs(t, y, ax, to, par, ctrl, T, V, DL, DR, count, cursor, tau_guess, dy, au
             g = 1.0
             udd = -gamma * ud - eta2 * u + npsi * (lam - dd)
         rolling_torque = n * (dd - beta * lam * g)  # (13): the torque on the bit if it turns
-        dy[0] = ud
-        dy[1] = udd
-        dy[2] = phd
+        dy[Y_U] = ud
+        dy[Y_U_DOT] = udd
+        dy[Y_PHI] = phd
         if to == TO_STUCK:
             # the rock holds the bit (phi' = -omega0) with the reaction theta - phi; the axial
             # contact (18) goes on acting, so the stopped bit settles into the rock under its weight
-            dy[3] = 0.0
+            dy[Y_PHI_DOT] = 0.0
             bit_torque = th - ph
         else:
-            dy[3] = -(ph - th) - rolling_torque
+            dy[Y_PHI_DOT] = -(ph - th) - rolling_torque
             bit_torque = rolling_torque
         slip_margin = rolling_torque - (th - ph)  # -phi'' that slip would have: > 0 while the rock holds
-        if par[10] == 2.0:  # torsion frozen at the nominal speed: tau_n = tau_n0 exactly
-            dy[2] = 0.0
-            dy[3] = 0.0
-    dy[4] = thd
-    dy[5] = ((ph - th) + r_pert) / rho
+        if par[P_MODEL] == MODEL_AXIAL:  # torsion frozen at the nominal speed: tau_n = tau_n0 exactly
+            dy[Y_PHI] = 0.0
+            dy[Y_PHI_DOT] = 0.0
+    dy[Y_THETA] = thd
+    dy[Y_THETA_DOT] = ((ph - th) + r_pert) / rho
 
-    if kind == 2:
-        so = t - ctrl[52]
-        j = locate(T, count, so, cursor[1])
-        cursor[1] = j
+    if int(ctrl[C_KIND]) == KIND_OBSERVER:  # (42): xhat' = A0 xhat + A1 xhat(t - tau) + B R_fb + G (y - C xhat)
+        so = t - ctrl[C_OBS_DELAY]
+        j = locate(T, count, so, cursor[CURSOR_OBSERVER])
+        cursor[CURSOR_OBSERVER] = j
         for r in range(4):
             acc = 0.0
             for c in range(4):
-                acc += ctrl[16 + 4 * r + c] * y[6 + c]
-                acc += ctrl[32 + 4 * r + c] * hermite_value(T, V, DL, DR, j, 2 + c, so)
-            acc += ctrl[48 + r] * r_fb
-            acc += ctrl[8 + 2 * r] * (th - y[8]) + ctrl[9 + 2 * r] * (thd - y[9])
-            dy[6 + r] = acc
+                acc += ctrl[C_OBS_A0 + 4 * r + c] * y[Y_XHAT + c]
+                acc += ctrl[C_OBS_A1 + 4 * r + c] * hermite_value(T, V, DL, DR, j, H_XHAT + c, so)
+            acc += ctrl[C_OBS_B + r] * r_fb
+            acc += (ctrl[C_G + 2 * r] * (th - y[Y_XHAT + 2])
+                    + ctrl[C_G + 1 + 2 * r] * (thd - y[Y_XHAT + 3]))
+            dy[Y_XHAT + r] = acc
     else:
         for r in range(4):
-            dy[6 + r] = 0.0
+            dy[Y_XHAT + r] = 0.0
 
-    aux[0] = tau
+    aux[A_TAU] = tau
     # d tau/dt from (15): the predictor of the next stage's Newton start (0 if the bit stood still at t - tau)
-    aux[7] = (slope_d - omega0 - phd) / slope_d if slope_d > 1e-12 else 0.0
-    aux[1] = g
-    aux[2] = depth
-    aux[3] = r_pert
-    aux[4] = bit_torque
-    aux[5] = lam_g
-    aux[6] = slip_margin
+    aux[A_TAU_RATE] = (slope_d - omega0 - phd) / slope_d if slope_d > 1e-12 else 0.0
+    aux[A_G] = g
+    aux[A_DEPTH] = depth
+    aux[A_TORQUE] = r_pert
+    aux[A_BIT_TORQUE] = bit_torque
+    aux[A_LAMBDA_G] = lam_g
+    aux[A_SLIP_MARGIN] = slip_margin
     return STATUS_OK
 
 
@@ -225,13 +263,13 @@ def _rk4(t, y, f0, h, ax, to, par, ctrl, T, V, DL, DR, count, cursor, tau_guess,
         return status
     for c in range(N_STATE):
         tmp[c] = y[c] + 0.5 * h * k2[c]
-    status = _rhs(t + 0.5 * h, tmp, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux[0], k3, aux)
+    status = _rhs(t + 0.5 * h, tmp, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux[A_TAU], k3, aux)
     if status != STATUS_OK:
         return status
     for c in range(N_STATE):
         tmp[c] = y[c] + h * k3[c]
     status = _rhs(t + h, tmp, ax, to, par, ctrl, T, V, DL, DR, count, cursor,
-                  _predict(aux[0], aux[7], 0.5 * h), k4, aux)
+                  _predict(aux[A_TAU], aux[A_TAU_RATE], 0.5 * h), k4, aux)
     if status != STATUS_OK:
         return status
     for c in range(N_STATE):
@@ -244,24 +282,24 @@ def _event_values(t, y, aux, ax, to, par, next_jump, e):
     """Event functions, positive while nothing happens: 0 axial, 1 axial upper bound, 2 torsional
     (rolling: the bit speed ``omega0 + phi'``; stuck: the slip margin, ``-phi''`` that slip would
     have), 3 bounce, 4 the delayed time ``t - tau_n`` reaching the next derivative jump of the history."""
-    v0, omega0, lam = par[8], par[7], par[4]
-    e[0] = 1.0
-    e[1] = 1.0
-    if par[10] == 1.0:
-        e[2] = y[3] + omega0
-        e[3] = 1.0
-        e[4] = next_jump - (t - aux[0])
+    v0, omega0, lam = par[P_V0], par[P_OMEGA0], par[P_LAM]
+    e[E_AXIAL] = 1.0
+    e[E_AXIAL_UPPER] = 1.0
+    if par[P_MODEL] == MODEL_AVERAGED:
+        e[E_TORSIONAL] = y[Y_PHI_DOT] + omega0
+        e[E_BOUNCE] = 1.0
+        e[E_DELAY_KINK] = next_jump - (t - aux[A_TAU])
         return
     if ax == AX_SLIP:
-        e[0] = y[1] + v0
+        e[E_AXIAL] = y[Y_U_DOT] + v0
     elif ax == AX_STICK:
-        e[0] = aux[5]
-        e[1] = lam - aux[5]
+        e[E_AXIAL] = aux[A_LAMBDA_G]
+        e[E_AXIAL_UPPER] = lam - aux[A_LAMBDA_G]
     else:
-        e[0] = -(y[1] + v0)
-    e[2] = y[3] + omega0 if to == TO_ROLL else aux[6]
-    e[3] = aux[2]
-    e[4] = next_jump - (t - aux[0])
+        e[E_AXIAL] = -(y[Y_U_DOT] + v0)
+    e[E_TORSIONAL] = y[Y_PHI_DOT] + omega0 if to == TO_ROLL else aux[A_SLIP_MARGIN]
+    e[E_BOUNCE] = aux[A_DEPTH]
+    e[E_DELAY_KINK] = next_jump - (t - aux[A_TAU])
 
 
 @nb.njit(cache=True)
@@ -270,7 +308,7 @@ def _event_on_step(c_, k, t, y, f0, hs, ax, to, par, ctrl, T, V, DL, DR, count, 
     """Event function ``k`` at ``t + c_ hs`` on the RK4 step re-integrated from ``t`` to there."""
     _rk4(t, y, f0, c_ * hs, ax, to, par, ctrl, T, V, DL, DR, count, cursor, tau_guess, tau_rate, y_root,
          aux_tmp, work_root)
-    _rhs(t + c_ * hs, y_root, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux_tmp[0], f_root, aux_tmp)
+    _rhs(t + c_ * hs, y_root, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux_tmp[A_TAU], f_root, aux_tmp)
     _event_values(t + c_ * hs, y_root, aux_tmp, ax, to, par, next_jump, e_root)
     return e_root[k]
 
@@ -341,7 +379,6 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol
     aux0 = np.empty(N_AUX)
     aux1 = np.empty(N_AUX)
     aux_tmp = np.empty(N_AUX)
-    N_EV = 5
     e0 = np.empty(N_EV)
     e1 = np.empty(N_EV)
     # The derivatives of the initial history may jump at t = 0 (``u_dot0``, ``phi_dot0`` against its
@@ -353,30 +390,30 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol
     # times at which it carries the t = 0 and switch-on kinks forward.
     fixed = np.empty(3)
     n_fixed = 0
-    if ctrl[0] > 0 and ctrl[3] > 0.0:
-        fixed[n_fixed] = ctrl[3]
+    if ctrl[C_KIND] != KIND_OPEN and ctrl[C_SWITCH_ON] > 0.0:
+        fixed[n_fixed] = ctrl[C_SWITCH_ON]
         n_fixed += 1
-    if ctrl[0] == 2:
-        fixed[n_fixed] = ctrl[52]
+    if ctrl[C_KIND] == KIND_OBSERVER:
+        fixed[n_fixed] = ctrl[C_OBS_DELAY]
         n_fixed += 1
-        if ctrl[3] > 0.0:
-            fixed[n_fixed] = ctrl[3] + ctrl[52]
+        if ctrl[C_SWITCH_ON] > 0.0:
+            fixed[n_fixed] = ctrl[C_SWITCH_ON] + ctrl[C_OBS_DELAY]
             n_fixed += 1
     fixed[:n_fixed] = np.sort(fixed[:n_fixed])
     fixed_ptr = 0
     hold = 0
     ax, to = ax0, to0
-    omega0, v0, lam = par[7], par[8], par[4]
+    omega0, v0, lam = par[P_OMEGA0], par[P_V0], par[P_LAM]
     t = 0.0
     n_out = t_out.shape[0]
     k_out = 0
     for c in range(N_INFO):
         info[c] = 0.0
     info[INFO_STATUS] = STATUS_OK
-    t_on = ctrl[3]
-    on_logged = not (ctrl[0] > 0 and t_on > 0.0)
+    t_on = ctrl[C_SWITCH_ON]
+    on_logged = not (ctrl[C_KIND] != KIND_OPEN and t_on > 0.0)
 
-    status = _rhs(t, y, ax, to, par, ctrl, T, V, DL, DR, count, cursor, par[9], f0, aux0)
+    status = _rhs(t, y, ax, to, par, ctrl, T, V, DL, DR, count, cursor, par[P_TAU_N0], f0, aux0)
     if status != STATUS_OK:
         info[INFO_STATUS] = status
         info[INFO_T_STOP] = t
@@ -384,10 +421,10 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol
             y_end[c] = y[c]
         return
     # the present derivatives at t = 0 (a jump against the history is allowed)
-    DR[count - 1, 0] = y[1]
-    DR[count - 1, 1] = y[3]
+    DR[count - 1, H_U] = y[Y_U_DOT]
+    DR[count - 1, H_PHI] = y[Y_PHI_DOT]
     for c in range(4):
-        DR[count - 1, 2 + c] = f0[6 + c]
+        DR[count - 1, H_XHAT + c] = f0[Y_XHAT + c]
     while k_out < n_out and t_out[k_out] <= 0.0:
         _record(out, k_out, y, f0, y, f0, aux0, aux0, 0.0, 0.0, 0.0, ctrl)
         k_out += 1
@@ -400,10 +437,10 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol
         if fixed_ptr < n_fixed and fixed[fixed_ptr] < t + hs:
             hs = fixed[fixed_ptr] - t
         next_jump = math.inf if kink_passed else 0.0
-        status = _rk4(t, y, f0, hs, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux0[0], aux0[7],
+        status = _rk4(t, y, f0, hs, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux0[A_TAU], aux0[A_TAU_RATE],
                       y1, aux_tmp, work)
         if status == STATUS_OK:
-            status = _rhs(t + hs, y1, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux_tmp[0], f1, aux1)
+            status = _rhs(t + hs, y1, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux_tmp[A_TAU], f1, aux1)
         if status != STATUS_OK:
             info[INFO_STATUS] = status
             info[INFO_T_STOP] = t
@@ -413,7 +450,7 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol
         fired = -1
         frac = 1.0
         for k in range(N_EV):
-            if k == 2 and e0[k] <= 0.0 and e1[k] < 0.0 and hold == 0 and par[10] != 1.0:
+            if k == E_TORSIONAL and e0[k] <= 0.0 and e1[k] < 0.0 and hold == 0 and par[P_MODEL] != MODEL_AVERAGED:
                 # The torsional switching surface was left into the forbidden side from the very
                 # start of the step (a release whose rolling field points back into stick, or a
                 # stuck bit whose string torque already exceeds the bound): switch at once.
@@ -434,11 +471,11 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol
                         dense = False
                         side = 0
                         ta = e0[k] if a == 0.0 else _event_on_step(
-                            a, k, t, y, f0, hs, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux0[0],
-                            aux0[7], next_jump, y_root, f_root, aux_tmp, work_root, e_root)
+                            a, k, t, y, f0, hs, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux0[A_TAU],
+                            aux0[A_TAU_RATE], next_jump, y_root, f_root, aux_tmp, work_root, e_root)
                         tb = e1[k] if b == 1.0 else _event_on_step(
-                            b, k, t, y, f0, hs, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux0[0],
-                            aux0[7], next_jump, y_root, f_root, aux_tmp, work_root, e_root)
+                            b, k, t, y, f0, hs, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux0[A_TAU],
+                            aux0[A_TAU_RATE], next_jump, y_root, f_root, aux_tmp, work_root, e_root)
                         if ta > 0.0 and tb <= 0.0:
                             fa, fb = ta, tb
                         else:  # the dense output misplaced the root: the whole step again
@@ -448,12 +485,12 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol
                         c_ = 0.5 * (a + b)
                     if dense:
                         fc = _event_on_dense_output(c_, k, t, y, f0, y1, f1, hs, ax, to, par, ctrl, T, V,
-                                                    DL, DR, count, cursor, aux0[0], aux0[7], next_jump, y_root,
-                                                    f_root, aux_tmp, e_root)
+                                                    DL, DR, count, cursor, aux0[A_TAU], aux0[A_TAU_RATE],
+                                                    next_jump, y_root, f_root, aux_tmp, e_root)
                     else:
                         fc = _event_on_step(c_, k, t, y, f0, hs, ax, to, par, ctrl, T, V, DL, DR, count,
-                                            cursor, aux0[0], aux0[7], next_jump, y_root, f_root, aux_tmp, work_root,
-                                            e_root)
+                                            cursor, aux0[A_TAU], aux0[A_TAU_RATE], next_jump, y_root, f_root,
+                                            aux_tmp, work_root, e_root)
                     if fc > 0.0:
                         a, fa = c_, fc
                         if side == -1:
@@ -471,13 +508,13 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol
                     fired = k
         if hold > 0:
             hold -= 1
-        if fired == 2 and frac == 0.0:
+        if fired == E_TORSIONAL and frac == 0.0:
             hold = 1  # a switch at the step start: stay one full step in the new mode (no switching back at a tangency)
         if fired >= 0:
             hs = frac * hs
-            _rk4(t, y, f0, hs, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux0[0], aux0[7], y1, aux_tmp,
-                 work)
-            _rhs(t + hs, y1, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux_tmp[0], f1, aux1)
+            _rk4(t, y, f0, hs, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux0[A_TAU], aux0[A_TAU_RATE], y1,
+                 aux_tmp, work)
+            _rhs(t + hs, y1, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux_tmp[A_TAU], f1, aux1)
         t_new = t + hs
         # outputs inside (t, t_new]
         while k_out < n_out and t_out[k_out] <= t_new + 1e-12 * max(1.0, t_new):
@@ -488,11 +525,11 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol
             info[INFO_TORSIONAL_STICK_TIME] += hs
         if ax == AX_STICK:
             info[INFO_AXIAL_STICK_TIME] += hs
-        if aux1[0] > info[INFO_MAX_DELAY]:
-            info[INFO_MAX_DELAY] = aux1[0]
+        if aux1[A_TAU] > info[INFO_MAX_DELAY]:
+            info[INFO_MAX_DELAY] = aux1[A_TAU]
         # switch modes at the located event
-        jump_u = y1[1]
-        if fired == 3:
+        jump_u = y1[Y_U_DOT]
+        if fired == E_BOUNCE:
             info[INFO_STATUS] = STATUS_BOUNCE
             info[INFO_T_STOP] = t_new
             _log(ev_t, ev_c, info, t_new, EV_BOUNCE)
@@ -500,29 +537,29 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol
                 y[c] = y1[c]
             t = t_new
             break
-        if fired == 2 and par[10] == 1.0:
+        if fired == E_TORSIONAL and par[P_MODEL] == MODEL_AVERAGED:
             info[INFO_STATUS] = STATUS_AVERAGED_STICK
             info[INFO_T_STOP] = t_new
             for c in range(N_STATE):
                 y[c] = y1[c]
             t = t_new
             break
-        if fired == 4:
+        if fired == E_DELAY_KINK:
             kink_passed = True
-        elif fired == 2:
-            y1[3] = -omega0
+        elif fired == E_TORSIONAL:
+            y1[Y_PHI_DOT] = -omega0
             if to == TO_ROLL:
-                if aux1[6] >= 0.0:  # slip would turn the bit backwards: the rock holds it
+                if aux1[A_SLIP_MARGIN] >= 0.0:  # slip would turn the bit backwards: the rock holds it
                     to = TO_STUCK
                     _log(ev_t, ev_c, info, t_new, EV_TORSIONAL_STICK_START)
                 # else the bit only touched zero speed and accelerates again at once
             else:  # slip would accelerate the bit: it turns again
                 to = TO_ROLL
                 _log(ev_t, ev_c, info, t_new, EV_TORSIONAL_STICK_END)
-        elif fired == 0 or fired == 1:
+        elif fired == E_AXIAL or fired == E_AXIAL_UPPER:
             if ax == AX_SLIP:
-                y1[1] = -v0
-                new = _axial_mode_at_stick_speed(aux1[5], lam)
+                y1[Y_U_DOT] = -v0
+                new = _axial_mode_at_stick_speed(aux1[A_LAMBDA_G], lam)
                 if new == AX_STICK:
                     _log(ev_t, ev_c, info, t_new, EV_AXIAL_STICK_START)
                 elif new == AX_UP:
@@ -530,14 +567,14 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol
                 ax = new
             elif ax == AX_STICK:
                 _log(ev_t, ev_c, info, t_new, EV_AXIAL_STICK_END)
-                if fired == 0:
+                if fired == E_AXIAL:
                     ax = AX_SLIP
                 else:
                     ax = AX_UP
                     _log(ev_t, ev_c, info, t_new, EV_LIFT_START)
             else:
-                y1[1] = -v0
-                new = _axial_mode_at_stick_speed(aux1[5], lam)
+                y1[Y_U_DOT] = -v0
+                new = _axial_mode_at_stick_speed(aux1[A_LAMBDA_G], lam)
                 if new != AX_UP:
                     _log(ev_t, ev_c, info, t_new, EV_LIFT_END)
                     if new == AX_STICK:
@@ -552,12 +589,14 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol
         # step (a switch at the step start) keeps the last sample, whose right derivative is reset below
         if hs > 0.0:
             if count == cap:
-                s_min = min(t_new - aux1[0], t_new - ctrl[52]) if ctrl[0] == 2 else t_new - aux1[0]
+                s_min = t_new - aux1[A_TAU]  # the oldest time still read: the delay, and the observer's
+                if ctrl[C_KIND] == KIND_OBSERVER:
+                    s_min = min(s_min, t_new - ctrl[C_OBS_DELAY])
                 keep = max(0, locate(T, count, s_min, 0) - 2)
                 if keep > cap // 4:
                     count = compact(T, V, DL, DR, count, keep)
-                    cursor[0] = max(0, cursor[0] - keep)
-                    cursor[1] = max(0, cursor[1] - keep)
+                    cursor[CURSOR_DELAY] = max(0, cursor[CURSOR_DELAY] - keep)
+                    cursor[CURSOR_OBSERVER] = max(0, cursor[CURSOR_OBSERVER] - keep)
                 else:
                     cap2 = 2 * cap
                     T2 = np.empty(cap2)
@@ -570,13 +609,13 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol
                     DR2[:count] = DR[:count]
                     T, V, DL, DR, cap = T2, V2, DL2, DR2, cap2
             T[count] = t_new
-            V[count, 0] = y1[0]
-            V[count, 1] = y1[2]
-            DL[count, 0] = jump_u
-            DL[count, 1] = f1[2]
+            V[count, H_U] = y1[Y_U]
+            V[count, H_PHI] = y1[Y_PHI]
+            DL[count, H_U] = jump_u
+            DL[count, H_PHI] = f1[Y_PHI]
             for c in range(4):
-                V[count, 2 + c] = y1[6 + c]
-                DL[count, 2 + c] = f1[6 + c]
+                V[count, H_XHAT + c] = y1[Y_XHAT + c]
+                DL[count, H_XHAT + c] = f1[Y_XHAT + c]
             count += 1
         for c in range(N_STATE):
             y[c] = y1[c]
@@ -588,15 +627,15 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol
             for c in range(N_AUX):
                 aux0[c] = aux1[c]
         else:
-            status = _rhs(t, y, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux1[0], f0, aux0)
+            status = _rhs(t, y, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux1[A_TAU], f0, aux0)
             if status != STATUS_OK:
                 info[INFO_STATUS] = status
                 info[INFO_T_STOP] = t
                 break
-        DR[count - 1, 0] = y[1]
-        DR[count - 1, 1] = y[3]
+        DR[count - 1, H_U] = y[Y_U_DOT]
+        DR[count - 1, H_PHI] = y[Y_PHI_DOT]
         for c in range(4):
-            DR[count - 1, 2 + c] = f0[6 + c]
+            DR[count - 1, H_XHAT + c] = f0[Y_XHAT + c]
         steps += 1
     else:
         info[INFO_T_STOP] = t
@@ -612,7 +651,8 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol
 
 @nb.njit(cache=True)
 def _record(out, k, ya, fa, yb, fb, auxa, auxb, ta, tb, s, ctrl):
-    """Output at time s in [ta, tb] by cubic Hermite (state) and linear (algebraic) interpolation."""
+    """Output at time s in [ta, tb] by cubic Hermite (state) and linear (algebraic) interpolation;
+    the top-drive torque from the interpolated state by :func:`_feedback_torque`."""
     h = tb - ta
     if h <= 0.0:
         r = 1.0
@@ -620,22 +660,16 @@ def _record(out, k, ya, fa, yb, fb, auxa, auxb, ta, tb, s, ctrl):
         r = (s - ta) / h
     c0, c1, c2, c3 = hermite_weights(r, h)
     for q in range(6):
-        out[k, q] = c0 * ya[q] + c1 * fa[q] + c2 * yb[q] + c3 * fb[q]
-    out[k, 6] = (1.0 - r) * auxa[1] + r * auxb[1]
-    out[k, 7] = (1.0 - r) * auxa[0] + r * auxb[0]
-    out[k, 8] = (1.0 - r) * auxa[2] + r * auxb[2]
-    out[k, 9] = ctrl[1]  # R - R0 from the interpolated state (not interpolated itself)
-    if ctrl[0] == 1 and s >= ctrl[3]:
-        out[k, 9] += (ctrl[4] * (out[k, 2] - ctrl[2]) + ctrl[5] * out[k, 3] + ctrl[6] * out[k, 4]
-                      + ctrl[7] * out[k, 5])
-    elif ctrl[0] == 0 or s < ctrl[3]:
-        out[k, 9] -= ctrl[53] * out[k, 5]
-    out[k, 10] = (1.0 - r) * auxa[4] + r * auxb[4]
+        out[k, O_U + q] = c0 * ya[Y_U + q] + c1 * fa[Y_U + q] + c2 * yb[Y_U + q] + c3 * fb[Y_U + q]
     for q in range(4):
-        out[k, 11 + q] = c0 * ya[6 + q] + c1 * fa[6 + q] + c2 * yb[6 + q] + c3 * fb[6 + q]
-    if ctrl[0] == 2 and s >= ctrl[3]:
-        for q in range(4):
-            out[k, 9] += ctrl[4 + q] * out[k, 11 + q]
+        out[k, O_XHAT + q] = c0 * ya[Y_XHAT + q] + c1 * fa[Y_XHAT + q] + c2 * yb[Y_XHAT + q] + c3 * fb[Y_XHAT + q]
+    out[k, O_G] = (1.0 - r) * auxa[A_G] + r * auxb[A_G]
+    out[k, O_TAU_N] = (1.0 - r) * auxa[A_TAU] + r * auxb[A_TAU]
+    out[k, O_DEPTH] = (1.0 - r) * auxa[A_DEPTH] + r * auxb[A_DEPTH]
+    out[k, O_BIT_TORQUE] = (1.0 - r) * auxa[A_BIT_TORQUE] + r * auxb[A_BIT_TORQUE]
+    out[k, O_TORQUE] = ctrl[C_FEEDFORWARD] + _feedback_torque(ctrl, s, out[k, O_PHI], out[k, O_PHI_DOT],
+                                                              out[k, O_THETA], out[k, O_THETA_DOT],
+                                                              out[k, O_XHAT:O_XHAT + 4])
 
 
 @nb.njit(cache=True, parallel=True)

@@ -35,11 +35,11 @@ from ..analysis.torsional import SURFACE_OUTPUTS, TorsionalDesignModel
 from ..dde import LinearDDE
 from ..dde.system import as_real_matrix
 from ..errors import ArgumentError
+from . import _kernel as K
 
 __all__ = ["OpenLoop", "StateFeedback", "ObserverFeedback", "open_loop", "state_feedback", "observer_feedback",
            "RIG_SPEED_GAIN"]
 
-CTRL_SIZE = 54
 
 #: Default gain ``k`` of the rig's top-drive speed loop ``R_fb = -k theta'`` (scaled torque per
 #: scaled speed). Stiff: its time constant ``rho/k = 0.05`` for ``rho = 10`` is far below the
@@ -52,11 +52,12 @@ RIG_SPEED_GAIN = 200.0
 def _header(kind: int, feedforward: float, twist_offset: float = 0.0, switch_on: float = 0.0, F=None,
             speed_gain: float = 0.0) -> np.ndarray:
     """The kernel's controller array with the fields every law shares (layout in ``_kernel``)."""
-    ctrl = np.zeros(CTRL_SIZE)
-    ctrl[:4] = kind, feedforward, twist_offset, switch_on
+    ctrl = np.zeros(K.CTRL_SIZE)
+    ctrl[K.C_KIND], ctrl[K.C_FEEDFORWARD] = kind, feedforward
+    ctrl[K.C_TWIST], ctrl[K.C_SWITCH_ON] = twist_offset, switch_on
     if F is not None:
-        ctrl[4:8] = F[0]
-    ctrl[53] = speed_gain
+        ctrl[K.C_F:K.C_F + 4] = F[0]
+    ctrl[K.C_SPEED_GAIN] = speed_gain
     return ctrl
 
 
@@ -85,7 +86,7 @@ class OpenLoop:
         object.__setattr__(self, "speed_gain", check_real("speed_gain", self.speed_gain, nonnegative=True))
 
     def pack(self) -> np.ndarray:
-        return _header(0, self.feedforward, speed_gain=self.speed_gain)
+        return _header(K.KIND_OPEN, self.feedforward, speed_gain=self.speed_gain)
 
 
 @dataclass(frozen=True)
@@ -105,7 +106,8 @@ class StateFeedback:
         _check_feedback_fields(self)
 
     def pack(self) -> np.ndarray:
-        return _header(1, self.feedforward, self.twist_offset, self.switch_on, self.F, self.baseline_speed_gain)
+        return _header(K.KIND_STATE, self.feedforward, self.twist_offset, self.switch_on, self.F,
+                       self.baseline_speed_gain)
 
 
 @dataclass(frozen=True)
@@ -142,13 +144,14 @@ class ObserverFeedback:
                            check_real("observer_initial_error", self.observer_initial_error))
 
     def pack(self) -> np.ndarray:
-        ctrl = _header(2, self.feedforward, self.twist_offset, self.switch_on, self.F, self.baseline_speed_gain)
-        ctrl[8:16] = self.G.ravel()
+        ctrl = _header(K.KIND_OBSERVER, self.feedforward, self.twist_offset, self.switch_on, self.F,
+                       self.baseline_speed_gain)
+        ctrl[K.C_G:K.C_G + 8] = self.G.ravel()
         A1, tau = self.observer.delays[0]
-        ctrl[16:32] = self.observer.A0.ravel()
-        ctrl[32:48] = A1.ravel()
-        ctrl[48:52] = self.observer.B[:, 0]
-        ctrl[52] = tau
+        ctrl[K.C_OBS_A0:K.C_OBS_A0 + 16] = self.observer.A0.ravel()
+        ctrl[K.C_OBS_A1:K.C_OBS_A1 + 16] = A1.ravel()
+        ctrl[K.C_OBS_B:K.C_OBS_B + 4] = self.observer.B[:, 0]
+        ctrl[K.C_OBS_DELAY] = tau
         return ctrl
 
     @property

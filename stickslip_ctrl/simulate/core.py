@@ -43,7 +43,7 @@ from ..errors import ArgumentError, ArgumentTypeError
 from ..integrate import hermite_interpolate
 from ..params import DrillingParameters
 from . import _kernel as K
-from .controllers import CTRL_SIZE, ObserverFeedback, OpenLoop, StateFeedback, open_loop
+from .controllers import ObserverFeedback, OpenLoop, StateFeedback, open_loop
 
 __all__ = ["InitialConditions", "fig3_initial_conditions", "Events", "SimulationResult", "simulate",
            "STATUS_MESSAGES"]
@@ -458,7 +458,7 @@ def simulate(params, *, t_end: float, controller=None, initial=None, step: float
     Y0 = np.zeros((B, K.N_STATE))
     AX0 = np.zeros(B, dtype=np.int64)
     TO0 = np.zeros(B, dtype=np.int64)
-    CTRL = np.zeros((B, CTRL_SIZE))
+    CTRL = np.zeros((B, K.CTRL_SIZE))
     PAR = np.zeros((B, K.N_PAR))
     for b, (p, ctrl, init) in enumerate(zip(plist, controllers, inits, strict=False)):
         _check_history_covers_the_delay(init, p)
@@ -467,14 +467,15 @@ def simulate(params, *, t_end: float, controller=None, initial=None, step: float
                              f"observer delay {ctrl.observer_delay:.4g}")
         t_h, u_h, ud_h, ph_h, phd_h = _resample(init, m)
         HT[b] = t_h
-        HV[b, :, 0], HD[b, :, 0] = u_h, ud_h
-        HV[b, :, 1], HD[b, :, 1] = ph_h, phd_h
+        HV[b, :, K.H_U], HD[b, :, K.H_U] = u_h, ud_h
+        HV[b, :, K.H_PHI], HD[b, :, K.H_PHI] = ph_h, phd_h
         if isinstance(ctrl, ObserverFeedback):
             scale = 1.0 + ctrl.observer_initial_error
-            HV[b, :, 2], HD[b, :, 2] = scale * ph_h - ctrl.twist_offset, scale * phd_h
-            HV[b, :, 3] = scale * phd_h
-            HV[b, :, 4] = init.theta0
-            HV[b, :, 5] = init.theta_dot0
+            xhat = K.H_XHAT  # the estimate's history: [phi - twist, phi', theta, theta']
+            HV[b, :, xhat], HD[b, :, xhat] = scale * ph_h - ctrl.twist_offset, scale * phd_h
+            HV[b, :, xhat + 1] = scale * phd_h
+            HV[b, :, xhat + 2] = init.theta0
+            HV[b, :, xhat + 3] = init.theta_dot0
             xhat0 = [scale * init.phi[-1] - ctrl.twist_offset, scale * init.phi_dot0, init.theta0, init.theta_dot0]
         else:
             xhat0 = [0.0, 0.0, 0.0, 0.0]
@@ -484,14 +485,15 @@ def simulate(params, *, t_end: float, controller=None, initial=None, step: float
                              "backwards, outside the model")
         AX0[b] = K.AX_SLIP if init.u_dot0 > -p.v0 else (K.AX_STICK if init.u_dot0 == -p.v0 else K.AX_UP)
         TO0[b] = K.TO_STUCK if init.phi_dot0 == -p.omega0 else K.TO_ROLL
-        PAR[b, :10] = [p.n, p.psi, p.eta, p.gamma, p.lam, p.beta, p.rho, p.omega0, p.v0, p.tau_n0]
+        PAR[b, K.P_N:K.P_TAU_N0 + 1] = [p.n, p.psi, p.eta, p.gamma, p.lam, p.beta, p.rho, p.omega0, p.v0, p.tau_n0]
+        PAR[b, K.P_MODEL] = K.MODEL_FULL
         if dynamics == "averaged":
             design = torsional_design_model(p)
-            PAR[b, 10:] = [1.0, design.A, design.tau_crit]
+            PAR[b, K.P_MODEL], PAR[b, K.P_A], PAR[b, K.P_TAU_CRIT] = K.MODEL_AVERAGED, design.A, design.tau_crit
         elif dynamics == "axial":
             if init.phi_dot0 != 0.0:
                 raise ArgumentError("dynamics='axial' freezes the bit at the nominal speed: phi_dot0 must be 0")
-            PAR[b, 10] = 2.0
+            PAR[b, K.P_MODEL] = K.MODEL_AXIAL
         CTRL[b] = ctrl.pack()
 
     n_out = int(math.floor(t_end / output_step + 1e-9)) + 1
