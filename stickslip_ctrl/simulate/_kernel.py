@@ -350,9 +350,9 @@ def _log(ev_t, ev_c, info, t, code):
 
 
 @nb.njit(cache=True)
-def _initial_history(hist_t, hist_v, hist_d):
-    """The history arrays ``(T, V, DL, DR, capacity, count)`` holding the initial history (the last
-    sample is t = 0, its right derivatives set once the first right-hand side is known)."""
+def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol, t_out, out, ev_t, ev_c, info,
+            y_end):
+    """Advance one trajectory from t = 0 to ``t_end``; fills ``out`` (len(t_out) x N_FIELDS)."""
     m = hist_t.shape[0]
     cap = max(4096, 4 * m)
     T = np.empty(cap)
@@ -365,59 +365,29 @@ def _initial_history(hist_t, hist_v, hist_d):
             V[i, c] = hist_v[i, c]
             DL[i, c] = hist_d[i, c]
             DR[i, c] = hist_d[i, c]
-    return T, V, DL, DR, cap, m
-
-
-@nb.njit(cache=True)
-def _append_history(T, V, DL, DR, cap, count, cursor, t_new, y1, f1, jump_u, aux1, ctrl):
-    """Append the sample at ``t_new`` (its left derivatives: ``jump_u`` is ``u'`` before any switch);
-    when the arrays are full, drop the samples no read reaches any more (the delay's and the
-    observer's) or, if that frees too little, double them. Returns ``(T, V, DL, DR, cap, count)``."""
-    if count == cap:
-        s_min = t_new - aux1[A_TAU]  # the oldest time still read: the delay, and the observer's
-        if ctrl[C_KIND] == KIND_OBSERVER:
-            s_min = min(s_min, t_new - ctrl[C_OBS_DELAY])
-        keep = max(0, locate(T, count, s_min, 0) - 2)
-        if keep > cap // 4:
-            count = compact(T, V, DL, DR, count, keep)
-            cursor[CURSOR_DELAY] = max(0, cursor[CURSOR_DELAY] - keep)
-            cursor[CURSOR_OBSERVER] = max(0, cursor[CURSOR_OBSERVER] - keep)
-        else:
-            cap2 = 2 * cap
-            T2 = np.empty(cap2)
-            V2 = np.empty((cap2, N_HIST))
-            DL2 = np.empty((cap2, N_HIST))
-            DR2 = np.empty((cap2, N_HIST))
-            T2[:count] = T[:count]
-            V2[:count] = V[:count]
-            DL2[:count] = DL[:count]
-            DR2[:count] = DR[:count]
-            T, V, DL, DR, cap = T2, V2, DL2, DR2, cap2
-    T[count] = t_new
-    V[count, H_U] = y1[Y_U]
-    V[count, H_PHI] = y1[Y_PHI]
-    DL[count, H_U] = jump_u
-    DL[count, H_PHI] = f1[Y_PHI]
-    for c in range(4):
-        V[count, H_XHAT + c] = y1[Y_XHAT + c]
-        DL[count, H_XHAT + c] = f1[Y_XHAT + c]
-    return T, V, DL, DR, cap, count + 1
-
-
-@nb.njit(cache=True)
-def _set_right_derivatives(DR, count, y, f0):
-    """The right derivatives of the newest history sample: those of the present state ``y`` (a
-    jump against the left ones is allowed at a switch)."""
-    DR[count - 1, H_U] = y[Y_U_DOT]
-    DR[count - 1, H_PHI] = y[Y_PHI_DOT]
-    for c in range(4):
-        DR[count - 1, H_XHAT + c] = f0[Y_XHAT + c]
-
-
-@nb.njit(cache=True)
-def _fixed_breakpoints(ctrl):
-    """The step ends known in advance, sorted: the controller switch-on and, for the observer's
-    constant delay, the times at which it carries the t = 0 and switch-on kinks forward."""
+    count = m  # the last initial sample is t = 0 and holds the present positions
+    cursor = np.zeros(2, dtype=np.int64)
+    work = np.empty((4, N_STATE))
+    work_root = np.empty((4, N_STATE))
+    y_root = np.empty(N_STATE)
+    f_root = np.empty(N_STATE)
+    e_root = np.empty(5)
+    y = y0.copy()
+    y1 = np.empty(N_STATE)
+    f0 = np.empty(N_STATE)
+    f1 = np.empty(N_STATE)
+    aux0 = np.empty(N_AUX)
+    aux1 = np.empty(N_AUX)
+    aux_tmp = np.empty(N_AUX)
+    e0 = np.empty(N_EV)
+    e1 = np.empty(N_EV)
+    # The derivatives of the initial history may jump at t = 0 (``u_dot0``, ``phi_dot0`` against its
+    # last slope); the state-dependent delay carries that kink forward as a kink of the right-hand
+    # side, so the time at which t - tau_n passes 0 is made a step end (event 4). The state's
+    # first derivatives are continuous after t = 0 (the torsional stick stops the bit smoothly).
+    kink_passed = False
+    # Fixed breakpoints: the controller switch-on and, for the observer's constant delay, the
+    # times at which it carries the t = 0 and switch-on kinks forward.
     fixed = np.empty(3)
     n_fixed = 0
     if ctrl[C_KIND] != KIND_OPEN and ctrl[C_SWITCH_ON] > 0.0:
@@ -429,170 +399,14 @@ def _fixed_breakpoints(ctrl):
         if ctrl[C_SWITCH_ON] > 0.0:
             fixed[n_fixed] = ctrl[C_SWITCH_ON] + ctrl[C_OBS_DELAY]
             n_fixed += 1
-    return np.sort(fixed[:n_fixed])
-
-
-@nb.njit(cache=True)
-def _step_size(t, h, t_end, fixed, fixed_ptr):
-    """The next step ``h``, shortened to end at ``t_end`` or at the next fixed breakpoint; and the
-    index of the next breakpoint not yet passed."""
-    hs = min(h, t_end - t)
-    while fixed_ptr < fixed.size and fixed[fixed_ptr] <= t + 1e-13 * max(1.0, t):
-        fixed_ptr += 1
-    if fixed_ptr < fixed.size and fixed[fixed_ptr] < t + hs:
-        hs = fixed[fixed_ptr] - t
-    return hs, fixed_ptr
-
-
-@nb.njit(cache=True)
-def _event_fraction(k, t, y, f0, y1, f1, hs, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux0, next_jump,
-                    e_start, e_end, event_tol, y_root, f_root, aux_tmp, work_root, e_root):
-    """Where (as a fraction of the step) event function ``k`` reaches zero inside the step, by the
-    Illinois method: first on the step's cubic Hermite dense output (one right-hand side per trial)
-    down to a bracket of 1e-4 of the step, then, once that bracket is confirmed on the
-    re-integrated step, on the re-integrated step itself to ``event_tol`` (the located time is that
-    of the RK4 solution, as without the first stage). ``e_start > 0 >= e_end``."""
-    a, b = 0.0, 1.0
-    fa, fb = e_start, e_end
-    side = 0
-    dense = True
-    for _ in range(200):
-        if dense and b - a <= 1e-4:
-            dense = False
-            side = 0
-            ta = e_start if a == 0.0 else _event_on_step(
-                a, k, t, y, f0, hs, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux0[A_TAU],
-                aux0[A_TAU_RATE], next_jump, y_root, f_root, aux_tmp, work_root, e_root)
-            tb = e_end if b == 1.0 else _event_on_step(
-                b, k, t, y, f0, hs, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux0[A_TAU],
-                aux0[A_TAU_RATE], next_jump, y_root, f_root, aux_tmp, work_root, e_root)
-            if ta > 0.0 and tb <= 0.0:
-                fa, fb = ta, tb
-            else:  # the dense output misplaced the root: the whole step again
-                a, b, fa, fb = 0.0, 1.0, e_start, e_end
-        c_ = (a * fb - b * fa) / (fb - fa)
-        if not (c_ > a and c_ < b):
-            c_ = 0.5 * (a + b)
-        if dense:
-            fc = _event_on_dense_output(c_, k, t, y, f0, y1, f1, hs, ax, to, par, ctrl, T, V, DL, DR, count,
-                                        cursor, aux0[A_TAU], aux0[A_TAU_RATE], next_jump, y_root, f_root,
-                                        aux_tmp, e_root)
-        else:
-            fc = _event_on_step(c_, k, t, y, f0, hs, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux0[A_TAU],
-                                aux0[A_TAU_RATE], next_jump, y_root, f_root, aux_tmp, work_root, e_root)
-        if fc > 0.0:
-            a, fa = c_, fc
-            if side == -1:
-                fb *= 0.5
-            side = -1
-        else:
-            b, fb = c_, fc
-            if side == 1:
-                fa *= 0.5
-            side = 1
-        if not dense and (b - a) * hs <= event_tol * max(1.0, t):
-            break
-    return b
-
-
-@nb.njit(cache=True)
-def _first_event(e0, e1, hold, t, y, f0, y1, f1, hs, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux0,
-                 next_jump, event_tol, y_root, f_root, aux_tmp, work_root, e_root):
-    """The first event inside the step and where, as a fraction of it: ``(k, fraction)``, ``(-1, 1)``
-    for none. ``e0``, ``e1``: the event functions at the step's ends."""
-    fired = -1
-    frac = 1.0
-    for k in range(N_EV):
-        if k == E_TORSIONAL and e0[k] <= 0.0 and e1[k] < 0.0 and hold == 0 and par[P_MODEL] != MODEL_AVERAGED:
-            # The torsional switching surface was left into the forbidden side from the very
-            # start of the step (a release whose rolling field points back into stick, or a
-            # stuck bit whose string torque already exceeds the bound): switch at once.
-            return k, 0.0
-        if e0[k] > 0.0 and e1[k] <= 0.0:
-            b = _event_fraction(k, t, y, f0, y1, f1, hs, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux0,
-                                next_jump, e0[k], e1[k], event_tol, y_root, f_root, aux_tmp, work_root, e_root)
-            if b < frac:
-                frac = b
-                fired = k
-    return fired, frac
-
-
-@nb.njit(cache=True)
-def _torsional_switch(to, y1, aux1, omega0, ev_t, ev_c, info, t_new):
-    """At the bit speed's zero (``E_TORSIONAL``): the new torsional mode, the speed set to -omega0."""
-    y1[Y_PHI_DOT] = -omega0
-    if to == TO_ROLL:
-        if aux1[A_SLIP_MARGIN] >= 0.0:  # slip would turn the bit backwards: the rock holds it
-            _log(ev_t, ev_c, info, t_new, EV_TORSIONAL_STICK_START)
-            return TO_STUCK
-        return TO_ROLL  # the bit only touched zero speed and accelerates again at once
-    _log(ev_t, ev_c, info, t_new, EV_TORSIONAL_STICK_END)  # slip would accelerate the bit: it turns again
-    return TO_ROLL
-
-
-@nb.njit(cache=True)
-def _axial_switch(fired, ax, y1, aux1, v0, lam, ev_t, ev_c, info, t_new):
-    """At an axial event (``E_AXIAL``, ``E_AXIAL_UPPER``): the new axial mode by Filippov (18)."""
-    if ax == AX_STICK:
-        _log(ev_t, ev_c, info, t_new, EV_AXIAL_STICK_END)
-        if fired == E_AXIAL:
-            return AX_SLIP
-        _log(ev_t, ev_c, info, t_new, EV_LIFT_START)
-        return AX_UP
-    y1[Y_U_DOT] = -v0
-    new = _axial_mode_at_stick_speed(aux1[A_LAMBDA_G], lam)
-    if ax == AX_SLIP:
-        if new == AX_STICK:
-            _log(ev_t, ev_c, info, t_new, EV_AXIAL_STICK_START)
-        elif new == AX_UP:
-            _log(ev_t, ev_c, info, t_new, EV_LIFT_START)
-    elif new != AX_UP:
-        _log(ev_t, ev_c, info, t_new, EV_LIFT_END)
-        if new == AX_STICK:
-            _log(ev_t, ev_c, info, t_new, EV_AXIAL_STICK_START)
-    return new
-
-
-@nb.njit(cache=True)
-def _record_step(out, k_out, t_out, t, t_new, y, f0, y1, f1, aux0, aux1, ctrl):
-    """The outputs at the times of ``t_out`` inside ``(t, t_new]``; returns the next output index."""
-    while k_out < t_out.shape[0] and t_out[k_out] <= t_new + 1e-12 * max(1.0, t_new):
-        _record(out, k_out, y, f0, y1, f1, aux0, aux1, t, t_new, t_out[k_out], ctrl)
-        k_out += 1
-    return k_out
-
-
-@nb.njit(cache=True)
-def _stop(info, status, t):
-    info[INFO_STATUS] = status
-    info[INFO_T_STOP] = t
-
-
-@nb.njit(cache=True)
-def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol, t_out, out, ev_t, ev_c, info,
-            y_end):
-    """Advance one trajectory from t = 0 to ``t_end``; fills ``out`` (len(t_out) x N_FIELDS).
-
-    Each step: :func:`_step_size`, an RK4 step, :func:`_first_event` (the step is re-taken to end
-    there), :func:`_record_step`, the mode switch (:func:`_axial_switch`, :func:`_torsional_switch`;
-    bit bounce and the averaged model's stopped bit end the run), :func:`_append_history`, and the
-    next step's first stage (the end derivative, or a new right-hand side after a switch).
-    """
-    T, V, DL, DR, cap, count = _initial_history(hist_t, hist_v, hist_d)
-    cursor = np.zeros(2, dtype=np.int64)
-    work, work_root = np.empty((4, N_STATE)), np.empty((4, N_STATE))
-    y, y1, y_root = y0.copy(), np.empty(N_STATE), np.empty(N_STATE)
-    f0, f1, f_root = np.empty(N_STATE), np.empty(N_STATE), np.empty(N_STATE)
-    aux0, aux1, aux_tmp = np.empty(N_AUX), np.empty(N_AUX), np.empty(N_AUX)
-    e0, e1, e_root = np.empty(N_EV), np.empty(N_EV), np.empty(N_EV)
-    # The derivatives of the initial history may jump at t = 0 (``u_dot0``, ``phi_dot0`` against its
-    # last slope); the state-dependent delay carries that kink forward as a kink of the right-hand
-    # side, so the time at which t - tau_n passes 0 is made a step end (E_DELAY_KINK). The state's
-    # first derivatives are continuous after t = 0 (the torsional stick stops the bit smoothly).
-    kink_passed = False
-    fixed = _fixed_breakpoints(ctrl)
-    fixed_ptr, hold, ax, to, t, k_out, steps = 0, 0, ax0, to0, 0.0, 0, 0
+    fixed[:n_fixed] = np.sort(fixed[:n_fixed])
+    fixed_ptr = 0
+    hold = 0
+    ax, to = ax0, to0
     omega0, v0, lam = par[P_OMEGA0], par[P_V0], par[P_LAM]
+    t = 0.0
+    n_out = t_out.shape[0]
+    k_out = 0
     for c in range(N_INFO):
         info[c] = 0.0
     info[INFO_STATUS] = STATUS_OK
@@ -601,26 +415,97 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol
 
     status = _rhs(t, y, ax, to, par, ctrl, T, V, DL, DR, count, cursor, par[P_TAU_N0], f0, aux0)
     if status != STATUS_OK:
-        _stop(info, status, t)
-        y_end[:] = y
+        info[INFO_STATUS] = status
+        info[INFO_T_STOP] = t
+        for c in range(N_STATE):
+            y_end[c] = y[c]
         return
-    _set_right_derivatives(DR, count, y, f0)  # the present derivatives at t = 0
-    k_out = _record_step(out, k_out, t_out, 0.0, 0.0, y, f0, y, f0, aux0, aux0, ctrl)
+    # the present derivatives at t = 0 (a jump against the history is allowed)
+    DR[count - 1, H_U] = y[Y_U_DOT]
+    DR[count - 1, H_PHI] = y[Y_PHI_DOT]
+    for c in range(4):
+        DR[count - 1, H_XHAT + c] = f0[Y_XHAT + c]
+    while k_out < n_out and t_out[k_out] <= 0.0:
+        _record(out, k_out, y, f0, y, f0, aux0, aux0, 0.0, 0.0, 0.0, ctrl)
+        k_out += 1
 
+    steps = 0
     while t < t_end - 1e-13 * max(1.0, t_end):
-        hs, fixed_ptr = _step_size(t, h, t_end, fixed, fixed_ptr)
+        hs = min(h, t_end - t)
+        while fixed_ptr < n_fixed and fixed[fixed_ptr] <= t + 1e-13 * max(1.0, t):
+            fixed_ptr += 1
+        if fixed_ptr < n_fixed and fixed[fixed_ptr] < t + hs:
+            hs = fixed[fixed_ptr] - t
         next_jump = math.inf if kink_passed else 0.0
         status = _rk4(t, y, f0, hs, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux0[A_TAU], aux0[A_TAU_RATE],
                       y1, aux_tmp, work)
         if status == STATUS_OK:
             status = _rhs(t + hs, y1, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux_tmp[A_TAU], f1, aux1)
         if status != STATUS_OK:
-            _stop(info, status, t)
+            info[INFO_STATUS] = status
+            info[INFO_T_STOP] = t
             break
         _event_values(t, y, aux0, ax, to, par, next_jump, e0)
         _event_values(t + hs, y1, aux1, ax, to, par, next_jump, e1)
-        fired, frac = _first_event(e0, e1, hold, t, y, f0, y1, f1, hs, ax, to, par, ctrl, T, V, DL, DR, count,
-                                   cursor, aux0, next_jump, event_tol, y_root, f_root, aux_tmp, work_root, e_root)
+        fired = -1
+        frac = 1.0
+        for k in range(N_EV):
+            if k == E_TORSIONAL and e0[k] <= 0.0 and e1[k] < 0.0 and hold == 0 and par[P_MODEL] != MODEL_AVERAGED:
+                # The torsional switching surface was left into the forbidden side from the very
+                # start of the step (a release whose rolling field points back into stick, or a
+                # stuck bit whose string torque already exceeds the bound): switch at once.
+                frac = 0.0
+                fired = k
+                break
+            if e0[k] > 0.0 and e1[k] <= 0.0:
+                # Illinois: first on the step's cubic Hermite dense output (one right-hand side per
+                # trial) down to a bracket of 1e-4 of the step, then, once that bracket is
+                # confirmed on the re-integrated step, on the re-integrated step itself to full
+                # precision (the located time is that of the RK4 solution, as without the first stage)
+                a, b = 0.0, 1.0
+                fa, fb = e0[k], e1[k]
+                side = 0
+                dense = True
+                for _ in range(200):
+                    if dense and b - a <= 1e-4:
+                        dense = False
+                        side = 0
+                        ta = e0[k] if a == 0.0 else _event_on_step(
+                            a, k, t, y, f0, hs, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux0[A_TAU],
+                            aux0[A_TAU_RATE], next_jump, y_root, f_root, aux_tmp, work_root, e_root)
+                        tb = e1[k] if b == 1.0 else _event_on_step(
+                            b, k, t, y, f0, hs, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux0[A_TAU],
+                            aux0[A_TAU_RATE], next_jump, y_root, f_root, aux_tmp, work_root, e_root)
+                        if ta > 0.0 and tb <= 0.0:
+                            fa, fb = ta, tb
+                        else:  # the dense output misplaced the root: the whole step again
+                            a, b, fa, fb = 0.0, 1.0, e0[k], e1[k]
+                    c_ = (a * fb - b * fa) / (fb - fa)
+                    if not (c_ > a and c_ < b):
+                        c_ = 0.5 * (a + b)
+                    if dense:
+                        fc = _event_on_dense_output(c_, k, t, y, f0, y1, f1, hs, ax, to, par, ctrl, T, V,
+                                                    DL, DR, count, cursor, aux0[A_TAU], aux0[A_TAU_RATE],
+                                                    next_jump, y_root, f_root, aux_tmp, e_root)
+                    else:
+                        fc = _event_on_step(c_, k, t, y, f0, hs, ax, to, par, ctrl, T, V, DL, DR, count,
+                                            cursor, aux0[A_TAU], aux0[A_TAU_RATE], next_jump, y_root, f_root,
+                                            aux_tmp, work_root, e_root)
+                    if fc > 0.0:
+                        a, fa = c_, fc
+                        if side == -1:
+                            fb *= 0.5
+                        side = -1
+                    else:
+                        b, fb = c_, fc
+                        if side == 1:
+                            fa *= 0.5
+                        side = 1
+                    if not dense and (b - a) * hs <= event_tol * max(1.0, t):
+                        break
+                if b < frac:
+                    frac = b
+                    fired = k
         if hold > 0:
             hold -= 1
         if fired == E_TORSIONAL and frac == 0.0:
@@ -631,53 +516,137 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol
                  aux_tmp, work)
             _rhs(t + hs, y1, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux_tmp[A_TAU], f1, aux1)
         t_new = t + hs
-        k_out = _record_step(out, k_out, t_out, t, t_new, y, f0, y1, f1, aux0, aux1, ctrl)
+        # outputs inside (t, t_new]
+        while k_out < n_out and t_out[k_out] <= t_new + 1e-12 * max(1.0, t_new):
+            _record(out, k_out, y, f0, y1, f1, aux0, aux1, t, t_new, t_out[k_out], ctrl)
+            k_out += 1
+        # time spent in stick phases
         if to == TO_STUCK:
             info[INFO_TORSIONAL_STICK_TIME] += hs
         if ax == AX_STICK:
             info[INFO_AXIAL_STICK_TIME] += hs
         if aux1[A_TAU] > info[INFO_MAX_DELAY]:
             info[INFO_MAX_DELAY] = aux1[A_TAU]
-        jump_u = y1[Y_U_DOT]  # u' before the switch sets it: the left derivative of the history
-        if fired == E_BOUNCE or (fired == E_TORSIONAL and par[P_MODEL] == MODEL_AVERAGED):
-            if fired == E_BOUNCE:
-                _log(ev_t, ev_c, info, t_new, EV_BOUNCE)
-            _stop(info, STATUS_BOUNCE if fired == E_BOUNCE else STATUS_AVERAGED_STICK, t_new)
-            y[:] = y1
+        # switch modes at the located event
+        jump_u = y1[Y_U_DOT]
+        if fired == E_BOUNCE:
+            info[INFO_STATUS] = STATUS_BOUNCE
+            info[INFO_T_STOP] = t_new
+            _log(ev_t, ev_c, info, t_new, EV_BOUNCE)
+            for c in range(N_STATE):
+                y[c] = y1[c]
+            t = t_new
+            break
+        if fired == E_TORSIONAL and par[P_MODEL] == MODEL_AVERAGED:
+            info[INFO_STATUS] = STATUS_AVERAGED_STICK
+            info[INFO_T_STOP] = t_new
+            for c in range(N_STATE):
+                y[c] = y1[c]
             t = t_new
             break
         if fired == E_DELAY_KINK:
             kink_passed = True
         elif fired == E_TORSIONAL:
-            to = _torsional_switch(to, y1, aux1, omega0, ev_t, ev_c, info, t_new)
+            y1[Y_PHI_DOT] = -omega0
+            if to == TO_ROLL:
+                if aux1[A_SLIP_MARGIN] >= 0.0:  # slip would turn the bit backwards: the rock holds it
+                    to = TO_STUCK
+                    _log(ev_t, ev_c, info, t_new, EV_TORSIONAL_STICK_START)
+                # else the bit only touched zero speed and accelerates again at once
+            else:  # slip would accelerate the bit: it turns again
+                to = TO_ROLL
+                _log(ev_t, ev_c, info, t_new, EV_TORSIONAL_STICK_END)
         elif fired == E_AXIAL or fired == E_AXIAL_UPPER:
-            ax = _axial_switch(fired, ax, y1, aux1, v0, lam, ev_t, ev_c, info, t_new)
-        switched_on_now = not on_logged and t_new >= t_on
-        if switched_on_now:
+            if ax == AX_SLIP:
+                y1[Y_U_DOT] = -v0
+                new = _axial_mode_at_stick_speed(aux1[A_LAMBDA_G], lam)
+                if new == AX_STICK:
+                    _log(ev_t, ev_c, info, t_new, EV_AXIAL_STICK_START)
+                elif new == AX_UP:
+                    _log(ev_t, ev_c, info, t_new, EV_LIFT_START)
+                ax = new
+            elif ax == AX_STICK:
+                _log(ev_t, ev_c, info, t_new, EV_AXIAL_STICK_END)
+                if fired == E_AXIAL:
+                    ax = AX_SLIP
+                else:
+                    ax = AX_UP
+                    _log(ev_t, ev_c, info, t_new, EV_LIFT_START)
+            else:
+                y1[Y_U_DOT] = -v0
+                new = _axial_mode_at_stick_speed(aux1[A_LAMBDA_G], lam)
+                if new != AX_UP:
+                    _log(ev_t, ev_c, info, t_new, EV_LIFT_END)
+                    if new == AX_STICK:
+                        _log(ev_t, ev_c, info, t_new, EV_AXIAL_STICK_START)
+                ax = new
+        switched_on_now = False
+        if not on_logged and t_new >= t_on:
             on_logged = True
+            switched_on_now = True
             _log(ev_t, ev_c, info, t_new, EV_CONTROLLER_ON)
-        # a zero-length step (a switch at the step start) keeps the last sample, whose right derivative is reset below
+        # append the history sample (left derivative before any switch, right after); a zero-length
+        # step (a switch at the step start) keeps the last sample, whose right derivative is reset below
         if hs > 0.0:
-            T, V, DL, DR, cap, count = _append_history(T, V, DL, DR, cap, count, cursor, t_new, y1, f1, jump_u,
-                                                       aux1, ctrl)
-        y[:] = y1
+            if count == cap:
+                s_min = t_new - aux1[A_TAU]  # the oldest time still read: the delay, and the observer's
+                if ctrl[C_KIND] == KIND_OBSERVER:
+                    s_min = min(s_min, t_new - ctrl[C_OBS_DELAY])
+                keep = max(0, locate(T, count, s_min, 0) - 2)
+                if keep > cap // 4:
+                    count = compact(T, V, DL, DR, count, keep)
+                    cursor[CURSOR_DELAY] = max(0, cursor[CURSOR_DELAY] - keep)
+                    cursor[CURSOR_OBSERVER] = max(0, cursor[CURSOR_OBSERVER] - keep)
+                else:
+                    cap2 = 2 * cap
+                    T2 = np.empty(cap2)
+                    V2 = np.empty((cap2, N_HIST))
+                    DL2 = np.empty((cap2, N_HIST))
+                    DR2 = np.empty((cap2, N_HIST))
+                    T2[:count] = T[:count]
+                    V2[:count] = V[:count]
+                    DL2[:count] = DL[:count]
+                    DR2[:count] = DR[:count]
+                    T, V, DL, DR, cap = T2, V2, DL2, DR2, cap2
+            T[count] = t_new
+            V[count, H_U] = y1[Y_U]
+            V[count, H_PHI] = y1[Y_PHI]
+            DL[count, H_U] = jump_u
+            DL[count, H_PHI] = f1[Y_PHI]
+            for c in range(4):
+                V[count, H_XHAT + c] = y1[Y_XHAT + c]
+                DL[count, H_XHAT + c] = f1[Y_XHAT + c]
+            count += 1
+        for c in range(N_STATE):
+            y[c] = y1[c]
         t = t_new
-        if fired < 0 and not switched_on_now:  # no switch: the end-of-step derivative is the next first stage (FSAL)
-            f0[:] = f1
-            aux0[:] = aux1
+        if fired < 0 and not switched_on_now:
+            # no switch: the end-of-step derivative is the next step's first stage (FSAL)
+            for c in range(N_STATE):
+                f0[c] = f1[c]
+            for c in range(N_AUX):
+                aux0[c] = aux1[c]
         else:
             status = _rhs(t, y, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux1[A_TAU], f0, aux0)
             if status != STATUS_OK:
-                _stop(info, status, t)
+                info[INFO_STATUS] = status
+                info[INFO_T_STOP] = t
                 break
-        _set_right_derivatives(DR, count, y, f0)
+        DR[count - 1, H_U] = y[Y_U_DOT]
+        DR[count - 1, H_PHI] = y[Y_PHI_DOT]
+        for c in range(4):
+            DR[count - 1, H_XHAT + c] = f0[Y_XHAT + c]
         steps += 1
     else:
         info[INFO_T_STOP] = t
-    if info[INFO_STATUS] != STATUS_OK:
-        out[k_out:] = 0.0  # the rest of the output was not reached: the caller masks it using t_stop
+    if info[INFO_STATUS] != STATUS_OK and k_out < n_out:
+        # mark the rest of the output as not reached: the caller masks it using t_stop
+        for k in range(k_out, n_out):
+            for c in range(N_FIELDS):
+                out[k, c] = 0.0
     info[INFO_STEPS] = steps
-    y_end[:] = y
+    for c in range(N_STATE):
+        y_end[c] = y[c]
 
 
 @nb.njit(cache=True)
