@@ -1,10 +1,12 @@
 """Benchmark: the full-model simulator (issue targets in brackets).
 
-(a) one open-loop Fig. 3 trajectory, tau in [0, 100]                          [<= 1 s]
-(b) 1,000 trajectories, parameters varied +-20 %, tau in [0, 100]             [<= 60 s on 2 cores]
+(a) one open-loop Fig. 3 trajectory, tau in [0, 100], best of 5              [<= 0.05 s]
+(b) 1,000 trajectories, parameters varied +-20 %, tau in [0, 100]             [<= 15 s on 2 cores]
 (c) the smooth averaged torsional case (30)-(31) against jitcdde at the same accuracy:
-    throughput ratio of our batch to jitcdde                                    [>= 5x]
-(d) what the default step costs in accuracy (printed between (a) and (b))
+    throughput ratio of our batch to jitcdde                                    [>= 10x]
+(d) what the default step costs in accuracy, against a run at a 4x smaller step: the open-loop
+    cycle period and peak bit speed [<= 1e-3 relative], the axial limit-cycle period [<= 1e-6]
+    (printed between (a) and (b))
 (e) the release rule: stick phases per torsional cycle, and events and cycle at event_tol 1e-13 vs 1e-10
 
 Run: python benchmarks/simulate.py [--quick]   (jitcdde comes with the `bench` extra)
@@ -84,12 +86,14 @@ def main(quick=False):
     model = torsional_design_model(params)
     simulate(params, t_end=0.5)  # compile (cached on disk after the first run)
 
-    start = time.perf_counter()
-    r = simulate(params, t_end=100.0)
-    wall = time.perf_counter() - start
+    walls = []
+    for _ in range(5):  # the best of five (timeit's convention: noise on a shared machine only adds)
+        start = time.perf_counter()
+        r = simulate(params, t_end=100.0)
+        walls.append(time.perf_counter() - start)
     ev = r.events
     print(f"(a) Fig. 3 open loop (R_ff and the rig's speed loop k = {RIG_SPEED_GAIN:g}), tau in [0, 100]: "
-          f"{wall:.3f} s [<= 1 s]; {int(r.steps)} RK4 steps, "
+          f"{min(walls):.3f} s, best of 5 (median {sorted(walls)[2]:.3f} s) [<= 0.05 s]; {int(r.steps)} RK4 steps, "
           f"{len(ev.axial_stick)} axial and {len(ev.torsional_stick)} torsional stick phases, "
           f"max bit speed {np.nanmax(r.phi_dot) + params.omega0:.3f} (nominal {params.omega0})")
 
@@ -132,8 +136,9 @@ def main(quick=False):
         cycles[fast_step] = (period, np.mean(np.diff(late[:, 0])), np.max(run.phi_dot[run.t > 120.0]) + params.omega0)
     (pa, ta, va), (pb, tb, vb) = cycles[DEFAULT_FAST_STEP], cycles[DEFAULT_FAST_STEP / 4]
     print(f"(d) default fast-time step {DEFAULT_FAST_STEP}: axial period {pa:.8f} (error {abs(pa - reference):.1e}; "
-          f"step / 4: {abs(pb - reference):.1e}); open-loop torsional cycle period {ta:.5f} vs {tb:.5f}, "
-          f"peak bit speed {va:.4f} vs {vb:.4f} at step / 4")
+          f"step / 4: {abs(pb - reference):.1e}; relative to step / 4 {abs(pa / pb - 1):.1e} [<= 1e-6]); open-loop "
+          f"torsional cycle period {ta:.5f} vs {tb:.5f} ({abs(ta / tb - 1):.1e} [<= 1e-3]), peak bit speed "
+          f"{va:.4f} vs {vb:.4f} ({abs(va / vb - 1):.1e} [<= 1e-3]) at step / 4")
 
     count = 100 if quick else 1000
     batch = varied_parameters(params, count)
@@ -146,7 +151,7 @@ def main(quick=False):
         torsional = sum(len(ev.torsional_stick) for ev in rb.events)
         events = 2 * sum(len(ev.torsional_stick) + len(ev.axial_stick) + len(ev.lift) for ev in rb.events)
         print(f"(b) {count} trajectories, parameters +-20 %, tau in [0, 100], {label}: {wall:.2f} s wall "
-              f"[<= 60 s for 1000 on 2 cores]; per trajectory {events / count:.0f} events, "
+              f"[<= 15 s for 1000 on 2 cores]; per trajectory {events / count:.0f} events, "
               f"{torsional / count:.1f} torsional stick phases; statuses {statuses}")
 
     try:
@@ -178,7 +183,7 @@ def main(quick=False):
     print(f"(c) averaged model, tau in [0, {t_end}]: error in phi' against a fine run: ours {ours_error:.1e} "
           f"(fast-time step {fast_step}), "
           f"jitcdde (rtol 1e-9) {jit_error:.1e}; throughput ours {ours_rate:.1f} traj/s (batch of {n_batch}), "
-          f"jitcdde {jit_rate:.1f} traj/s: ratio {ours_rate / jit_rate:.1f}x [>= 5x]")
+          f"jitcdde {jit_rate:.1f} traj/s: ratio {ours_rate / jit_rate:.1f}x [>= 10x]")
 
 
 if __name__ == "__main__":
