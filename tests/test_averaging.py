@@ -12,7 +12,8 @@ from stickslip_ctrl.analysis import (
     fast_time_averaged_coefficients,
     linearised_torsional_poles,
 )
-from stickslip_ctrl.analysis._axial_kernel import EXTRAPOLATED, SETTLED, batch_mean_contact
+from stickslip_ctrl.analysis._axial_kernel import EXTRAPOLATED, SETTLED
+from stickslip_ctrl.analysis.averaging import _limit_cycle_runs
 from stickslip_ctrl.analysis.figures import fig4_stability_chart, fig5_axial_limit_cycle, fig7_averaged_torques
 from stickslip_ctrl.dde import characteristic_roots
 
@@ -139,12 +140,8 @@ def test_the_compiled_averaging_agrees_with_the_python_analysis(gamma_bar, eta_b
 
 def _long_runs(gamma_bar, eta_bar, delays):
     """Periods and mean contacts of the compiled runs without extrapolation, settled to 1e-13."""
-    from stickslip_ctrl.analysis.axial import KICK, MAX_CYCLES, _capacities
-
-    sizes = [_capacities(float(tau), eta_bar ** 2, 0.02, MAX_CYCLES) for tau in delays]
-    t_end, keep, size, log = (np.array(column) for column in zip(*sizes, strict=True))
-    periods, means, status, _ = batch_mean_contact(eta_bar ** 2 + 1.0, gamma_bar, delays, math.inf, 0.02, t_end, KICK,
-                                                   1e-13, keep, size.astype(np.int64), int(log[0]), 0.0)
+    periods, means, status, _ = _limit_cycle_runs(eta_bar ** 2, gamma_bar, delays, 0.02, period_tol=1e-13,
+                                                  extrapolation_tol=0.0)
     assert np.all(status == SETTLED)
     return periods, means
 
@@ -162,15 +159,11 @@ def test_aitken_limit_of_a_geometric_sequence_and_refusal_of_an_oscillating_one(
 def test_the_averaging_stops_on_the_extrapolated_limit_in_fewer_cycles():
     # against runs settled to 1e-13 (about 200 cycles): within 1e-7, in under 0.7x the cycles that
     # the period tolerance of 1e-9 alone needs
-    from stickslip_ctrl.analysis.axial import EXTRAPOLATION_PERIODS, EXTRAPOLATION_TOL, KICK, MAX_CYCLES, _capacities
+    from stickslip_ctrl.analysis.axial import EXTRAPOLATION_TOL
 
     gamma_bar, eta_bar, taus = 0.05, 0.3162, np.array([8.0, 16.0])
-    runs = {}
-    for tol in (0.0, EXTRAPOLATION_TOL):
-        sizes = [_capacities(float(tau), eta_bar ** 2, 0.02, MAX_CYCLES, EXTRAPOLATION_PERIODS) for tau in taus]
-        t_end, keep, size, log = (np.array(column) for column in zip(*sizes, strict=True))
-        runs[tol] = batch_mean_contact(eta_bar ** 2 + 1.0, gamma_bar, taus, math.inf, 0.02, t_end, KICK, 1e-9, keep,
-                                       size.astype(np.int64), int(log[0]), tol)
+    runs = {tol: _limit_cycle_runs(eta_bar ** 2, gamma_bar, taus, 0.02, period_tol=1e-9, extrapolation_tol=tol)
+            for tol in (0.0, EXTRAPOLATION_TOL)}
     periods, means, status, cycles = runs[EXTRAPOLATION_TOL]
     assert np.all(runs[0.0][2] == SETTLED) and np.all(status == EXTRAPOLATED)
     assert np.all(cycles < 0.7 * runs[0.0][3])
@@ -183,14 +176,41 @@ def test_without_a_geometric_approach_the_run_goes_on_to_the_period_tolerance():
     # at etab = 0.8 (far outside +-20 % of the defaults) the approach to the cycle is not monotone
     # geometric: the extrapolation never accepts, and the result is the plain settled run's, unchanged
     from stickslip_ctrl.analysis.averaging import default_fit_delays
-    from stickslip_ctrl.analysis.axial import EXTRAPOLATION_PERIODS, EXTRAPOLATION_TOL, KICK, MAX_CYCLES, _capacities
+    from stickslip_ctrl.analysis.axial import EXTRAPOLATION_TOL
 
     gamma_bar, eta_bar = 0.05, 0.8
     taus = default_fit_delays(gamma_bar, eta_bar)[:2]
-    sizes = [_capacities(float(tau), eta_bar ** 2, 0.02, MAX_CYCLES, EXTRAPOLATION_PERIODS) for tau in taus]
-    t_end, keep, size, log = (np.array(column) for column in zip(*sizes, strict=True))
-    runs = [batch_mean_contact(eta_bar ** 2 + 1.0, gamma_bar, taus, math.inf, 0.02, t_end, KICK, 1e-9, keep,
-                               size.astype(np.int64), int(log[0]), tol) for tol in (0.0, EXTRAPOLATION_TOL)]
+    runs = [_limit_cycle_runs(eta_bar ** 2, gamma_bar, taus, 0.02, period_tol=1e-9, extrapolation_tol=tol)
+            for tol in (0.0, EXTRAPOLATION_TOL)]
     assert np.all(runs[1][2] == SETTLED)
     for plain, extrapolating in zip(runs[0], runs[1], strict=True):
         assert np.array_equal(plain, extrapolating)
+
+
+def test_an_unsettled_or_failed_cycle_is_reported_not_averaged():
+    from stickslip_ctrl.analysis import axial_limit_cycle
+    from stickslip_ctrl.analysis._axial_kernel import NOT_SETTLED, batch_mean_contact
+    from stickslip_ctrl.errors import ConvergenceError
+
+    # a run stopped long before it settles: its status says so and its mean is NaN
+    taus = np.array([12.0, 14.0])
+    period, mean, status, _ = batch_mean_contact(1.1, 0.05, taus, math.inf, 0.02, np.array([50.0, 50.0]), -0.5,
+                                                 1e-9, np.array([80.0, 80.0]), np.array([20000, 20000]), 64)
+    assert list(status) == [NOT_SETTLED] * 2 and np.all(np.isnan(mean)) and np.all(np.isnan(period))
+    with pytest.raises(ConvergenceError, match="no periodic axial limit cycle") as info:
+        axial_limit_cycle(0.1, 0.05, 12.0, max_cycles=4)
+    assert info.value.partial["stick_onsets"]
+
+
+def test_a_batch_computes_each_pair_once(params):
+    # six parameter sets with two distinct (gamma_bar, eta_bar) pairs, new to the cache: two analyses
+    from stickslip_ctrl.analysis import averaging
+    from stickslip_ctrl.simulate import simulate
+
+    first = params.replace(psi=params.psi * 1.0123)  # psi moves gamma_bar and eta_bar
+    second = params.replace(eta=params.eta * 0.9871)
+    batch = [first, first.replace(omega0=5.0), first.replace(v0=5.0), second, second.replace(rho=9.0),
+             second.replace(omega0=7.0)]
+    before = averaging._coefficients.cache_info().misses
+    simulate(batch, t_end=1.0)
+    assert averaging._coefficients.cache_info().misses - before == 2

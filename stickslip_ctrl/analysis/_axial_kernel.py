@@ -24,7 +24,8 @@ from ..integrate.hermite_numba import hermite_weights
 
 SLIP, STICK, SLIP_UP = 0, 1, 2  # u~' > -1 (g = 0), u~' = -1 (g in [0, 1]), u~' < -1 (g = 1)
 
-#: statuses of :func:`integrate_to_limit_cycle` (``EXTRAPOLATED``: settled by :func:`_extrapolation_settled`)
+#: statuses of :func:`integrate_to_limit_cycle` (``EXTRAPOLATED``: settled by the Aitken limits of
+#: :func:`_period_limit_settled` and :func:`_mean_limit_settled`)
 SETTLED, NOT_SETTLED, BOUNCE, HISTORY_FULL, LOG_FULL, EXTRAPOLATED = 0, 1, 2, 3, 4, 5
 
 #: the constants of one run (``par``): k = etab^2 + 1, c = gammab, taub_n, lambda/v0b, u0

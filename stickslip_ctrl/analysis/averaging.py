@@ -113,15 +113,22 @@ def averaged_contact(eta_bar2: float, gamma_bar: float, delays, *, step: float =
     eta_bar2, gamma_bar, step = float(eta_bar2), float(gamma_bar), float(step)
     for tau in delays:  # the argument checks of a single cycle (step, critical delay), before any run
         _check_cycle_arguments(eta_bar2, gamma_bar, float(tau), math.inf, step, MAX_CYCLES)
-    sizes = [_capacities(float(tau), eta_bar2, step, MAX_CYCLES, EXTRAPOLATION_PERIODS) for tau in delays]
-    t_end, keep, size, log = (np.array(column) for column in zip(*sizes, strict=True))
-    periods, means, statuses, _ = batch_mean_contact(eta_bar2 + 1.0, gamma_bar, delays, math.inf, step, t_end, KICK,
-                                                     PERIOD_TOL, keep, size.astype(np.int64), int(log[0]),
-                                                     EXTRAPOLATION_TOL)
+    periods, means, statuses, _ = _limit_cycle_runs(eta_bar2, gamma_bar, delays, step)
     for tau, status in zip(delays, statuses, strict=True):
         if status not in (SETTLED, EXTRAPOLATED):
             axial_limit_cycle(eta_bar2, gamma_bar, float(tau), step=step)  # raises with the evidence
     return means, periods
+
+
+def _limit_cycle_runs(eta_bar2: float, gamma_bar: float, delays: np.ndarray, step: float, *,
+                      period_tol: float = PERIOD_TOL, extrapolation_tol: float = EXTRAPOLATION_TOL):
+    """The compiled runs of :func:`averaged_contact` (arrays sized by ``_capacities``, the history
+    keeping the cycles the extrapolation reads): ``(periods, means, statuses, cycles)`` per delay.
+    ``extrapolation_tol = 0`` runs to ``period_tol`` alone."""
+    sizes = [_capacities(float(tau), eta_bar2, step, MAX_CYCLES, EXTRAPOLATION_PERIODS) for tau in delays]
+    t_end, keep, size, log = (np.array(column) for column in zip(*sizes, strict=True))
+    return batch_mean_contact(eta_bar2 + 1.0, gamma_bar, np.asarray(delays, dtype=float), math.inf, step, t_end,
+                              KICK, period_tol, keep, size.astype(np.int64), int(log[0]), extrapolation_tol)
 
 
 @lru_cache(maxsize=64)
