@@ -143,22 +143,20 @@ def _saved_gain(path: str):
     import numpy as np
 
     from .errors import ArgumentError
-    from .synthesis import OutputFeedbackDesign, StateFeedbackDesign
+    from .synthesis._serial import load_design
 
     file = Path(path)
     if not file.is_file():
         raise FileNotFoundError(f"--gain: no file at {path!r}")
-    text = file.read_text(encoding="utf-8")
     try:
-        data = json.loads(text)
+        data = json.loads(file.read_text(encoding="utf-8"))
     except json.JSONDecodeError as exc:
         raise ArgumentError(f"--gain {path}: not JSON ({exc})") from exc
     if isinstance(data, dict):
-        kind = data.get("kind")
-        loader = {"state_feedback": StateFeedbackDesign, "output_feedback": OutputFeedbackDesign}.get(kind)
-        if loader is None:
-            raise ArgumentError(f"--gain {path}: not a saved design (kind {kind!r})")
-        return loader.from_json(text)
+        try:
+            return load_design(data)
+        except ArgumentError as exc:
+            raise ArgumentError(f"--gain {path}: {exc}") from exc
     gain = np.asarray(data, dtype=float)
     if gain.size != 4:
         raise ArgumentError(f"--gain {path}: a bare gain F holds four numbers, got shape {gain.shape}")

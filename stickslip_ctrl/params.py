@@ -213,6 +213,15 @@ class PhysicalDrillingSystem(_Validated):
         )
 
 
+def split_physical(target):
+    """``(target scaled by (16)-(17), the SI system)`` for a :class:`PhysicalDrillingSystem`; any
+    other target (scaled parameters, a model) as it is, with ``None``. What every function that
+    accepts an SI system does first."""
+    if isinstance(target, PhysicalDrillingSystem):
+        return target.scaled(), target
+    return target, None
+
+
 def besselink2016() -> DrillingParameters:
     """The package's default scaled parameter set: a *reconstruction* of Table I of the paper.
 

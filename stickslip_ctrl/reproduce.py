@@ -31,6 +31,7 @@ from .simulate import RIG_SPEED_GAIN
 from .simulate.figures import observer_error_figures, velocity_figure
 from .synthesis import DEFAULT_F_LIMIT, design_output_feedback, design_state_feedback, paper_gains, tradeoff
 from .synthesis.figures import tradeoff_figure
+from .units import SIGain
 from .validation import SCENARIOS, validate
 
 __all__ = ["reproduce", "PAPER_VALUES"]
@@ -287,8 +288,7 @@ def _si_report(si: dict | None) -> list[str]:
     lines = ["## In SI units", "", "| design | state | scaled gain | SI gain |", "|---|---|---|---|"]
     for name, rows in si["gains"].items():
         if name != "output_feedback_G":
-            lines += [f"| {name} | {r['state']} [{r['state_unit']}] | {r['scaled_gain']:.5g} | {r['si_gain']:.5g} "
-                      f"{r['si_unit']} |" for r in rows]
+            lines += [f"| {name} | {SIGain.markdown_cells(r, precision=5)} |" for r in rows]
     lines += ["", "| scenario | bit-speed range (rpm) | peak feedback torque (N m) | nominal torque R0 (N m) "
               "| first torsional stick (s) |", "|---|---|---|---|---|"]
     for name, m in si["scenarios"].items():

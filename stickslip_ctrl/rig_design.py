@@ -25,7 +25,7 @@ from .dde.bridge import stability_margins
 from .errors import ArgumentError, ArgumentTypeError
 from .rig import Rig
 from .synthesis import OutputFeedbackDesign, design_output_feedback, design_state_feedback
-from .units import RAD_PER_S_TO_RPM
+from .units import RAD_PER_S_TO_RPM, SIGain
 from .validation import ValidationResult, validate
 
 __all__ = ["DESIGN_METHODS", "RigDesign", "design_rig"]
@@ -103,8 +103,7 @@ def _gains(design) -> list[str]:
     lines = ["## Gains", ""]
     if design.physical is not None:
         lines += ["| state | scaled gain | SI gain |", "|---|---|---|"]
-        lines += [f"| {r['state']} [{r['state_unit']}] | {r['scaled_gain']:.6g} | {r['si_gain']:.6g} {r['si_unit']} |"
-                  for r in design.F_si.rows()]
+        lines += [f"| {SIGain.markdown_cells(r)} |" for r in design.F_si.rows()]
     else:
         lines += [f"F = `{np.array2string(design.F, precision=6, separator=', ')}` (scaled units)"]
     if isinstance(design, OutputFeedbackDesign):

@@ -100,6 +100,13 @@ class SIGain:
                 for name, unit, f, k, gu in zip(STATE_NAMES, STATE_UNITS, self.scaled[0], self.si[0], GAIN_UNITS,
                                                 strict=True)]
 
+    @staticmethod
+    def markdown_cells(row: dict, precision: int = 6) -> str:
+        """One row of :meth:`rows` as Markdown table cells: the state with its unit, the scaled gain,
+        the SI gain with its unit."""
+        return (f"{row['state']} [{row['state_unit']}] | {row['scaled_gain']:.{precision}g} | "
+                f"{row['si_gain']:.{precision}g} {row['si_unit']}")
+
     def __str__(self) -> str:
         lines = [f"{'state':<78} {'scaled':>10} {'SI':>12}  unit"]
         lines += [f"{r['state'] + ' [' + r['state_unit'] + ']':<78} {r['scaled_gain']:>10.5g} {r['si_gain']:>12.5g}  "

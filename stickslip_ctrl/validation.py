@@ -29,7 +29,7 @@ from .analysis import axial_limit_cycle, torsional_design_model
 from .dde import spectral_abscissa
 from .dde.system import as_real_matrix
 from .errors import ArgumentError, ArgumentTypeError
-from .params import DrillingParameters, PhysicalDrillingSystem
+from .params import DrillingParameters, PhysicalDrillingSystem, split_physical
 from .simulate import (
     RIG_SPEED_GAIN,
     OpenLoop,
@@ -199,8 +199,7 @@ def validate(params: DrillingParameters, design=None, scenario: str = "fig8", *,
     >>> validate(params, design_state_feedback(params, "lmi"), "fig8").stick_slip_eliminated
     True
     """
-    physical = params if isinstance(params, PhysicalDrillingSystem) else None
-    params = params.scaled() if physical is not None else params
+    params, physical = split_physical(params)
     if baseline not in BASELINES:
         raise ArgumentError(f"baseline must be one of {BASELINES}, got {baseline!r}")
     if scenario not in SCENARIOS:

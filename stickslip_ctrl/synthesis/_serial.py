@@ -93,7 +93,8 @@ def state_feedback_dict(design) -> dict:
                 "message": robust.message}}
 
 
-def _checked(data, kind: str) -> dict:
+def _parsed(data) -> dict:
+    """A saved design's dict (parsed from JSON text), its schema and version checked."""
     if isinstance(data, str):
         try:
             data = json.loads(data)
@@ -104,9 +105,25 @@ def _checked(data, kind: str) -> dict:
     if data.get("schema_version") != VERSION:
         raise ArgumentError(f"a design saved with schema version {data.get('schema_version')!r}; this version of the "
                             f"package reads version {VERSION}")
+    return data
+
+
+def _checked(data, kind: str) -> dict:
+    data = _parsed(data)
     if data.get("kind") != kind:
         raise ArgumentError(f"a saved {data.get('kind')!r} design, not a {kind!r} one")
     return data
+
+
+def load_design(data):
+    """A design saved by ``to_json()``, of either kind (``StateFeedbackDesign`` or
+    ``OutputFeedbackDesign``, read off its ``kind``); ``data`` the JSON text or its parsed dict."""
+    data = _parsed(data)
+    loaders = {"state_feedback": load_state_feedback, "output_feedback": load_output_feedback}
+    if data.get("kind") not in loaders:
+        raise ArgumentError(f"a saved design of unknown kind {data.get('kind')!r}; this version of the package "
+                            f"reads {sorted(loaders)}")
+    return loaders[data["kind"]](data)
 
 
 def load_state_feedback(data):

@@ -28,7 +28,7 @@ import numpy as np
 from .._checks import check_count, check_options, check_real, keyword_parameters
 from ..dde import LinearDDE, SpectrumConvergenceError, characteristic_roots, spectral_abscissa
 from ..errors import ArgumentError, ArgumentTypeError
-from ..params import DrillingParameters, PhysicalDrillingSystem
+from ..params import DrillingParameters, split_physical
 from .lmi import LMIInfeasibleError, RazumikhinCertificate, razumikhin_state_feedback
 from .results import OutputFeedbackDesign, StateFeedbackDesign
 from .robust import (
@@ -373,7 +373,7 @@ def design_state_feedback(params, method: str = "lmi", *, uncertainty=None, gain
     started = time.perf_counter()
     if method not in METHODS:
         raise ArgumentError(f"method must be one of {METHODS}, got {method!r}")
-    params, physical = _scaled(params)
+    params, physical = split_physical(params)
     model, omega0 = _design_model(params)
     entry = _STATE_FEEDBACK[(method, uncertainty is not None)]
     check_options(options, entry.options, f"design_state_feedback(method={method!r})")
@@ -386,13 +386,6 @@ def design_state_feedback(params, method: str = "lmi", *, uncertainty=None, gain
                             "not both")
     design = entry.build(_Problem(params, model, omega0, uncertainty, started), **search, **options)
     return _for_system(design, params, physical)
-
-
-def _scaled(params):
-    """``(scaled parameters or model, the SI system or None)`` of a design function's target."""
-    if isinstance(params, PhysicalDrillingSystem):
-        return params.scaled(), params
-    return params, None
 
 
 def _for_system(design, params, physical):
@@ -553,7 +546,7 @@ def design_output_feedback(params, *, state_feedback: StateFeedbackDesign | None
     (True, (4, 2), True)
     """
     started = time.perf_counter()
-    params, physical = _scaled(params)
+    params, physical = split_physical(params)
     model, _ = _design_model(params)
     if model.C is None:
         raise ArgumentError("the design model needs an output matrix C (the surface measurements of (38))")
