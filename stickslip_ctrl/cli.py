@@ -34,6 +34,17 @@ def _parser() -> argparse.ArgumentParser:
                      help="lmi: Theorem 1; spectral: minimal spectral abscissa; output: observer-based output "
                           "feedback on the surface measurements")
     des.add_argument("--out", required=True, help="output folder (created if missing)")
+    cmp = commands.add_parser("compare", help="the paper's designs against industrial baselines, with torque limits",
+                              description="Run every industrial baseline (stiff speed loop, SoftSpeed PI, soft "
+                                          "torque, Z-Torque, best PI) and the paper's designs on the Fig. 3 scenario "
+                                          "with and without the torque range 0 <= R <= 2 R0; writes compare.csv, "
+                                          "compare.md, compare.png and the robustness maps maps.csv, maps.png "
+                                          "into --out.")
+    cmp.add_argument("--out", required=True, help="output folder (created if missing; its maps resume)")
+    cmp.add_argument("--rig", default=None, metavar="FILE", help="a rig file (TOML; default: besselink2016())")
+    cmp.add_argument("--quick", action="store_true", help="a 4 x 3 robustness grid instead of 7 x 5")
+    cmp.add_argument("--no-maps", action="store_true", help="the default-scenario table and figure only")
+    cmp.add_argument("--workers", type=int, default=None, help="worker processes of the maps (default: CPU count)")
     sw = commands.add_parser("sweep", help="robustness of designs across parameters (resumable)",
                              description="Evaluate designs over a parameter grid or seeded Monte Carlo samples on "
                                          "the full model; writes "
@@ -78,25 +89,24 @@ def main(argv: list[str] | None = None) -> int:
 
         if not args.out.strip():
             parser.error("argument --out: must name a folder, got an empty path")
-        try:
-            rig = _rig(args.rig)
-            reproduce(args.out, quick=args.quick, log=lambda message: print(message, flush=True), format=args.format,
-                      rig=rig)
-        except Exception as exc:  # report the failing step and exit non-zero
-            print(f"stickslip-ctrl reproduce failed: {type(exc).__name__}: {exc}", file=sys.stderr)
-            return 1
-        return 0
+        return _run_job("reproduce", lambda: reproduce(args.out, quick=args.quick, log=_log, format=args.format,
+                                                       rig=_rig(args.rig)))
     if args.command == "design":
         if not args.out.strip():
             parser.error("argument --out: must name a folder, got an empty path")
-        try:
-            from .rig_design import design_rig
+        from .rig_design import design_rig
 
-            design_rig(_rig(args.rig), args.method, args.out, log=lambda message: print(message, flush=True))
-        except Exception as exc:
-            print(f"stickslip-ctrl design failed: {type(exc).__name__}: {exc}", file=sys.stderr)
-            return 1
-        return 0
+        return _run_job("design", lambda: design_rig(_rig(args.rig), args.method, args.out, log=_log))
+    if args.command == "compare":
+        if not args.out.strip():
+            parser.error("argument --out: must name a folder, got an empty path")
+        if args.workers is not None and args.workers < 1:
+            parser.error(f"argument --workers: must be a whole number >= 1, got {args.workers}")
+        from .compare import write_comparison
+
+        return _run_job("compare", lambda: write_comparison(args.out, rig=_rig(args.rig), quick=args.quick,
+                                                            maps=not args.no_maps, workers=args.workers, log=_log),
+                        interrupted="interrupted; rerun the same command to resume the maps")
     if args.command == "sweep":
         if not args.design and not args.gain:
             parser.error("give at least one --design or --gain to evaluate")
@@ -113,17 +123,29 @@ def main(argv: list[str] | None = None) -> int:
             parser.error("argument --samples: needs at least one --bounds FIELD=LOW:HIGH")
         if args.bounds and args.samples is None:
             parser.error("argument --bounds: applies to --samples only (a grid is given by --grid)")
-        try:
-            _sweep(args)
-        except KeyboardInterrupt:
-            print("interrupted; rerun the same command to resume", file=sys.stderr)
-            return 130
-        except Exception as exc:
-            print(f"stickslip-ctrl sweep failed: {type(exc).__name__}: {exc}", file=sys.stderr)
-            return 1
-        return 0
+        return _run_job("sweep", lambda: _sweep(args), interrupted="interrupted; rerun the same command to resume")
     parser.error(f"unknown command {args.command!r}")
     return 2
+
+
+def _log(message: str) -> None:
+    print(message, flush=True)
+
+
+def _run_job(command: str, job, *, interrupted: str | None = None) -> int:
+    """Run ``job()``: 0 when it finishes; a failure is one line on stderr naming the error and exit
+    code 1; Ctrl-C of a resumable job (``interrupted``, its hint) exit code 130."""
+    try:
+        job()
+    except KeyboardInterrupt:
+        if interrupted is None:
+            raise
+        print(interrupted, file=sys.stderr)
+        return 130
+    except Exception as exc:  # report the failing step and exit non-zero
+        print(f"stickslip-ctrl {command} failed: {type(exc).__name__}: {exc}", file=sys.stderr)
+        return 1
+    return 0
 
 
 def _rig(path):

@@ -108,6 +108,13 @@ class DrillingParameters(_Validated):
         return 2.0 * math.pi / (self.n * self.omega0)
 
     @property
+    def nominal_torque(self) -> float:
+        """Scaled nominal torque on bit ``R0 = n (v0 tau_n0 + beta lam)``: (8) over the torque scale ``C``
+        (``n`` blades cutting the nominal depth ``v0 tau_n0`` with full wearflat contact ``g = 1``).
+        The top-drive torque of the simulation is ``R0 + torque``; a torque range is in these units."""
+        return self.n * (self.v0 * self.tau_n0 + self.beta * self.lam)
+
+    @property
     def sqrt_npsi(self) -> float:
         """``sqrt(n psi)``: the ratio of the fast axial to the slow torsional time scale (19)."""
         return math.sqrt(self.n * self.psi)

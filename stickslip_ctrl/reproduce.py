@@ -21,6 +21,7 @@ from .analysis.figures import (
     fig6_averaged_contact,
     fig7_averaged_torques,
 )
+from .compare import compare, comparison_figure, comparison_markdown
 from .dde import characteristic_roots, spectral_abscissa
 from .dde.bridge import margins_figure, stability_margins
 from .errors import ArgumentError, ArgumentTypeError
@@ -193,6 +194,17 @@ def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None
     save("fig11", fig11, "Fig. 11: observer errors in theta, theta'")
     save("fig12", fig12, "Fig. 12: observer errors in phi, phi'")
 
+    log("industrial baselines against the designs, with and without the torque range 0 <= R <= 2 R0")
+    comparison = compare(params, designs={"Theorem 1 (LMI)": lmi, "spectral state feedback": spectral,
+                                          "observer-based output feedback": output,
+                                          "robust state feedback": robust})
+    (out / "compare.csv").write_text(comparison.table.to_csv(index=False))
+    save("fig15", comparison_figure(comparison),
+         "Fig. 15: industrial baselines and the paper's designs, unlimited and with 0 <= R <= 2 R0")
+    for row in comparison.table.itertuples():
+        log(f"  {row.controller} ({row.torque_range}): {row.status}, eliminated {row.eliminated}, "
+            f"peak R/R0 {row.peak_torque_over_R0:.3g}, linear abscissa {row.linear_abscissa:+.4f}")
+
     summary = {
         "parameters": params.as_dict(),
         "parameters_note": ("besselink2016(): a reconstruction of the paper's lost Table I" if rig is None
@@ -219,6 +231,8 @@ def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None
             "F_spectral": (gains["F_spectral"], paper_alpha), "F_theorem1": (gains["F_theorem1"], paper_theorem1_alpha),
             "G_spectral": (gains["G_spectral"], paper_beta)}),
         "tradeoff": front.to_dict(orient="records"),
+        "comparison": comparison.table.to_dict(orient="records"),
+        "comparison_si_torque": None if rig is None or rig.physical is None else rig.physical.nominal_torque,
         "designs": {
             "lmi": {"F": lmi.F.tolist(), "alpha": lmi.alpha, "lmi_alpha": lmi.certificate.alpha,
                     "gain_bound": lmi.certificate.objective,
@@ -247,6 +261,15 @@ def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None
     (out / "report.md").write_text(_report(summary))
     log(f"wrote {out / 'summary.json'} and {out / 'report.md'}")
     return summary
+
+
+class _ComparisonTable:
+    """The comparison rows of ``summary.json`` in the shape :func:`comparison_markdown` reads."""
+
+    def __init__(self, records: list[dict]):
+        import pandas as pd
+
+        self.table = pd.DataFrame.from_records(records)
 
 
 def _design_table(lmi, spectral, output, robust, runs, *, paper) -> list[dict]:
@@ -353,6 +376,8 @@ def _report(summary: dict) -> str:
     for name, v in summary["designs"]["scenarios"].items():
         lines.append(f"| {name} | {v['status']} | {v['torsional_stick_fraction']:.3f} | {v['bit_speed_range']:.4f} "
                      f"| {v['stick_slip_eliminated']} |")
+    lines += ["", "## Industrial baselines and the paper's designs (`stickslip-ctrl compare` adds robustness maps)", "",
+              *comparison_markdown(_ComparisonTable(summary["comparison"]), summary.get("comparison_si_torque"))]
     lines.append("")
     lines += _si_report(summary.get("si"))
     suffix = summary.get("figure_format", "png")

@@ -49,6 +49,8 @@ __all__ = ["SweepSpec", "SweepPlan", "SweepResult", "sweep", "plan_sweep", "pars
 #: default simulated time per sample: the verdict window (:mod:`stickslip_ctrl.verdict`) of the
 #: default open loop needs at least 36.9; 60 leaves its window [39.2, 60] after the transient
 DEFAULT_T_END = 60.0
+#: robustness maps (:meth:`SweepResult.map_figure`) have at most this many panels per row
+MAP_COLUMNS = 4
 #: spacing of the simulated output in a sweep (the verdicts come from the events, not from it)
 SWEEP_OUTPUT_STEP = 0.05
 
@@ -182,8 +184,12 @@ class SweepResult:
         from matplotlib.colors import ListedColormap
         from matplotlib.figure import Figure
 
-        fig = Figure(figsize=(4 * len(self.designs), 3.6))
-        axes = np.atleast_1d(fig.subplots(1, len(self.designs), sharey=True))
+        columns = min(len(self.designs), MAP_COLUMNS)
+        rows = -(-len(self.designs) // columns)
+        fig = Figure(figsize=(4 * columns, 3.6 * rows))
+        axes = np.atleast_1d(fig.subplots(rows, columns, sharey=True, squeeze=False)).ravel()
+        for ax in axes[len(self.designs):]:
+            ax.set_visible(False)
         cmap = ListedColormap(["tab:green", "tab:orange", "tab:red"])
         for ax, name in zip(axes, self.designs, strict=False):
             d = self.table[self.table.design == name]
@@ -191,19 +197,26 @@ class SweepResult:
             ax.scatter(d[x], d[y], c=code, cmap=cmap, vmin=0, vmax=2, s=30, marker="s")
             ax.set_title(name)
             ax.set_xlabel(x)
-        axes[0].set_ylabel(y)
+        for ax in axes[::columns]:
+            ax.set_ylabel(y)
         fig.suptitle("green: stick-slip eliminated, orange: stick-slip, red: bit bounce")
         return fig
 
 
 def _design_entries(designs: dict):
-    """name -> (kind, F, G) with plain arrays, for pickling to workers."""
+    """name -> (kind, F, G) with plain arrays, for pickling to workers; a simulator law or a
+    baseline is ``("law", law, None)``."""
+    from .baselines import Baseline
     from .synthesis import OutputFeedbackDesign, StateFeedbackDesign
 
     entries = {}
     for name, design in designs.items():
         if design is None:
             entries[name] = ("open", None, None)
+        elif isinstance(design, Baseline):
+            entries[name] = ("law", design.controller, None)
+        elif hasattr(design, "pack") and hasattr(design, "torque_range"):
+            entries[name] = ("law", design, None)
         elif isinstance(design, OutputFeedbackDesign):
             entries[name] = ("output", np.asarray(design.F), np.asarray(design.G))
         elif isinstance(design, StateFeedbackDesign):
@@ -212,14 +225,16 @@ def _design_entries(designs: dict):
             entries[name] = ("state", as_real_matrix(design, f"design {name!r} (a bare gain F)", (1, 4)), None)
         else:
             raise ArgumentTypeError(f"design {name!r} must be None (open loop), a StateFeedbackDesign, an "
-                                    f"OutputFeedbackDesign or a bare gain F of shape (1, 4), got "
-                                    f"{type(design).__name__}")
+                                    f"OutputFeedbackDesign, a bare gain F of shape (1, 4), a baseline "
+                                    f"(stickslip_ctrl.baselines) or a simulator law, got {type(design).__name__}")
     return entries
 
 
 def _controller(kind, F, G, nominal_model):
     from .simulate import observer_feedback, open_loop, state_feedback
 
+    if kind == "law":
+        return F
     if kind == "open":
         return open_loop(nominal_model)
     if kind == "state":
@@ -232,10 +247,12 @@ def _linear_verdict(sample, kind, F, G, nominal_model):
     from .analysis import torsional_design_model
     from .dde import SpectrumConvergenceError
     from .errors import NoAxialLimitCycleError
-    from .verdict import loop_abscissa
+    from .verdict import controller_abscissa, loop_abscissa
 
     try:
         model = torsional_design_model(sample)
+        if kind == "law":
+            return controller_abscissa(model, F).abscissa, "ok"
         return loop_abscissa(model, kind, F=F, G=G, observer_model=nominal_model), "ok"
     except NoAxialLimitCycleError:
         return math.nan, "no axial limit cycle"
@@ -399,8 +416,10 @@ def sweep(designs: dict, *, params: DrillingParameters | None = None, grid=None,
     Parameters
     ----------
     designs : dict
-        Name -> design (a design object, a bare state-feedback gain ``F`` of shape (1, 4), or
-        ``None`` for the rig's open loop).
+        Name -> design (a design object, a bare state-feedback gain ``F`` of shape (1, 4), a
+        :class:`~stickslip_ctrl.baselines.Baseline` or any simulator law such as a
+        :class:`~stickslip_ctrl.simulate.LinearController`, or ``None`` for the rig's open loop).
+        A baseline or a law runs as built (its feedforward that of the nominal point).
     params : DrillingParameters, optional
         The nominal point (default :func:`~stickslip_ctrl.params.besselink2016`).
     grid, samples, bounds, seed
@@ -484,10 +503,14 @@ def sweep(designs: dict, *, params: DrillingParameters | None = None, grid=None,
 def _common_window(plan: SweepPlan, entries: dict) -> tuple[float, float]:
     """The verdict window, checked against every design's transient at the nominal point."""
     from .analysis import torsional_design_model
-    from .verdict import loop_abscissa, transient_end
+    from .verdict import controller_abscissa, loop_abscissa, transient_end
 
     model = torsional_design_model(plan.nominal)
-    transients = {name: transient_end(loop_abscissa(model, kind, F=F, G=G)) for name, (kind, F, G) in entries.items()}
+
+    def abscissa(kind, F, G):
+        return controller_abscissa(model, F).abscissa if kind == "law" else loop_abscissa(model, kind, F=F, G=G)
+
+    transients = {name: transient_end(abscissa(*entry)) for name, entry in entries.items()}
     slowest = max(transients, key=transients.get)
     try:
         return plan.window(transients[slowest]).bounds
@@ -651,6 +674,8 @@ def _design_fingerprint(entries: dict) -> str:
     h = hashlib.sha256()
     for name, (kind, F, G) in entries.items():
         h.update(name.encode() + kind.encode())
+        if kind == "law":
+            F = F.pack()
         for arr in (F, G):
             if arr is not None:
                 h.update(np.ascontiguousarray(arr, dtype=float).tobytes())

@@ -20,6 +20,18 @@ before 5/0.31 = 16.1). A horizon too short for both is a ``ValueError`` that nam
 * ``"output"``: the coupled 8-state loop of a plant model and the observer (42) built on another
   model (:func:`~stickslip_ctrl.dde.system.observer_based_loop`). Off the design point the
   separation principle does not hold, and the spectrum is not that of (44) and (45) apart.
+
+:func:`controller_loop` and :func:`controller_abscissa` do the same for any of the simulator's
+laws, a :class:`~stickslip_ctrl.simulate.LinearController` included: the design model with the
+controller's states (:func:`~stickslip_ctrl.dde.system.dynamic_feedback_loop`).
+
+**The neutral rotation mode.** The design model depends on the angles only through the twist
+``theta - phi`` and the turned angle ``phi(t) - phi(t - tau)``, so turning bit and top drive
+together by a constant is again a solution. A loop that reads neither angle alone (a speed loop,
+torque feedback) keeps that symmetry: ``s = 0`` is then a root, with the eigenvector that shifts
+``phi`` and ``theta`` alike, and the top-drive angle simply stays where the transient left it.
+It says nothing about stick-slip, so :func:`controller_abscissa` leaves it out (and says so);
+a loop that regulates the angle (a PI speed loop, the paper's designs) has no such root.
 """
 
 from __future__ import annotations
@@ -32,12 +44,13 @@ import numpy as np
 from ._checks import check_real
 from .analysis.torsional import TorsionalDesignModel
 from .dde import LinearDDE, characteristic_roots, spectral_abscissa
-from .dde.system import observer_based_loop
-from .errors import ArgumentError
-from .simulate.controllers import RIG_SPEED_GAIN
+from .dde.system import dynamic_feedback_loop, observer_based_loop
+from .errors import ArgumentError, ArgumentTypeError
+from .simulate.controllers import MEASUREMENT_OUTPUTS, RIG_SPEED_GAIN, ObserverFeedback, StateFeedback
 
-__all__ = ["LOOP_KINDS", "VerdictWindow", "loop_system", "loop_abscissa", "torsional_period", "transient_end",
-           "verdict_window", "minimum_t_end", "stick_slip_eliminated"]
+__all__ = ["LOOP_KINDS", "VerdictWindow", "LoopAbscissa", "loop_system", "loop_abscissa", "controller_loop",
+           "controller_abscissa", "torsional_period", "transient_end", "verdict_window", "minimum_t_end",
+           "stick_slip_eliminated"]
 
 #: the loops :func:`loop_system` builds: the rig's open loop, state feedback, observer-based feedback
 LOOP_KINDS = ("open", "state", "output")
@@ -97,6 +110,67 @@ def loop_abscissa(model: TorsionalDesignModel, kind: str, *, F=None, G=None, spe
                    spectral_abscissa(model.system.observer_error(G)))
     return spectral_abscissa(loop_system(model, kind, F=F, G=G, speed_gain=speed_gain,
                                          observer_model=observer_model))
+
+
+@dataclass(frozen=True)
+class LoopAbscissa:
+    """The spectral abscissa of a loop and whether its neutral rotation mode (module docstring) was left out."""
+
+    abscissa: float
+    neutral_rotation: bool
+
+    @property
+    def stable(self) -> bool:
+        return self.abscissa < 0.0
+
+
+#: the eigenvector of the neutral rotation mode on the design state: phi and theta shifted alike
+_ROTATION = np.array([1.0, 0.0, 1.0, 0.0])
+
+
+def controller_loop(model: TorsionalDesignModel, controller) -> LinearDDE:
+    """The linear model of ``controller`` (any of the simulator's laws) on the plant ``model``: (44)
+    for :class:`~stickslip_ctrl.simulate.StateFeedback`, else the design model with the controller's
+    states (:func:`~stickslip_ctrl.dde.system.dynamic_feedback_loop`, in ``[x; x_c]``), measured
+    through :data:`~stickslip_ctrl.simulate.MEASUREMENT_OUTPUTS`."""
+    if isinstance(controller, StateFeedback):
+        return model.system.with_state_feedback(controller.F)
+    if not hasattr(controller, "as_linear"):
+        raise ArgumentTypeError(f"controller must be one of the simulator's laws, got {type(controller).__name__}")
+    law = controller.as_linear()
+    plant = LinearDDE(model.system.A0, model.system.delays, B=model.system.B, C=MEASUREMENT_OUTPUTS)
+    return dynamic_feedback_loop(plant, law.A, law.B, law.C, law.D, E_c=law.E[:, None], A_c_delayed=law.A_delayed,
+                                 controller_delay=law.delay)
+
+
+def _rotation_neutral(loop: LinearDDE) -> bool:
+    """Whether shifting phi and theta alike (the controller's states unchanged) is an equilibrium of ``loop``."""
+    e = np.zeros(loop.dimension)
+    e[:4] = _ROTATION
+    static = loop.A0 + sum((Ak for Ak, _ in loop.delays), np.zeros_like(loop.A0))
+    return bool(np.linalg.norm(static @ e) <= 1e-12 * max(1.0, np.linalg.norm(static)))
+
+
+def controller_abscissa(model: TorsionalDesignModel, controller) -> LoopAbscissa:
+    """The spectral abscissa of :func:`controller_loop`, without the neutral rotation mode (module docstring).
+
+    An :class:`~stickslip_ctrl.simulate.ObserverFeedback` whose observer is ``model``'s own goes
+    by the separation principle, ``max(alpha(F), beta(G))`` (better conditioned than its 8-state loop).
+    """
+    if isinstance(controller, ObserverFeedback) and _same_system(controller.observer, model.system):
+        return LoopAbscissa(max(spectral_abscissa(model.system.with_state_feedback(controller.F)),
+                                spectral_abscissa(model.system.observer_error(controller.G))), False)
+    loop = controller_loop(model, controller)
+    if not _rotation_neutral(loop):
+        return LoopAbscissa(spectral_abscissa(loop), False)
+    roots = characteristic_roots(loop, count=3).roots  # the rightmost, by decreasing real part
+    tol = 1e-7 * max(1.0, float(np.max(np.abs(roots))))
+    at_zero = np.flatnonzero(np.abs(roots) <= tol)
+    if at_zero.size:
+        return LoopAbscissa(float(np.delete(roots, at_zero[0])[0].real), True)
+    if roots[-1].real < -tol:
+        raise ArgumentError(f"the loop is rotation-neutral, but its rightmost roots {roots} pass s = 0 without it")
+    return LoopAbscissa(float(roots[0].real), True)  # the neutral root lies left of all of these
 
 
 def _same_system(a: LinearDDE, b: LinearDDE) -> bool:

@@ -5,6 +5,7 @@ import json
 import subprocess
 import sys
 
+import pandas as pd
 import pytest
 
 from stickslip_ctrl.cli import main
@@ -76,7 +77,7 @@ def test_reproduce_quick_writes_everything_and_matches_the_api(tmp_path, model):
     front = summary["tradeoff"]
     assert [row["gain_limit"] for row in front] == sorted(row["gain_limit"] for row in front)
     assert all(b["abscissa"] <= a["abscissa"] for a, b in zip(front, front[1:], strict=False))  # warm-started: monotone
-    names = {f"fig{k:02d}" for k in range(3, 15)}
+    names = {f"fig{k:02d}" for k in range(3, 16)}
     assert set(summary["figures"]) == names
     report = (out / "report.md").read_text()
     for name in names:
@@ -86,6 +87,13 @@ def test_reproduce_quick_writes_everything_and_matches_the_api(tmp_path, model):
     assert positions == sorted(positions)  # the figures in order
     assert "| fig8_lmi | ok |" in report
     assert "| spectral_state_feedback | **NO** |" in report
+    # the side-by-side comparison: every baseline and the four designs, unlimited and in 0 <= R <= 2 R0,
+    # the designs' own rows with the alpha the summary reports for them
+    comparison = {(row["controller"], row["torque_range"]): row for row in summary["comparison"]}
+    assert len(comparison) == 2 * 9 and len(pd.read_csv(out / "compare.csv")) == 2 * 9
+    assert comparison[("Theorem 1 (LMI)", "none")]["linear_abscissa"] == pytest.approx(designs["lmi"]["alpha"],
+                                                                                        abs=1e-9)
+    assert "| Z-Torque | 0 <= R <= 2 R0 |" in report
 
 
 def test_reproduce_failure_gives_nonzero_exit(tmp_path, capsys):

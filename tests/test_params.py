@@ -132,3 +132,11 @@ def test_physical_positive_fields(field, unit):
 def test_physical_nonnegative_fields(field, unit):
     with pytest.raises(ValueError, match=rf"PhysicalDrillingSystem\.{field} \[{unit}\] must be >= 0"):
         PhysicalDrillingSystem(**{**PHYSICAL, field: -1.0})
+
+
+def test_the_scaled_nominal_torque_is_the_si_one_over_the_torque_scale():
+    # R0 of (8) in N m over the torque scale C (a torque per radian: the scaled angle is in radians)
+    from stickslip_ctrl.rig import example_rig
+
+    rig = example_rig()
+    assert rig.params.nominal_torque == pytest.approx(rig.physical.nominal_torque / rig.physical.C, rel=1e-12)

@@ -10,7 +10,7 @@ from .spectrum import (
     spectral_abscissa,
     state_feedback_abscissa,
 )
-from .system import ComplexCoefficientError, LinearDDE
+from .system import ComplexCoefficientError, LinearDDE, dynamic_feedback_loop
 
 __all__ = [
     "LinearDDE",
@@ -25,4 +25,5 @@ __all__ = [
     "spectral_abscissa",
     "state_feedback_abscissa",
     "observer_abscissa",
+    "dynamic_feedback_loop",
 ]

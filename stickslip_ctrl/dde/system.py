@@ -14,7 +14,7 @@ import numpy as np
 
 from ..errors import ArgumentError, ArgumentTypeError
 
-__all__ = ["LinearDDE", "ComplexCoefficientError", "as_real_matrix", "observer_based_loop"]
+__all__ = ["LinearDDE", "ComplexCoefficientError", "as_real_matrix", "observer_based_loop", "dynamic_feedback_loop"]
 
 
 class ComplexCoefficientError(ArgumentTypeError):
@@ -202,4 +202,42 @@ def observer_based_loop(plant: LinearDDE, observer: LinearDDE, F, G) -> LinearDD
         term = terms.setdefault(tau, np.zeros((2 * d, 2 * d)))
         term[d:, :d] += Ak
         term[d:, d:] += Ak
+    return LinearDDE(A0, [(Ak, tau) for tau, Ak in terms.items()])
+
+
+def dynamic_feedback_loop(plant: LinearDDE, A_c, B_c, C_c, D_c, *, E_c=None, A_c_delayed=None,
+                          controller_delay: float = 0.0) -> LinearDDE:
+    """The closed loop of ``plant`` under a linear controller with its own states (and delay).
+
+    Plant ``x' = A0 x + sum_k A_k x(t - tau_k) + B u``, ``y = C x``; controller
+    ``x_c' = A_c x_c + A_c1 x_c(t - tau_c) + B_c y + E_c u``, ``u = C_c x_c + D_c y``. In the
+    coordinates ``z = [x; x_c]``:
+
+    ``z' = [[A0 + B D_c C, B C_c], [(B_c + E_c D_c) C, A_c + E_c C_c]] z
+    + sum_k diag(A_k, 0) z(t - tau_k) + diag(0, A_c1) z(t - tau_c)``.
+
+    A controller without states (``A_c`` of shape (0, 0)) is static output feedback,
+    ``A0 -> A0 + B D_c C``. A delay the plant and the controller share is one term.
+    """
+    if not isinstance(plant, LinearDDE) or plant.B is None or plant.C is None:
+        raise ArgumentError("plant must be a LinearDDE with an input matrix B and an output matrix C")
+    d, (p, m) = plant.dimension, (plant.C.shape[0], plant.B.shape[1])
+    A_c = np.zeros((0, 0)) if np.size(A_c) == 0 else as_real_matrix(A_c, "A_c")
+    nc = A_c.shape[0]
+    if A_c.shape != (nc, nc):
+        raise ArgumentError(f"A_c must be square, got shape {A_c.shape}")
+    B_c = np.zeros((0, p)) if nc == 0 else as_real_matrix(B_c, "B_c", (nc, p))
+    C_c = np.zeros((m, 0)) if nc == 0 else as_real_matrix(C_c, "C_c", (m, nc))
+    D_c = as_real_matrix(D_c, "D_c", (m, p))
+    E_c = np.zeros((nc, m)) if E_c is None or nc == 0 else as_real_matrix(np.reshape(E_c, (nc, m)), "E_c", (nc, m))
+    if nc == 0:
+        return LinearDDE(plant.A0 + plant.B @ D_c @ plant.C, plant.delays)
+    A0 = np.block([[plant.A0 + plant.B @ D_c @ plant.C, plant.B @ C_c],
+                   [(B_c + E_c @ D_c) @ plant.C, A_c + E_c @ C_c]])
+    terms: dict[float, np.ndarray] = {}
+    for Ak, tau in plant.delays:
+        terms.setdefault(tau, np.zeros((d + nc, d + nc)))[:d, :d] += Ak
+    if A_c_delayed is not None and np.any(np.asarray(A_c_delayed) != 0.0):
+        terms.setdefault(float(controller_delay), np.zeros((d + nc, d + nc)))[d:, d:] += as_real_matrix(
+            A_c_delayed, "A_c_delayed", (nc, nc))
     return LinearDDE(A0, [(Ak, tau) for tau, Ak in terms.items()])

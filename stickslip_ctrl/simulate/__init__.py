@@ -1,13 +1,18 @@
 """Time integration of the full coupled model (12)-(15), (18), open or closed loop, single or batched."""
 
 from .controllers import (
+    MAX_CONTROLLER_STATES,
+    MEASUREMENT_OUTPUTS,
+    MEASUREMENTS,
     RIG_SPEED_GAIN,
+    LinearController,
     ObserverFeedback,
     OpenLoop,
     StateFeedback,
     observer_feedback,
     open_loop,
     state_feedback,
+    with_torque_range,
 )
 from .core import (
     STATUS_MESSAGES,
@@ -21,5 +26,6 @@ from .core import (
 __all__ = [
     "simulate", "SimulationResult", "Events", "InitialConditions", "fig3_initial_conditions", "STATUS_MESSAGES",
     "OpenLoop", "StateFeedback", "ObserverFeedback", "open_loop", "state_feedback", "observer_feedback",
-    "RIG_SPEED_GAIN",
+    "RIG_SPEED_GAIN", "LinearController", "with_torque_range", "MEASUREMENTS", "MEASUREMENT_OUTPUTS",
+    "MAX_CONTROLLER_STATES",
 ]

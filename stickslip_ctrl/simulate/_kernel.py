@@ -1,26 +1,39 @@
 """Compiled time stepping of the full model (12)-(15), (18) with axial and torsional stick.
 
 One trajectory is advanced by classical RK4 with a fixed step; the switching instants
-(axial stick on/off, torsional stick on/off, bit bounce, controller switch-on) are located
-inside the step by Illinois root finding on the re-integrated step and made step ends, so
-no step straddles a switch. The delayed values come from a cubic Hermite history
-(:mod:`stickslip_ctrl.integrate.hermite_numba`); the state-dependent delay (15) is solved at
-every stage by safeguarded Newton on that history. A batch runs trajectories in parallel,
-each with its own parameters, controller and initial history (``numba.prange``).
+(axial stick on/off, torsional stick on/off, bit bounce, controller switch-on, the commanded
+top-drive torque reaching or leaving its range, the applied torque starting or ending a ramp at
+its rate limit) are located inside the step by Illinois root finding on the re-integrated step
+and made step ends, so no step straddles a switch. The delayed
+values come from a cubic Hermite history (:mod:`stickslip_ctrl.integrate.hermite_numba`); the
+state-dependent delay (15) is solved at every stage by safeguarded Newton on that history. A batch
+runs trajectories in parallel, each with its own parameters, controller and initial history
+(``numba.prange``).
+
+The top-drive torque ``R - R0`` has one formula (:func:`_commanded_torque`, held within the range
+and the rate limit by :func:`_applied_torque`) for the right-hand side and the recording. Every
+stage of a step uses one law: the controller's own from the step after the one that ends at its
+switch-on (``act``, the actuator's state: the law in force and the rate limit's ramp). Two
+controller kinds exist: state feedback ``F x`` on the full state (32), and the general linear
+controller with up to
+``MAX_CONTROLLER_STATES`` states fed by the surface measurements (``M_*``), of which the rig's
+speed loop and the observer (42) are instances (:mod:`.controllers`).
 
 Array layouts (all float64), each named once below and used by name everywhere (``core`` and
 ``controllers`` import them from here):
 
 * ``par`` (``P_*``): the scaled parameters, the model code (``MODEL_*``: the full model (12)-(15),
   the averaged torsional model (30)-(31), or the axial model (12) alone at the nominal bit speed,
-  the constant delay of the fast axial model (19)), and the averaged ``A`` and ``tau_crit``;
-* ``ctrl`` (``C_*``): the controller kind (``KIND_*``: open loop, state feedback, observer-based),
-  the feedforward ``R_ff``, the twist offset, the switch-on time, ``F`` (4), ``G`` (4 x 2 row-major),
-  the observer's ``A0`` and ``A1`` (4 x 4 row-major), ``B`` (4) and delay, and the rig's top-drive
-  speed gain ``k`` (``R_fb = -k theta'`` for the open loop and before the switch-on);
-* the state ``y`` (``Y_*``): u, u', phi, phi', theta, theta', xhat (4);
+  the constant delay of the fast axial model (19)), the averaged ``A`` and ``tau_crit``, and ``R0``;
+* ``ctrl`` (``C_*``, offsets from :func:`_offsets`): the controller kind (``KIND_*``), the
+  feedforward ``R_ff``, the twist offset, the switch-on time, the rig's top-drive speed gain ``k``
+  (``R_fb = -k theta'`` before the switch-on), the torque range ``[R_min, R_max]`` and rate
+  limit, ``F`` (4), and the linear controller's state count, delay, ``A_c``, ``A_c1``, ``B_c``,
+  ``E_c``, ``W_c``, ``C_c``, ``D_c``;
+* the state ``y`` (``Y_*``): u, u', phi, phi', theta, theta', the controller's states;
 * the algebraic values ``aux`` (``A_*``) of the right-hand side; the event functions (``E_*``);
-* history columns (``H_*``): u, phi, xhat (4); output fields: ``FIELDS`` (``O_*``).
+  the torque range's modes (``SAT_*``);
+* history columns (``H_*``): u, phi, the controller's states; output fields: ``FIELDS`` (``O_*``).
 """
 
 from __future__ import annotations
@@ -36,40 +49,74 @@ FIELDS = ("u", "u_dot", "phi", "phi_dot", "theta", "theta_dot", "g", "tau_n", "d
           "torque_on_bit", "xhat1", "xhat2", "xhat3", "xhat4")
 N_FIELDS = len(FIELDS)
 (O_U, O_U_DOT, O_PHI, O_PHI_DOT, O_THETA, O_THETA_DOT, O_G, O_TAU_N, O_DEPTH, O_TORQUE, O_BIT_TORQUE,
- O_XHAT) = range(12)
+ O_XC) = range(12)
 
 #: ``par``
 (P_N, P_PSI, P_ETA, P_GAMMA, P_LAM, P_BETA, P_RHO, P_OMEGA0, P_V0, P_TAU_N0, P_MODEL, P_A,
- P_TAU_CRIT) = range(13)
-N_PAR = 13
+ P_TAU_CRIT, P_R0) = range(14)
+N_PAR = 14
 MODEL_FULL, MODEL_AVERAGED, MODEL_AXIAL = 0.0, 1.0, 2.0
 
-#: ``ctrl``
-C_KIND, C_FEEDFORWARD, C_TWIST, C_SWITCH_ON, C_F, C_G, C_OBS_A0, C_OBS_A1, C_OBS_B = 0, 1, 2, 3, 4, 8, 16, 32, 48
-C_OBS_DELAY, C_SPEED_GAIN = 52, 53
-CTRL_SIZE = 54
-KIND_OPEN, KIND_STATE, KIND_OBSERVER = 0, 1, 2
+#: the general linear controller's states (at most this many) and its measurements ``m``: the
+#: top-drive angle, the top-drive speed and the string torque at the top drive, as deviations
+#: from the operating point (``theta``, ``theta'``, ``theta - phi - R_ff``)
+MAX_CONTROLLER_STATES = 4
+M_ANGLE, M_SPEED, M_TORQUE = range(3)
+N_MEASUREMENTS = 3
 
-#: the state ``y``
-Y_U, Y_U_DOT, Y_PHI, Y_PHI_DOT, Y_THETA, Y_THETA_DOT, Y_XHAT = range(7)
-N_STATE = 10
-#: history columns
-H_U, H_PHI, H_XHAT = 0, 1, 2
-N_HIST = 6
-#: ``aux``: tau_n, g, depth of cut, R - R0, torque on bit, lambda g (the Filippov value at u' = -v0),
-#: the slip margin (-phi'' that slip would have), d tau_n/dt
-A_TAU, A_G, A_DEPTH, A_TORQUE, A_BIT_TORQUE, A_LAMBDA_G, A_SLIP_MARGIN, A_TAU_RATE = range(8)
-N_AUX = 8
+
+def _offsets(*fields):
+    """``(offset of each field, total size)`` for a packed layout of ``(name, size)`` fields."""
+    offsets, at = [], 0
+    for _, size in fields:
+        offsets.append(at)
+        at += size
+    return (*offsets, at)
+
+
+#: ``ctrl``: kind, ``R_ff``, twist offset, switch-on time, the rig's speed gain ``k`` (before the
+#: switch-on), the top-drive torque range ``[R_min, R_max]`` (scaled absolute torque), its rate
+#: limit, the state feedback ``F``; the linear controller's state count, delay, ``A_c``, ``A_c1`` (row-major),
+#: ``B_c`` (states x measurements, row-major), ``E_c``, the anti-windup gain ``W_c``, ``C_c``, ``D_c``
+_NC = MAX_CONTROLLER_STATES
+(C_KIND, C_FEEDFORWARD, C_TWIST, C_SWITCH_ON, C_SPEED_GAIN, C_R_MIN, C_R_MAX, C_RATE, C_F, C_NC, C_DELAY, C_AC,
+ C_AC1, C_BC, C_EC, C_WC, C_CC, C_DC, CTRL_SIZE) = _offsets(
+    ("kind", 1), ("feedforward", 1), ("twist", 1), ("switch_on", 1), ("speed_gain", 1), ("r_min", 1),
+    ("r_max", 1), ("rate", 1), ("F", 4), ("nc", 1), ("delay", 1), ("A_c", _NC * _NC), ("A_c1", _NC * _NC),
+    ("B_c", _NC * N_MEASUREMENTS), ("E_c", _NC), ("W_c", _NC), ("C_c", _NC), ("D_c", N_MEASUREMENTS))
+KIND_STATE, KIND_LINEAR = 1, 2
+
+#: the state ``y``: u, u', phi, phi', theta, theta', the controller's states
+Y_U, Y_U_DOT, Y_PHI, Y_PHI_DOT, Y_THETA, Y_THETA_DOT, Y_XC = range(7)
+N_STATE = Y_XC + MAX_CONTROLLER_STATES
+#: history columns: u, phi, the controller's states
+H_U, H_PHI, H_XC = 0, 1, 2
+N_HIST = H_XC + MAX_CONTROLLER_STATES
+#: ``aux``: tau_n, g, depth of cut, R - R0 applied, torque on bit, lambda g (the Filippov value at u' = -v0),
+#: the slip margin (-phi'' that slip would have), d tau_n/dt, R - R0 commanded (before the torque range)
+#: the target ``clip(R_cmd)`` the applied torque follows, and its rate of change
+(A_TAU, A_G, A_DEPTH, A_TORQUE, A_BIT_TORQUE, A_LAMBDA_G, A_SLIP_MARGIN, A_TAU_RATE, A_COMMAND, A_TARGET,
+ A_TARGET_RATE) = range(11)
+N_AUX = 11
 #: event functions (positive while nothing happens): axial, axial upper bound, torsional, bounce,
-#: the delayed time reaching the history's derivative jump
-E_AXIAL, E_AXIAL_UPPER, E_TORSIONAL, E_BOUNCE, E_DELAY_KINK = range(5)
-N_EV = 5
-#: the two history read cursors: of the delayed time t - tau_n, and of the observer's t - tau
-CURSOR_DELAY, CURSOR_OBSERVER = 0, 1
-N_INFO = 8
+#: the delayed time reaching the history's derivative jump, the commanded torque reaching (or
+#: leaving) the torque range
+E_AXIAL, E_AXIAL_UPPER, E_TORSIONAL, E_BOUNCE, E_DELAY_KINK, E_SATURATION, E_RATE = range(7)
+N_EV = 7
+#: the actuator's rate state ``act``: its mode (``RATE_*``), and where and when a ramp began
+#: and whether the controller's own law is on (from the step that ends at the switch-on: every
+#: stage of a step uses one law, so no stage straddles the switch)
+ACT_MODE, ACT_START_TORQUE, ACT_START_TIME, ACT_LAW_ON = range(4)
+N_ACT = 4
+#: the applied torque follows its target, or ramps up or down at the rate limit towards it
+RATE_TRACK, RATE_UP, RATE_DOWN = 0, 1, 2
+#: the two history read cursors: of the delayed time t - tau_n, and of the controller's t - tau_c
+CURSOR_DELAY, CURSOR_CONTROLLER = 0, 1
 
 AX_SLIP, AX_STICK, AX_UP = 0, 1, 2
 TO_ROLL, TO_STUCK = 0, 1
+#: the top drive's torque: within its range, held at ``R_min``, held at ``R_max``
+SAT_NONE, SAT_LOW, SAT_HIGH = 0, 1, 2
 
 STATUS_OK, STATUS_BOUNCE, STATUS_DELAY, STATUS_STEP, STATUS_AVERAGED_STICK = 0, 1, 2, 3, 4
 
@@ -77,9 +124,12 @@ EV_AXIAL_STICK_START, EV_AXIAL_STICK_END = 1, 2
 EV_LIFT_START, EV_LIFT_END = 3, 4
 EV_TORSIONAL_STICK_START, EV_TORSIONAL_STICK_END = 5, 6
 EV_BOUNCE, EV_CONTROLLER_ON = 7, 8
+EV_SATURATION_START, EV_SATURATION_END = 9, 10
+EV_RATE_LIMIT_START, EV_RATE_LIMIT_END = 11, 12
 
-INFO_STATUS, INFO_T_STOP, INFO_STEPS, INFO_EVENTS, INFO_EVENT_OVERFLOW = 0, 1, 2, 3, 4
-INFO_AXIAL_STICK_TIME, INFO_TORSIONAL_STICK_TIME, INFO_MAX_DELAY = 5, 6, 7
+(INFO_STATUS, INFO_T_STOP, INFO_STEPS, INFO_EVENTS, INFO_EVENT_OVERFLOW, INFO_AXIAL_STICK_TIME,
+ INFO_TORSIONAL_STICK_TIME, INFO_MAX_DELAY, INFO_SATURATED_TIME, INFO_RATE_LIMITED_TIME) = range(10)
+N_INFO = 10
 
 _TWO_PI = 2.0 * math.pi
 
@@ -134,22 +184,93 @@ def _solve_delay(t, phi_now, T, V, DL, DR, count, cursor, guess, omega0, target)
 
 
 @nb.njit(cache=True, inline="always")
-def _feedback_torque(ctrl, t, phi, phi_dot, theta, theta_dot, xhat):
-    """``R_fb`` at ``t``: the state feedback ``F x`` (32) or the observer's ``F xhat`` (42) from the
-    switch-on, else the rig's speed loop ``-k theta'`` (zero gain: a constant torque). The one
-    formula of both the applied (:func:`_rhs`) and the recorded (:func:`_record`) torque."""
+def _commanded_torque(ctrl, law_on, phi, phi_dot, theta, theta_dot, y, first):
+    """``R - R0`` that the law asks for: ``R_ff`` plus the state feedback ``F x`` (32) or the linear
+    controller's ``C_c x_c + D_c m`` once its law is on (``law_on``), else the rig's speed loop
+    ``-k theta'`` (zero gain: a constant torque). ``y[first:]`` holds the controller's states. The
+    one formula of both the applied (:func:`_rhs`) and the recorded (:func:`_record`) torque."""
     kind = int(ctrl[C_KIND])
-    if kind == KIND_STATE and t >= ctrl[C_SWITCH_ON]:
-        return (ctrl[C_F] * (phi - ctrl[C_TWIST]) + ctrl[C_F + 1] * phi_dot + ctrl[C_F + 2] * theta
-                + ctrl[C_F + 3] * theta_dot)
-    if kind == KIND_OBSERVER and t >= ctrl[C_SWITCH_ON]:
-        return ctrl[C_F] * xhat[0] + ctrl[C_F + 1] * xhat[1] + ctrl[C_F + 2] * xhat[2] + ctrl[C_F + 3] * xhat[3]
-    return -ctrl[C_SPEED_GAIN] * theta_dot
+    if kind == KIND_STATE and law_on:
+        return ctrl[C_FEEDFORWARD] + (ctrl[C_F] * (phi - ctrl[C_TWIST]) + ctrl[C_F + 1] * phi_dot
+                                      + ctrl[C_F + 2] * theta + ctrl[C_F + 3] * theta_dot)
+    if kind == KIND_LINEAR and law_on:
+        acc = (ctrl[C_DC + M_ANGLE] * theta + ctrl[C_DC + M_SPEED] * theta_dot
+               + ctrl[C_DC + M_TORQUE] * (theta - phi - ctrl[C_FEEDFORWARD]))
+        for c in range(int(ctrl[C_NC])):
+            acc += ctrl[C_CC + c] * y[first + c]
+        return ctrl[C_FEEDFORWARD] + acc
+    return ctrl[C_FEEDFORWARD] - ctrl[C_SPEED_GAIN] * theta_dot
+
+
+@nb.njit(cache=True, inline="always")
+def _target_torque(ctrl, par, command):
+    """The commanded ``R - R0`` held within the top drive's range ``[R_min - R0, R_max - R0]``."""
+    return min(max(command, ctrl[C_R_MIN] - par[P_R0]), ctrl[C_R_MAX] - par[P_R0])
 
 
 @nb.njit(cache=True)
-def _rhs(t, y, ax, to, par, ctrl, T, V, DL, DR, count, cursor, tau_guess, dy, aux):
-    """Right-hand side of (12)-(14) and the observer (42); fills ``dy`` and ``aux``; returns a status."""
+def _ramp(ctrl, t, act):
+    """The torque of the ramp the rate limit holds (``act``) at ``t``."""
+    slope = ctrl[C_RATE] if act[ACT_MODE] == RATE_UP else -ctrl[C_RATE]
+    return act[ACT_START_TORQUE] + slope * (t - act[ACT_START_TIME])
+
+
+@nb.njit(cache=True, inline="always")
+def _applied_torque(ctrl, par, command, t, act):
+    """``R - R0`` the top drive applies at ``t``: the target (:func:`_target_torque`), or, while the
+    rate limit holds it (``act``), the ramp at that rate from where it began."""
+    if act[ACT_MODE] == RATE_TRACK:
+        return _target_torque(ctrl, par, command)
+    return _ramp(ctrl, t, act)
+
+
+@nb.njit(cache=True, inline="always")
+def _command_rate(ctrl, law_on, y, dy):
+    """``d R_cmd/dt`` from the state and its derivative ``dy`` (the derivative of :func:`_commanded_torque`)."""
+    kind = int(ctrl[C_KIND])
+    if kind == KIND_STATE and law_on:
+        return (ctrl[C_F] * dy[Y_PHI] + ctrl[C_F + 1] * dy[Y_PHI_DOT] + ctrl[C_F + 2] * dy[Y_THETA]
+                + ctrl[C_F + 3] * dy[Y_THETA_DOT])
+    if kind == KIND_LINEAR and law_on:
+        acc = (ctrl[C_DC + M_ANGLE] * dy[Y_THETA] + ctrl[C_DC + M_SPEED] * dy[Y_THETA_DOT]
+               + ctrl[C_DC + M_TORQUE] * (dy[Y_THETA] - dy[Y_PHI]))
+        for c in range(int(ctrl[C_NC])):
+            acc += ctrl[C_CC + c] * dy[Y_XC + c]
+        return acc
+    return -ctrl[C_SPEED_GAIN] * dy[Y_THETA_DOT]
+
+
+@nb.njit(cache=True, inline="always")
+def _controller_rhs(t, y, ctrl, par, T, V, DL, DR, count, cursor, phi, theta, theta_dot, applied, command, dy):
+    """The linear controller's ``x_c' = A_c x_c + A_c1 x_c(t - tau_c) + B_c m + E_c (R - R0 - R_ff)
+    + W_c (R - R_cmd)`` into ``dy`` (``R`` the applied torque: an observer (42) is fed what the top
+    drive delivers; ``W_c`` the anti-windup back-calculation); zero for other kinds."""
+    for r in range(MAX_CONTROLLER_STATES):
+        dy[Y_XC + r] = 0.0
+    if int(ctrl[C_KIND]) != KIND_LINEAR:
+        return
+    nc = int(ctrl[C_NC])
+    m_angle, m_speed, m_torque = theta, theta_dot, theta - phi - ctrl[C_FEEDFORWARD]
+    fed, windup = applied - ctrl[C_FEEDFORWARD], applied - command
+    delayed = ctrl[C_DELAY] > 0.0
+    if delayed:
+        so = t - ctrl[C_DELAY]
+        j = locate(T, count, so, cursor[CURSOR_CONTROLLER])
+        cursor[CURSOR_CONTROLLER] = j
+    for r in range(nc):
+        acc = 0.0
+        for c in range(nc):
+            acc += ctrl[C_AC + _NC * r + c] * y[Y_XC + c]
+            if delayed:
+                acc += ctrl[C_AC1 + _NC * r + c] * hermite_value(T, V, DL, DR, j, H_XC + c, so)
+        b = C_BC + N_MEASUREMENTS * r
+        acc += ctrl[b + M_ANGLE] * m_angle + ctrl[b + M_SPEED] * m_speed + ctrl[b + M_TORQUE] * m_torque
+        dy[Y_XC + r] = acc + ctrl[C_EC + r] * fed + ctrl[C_WC + r] * windup
+
+
+@nb.njit(cache=True)
+def _rhs(t, y, ax, to, par, ctrl, act, T, V, DL, DR, count, cursor, tau_guess, dy, aux):
+    """Right-hand side of (12)-(14) and of the controller's states; fills ``dy`` and ``aux``; returns a status."""
     n, psi, eta, gamma, lam = par[P_N], par[P_PSI], par[P_ETA], par[P_GAMMA], par[P_LAM]
     beta, rho, omega0, v0, tau_n0 = par[P_BETA], par[P_RHO], par[P_OMEGA0], par[P_V0], par[P_TAU_N0]
     npsi = n * psi
@@ -165,8 +286,10 @@ def _rhs(t, y, ax, to, par, ctrl, T, V, DL, DR, count, cursor, tau_guess, dy, au
     dd = v0 * (tau - tau_n0) + u - u_d  # depth-of-cut deviation, (12)-(13)
     depth = v0 * tau + u - u_d          # scaled depth of cut d/L*, (5)
 
-    r_fb = _feedback_torque(ctrl, t, ph, phd, th, thd, y[Y_XHAT:])
-    r_pert = ctrl[C_FEEDFORWARD] + r_fb
+    law_on = act[ACT_LAW_ON] > 0.0
+    command = _commanded_torque(ctrl, law_on, ph, phd, th, thd, y, Y_XC)
+    target = _target_torque(ctrl, par, command)
+    applied = _applied_torque(ctrl, par, command, t, act)
 
     lam_g = dd + (eta2 * u - gamma * v0) / npsi  # the Filippov value of lambda g at u' = -v0
     slip_margin = 0.0
@@ -206,31 +329,20 @@ def _rhs(t, y, ax, to, par, ctrl, T, V, DL, DR, count, cursor, tau_guess, dy, au
             dy[Y_PHI] = 0.0
             dy[Y_PHI_DOT] = 0.0
     dy[Y_THETA] = thd
-    dy[Y_THETA_DOT] = ((ph - th) + r_pert) / rho
-
-    if int(ctrl[C_KIND]) == KIND_OBSERVER:  # (42): xhat' = A0 xhat + A1 xhat(t - tau) + B R_fb + G (y - C xhat)
-        so = t - ctrl[C_OBS_DELAY]
-        j = locate(T, count, so, cursor[CURSOR_OBSERVER])
-        cursor[CURSOR_OBSERVER] = j
-        for r in range(4):
-            acc = 0.0
-            for c in range(4):
-                acc += ctrl[C_OBS_A0 + 4 * r + c] * y[Y_XHAT + c]
-                acc += ctrl[C_OBS_A1 + 4 * r + c] * hermite_value(T, V, DL, DR, j, H_XHAT + c, so)
-            acc += ctrl[C_OBS_B + r] * r_fb
-            acc += (ctrl[C_G + 2 * r] * (th - y[Y_XHAT + 2])
-                    + ctrl[C_G + 1 + 2 * r] * (thd - y[Y_XHAT + 3]))
-            dy[Y_XHAT + r] = acc
-    else:
-        for r in range(4):
-            dy[Y_XHAT + r] = 0.0
+    dy[Y_THETA_DOT] = ((ph - th) + applied) / rho
+    _controller_rhs(t, y, ctrl, par, T, V, DL, DR, count, cursor, ph, th, thd, applied, command, dy)
 
     aux[A_TAU] = tau
     # d tau/dt from (15): the predictor of the next stage's Newton start (0 if the bit stood still at t - tau)
     aux[A_TAU_RATE] = (slope_d - omega0 - phd) / slope_d if slope_d > 1e-12 else 0.0
     aux[A_G] = g
     aux[A_DEPTH] = depth
-    aux[A_TORQUE] = r_pert
+    aux[A_TORQUE] = applied
+    aux[A_COMMAND] = command
+    aux[A_TARGET] = target
+    # only a rate limit reads the target's rate (the event of a tracked target outrunning it)
+    aux[A_TARGET_RATE] = (_command_rate(ctrl, law_on, y, dy) if target == command and ctrl[C_RATE] < math.inf
+                          else 0.0)
     aux[A_BIT_TORQUE] = bit_torque
     aux[A_LAMBDA_G] = lam_g
     aux[A_SLIP_MARGIN] = slip_margin
@@ -245,7 +357,7 @@ def _predict(tau, rate, dt):
 
 
 @nb.njit(cache=True)
-def _rk4(t, y, f0, h, ax, to, par, ctrl, T, V, DL, DR, count, cursor, tau_guess, tau_rate, out, aux,
+def _rk4(t, y, f0, h, ax, to, par, ctrl, act, T, V, DL, DR, count, cursor, tau_guess, tau_rate, out, aux,
          work):
     """One RK4 step from (t, y) with f0 = f(t, y); the end state goes to ``out``; returns a status.
 
@@ -257,18 +369,18 @@ def _rk4(t, y, f0, h, ax, to, par, ctrl, T, V, DL, DR, count, cursor, tau_guess,
     tmp = work[3]
     for c in range(N_STATE):
         tmp[c] = y[c] + 0.5 * h * f0[c]
-    status = _rhs(t + 0.5 * h, tmp, ax, to, par, ctrl, T, V, DL, DR, count, cursor,
+    status = _rhs(t + 0.5 * h, tmp, ax, to, par, ctrl, act, T, V, DL, DR, count, cursor,
                   _predict(tau_guess, tau_rate, 0.5 * h), k2, aux)
     if status != STATUS_OK:
         return status
     for c in range(N_STATE):
         tmp[c] = y[c] + 0.5 * h * k2[c]
-    status = _rhs(t + 0.5 * h, tmp, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux[A_TAU], k3, aux)
+    status = _rhs(t + 0.5 * h, tmp, ax, to, par, ctrl, act, T, V, DL, DR, count, cursor, aux[A_TAU], k3, aux)
     if status != STATUS_OK:
         return status
     for c in range(N_STATE):
         tmp[c] = y[c] + h * k3[c]
-    status = _rhs(t + h, tmp, ax, to, par, ctrl, T, V, DL, DR, count, cursor,
+    status = _rhs(t + h, tmp, ax, to, par, ctrl, act, T, V, DL, DR, count, cursor,
                   _predict(aux[A_TAU], aux[A_TAU_RATE], 0.5 * h), k4, aux)
     if status != STATUS_OK:
         return status
@@ -278,13 +390,34 @@ def _rk4(t, y, f0, h, ax, to, par, ctrl, T, V, DL, DR, count, cursor, tau_guess,
 
 
 @nb.njit(cache=True)
-def _event_values(t, y, aux, ax, to, par, next_jump, e):
+def _rate_event_value(act, ctrl, aux):
+    """Event 6: tracking, the rate limit less the target's speed; ramping, the gap left to the target."""
+    mode = int(act[ACT_MODE])
+    if mode == RATE_TRACK:
+        return ctrl[C_RATE] - abs(aux[A_TARGET_RATE])
+    if mode == RATE_UP:
+        return aux[A_TARGET] - aux[A_TORQUE]
+    return aux[A_TORQUE] - aux[A_TARGET]
+
+
+@nb.njit(cache=True)
+def _event_values(t, y, aux, ax, to, sat, par, ctrl, act, next_jump, e):
     """Event functions, positive while nothing happens: 0 axial, 1 axial upper bound, 2 torsional
     (rolling: the bit speed ``omega0 + phi'``; stuck: the slip margin, ``-phi''`` that slip would
-    have), 3 bounce, 4 the delayed time ``t - tau_n`` reaching the next derivative jump of the history."""
+    have), 3 bounce, 4 the delayed time ``t - tau_n`` reaching the next derivative jump of the history,
+    5 the commanded torque reaching the torque range's bound (within it) or coming back (held at it),
+    6 the target torque moving faster than the rate limit (tracking) or met by the ramp (ramping)."""
     v0, omega0, lam = par[P_V0], par[P_OMEGA0], par[P_LAM]
     e[E_AXIAL] = 1.0
     e[E_AXIAL_UPPER] = 1.0
+    low, high = ctrl[C_R_MIN] - par[P_R0], ctrl[C_R_MAX] - par[P_R0]
+    if sat == SAT_NONE:
+        e[E_SATURATION] = min(aux[A_COMMAND] - low, high - aux[A_COMMAND])
+    elif sat == SAT_LOW:
+        e[E_SATURATION] = low - aux[A_COMMAND]
+    else:
+        e[E_SATURATION] = aux[A_COMMAND] - high
+    e[E_RATE] = _rate_event_value(act, ctrl, aux)
     if par[P_MODEL] == MODEL_AVERAGED:
         e[E_TORSIONAL] = y[Y_PHI_DOT] + omega0
         e[E_BOUNCE] = 1.0
@@ -303,26 +436,26 @@ def _event_values(t, y, aux, ax, to, par, next_jump, e):
 
 
 @nb.njit(cache=True)
-def _event_on_step(c_, k, t, y, f0, hs, ax, to, par, ctrl, T, V, DL, DR, count, cursor, tau_guess,
+def _event_on_step(c_, k, t, y, f0, hs, ax, to, sat, par, ctrl, act, T, V, DL, DR, count, cursor, tau_guess,
                    tau_rate, next_jump, y_root, f_root, aux_tmp, work_root, e_root):
     """Event function ``k`` at ``t + c_ hs`` on the RK4 step re-integrated from ``t`` to there."""
-    _rk4(t, y, f0, c_ * hs, ax, to, par, ctrl, T, V, DL, DR, count, cursor, tau_guess, tau_rate, y_root,
+    _rk4(t, y, f0, c_ * hs, ax, to, par, ctrl, act, T, V, DL, DR, count, cursor, tau_guess, tau_rate, y_root,
          aux_tmp, work_root)
-    _rhs(t + c_ * hs, y_root, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux_tmp[A_TAU], f_root, aux_tmp)
-    _event_values(t + c_ * hs, y_root, aux_tmp, ax, to, par, next_jump, e_root)
+    _rhs(t + c_ * hs, y_root, ax, to, par, ctrl, act, T, V, DL, DR, count, cursor, aux_tmp[A_TAU], f_root, aux_tmp)
+    _event_values(t + c_ * hs, y_root, aux_tmp, ax, to, sat, par, ctrl, act, next_jump, e_root)
     return e_root[k]
 
 
 @nb.njit(cache=True)
-def _event_on_dense_output(c_, k, t, y, f0, y1, f1, hs, ax, to, par, ctrl, T, V, DL, DR, count, cursor,
+def _event_on_dense_output(c_, k, t, y, f0, y1, f1, hs, ax, to, sat, par, ctrl, act, T, V, DL, DR, count, cursor,
                            tau_guess, tau_rate, next_jump, y_root, f_root, aux_tmp, e_root):
     """Event function ``k`` at ``t + c_ hs`` on the cubic Hermite interpolant of the step."""
     h00, h10, h01, h11 = hermite_weights(c_, hs)
     for q in range(N_STATE):
         y_root[q] = h00 * y[q] + h10 * f0[q] + h01 * y1[q] + h11 * f1[q]
-    _rhs(t + c_ * hs, y_root, ax, to, par, ctrl, T, V, DL, DR, count, cursor,
+    _rhs(t + c_ * hs, y_root, ax, to, par, ctrl, act, T, V, DL, DR, count, cursor,
          _predict(tau_guess, tau_rate, c_ * hs), f_root, aux_tmp)
-    _event_values(t + c_ * hs, y_root, aux_tmp, ax, to, par, next_jump, e_root)
+    _event_values(t + c_ * hs, y_root, aux_tmp, ax, to, sat, par, ctrl, act, next_jump, e_root)
     return e_root[k]
 
 
@@ -334,6 +467,60 @@ def _axial_mode_at_stick_speed(lam_g, lam):
     if lam_g > lam:
         return AX_UP
     return AX_STICK
+
+
+@nb.njit(cache=True)
+def _rate_event(act, ctrl, aux, t, ev_t, ev_c, info):
+    """At a rate event: a tracked target outrunning the limit starts a ramp; a ramp that meets its
+    target tracks it again, or ramps on the other way if the target moves too fast there."""
+    rate = aux[A_TARGET_RATE]
+    if act[ACT_MODE] == RATE_TRACK:
+        _log(ev_t, ev_c, info, t, EV_RATE_LIMIT_START)
+    elif abs(rate) <= ctrl[C_RATE]:
+        act[ACT_MODE] = RATE_TRACK
+        _log(ev_t, ev_c, info, t, EV_RATE_LIMIT_END)
+        return
+    act[ACT_MODE] = RATE_UP if rate > 0.0 else RATE_DOWN
+    act[ACT_START_TORQUE], act[ACT_START_TIME] = aux[A_TORQUE], t
+
+
+@nb.njit(cache=True, inline="always")
+def _rate_mode_check(act, ctrl, aux, t, ev_t, ev_c, info):
+    """Where no rate event placed it (the start, a grazing contact the event test cannot see): a
+    tracked target already faster than the limit starts a ramp, a ramp already past its target
+    tracks. Returns whether the mode changed (the caller then evaluates the right-hand side again)."""
+    if not ctrl[C_RATE] < math.inf:
+        return False
+    mode = act[ACT_MODE]
+    if mode == RATE_TRACK and abs(aux[A_TARGET_RATE]) > ctrl[C_RATE]:
+        _rate_event(act, ctrl, aux, t, ev_t, ev_c, info)
+        return True
+    if (mode == RATE_UP and aux[A_TORQUE] > aux[A_TARGET]) or (mode == RATE_DOWN and aux[A_TORQUE] < aux[A_TARGET]):
+        act[ACT_MODE] = RATE_TRACK
+        _log(ev_t, ev_c, info, t, EV_RATE_LIMIT_END)
+        return True
+    return False
+
+
+@nb.njit(cache=True)
+def _ramp_towards(act, ctrl, start, target, t, ev_t, ev_c, info):
+    """After a jump of the target: ramp from ``start`` towards it at the rate limit (if there is one)."""
+    if not ctrl[C_RATE] < math.inf or start == target:
+        return
+    if act[ACT_MODE] == RATE_TRACK:
+        _log(ev_t, ev_c, info, t, EV_RATE_LIMIT_START)
+    act[ACT_MODE] = RATE_UP if target > start else RATE_DOWN
+    act[ACT_START_TORQUE], act[ACT_START_TIME] = start, t
+
+
+@nb.njit(cache=True, inline="always")
+def _saturation_mode(ctrl, par, command):
+    """Where the command lies against the torque range: within (or on) it, below it, above it."""
+    if command < ctrl[C_R_MIN] - par[P_R0]:
+        return SAT_LOW
+    if command > ctrl[C_R_MAX] - par[P_R0]:
+        return SAT_HIGH
+    return SAT_NONE
 
 
 @nb.njit(cache=True)
@@ -367,11 +554,13 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol
             DR[i, c] = hist_d[i, c]
     count = m  # the last initial sample is t = 0 and holds the present positions
     cursor = np.zeros(2, dtype=np.int64)
+    act = np.zeros(N_ACT)  # the applied torque starts on its target (RATE_TRACK)
+    act[ACT_LAW_ON] = 1.0 if ctrl[C_SWITCH_ON] <= 0.0 else 0.0
     work = np.empty((4, N_STATE))
     work_root = np.empty((4, N_STATE))
     y_root = np.empty(N_STATE)
     f_root = np.empty(N_STATE)
-    e_root = np.empty(5)
+    e_root = np.empty(N_EV)
     y = y0.copy()
     y1 = np.empty(N_STATE)
     f0 = np.empty(N_STATE)
@@ -386,18 +575,18 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol
     # side, so the time at which t - tau_n passes 0 is made a step end (event 4). The state's
     # first derivatives are continuous after t = 0 (the torsional stick stops the bit smoothly).
     kink_passed = False
-    # Fixed breakpoints: the controller switch-on and, for the observer's constant delay, the
+    # Fixed breakpoints: the controller switch-on and, for a controller's constant delay, the
     # times at which it carries the t = 0 and switch-on kinks forward.
     fixed = np.empty(3)
     n_fixed = 0
-    if ctrl[C_KIND] != KIND_OPEN and ctrl[C_SWITCH_ON] > 0.0:
+    if ctrl[C_SWITCH_ON] > 0.0:
         fixed[n_fixed] = ctrl[C_SWITCH_ON]
         n_fixed += 1
-    if ctrl[C_KIND] == KIND_OBSERVER:
-        fixed[n_fixed] = ctrl[C_OBS_DELAY]
+    if ctrl[C_KIND] == KIND_LINEAR and ctrl[C_DELAY] > 0.0:
+        fixed[n_fixed] = ctrl[C_DELAY]
         n_fixed += 1
         if ctrl[C_SWITCH_ON] > 0.0:
-            fixed[n_fixed] = ctrl[C_SWITCH_ON] + ctrl[C_OBS_DELAY]
+            fixed[n_fixed] = ctrl[C_SWITCH_ON] + ctrl[C_DELAY]
             n_fixed += 1
     fixed[:n_fixed] = np.sort(fixed[:n_fixed])
     fixed_ptr = 0
@@ -411,22 +600,27 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol
         info[c] = 0.0
     info[INFO_STATUS] = STATUS_OK
     t_on = ctrl[C_SWITCH_ON]
-    on_logged = not (ctrl[C_KIND] != KIND_OPEN and t_on > 0.0)
+    on_logged = not t_on > 0.0
 
-    status = _rhs(t, y, ax, to, par, ctrl, T, V, DL, DR, count, cursor, par[P_TAU_N0], f0, aux0)
+    status = _rhs(t, y, ax, to, par, ctrl, act, T, V, DL, DR, count, cursor, par[P_TAU_N0], f0, aux0)
     if status != STATUS_OK:
         info[INFO_STATUS] = status
         info[INFO_T_STOP] = t
         for c in range(N_STATE):
             y_end[c] = y[c]
         return
+    sat = _saturation_mode(ctrl, par, aux0[A_COMMAND])
+    if sat != SAT_NONE:
+        _log(ev_t, ev_c, info, t, EV_SATURATION_START)
+    if _rate_mode_check(act, ctrl, aux0, t, ev_t, ev_c, info):
+        _rhs(t, y, ax, to, par, ctrl, act, T, V, DL, DR, count, cursor, par[P_TAU_N0], f0, aux0)
     # the present derivatives at t = 0 (a jump against the history is allowed)
     DR[count - 1, H_U] = y[Y_U_DOT]
     DR[count - 1, H_PHI] = y[Y_PHI_DOT]
-    for c in range(4):
-        DR[count - 1, H_XHAT + c] = f0[Y_XHAT + c]
+    for c in range(MAX_CONTROLLER_STATES):
+        DR[count - 1, H_XC + c] = f0[Y_XC + c]
     while k_out < n_out and t_out[k_out] <= 0.0:
-        _record(out, k_out, y, f0, y, f0, aux0, aux0, 0.0, 0.0, 0.0, ctrl)
+        _record(out, k_out, y, f0, y, f0, aux0, aux0, 0.0, 0.0, 0.0, ctrl, par, act)
         k_out += 1
 
     steps = 0
@@ -437,16 +631,16 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol
         if fixed_ptr < n_fixed and fixed[fixed_ptr] < t + hs:
             hs = fixed[fixed_ptr] - t
         next_jump = math.inf if kink_passed else 0.0
-        status = _rk4(t, y, f0, hs, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux0[A_TAU], aux0[A_TAU_RATE],
+        status = _rk4(t, y, f0, hs, ax, to, par, ctrl, act, T, V, DL, DR, count, cursor, aux0[A_TAU], aux0[A_TAU_RATE],
                       y1, aux_tmp, work)
         if status == STATUS_OK:
-            status = _rhs(t + hs, y1, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux_tmp[A_TAU], f1, aux1)
+            status = _rhs(t + hs, y1, ax, to, par, ctrl, act, T, V, DL, DR, count, cursor, aux_tmp[A_TAU], f1, aux1)
         if status != STATUS_OK:
             info[INFO_STATUS] = status
             info[INFO_T_STOP] = t
             break
-        _event_values(t, y, aux0, ax, to, par, next_jump, e0)
-        _event_values(t + hs, y1, aux1, ax, to, par, next_jump, e1)
+        _event_values(t, y, aux0, ax, to, sat, par, ctrl, act, next_jump, e0)
+        _event_values(t + hs, y1, aux1, ax, to, sat, par, ctrl, act, next_jump, e1)
         fired = -1
         frac = 1.0
         for k in range(N_EV):
@@ -471,10 +665,10 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol
                         dense = False
                         side = 0
                         ta = e0[k] if a == 0.0 else _event_on_step(
-                            a, k, t, y, f0, hs, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux0[A_TAU],
+                            a, k, t, y, f0, hs, ax, to, sat, par, ctrl, act, T, V, DL, DR, count, cursor, aux0[A_TAU],
                             aux0[A_TAU_RATE], next_jump, y_root, f_root, aux_tmp, work_root, e_root)
                         tb = e1[k] if b == 1.0 else _event_on_step(
-                            b, k, t, y, f0, hs, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux0[A_TAU],
+                            b, k, t, y, f0, hs, ax, to, sat, par, ctrl, act, T, V, DL, DR, count, cursor, aux0[A_TAU],
                             aux0[A_TAU_RATE], next_jump, y_root, f_root, aux_tmp, work_root, e_root)
                         if ta > 0.0 and tb <= 0.0:
                             fa, fb = ta, tb
@@ -484,11 +678,11 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol
                     if not (c_ > a and c_ < b):
                         c_ = 0.5 * (a + b)
                     if dense:
-                        fc = _event_on_dense_output(c_, k, t, y, f0, y1, f1, hs, ax, to, par, ctrl, T, V,
+                        fc = _event_on_dense_output(c_, k, t, y, f0, y1, f1, hs, ax, to, sat, par, ctrl, act, T, V,
                                                     DL, DR, count, cursor, aux0[A_TAU], aux0[A_TAU_RATE],
                                                     next_jump, y_root, f_root, aux_tmp, e_root)
                     else:
-                        fc = _event_on_step(c_, k, t, y, f0, hs, ax, to, par, ctrl, T, V, DL, DR, count,
+                        fc = _event_on_step(c_, k, t, y, f0, hs, ax, to, sat, par, ctrl, act, T, V, DL, DR, count,
                                             cursor, aux0[A_TAU], aux0[A_TAU_RATE], next_jump, y_root, f_root,
                                             aux_tmp, work_root, e_root)
                     if fc > 0.0:
@@ -512,19 +706,23 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol
             hold = 1  # a switch at the step start: stay one full step in the new mode (no switching back at a tangency)
         if fired >= 0:
             hs = frac * hs
-            _rk4(t, y, f0, hs, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux0[A_TAU], aux0[A_TAU_RATE], y1,
+            _rk4(t, y, f0, hs, ax, to, par, ctrl, act, T, V, DL, DR, count, cursor, aux0[A_TAU], aux0[A_TAU_RATE], y1,
                  aux_tmp, work)
-            _rhs(t + hs, y1, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux_tmp[A_TAU], f1, aux1)
+            _rhs(t + hs, y1, ax, to, par, ctrl, act, T, V, DL, DR, count, cursor, aux_tmp[A_TAU], f1, aux1)
         t_new = t + hs
         # outputs inside (t, t_new]
         while k_out < n_out and t_out[k_out] <= t_new + 1e-12 * max(1.0, t_new):
-            _record(out, k_out, y, f0, y1, f1, aux0, aux1, t, t_new, t_out[k_out], ctrl)
+            _record(out, k_out, y, f0, y1, f1, aux0, aux1, t, t_new, t_out[k_out], ctrl, par, act)
             k_out += 1
         # time spent in stick phases
         if to == TO_STUCK:
             info[INFO_TORSIONAL_STICK_TIME] += hs
         if ax == AX_STICK:
             info[INFO_AXIAL_STICK_TIME] += hs
+        if sat != SAT_NONE:
+            info[INFO_SATURATED_TIME] += hs
+        if act[ACT_MODE] != RATE_TRACK:
+            info[INFO_RATE_LIMITED_TIME] += hs
         if aux1[A_TAU] > info[INFO_MAX_DELAY]:
             info[INFO_MAX_DELAY] = aux1[A_TAU]
         # switch modes at the located event
@@ -546,6 +744,16 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol
             break
         if fired == E_DELAY_KINK:
             kink_passed = True
+        elif fired == E_RATE:
+            _rate_event(act, ctrl, aux1, t_new, ev_t, ev_c, info)
+        elif fired == E_SATURATION:
+            if sat == SAT_NONE:
+                low, high = ctrl[C_R_MIN] - par[P_R0], ctrl[C_R_MAX] - par[P_R0]
+                sat = SAT_LOW if aux1[A_COMMAND] - low < high - aux1[A_COMMAND] else SAT_HIGH
+                _log(ev_t, ev_c, info, t_new, EV_SATURATION_START)
+            else:
+                sat = SAT_NONE
+                _log(ev_t, ev_c, info, t_new, EV_SATURATION_END)
         elif fired == E_TORSIONAL:
             y1[Y_PHI_DOT] = -omega0
             if to == TO_ROLL:
@@ -581,22 +789,26 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol
                         _log(ev_t, ev_c, info, t_new, EV_AXIAL_STICK_START)
                 ax = new
         switched_on_now = False
-        if not on_logged and t_new >= t_on:
+        if not on_logged and t_new >= t_on - 1e-13 * max(1.0, t_on):  # the step ends at the switch-on breakpoint
             on_logged = True
             switched_on_now = True
             _log(ev_t, ev_c, info, t_new, EV_CONTROLLER_ON)
+            act[ACT_LAW_ON] = 1.0
+            # the command jumps: the rate limit ramps from the torque applied just before
+            new = _commanded_torque(ctrl, True, y1[Y_PHI], y1[Y_PHI_DOT], y1[Y_THETA], y1[Y_THETA_DOT], y1, Y_XC)
+            _ramp_towards(act, ctrl, aux1[A_TORQUE], _target_torque(ctrl, par, new), t_new, ev_t, ev_c, info)
         # append the history sample (left derivative before any switch, right after); a zero-length
         # step (a switch at the step start) keeps the last sample, whose right derivative is reset below
         if hs > 0.0:
             if count == cap:
-                s_min = t_new - aux1[A_TAU]  # the oldest time still read: the delay, and the observer's
-                if ctrl[C_KIND] == KIND_OBSERVER:
-                    s_min = min(s_min, t_new - ctrl[C_OBS_DELAY])
+                s_min = t_new - aux1[A_TAU]  # the oldest time still read: the delay, and the controller's
+                if ctrl[C_KIND] == KIND_LINEAR:
+                    s_min = min(s_min, t_new - ctrl[C_DELAY])
                 keep = max(0, locate(T, count, s_min, 0) - 2)
                 if keep > cap // 4:
                     count = compact(T, V, DL, DR, count, keep)
                     cursor[CURSOR_DELAY] = max(0, cursor[CURSOR_DELAY] - keep)
-                    cursor[CURSOR_OBSERVER] = max(0, cursor[CURSOR_OBSERVER] - keep)
+                    cursor[CURSOR_CONTROLLER] = max(0, cursor[CURSOR_CONTROLLER] - keep)
                 else:
                     cap2 = 2 * cap
                     T2 = np.empty(cap2)
@@ -613,9 +825,9 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol
             V[count, H_PHI] = y1[Y_PHI]
             DL[count, H_U] = jump_u
             DL[count, H_PHI] = f1[Y_PHI]
-            for c in range(4):
-                V[count, H_XHAT + c] = y1[Y_XHAT + c]
-                DL[count, H_XHAT + c] = f1[Y_XHAT + c]
+            for c in range(MAX_CONTROLLER_STATES):
+                V[count, H_XC + c] = y1[Y_XC + c]
+                DL[count, H_XC + c] = f1[Y_XC + c]
             count += 1
         for c in range(N_STATE):
             y[c] = y1[c]
@@ -627,15 +839,26 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol
             for c in range(N_AUX):
                 aux0[c] = aux1[c]
         else:
-            status = _rhs(t, y, ax, to, par, ctrl, T, V, DL, DR, count, cursor, aux1[A_TAU], f0, aux0)
+            status = _rhs(t, y, ax, to, par, ctrl, act, T, V, DL, DR, count, cursor, aux1[A_TAU], f0, aux0)
             if status != STATUS_OK:
                 info[INFO_STATUS] = status
                 info[INFO_T_STOP] = t
                 break
+        if fired != E_SATURATION:
+            # the torque range's mode follows the command where no saturation event placed it (the
+            # switch-on jump; a grazing contact with the bound that the event test cannot see)
+            new_sat = _saturation_mode(ctrl, par, aux0[A_COMMAND])
+            if new_sat != sat:
+                _log(ev_t, ev_c, info, t, EV_SATURATION_START if sat == SAT_NONE else EV_SATURATION_END)
+                if sat != SAT_NONE and new_sat != SAT_NONE:
+                    _log(ev_t, ev_c, info, t, EV_SATURATION_START)
+                sat = new_sat
+        if fired != E_RATE and _rate_mode_check(act, ctrl, aux0, t, ev_t, ev_c, info):
+            _rhs(t, y, ax, to, par, ctrl, act, T, V, DL, DR, count, cursor, aux0[A_TAU], f0, aux0)
         DR[count - 1, H_U] = y[Y_U_DOT]
         DR[count - 1, H_PHI] = y[Y_PHI_DOT]
-        for c in range(4):
-            DR[count - 1, H_XHAT + c] = f0[Y_XHAT + c]
+        for c in range(MAX_CONTROLLER_STATES):
+            DR[count - 1, H_XC + c] = f0[Y_XC + c]
         steps += 1
     else:
         info[INFO_T_STOP] = t
@@ -650,9 +873,10 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol
 
 
 @nb.njit(cache=True)
-def _record(out, k, ya, fa, yb, fb, auxa, auxb, ta, tb, s, ctrl):
+def _record(out, k, ya, fa, yb, fb, auxa, auxb, ta, tb, s, ctrl, par, act):
     """Output at time s in [ta, tb] by cubic Hermite (state) and linear (algebraic) interpolation;
-    the top-drive torque from the interpolated state by :func:`_feedback_torque`."""
+    the top-drive torque from the interpolated state by :func:`_commanded_torque` (the law of the
+    step, ``act``) and :func:`_applied_torque`."""
     h = tb - ta
     if h <= 0.0:
         r = 1.0
@@ -661,15 +885,15 @@ def _record(out, k, ya, fa, yb, fb, auxa, auxb, ta, tb, s, ctrl):
     c0, c1, c2, c3 = hermite_weights(r, h)
     for q in range(6):
         out[k, O_U + q] = c0 * ya[Y_U + q] + c1 * fa[Y_U + q] + c2 * yb[Y_U + q] + c3 * fb[Y_U + q]
-    for q in range(4):
-        out[k, O_XHAT + q] = c0 * ya[Y_XHAT + q] + c1 * fa[Y_XHAT + q] + c2 * yb[Y_XHAT + q] + c3 * fb[Y_XHAT + q]
+    for q in range(MAX_CONTROLLER_STATES):
+        out[k, O_XC + q] = c0 * ya[Y_XC + q] + c1 * fa[Y_XC + q] + c2 * yb[Y_XC + q] + c3 * fb[Y_XC + q]
     out[k, O_G] = (1.0 - r) * auxa[A_G] + r * auxb[A_G]
     out[k, O_TAU_N] = (1.0 - r) * auxa[A_TAU] + r * auxb[A_TAU]
     out[k, O_DEPTH] = (1.0 - r) * auxa[A_DEPTH] + r * auxb[A_DEPTH]
     out[k, O_BIT_TORQUE] = (1.0 - r) * auxa[A_BIT_TORQUE] + r * auxb[A_BIT_TORQUE]
-    out[k, O_TORQUE] = ctrl[C_FEEDFORWARD] + _feedback_torque(ctrl, s, out[k, O_PHI], out[k, O_PHI_DOT],
-                                                              out[k, O_THETA], out[k, O_THETA_DOT],
-                                                              out[k, O_XHAT:O_XHAT + 4])
+    command = _commanded_torque(ctrl, act[ACT_LAW_ON] > 0.0, out[k, O_PHI], out[k, O_PHI_DOT], out[k, O_THETA],
+                                out[k, O_THETA_DOT], out[k], O_XC)
+    out[k, O_TORQUE] = _applied_torque(ctrl, par, command, s, act)
 
 
 @nb.njit(cache=True, parallel=True)

@@ -6,6 +6,23 @@
 * :class:`StateFeedback`: ``R_fb = F x`` with ``x`` built from the full state as in (32).
 * :class:`ObserverFeedback`: ``R_fb = F xhat`` with the observer (42), integrated alongside with
   its constant delay and fed by the surface measurements ``y = C x`` (38) only.
+* :class:`LinearController`: any linear controller with its own states fed by the surface
+  measurements, ``x_c' = A_c x_c + A_c1 x_c(t - tau_c) + B_c m + E_c (R - R0 - R_ff)``,
+  ``R_fb = C_c x_c + D_c m``, with ``m`` the top-drive angle, the top-drive speed and the string
+  torque at the top drive (:data:`MEASUREMENTS`, each a deviation from the operating point). The
+  rig's speed loop and the observer (42) are instances of it (:meth:`OpenLoop.as_linear`,
+  :meth:`ObserverFeedback.as_linear`), and so are the industrial baselines of
+  :mod:`stickslip_ctrl.baselines`.
+
+Every law accepts a top-drive torque range ``torque_range = (R_min, R_max)`` in scaled absolute
+torque (``R0`` is :attr:`~stickslip_ctrl.params.DrillingParameters.nominal_torque`) and a rate
+limit ``torque_rate_limit`` on ``|dR/dt|`` (scaled torque per scaled time): the applied torque is
+the commanded one held within the range, and where the held command moves faster than the limit
+(or jumps, at a switch-on) the torque ramps towards it at the limit until it meets it. An observer
+is fed the applied torque, and a linear controller's ``antiwindup`` gain ``W_c`` adds
+``W_c (R - R_cmd)`` to its states (back-calculation, Astrom and Hagglund, *Advanced PID Control*,
+2006, sec. 3.5). The simulator locates the instants the command reaches or leaves the range and
+the ramps begin or end, and reports the time spent saturated and rate-limited.
 
 Each design law can be switched on at a time ``switch_on``; before it the rig's open loop runs
 (``R_ff - k theta'`` with ``k = baseline_speed_gain``). Build them from a design model with
@@ -26,6 +43,7 @@ paper's reference [2].
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -34,11 +52,12 @@ from .._checks import check_real
 from ..analysis.torsional import SURFACE_OUTPUTS, TorsionalDesignModel
 from ..dde import LinearDDE
 from ..dde.system import as_real_matrix
-from ..errors import ArgumentError
+from ..errors import ArgumentError, ArgumentTypeError
 from . import _kernel as K
 
-__all__ = ["OpenLoop", "StateFeedback", "ObserverFeedback", "open_loop", "state_feedback", "observer_feedback",
-           "RIG_SPEED_GAIN"]
+__all__ = ["OpenLoop", "StateFeedback", "ObserverFeedback", "LinearController", "open_loop", "state_feedback",
+           "observer_feedback", "with_torque_range", "RIG_SPEED_GAIN", "MEASUREMENTS", "MEASUREMENT_OUTPUTS",
+           "MAX_CONTROLLER_STATES"]
 
 
 #: Default gain ``k`` of the rig's top-drive speed loop ``R_fb = -k theta'`` (scaled torque per
@@ -47,17 +66,47 @@ __all__ = ["OpenLoop", "StateFeedback", "ObserverFeedback", "open_loop", "state_
 #: is then within 3 % of the ``k -> infinity`` (constant top-drive speed) limit
 #: (``benchmarks/simulate.py`` prints the sweep over ``k``).
 RIG_SPEED_GAIN = 200.0
+#: The surface measurements ``m`` a :class:`LinearController` reads, in this order (columns of
+#: ``B`` and ``D``): deviations from the operating point of the top-drive angle ``theta``, the
+#: top-drive speed ``theta'`` and the string torque at the top drive ``theta - phi`` (whose
+#: operating value is ``R_ff``).
+MEASUREMENTS = ("angle", "speed", "torque")
+#: ``m = MEASUREMENT_OUTPUTS x`` on the design state ``x = [phi - twist_offset, phi', theta, theta']`` (32)
+MEASUREMENT_OUTPUTS = np.array([[0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0], [-1.0, 0.0, 1.0, 0.0]])
+MEASUREMENT_OUTPUTS.setflags(write=False)
+#: The most states a :class:`LinearController` may have (the kernel's fixed state layout)
+MAX_CONTROLLER_STATES = K.MAX_CONTROLLER_STATES
 
 
-def _header(kind: int, feedforward: float, twist_offset: float = 0.0, switch_on: float = 0.0, F=None,
+def _check_torque_range(law) -> None:
+    """Validate ``torque_range`` in place: None or ``(R_min, R_max)`` with ``R_min < R_max`` (inf
+    allowed); and ``torque_rate_limit``: None or > 0."""
+    if law.torque_rate_limit is not None:
+        object.__setattr__(law, "torque_rate_limit", check_real("torque_rate_limit", law.torque_rate_limit,
+                                                                positive=True, allow_inf=True))
+    value = law.torque_range
+    if value is None:
+        return
+    try:
+        low, high = value
+    except (TypeError, ValueError) as exc:
+        raise ArgumentTypeError(f"torque_range must be None or a pair (R_min, R_max), got {value!r}") from exc
+    low = check_real("torque_range[0] (R_min)", low, allow_inf=True)
+    high = check_real("torque_range[1] (R_max)", high, allow_inf=True)
+    if not low < high:
+        raise ArgumentError(f"torque_range must have R_min < R_max, got {value!r}")
+    object.__setattr__(law, "torque_range", (low, high))
+
+
+def _header(kind: int, law, twist_offset: float = 0.0, switch_on: float = 0.0,
             speed_gain: float = 0.0) -> np.ndarray:
     """The kernel's controller array with the fields every law shares (layout in ``_kernel``)."""
     ctrl = np.zeros(K.CTRL_SIZE)
-    ctrl[K.C_KIND], ctrl[K.C_FEEDFORWARD] = kind, feedforward
+    ctrl[K.C_KIND], ctrl[K.C_FEEDFORWARD] = kind, law.feedforward
     ctrl[K.C_TWIST], ctrl[K.C_SWITCH_ON] = twist_offset, switch_on
-    if F is not None:
-        ctrl[K.C_F:K.C_F + 4] = F[0]
     ctrl[K.C_SPEED_GAIN] = speed_gain
+    ctrl[K.C_R_MIN], ctrl[K.C_R_MAX] = law.torque_range if law.torque_range is not None else (-math.inf, math.inf)
+    ctrl[K.C_RATE] = law.torque_rate_limit if law.torque_rate_limit is not None else math.inf
     return ctrl
 
 
@@ -66,9 +115,111 @@ def _check_feedback_fields(law) -> None:
     object.__setattr__(law, "F", as_real_matrix(law.F, "F", (1, 4)))
     object.__setattr__(law, "feedforward", check_real("feedforward", law.feedforward))
     object.__setattr__(law, "twist_offset", check_real("twist_offset", law.twist_offset))
+    _check_switch(law)
+
+
+def _check_switch(law) -> None:
     object.__setattr__(law, "switch_on", check_real("switch_on", law.switch_on, nonnegative=True))
     object.__setattr__(law, "baseline_speed_gain",
                        check_real("baseline_speed_gain", law.baseline_speed_gain, nonnegative=True))
+    _check_torque_range(law)
+
+
+def _vector(value, name, size):
+    if value is None:
+        return np.zeros(size)
+    return as_real_matrix(np.reshape(np.asarray(value, dtype=float), (1, -1)) if np.ndim(value) <= 1 else value,
+                          name, (1, size))[0]
+
+
+@dataclass(frozen=True)
+class LinearController:
+    """A linear controller with states ``x_c`` fed by the surface measurements ``m`` (:data:`MEASUREMENTS`).
+
+    ``x_c' = A x_c + A_delayed x_c(t - delay) + B m + E (R - R0 - R_ff) + antiwindup (R - R_cmd)``,
+    ``R_cmd - R0 = R_ff + C x_c + D m`` for ``t >= switch_on`` (before it the rig's speed loop
+    ``R_ff - baseline_speed_gain theta'``), and ``R`` the commanded torque held within
+    ``torque_range`` and moving at most at ``torque_rate_limit`` (none by default). ``E`` feeds the
+    applied torque back (an observer needs it); ``antiwindup`` is the back-calculation gain of an
+    integrator (zero: none).
+
+    Parameters
+    ----------
+    A, A_delayed : (n_c, n_c) arrays, ``n_c <= MAX_CONTROLLER_STATES`` (``A_delayed`` default zero).
+    B : (n_c, 3) array on ``m = [angle, speed, torque]``; C : (1, n_c); D : (1, 3).
+    E, antiwindup : (n_c,) arrays (default zero).
+    delay : the controller's own constant delay ``tau_c`` (> 0 where ``A_delayed`` is nonzero).
+    feedforward : ``R_ff`` of (35); initial_state : ``x_c`` on the whole initial history (default 0).
+    name : a label for tables and figures.
+    """
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    feedforward: float
+    E: np.ndarray | None = None
+    A_delayed: np.ndarray | None = None
+    delay: float = 0.0
+    antiwindup: np.ndarray | None = None
+    initial_state: np.ndarray | None = None
+    switch_on: float = 0.0
+    baseline_speed_gain: float = 0.0
+    torque_range: tuple[float, float] | None = None
+    torque_rate_limit: float | None = None
+    name: str = "linear controller"
+
+    def __post_init__(self):
+        A = as_real_matrix(self.A, "A", (None, None))
+        nc = A.shape[0]
+        if A.shape != (nc, nc) or nc > MAX_CONTROLLER_STATES:
+            raise ArgumentError(f"A must be square with at most {MAX_CONTROLLER_STATES} states, got shape {A.shape}")
+        object.__setattr__(self, "A", A)
+        object.__setattr__(self, "B", as_real_matrix(self.B, "B", (nc, K.N_MEASUREMENTS)) if nc else np.zeros((0, 3)))
+        object.__setattr__(self, "C", as_real_matrix(self.C, "C", (1, nc)) if nc else np.zeros((1, 0)))
+        object.__setattr__(self, "D", as_real_matrix(self.D, "D", (1, K.N_MEASUREMENTS)))
+        delayed = (np.zeros((nc, nc)) if self.A_delayed is None
+                   else as_real_matrix(self.A_delayed, "A_delayed", (nc, nc)))
+        object.__setattr__(self, "A_delayed", delayed)
+        object.__setattr__(self, "delay", check_real("delay", self.delay, nonnegative=True))
+        if np.any(delayed != 0.0) and self.delay == 0.0:
+            raise ArgumentError("A_delayed is nonzero, so delay must be > 0")
+        for name in ("E", "antiwindup", "initial_state"):
+            object.__setattr__(self, name, _vector(getattr(self, name), name, nc))
+        object.__setattr__(self, "feedforward", check_real("feedforward", self.feedforward))
+        _check_switch(self)
+
+    @property
+    def states(self) -> int:
+        """``n_c``, the number of controller states."""
+        return self.A.shape[0]
+
+    def as_linear(self) -> LinearController:
+        return self
+
+    def rate(self, rho: float) -> float:
+        """A rate bound for the default step: the largest of the direct loop gain ``|D|/rho``, the
+        baseline speed gain over ``rho``, the controller's own dynamics ``|A| + |A_delayed|``, its
+        loop through the plant ``sqrt(|C| |B|/rho)`` and through the applied torque ``|C| |E|``."""
+        def big(a):
+            return float(np.max(np.abs(a))) if a.size else 0.0
+
+        return max(big(self.D) / rho, self.baseline_speed_gain / rho, big(self.A) + big(self.A_delayed),
+                   math.sqrt(big(self.C) * big(self.B) / rho), big(self.C) * (big(self.E) + big(self.antiwindup)))
+
+    def pack(self) -> np.ndarray:
+        ctrl = _header(K.KIND_LINEAR, self, switch_on=self.switch_on, speed_gain=self.baseline_speed_gain)
+        nc, n = self.states, K.MAX_CONTROLLER_STATES
+        ctrl[K.C_NC], ctrl[K.C_DELAY] = nc, self.delay
+        for r in range(nc):
+            ctrl[K.C_AC + n * r:K.C_AC + n * r + nc] = self.A[r]
+            ctrl[K.C_AC1 + n * r:K.C_AC1 + n * r + nc] = self.A_delayed[r]
+            ctrl[K.C_BC + K.N_MEASUREMENTS * r:K.C_BC + K.N_MEASUREMENTS * (r + 1)] = self.B[r]
+        ctrl[K.C_EC:K.C_EC + nc] = self.E
+        ctrl[K.C_WC:K.C_WC + nc] = self.antiwindup
+        ctrl[K.C_CC:K.C_CC + nc] = self.C[0]
+        ctrl[K.C_DC:K.C_DC + K.N_MEASUREMENTS] = self.D[0]
+        return ctrl
 
 
 @dataclass(frozen=True)
@@ -80,13 +231,26 @@ class OpenLoop:
 
     feedforward: float
     speed_gain: float = 0.0
+    torque_range: tuple[float, float] | None = None
+    torque_rate_limit: float | None = None
 
     def __post_init__(self):
         object.__setattr__(self, "feedforward", check_real("feedforward", self.feedforward))
         object.__setattr__(self, "speed_gain", check_real("speed_gain", self.speed_gain, nonnegative=True))
+        _check_torque_range(self)
+
+    def as_linear(self) -> LinearController:
+        """The speed loop as a :class:`LinearController` without states: ``D = [0, -k, 0]``."""
+        return LinearController(A=np.zeros((0, 0)), B=None, C=None, D=[[0.0, -self.speed_gain, 0.0]],
+                                feedforward=self.feedforward, baseline_speed_gain=self.speed_gain,
+                                torque_range=self.torque_range, torque_rate_limit=self.torque_rate_limit,
+                                name="speed loop")
+
+    def rate(self, rho: float) -> float:
+        return self.speed_gain / rho
 
     def pack(self) -> np.ndarray:
-        return _header(K.KIND_OPEN, self.feedforward, speed_gain=self.speed_gain)
+        return self.as_linear().pack()
 
 
 @dataclass(frozen=True)
@@ -101,13 +265,19 @@ class StateFeedback:
     twist_offset: float
     switch_on: float = 0.0
     baseline_speed_gain: float = 0.0
+    torque_range: tuple[float, float] | None = None
+    torque_rate_limit: float | None = None
 
     def __post_init__(self):
         _check_feedback_fields(self)
 
+    def rate(self, rho: float) -> float:
+        return max(float(np.max(np.abs(self.F))), self.baseline_speed_gain) / rho
+
     def pack(self) -> np.ndarray:
-        return _header(K.KIND_STATE, self.feedforward, self.twist_offset, self.switch_on, self.F,
-                       self.baseline_speed_gain)
+        ctrl = _header(K.KIND_STATE, self, self.twist_offset, self.switch_on, self.baseline_speed_gain)
+        ctrl[K.C_F:K.C_F + 4] = self.F[0]
+        return ctrl
 
 
 @dataclass(frozen=True)
@@ -119,7 +289,8 @@ class ObserverFeedback:
     ``observer_initial_error`` scales the initial downhole estimates: ``phihat = (1 + e) phi`` on the
     whole initial history and ``phihat'(0) = (1 + e) phi'(0)``; the surface ones are exact (Fig. 10).
     Before ``switch_on`` the rig's open loop ``R_ff - baseline_speed_gain * theta'`` drives the
-    string and the observer is fed that torque.
+    string and the observer is fed that torque. ``R_fb`` in the observer is the torque the top
+    drive applies (within ``torque_range``) less ``R_ff``.
     """
 
     F: np.ndarray
@@ -130,6 +301,8 @@ class ObserverFeedback:
     switch_on: float = 0.0
     observer_initial_error: float = 0.1
     baseline_speed_gain: float = 0.0
+    torque_range: tuple[float, float] | None = None
+    torque_rate_limit: float | None = None
 
     def __post_init__(self):
         _check_feedback_fields(self)
@@ -143,43 +316,60 @@ class ObserverFeedback:
         object.__setattr__(self, "observer_initial_error",
                            check_real("observer_initial_error", self.observer_initial_error))
 
-    def pack(self) -> np.ndarray:
-        ctrl = _header(K.KIND_OBSERVER, self.feedforward, self.twist_offset, self.switch_on, self.F,
-                       self.baseline_speed_gain)
-        ctrl[K.C_G:K.C_G + 8] = self.G.ravel()
+    def as_linear(self) -> LinearController:
+        """(42) as a :class:`LinearController`: ``x_c = xhat``, ``A = A0 - G C``, ``A_delayed = A1``,
+        ``B = G`` on the angle and speed, ``E = B`` (the applied torque), ``C = F``, ``D = 0``."""
         A1, tau = self.observer.delays[0]
-        ctrl[K.C_OBS_A0:K.C_OBS_A0 + 16] = self.observer.A0.ravel()
-        ctrl[K.C_OBS_A1:K.C_OBS_A1 + 16] = A1.ravel()
-        ctrl[K.C_OBS_B:K.C_OBS_B + 4] = self.observer.B[:, 0]
-        ctrl[K.C_OBS_DELAY] = tau
-        return ctrl
+        gain_on_m = np.hstack([self.G, np.zeros((4, 1))])
+        return LinearController(A=self.observer.A0 - self.G @ self.observer.C, A_delayed=A1, delay=tau, B=gain_on_m,
+                                E=self.observer.B[:, 0], C=self.F, D=np.zeros((1, 3)), feedforward=self.feedforward,
+                                switch_on=self.switch_on, baseline_speed_gain=self.baseline_speed_gain,
+                                torque_range=self.torque_range, torque_rate_limit=self.torque_rate_limit,
+                                name="observer-based feedback")
+
+    def rate(self, rho: float) -> float:
+        return max(max(float(np.max(np.abs(self.F))), self.baseline_speed_gain) / rho, float(np.max(np.abs(self.G))))
+
+    def pack(self) -> np.ndarray:
+        return self.as_linear().pack()
 
     @property
     def observer_delay(self) -> float:
         return self.observer.delays[0][1]
 
 
-def open_loop(model: TorsionalDesignModel, *, speed_gain: float = RIG_SPEED_GAIN) -> OpenLoop:
+def with_torque_range(controller, torque_range, *, rate_limit: float | None = None):
+    """``controller`` with the top-drive torque range ``(R_min, R_max)`` (scaled absolute torque;
+    ``None``: unlimited), for example ``(0, 2 * params.nominal_torque)``, and the rate limit
+    ``|dR/dt| <= rate_limit`` (scaled torque per scaled time; ``None``: unlimited)."""
+    import dataclasses
+
+    if not dataclasses.is_dataclass(controller) or not hasattr(controller, "torque_range"):
+        raise ArgumentTypeError(f"controller must be one of the simulator's laws, got {type(controller).__name__}")
+    return dataclasses.replace(controller, torque_range=torque_range, torque_rate_limit=rate_limit)
+
+
+def open_loop(model: TorsionalDesignModel, *, speed_gain: float = RIG_SPEED_GAIN, torque_range=None) -> OpenLoop:
     """The rig's open loop for ``model``: ``R - R0 = R_ff - speed_gain * theta'`` ((35), module docstring).
 
     ``speed_gain=0`` gives the constant feedforward torque ``R_ff`` alone.
     """
-    return OpenLoop(model.feedforward, speed_gain=speed_gain)
+    return OpenLoop(model.feedforward, speed_gain=speed_gain, torque_range=torque_range)
 
 
 def state_feedback(model: TorsionalDesignModel, F, *, switch_on: float = 0.0,
-                   baseline_speed_gain: float = RIG_SPEED_GAIN) -> StateFeedback:
+                   baseline_speed_gain: float = RIG_SPEED_GAIN, torque_range=None) -> StateFeedback:
     """State feedback ``R_fb = F x`` (Theorem 1, (44)) on top of the feedforward of ``model``.
 
     Before ``switch_on`` the rig's open loop (:func:`open_loop` with ``baseline_speed_gain``) runs.
     """
     return StateFeedback(F=F, feedforward=model.feedforward, twist_offset=model.twist_offset, switch_on=switch_on,
-                         baseline_speed_gain=baseline_speed_gain)
+                         baseline_speed_gain=baseline_speed_gain, torque_range=torque_range)
 
 
 def observer_feedback(model: TorsionalDesignModel, F, G, *, switch_on: float = 0.0,
                       observer_initial_error: float = 0.1,
-                      baseline_speed_gain: float = RIG_SPEED_GAIN) -> ObserverFeedback:
+                      baseline_speed_gain: float = RIG_SPEED_GAIN, torque_range=None) -> ObserverFeedback:
     """Observer-based output feedback (42) built on the design model of ``model``.
 
     Before ``switch_on`` the rig's open loop (:func:`open_loop` with ``baseline_speed_gain``) runs.
@@ -187,4 +377,4 @@ def observer_feedback(model: TorsionalDesignModel, F, G, *, switch_on: float = 0
     return ObserverFeedback(F=F, G=G, observer=model.system, feedforward=model.feedforward,
                             twist_offset=model.twist_offset, switch_on=switch_on,
                             observer_initial_error=observer_initial_error,
-                            baseline_speed_gain=baseline_speed_gain)
+                            baseline_speed_gain=baseline_speed_gain, torque_range=torque_range)

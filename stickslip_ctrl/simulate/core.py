@@ -33,7 +33,7 @@ from __future__ import annotations
 import math
 import warnings
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -43,7 +43,7 @@ from ..errors import ArgumentError, ArgumentTypeError
 from ..integrate import hermite_interpolate
 from ..params import DrillingParameters
 from . import _kernel as K
-from .controllers import ObserverFeedback, OpenLoop, StateFeedback, open_loop
+from .controllers import LinearController, ObserverFeedback, OpenLoop, StateFeedback, open_loop
 
 __all__ = ["InitialConditions", "fig3_initial_conditions", "Events", "SimulationResult", "simulate",
            "STATUS_MESSAGES"]
@@ -136,6 +136,8 @@ class Events:
     torsional_stick: np.ndarray
     bit_bounce: float | None
     controller_on: float | None
+    saturated: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    rate_limited: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
 
     @staticmethod
     def from_log(times: np.ndarray, codes: np.ndarray, t_stop: float) -> Events:
@@ -159,6 +161,8 @@ class Events:
             torsional_stick=intervals({K.EV_TORSIONAL_STICK_START}, {K.EV_TORSIONAL_STICK_END, K.EV_BOUNCE}),
             bit_bounce=float(bounce[0]) if bounce.size else None,
             controller_on=float(on[0]) if on.size else None,
+            saturated=intervals({K.EV_SATURATION_START}, {K.EV_SATURATION_END, K.EV_BOUNCE}),
+            rate_limited=intervals({K.EV_RATE_LIMIT_START}, {K.EV_RATE_LIMIT_END, K.EV_BOUNCE}),
         )
 
 
@@ -216,6 +220,8 @@ class SimulationResult:
     params: tuple[DrillingParameters, ...]
     batched: bool = True
     _stick_time: np.ndarray | None = None
+    _saturated_time: np.ndarray | None = None
+    _rate_limited_time: np.ndarray | None = None
 
     status = _squeezed("status", "``\"ok\"`` (reached ``t_end``) or why the trajectory stopped (``STATUS_MESSAGES``).")
     stop_time = _squeezed("stop_time", "The time each trajectory ended (``t_end`` unless it stopped early).")
@@ -226,6 +232,13 @@ class SimulationResult:
     stick_time = _squeezed("stick_time", "Total time in torsional stick, accumulated step by step in the kernel "
                                          "(independent of the event log; equals the summed "
                                          "``events.torsional_stick`` intervals).")
+    saturated_time = _squeezed("saturated_time", "Total time the commanded top-drive torque lay outside the "
+                                                 "controller's torque range (so the applied one was held at its "
+                                                 "bound), accumulated in the kernel; equals the summed "
+                                                 "``events.saturated`` intervals.")
+    rate_limited_time = _squeezed("rate_limited_time", "Total time the applied torque ramped at the controller's "
+                                                       "rate limit instead of following its command; equals the "
+                                                       "summed ``events.rate_limited`` intervals.")
 
     @property
     def xhat(self) -> np.ndarray:
@@ -341,7 +354,7 @@ def _check_history_covers_the_delay(init: InitialConditions, params: DrillingPar
                          "start history_t further back")
 
 
-_CONTROLLER_TYPES = (OpenLoop, StateFeedback, ObserverFeedback)
+_CONTROLLER_TYPES = (OpenLoop, StateFeedback, ObserverFeedback, LinearController)
 
 
 def simulate(params, *, t_end: float, controller=None, initial=None, step: float | None = None,
@@ -354,7 +367,8 @@ def simulate(params, *, t_end: float, controller=None, initial=None, step: float
     ----------
     params : DrillingParameters or a sequence of them (a batch).
     t_end : final scaled time (> 0).
-    controller : OpenLoop, StateFeedback or ObserverFeedback, one for all or one per parameter set.
+    controller : OpenLoop, StateFeedback, ObserverFeedback or LinearController (:mod:`.controllers`),
+        one for all or one per parameter set.
         Default: ``open_loop(torsional_design_model(p))``, the rig's open loop of each ``p`` (the
         feedforward and the top-drive speed loop, :mod:`.controllers`).
     initial : InitialConditions, one or one per parameter set. Default:
@@ -363,7 +377,9 @@ def simulate(params, *, t_end: float, controller=None, initial=None, step: float
         cached; a batch of 1,000 samples that all vary psi, eta or gamma spends 20-30 s on it.)
     step : RK4 step in slow time; default the smaller of ``DEFAULT_FAST_STEP/sqrt(n psi)`` (0.1 in
         fast time, about 120 steps per axial stick-slip period) and
-        ``1/(1 + max(max|F|, k)/rho + max|G|)``, ``k`` the speed gain of the rig's open loop.
+        ``1/(1 + rate)``, the controller's rate bound (``max(max|F|, k)/rho``, and ``max|G|`` with
+        an observer; ``LinearController.rate`` for a linear controller), ``k`` the speed gain of
+        the rig's open loop.
         ``benchmarks/simulate.py`` prints what the default step costs in accuracy.
     output_step : spacing of the output grid.
     max_events : initial capacity of the event log per trajectory (default from ``t_end``). The log
@@ -432,13 +448,7 @@ def simulate(params, *, t_end: float, controller=None, initial=None, step: float
     H = np.empty(B)
     for b, (p, ctrl) in enumerate(zip(plist, controllers, strict=False)):
         if step is None:
-            if isinstance(ctrl, OpenLoop):
-                gain = ctrl.speed_gain / p.rho
-            else:
-                gain = max(float(np.max(np.abs(ctrl.F))), ctrl.baseline_speed_gain) / p.rho
-            if isinstance(ctrl, ObserverFeedback):
-                gain = max(gain, float(np.max(np.abs(ctrl.G))))
-            H[b] = min(DEFAULT_FAST_STEP / p.sqrt_npsi, 1.0 / (1.0 + gain))
+            H[b] = min(DEFAULT_FAST_STEP / p.sqrt_npsi, 1.0 / (1.0 + ctrl.rate(p.rho)))
         else:
             H[b] = check_real("step", step, positive=True)
         if H[b] >= p.tau_n0 / 4:
@@ -462,30 +472,24 @@ def simulate(params, *, t_end: float, controller=None, initial=None, step: float
     PAR = np.zeros((B, K.N_PAR))
     for b, (p, ctrl, init) in enumerate(zip(plist, controllers, inits, strict=False)):
         _check_history_covers_the_delay(init, p)
-        if isinstance(ctrl, ObserverFeedback) and init.history_t[0] > -ctrl.observer_delay:
+        delay = ctrl.as_linear().delay if hasattr(ctrl, "as_linear") else 0.0
+        if init.history_t[0] > -delay:
             raise ArgumentError(f"the initial history covers [{init.history_t[0]:.4g}, 0], shorter than the "
-                             f"observer delay {ctrl.observer_delay:.4g}")
+                             f"controller's delay {delay:.4g}")
         t_h, u_h, ud_h, ph_h, phd_h = _resample(init, m)
         HT[b] = t_h
         HV[b, :, K.H_U], HD[b, :, K.H_U] = u_h, ud_h
         HV[b, :, K.H_PHI], HD[b, :, K.H_PHI] = ph_h, phd_h
-        if isinstance(ctrl, ObserverFeedback):
-            scale = 1.0 + ctrl.observer_initial_error
-            xhat = K.H_XHAT  # the estimate's history: [phi - twist, phi', theta, theta']
-            HV[b, :, xhat], HD[b, :, xhat] = scale * ph_h - ctrl.twist_offset, scale * phd_h
-            HV[b, :, xhat + 1] = scale * phd_h
-            HV[b, :, xhat + 2] = init.theta0
-            HV[b, :, xhat + 3] = init.theta_dot0
-            xhat0 = [scale * init.phi[-1] - ctrl.twist_offset, scale * init.phi_dot0, init.theta0, init.theta_dot0]
-        else:
-            xhat0 = [0.0, 0.0, 0.0, 0.0]
-        Y0[b] = [init.u[-1], init.u_dot0, init.phi[-1], init.phi_dot0, init.theta0, init.theta_dot0, *xhat0]
+        xc = slice(K.H_XC, K.H_XC + K.MAX_CONTROLLER_STATES)
+        HV[b, :, xc], HD[b, :, xc], xc0 = _controller_history(ctrl, init, ph_h, phd_h)
+        Y0[b] = [init.u[-1], init.u_dot0, init.phi[-1], init.phi_dot0, init.theta0, init.theta_dot0, *xc0]
         if init.phi_dot0 < -p.omega0:
             raise ArgumentError(f"phi_dot0 = {init.phi_dot0} is below -omega0 = {-p.omega0}: the bit would turn "
                              "backwards, outside the model")
         AX0[b] = K.AX_SLIP if init.u_dot0 > -p.v0 else (K.AX_STICK if init.u_dot0 == -p.v0 else K.AX_UP)
         TO0[b] = K.TO_STUCK if init.phi_dot0 == -p.omega0 else K.TO_ROLL
         PAR[b, K.P_N:K.P_TAU_N0 + 1] = [p.n, p.psi, p.eta, p.gamma, p.lam, p.beta, p.rho, p.omega0, p.v0, p.tau_n0]
+        PAR[b, K.P_R0] = p.nominal_torque
         PAR[b, K.P_MODEL] = K.MODEL_FULL
         if dynamics == "averaged":
             design = torsional_design_model(p)
@@ -515,7 +519,9 @@ def simulate(params, *, t_end: float, controller=None, initial=None, step: float
     return SimulationResult(t=t_out, data=OUT, _status=tuple(status), _stop_time=INFO[:, K.INFO_T_STOP].copy(),
                             _final_state=YEND, _events=tuple(events), _steps=INFO[:, K.INFO_STEPS].astype(int),
                             _step_size=H, params=tuple(plist), batched=batched,
-                            _stick_time=INFO[:, K.INFO_TORSIONAL_STICK_TIME].copy())
+                            _stick_time=INFO[:, K.INFO_TORSIONAL_STICK_TIME].copy(),
+                            _saturated_time=INFO[:, K.INFO_SATURATED_TIME].copy(),
+                            _rate_limited_time=INFO[:, K.INFO_RATE_LIMITED_TIME].copy())
 
 
 def _run_kernel(PAR, CTRL, HT, HV, HD, Y0, AX0, TO0, t_end, H, event_tol, t_out, capacity):
@@ -541,6 +547,27 @@ def _run_kernel(PAR, CTRL, HT, HV, HD, Y0, AX0, TO0, t_end, H, event_tol, t_out,
     EVC = np.concatenate([EVC, np.zeros((B, needed - capacity), dtype=np.int64)], axis=1)
     OUT[full], EVT[full], EVC[full], INFO[full], YEND[full] = out2, evt2, evc2, info2, yend2
     return OUT, EVT, EVC, INFO, YEND
+
+
+def _controller_history(ctrl, init: InitialConditions, ph_h, phd_h):
+    """The controller states' initial history (values and slopes on the history grid) and present value.
+
+    The observer (42) starts from the true state with the downhole estimates scaled by
+    ``1 + observer_initial_error``; a :class:`LinearController` from its constant ``initial_state``.
+    """
+    m, n = ph_h.size, K.MAX_CONTROLLER_STATES
+    values, slopes, now = np.zeros((m, n)), np.zeros((m, n)), np.zeros(n)
+    if isinstance(ctrl, ObserverFeedback):
+        scale = 1.0 + ctrl.observer_initial_error  # the estimate's history: [phi - twist, phi', theta, theta']
+        values[:, 0], slopes[:, 0] = scale * ph_h - ctrl.twist_offset, scale * phd_h
+        values[:, 1] = scale * phd_h
+        values[:, 2] = init.theta0
+        values[:, 3] = init.theta_dot0
+        now[:] = [scale * init.phi[-1] - ctrl.twist_offset, scale * init.phi_dot0, init.theta0, init.theta_dot0]
+    elif isinstance(ctrl, LinearController):
+        values[:, :ctrl.states] = ctrl.initial_state
+        now[:ctrl.states] = ctrl.initial_state
+    return values, slopes, now
 
 
 def _resample(init: InitialConditions, m: int):

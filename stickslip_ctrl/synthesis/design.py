@@ -97,25 +97,6 @@ DEFAULT_C_MARGIN = 0.01
 DEFAULT_STARTS = 6
 
 
-#: Default bound on ``||F||_2`` of the spectral state feedback: the norm of the paper's own F_opt of
-#: (50), 3,418, so that the default design is compared with the paper's at no larger gain. Larger
-#: bounds buy faster decay at the price of the time-scale separation of Remark 2 and of torque
-#: (:func:`tradeoff` draws the front).
-DEFAULT_F_LIMIT = float(np.linalg.norm(paper_gains()["F_spectral"]))
-#: Default bound on ``||G||_F`` of the observer: the norm of the paper's G_opt of (50), 352, for
-#: the same reason as :data:`DEFAULT_F_LIMIT`. It also keeps the observer error slower than the
-#: axial vibration (frequency 20 on the defaults), which the averaged model the observer runs on
-#: does not contain: at a bound of 1e4 the search reaches beta = -11.6 to -14.6 (seeds 0 and 1).
-DEFAULT_G_LIMIT = float(np.linalg.norm(paper_gains()["G_spectral"]))
-#: Default relative margin in ``c`` of the Theorem 1 design: (37) is imposed at ``c (1 -+ margin)``,
-#: so that the certificate survives a 1 % error in the averaged coefficient (a certificate on the
-#: nominal ``c`` alone, pushed onto the boundary of (37) by minimising the gain, breaks at a
-#: relative change of about 3e-7). It costs about 2 % more gain bound on the defaults.
-DEFAULT_C_MARGIN = 0.01
-#: Default number of starts of a spectral design (state feedback: the LMI gain and random gains)
-DEFAULT_STARTS = 6
-
-
 @dataclass(frozen=True)
 class _Problem:
     """What every method needs: the user's target, its design model, omega0 (or None), the

@@ -1,0 +1,48 @@
+"""Write ``controller_reference.npz``: the simulator's results for its three pre-2026-12-16 controller
+kinds (the rig's speed loop, state feedback, the observer (42)), produced by the kernel *before* the
+general linear controller replaced its special cases (commit 8430aee). ``tests/test_controllers.py``
+checks that the general controller reproduces them to 1e-9. Run ``python tests/data/make_controller_reference.py``
+only to record a deliberate change of the simulator's results, and say so in the commit."""
+
+from pathlib import Path
+
+import numpy as np
+
+from stickslip_ctrl import besselink2016
+from stickslip_ctrl.analysis import torsional_design_model
+from stickslip_ctrl.simulate import fig3_initial_conditions, observer_feedback, open_loop, simulate, state_feedback
+from stickslip_ctrl.synthesis import paper_gains
+
+FIELDS = ("u", "phi", "phi_dot", "theta", "theta_dot", "torque")
+
+
+def scenarios():
+    p = besselink2016()
+    model = torsional_design_model(p)
+    gains = paper_gains()
+    F, G = gains["F_spectral"], gains["G_spectral"]
+    return p, model, {
+        "speed_loop": open_loop(model),
+        "state_feedback": state_feedback(model, F),
+        "observer": observer_feedback(model, F, G),
+    }
+
+
+def run(name, controller, p, model):
+    r = simulate(p, t_end=60.0, controller=controller, initial=fig3_initial_conditions(p, model), output_step=0.5)
+    data = {f"{name}/{f}": getattr(r, f) for f in FIELDS}
+    data[f"{name}/xhat"] = r.xhat
+    data[f"{name}/final_state"] = r.final_state
+    data[f"{name}/stick"] = r.events.torsional_stick
+    data[f"{name}/axial_stick"] = r.events.axial_stick
+    data[f"{name}/status"] = np.array(r.status)
+    return data
+
+
+if __name__ == "__main__":
+    p, model, controllers = scenarios()
+    data = {}
+    for name, controller in controllers.items():
+        data.update(run(name, controller, p, model))
+    np.savez(Path(__file__).with_name("controller_reference.npz"), **data)
+    print(sorted(data))
