@@ -26,6 +26,7 @@ Nothing is tuned here: the baselines follow their published rules, the designs t
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -226,8 +227,10 @@ def robustness_maps(result: Comparison, out, *, omega0_points: int = 7, v0_point
     t_end = max(60.0, 10.0 * math.ceil(needed / 10.0))
     box = benchmark_box(p)
     grid = {"omega0": np.linspace(*box["omega0"], omega0_points), "v0": np.linspace(*box["v0"], v0_points)}
+    # several chunks per worker: every worker busy, and an interrupted map resumes from its last chunk
+    samples, pool = omega0_points * v0_points, workers or os.cpu_count() or 1
     return sweep(dict(result.controllers), params=p, grid=grid, t_end=t_end, out=out, workers=workers,
-                 progress=progress)
+                 progress=progress, chunk_size=max(1, math.ceil(samples / (4 * pool))))
 
 
 def comparison_markdown(result: Comparison, si_torque: float | None = None) -> list[str]:
