@@ -56,6 +56,7 @@ import numpy as np
 from ._checks import check_real
 from .analysis.torsional import TorsionalDesignModel
 from .dde import state_feedback_abscissa
+from .errors import NumericalError
 from .optimize import minimize_nonsmooth
 from .simulate.controllers import RIG_SPEED_GAIN, LinearController, open_loop
 
@@ -86,12 +87,6 @@ class Baseline:
     source: str
     rule: str
     gains: dict
-
-    def with_torque_range(self, torque_range) -> Baseline:
-        from .simulate import with_torque_range
-
-        return Baseline(self.name, with_torque_range(self.controller, torque_range), self.source, self.rule,
-                        self.gains)
 
 
 def lumped_equivalents(model: TorsionalDesignModel) -> LumpedEquivalents:
@@ -187,7 +182,10 @@ def best_pi(model: TorsionalDesignModel, *, seed: int = 0) -> Baseline:
     result = minimize_nonsmooth(objective, np.array(start), seed=seed, relative_stationarity=True,
                                 max_evaluations=400)
     kp, ki = (float(v) for v in result.x)
-    law = pi_speed_loop(model, max(kp, 1e-12), max(ki, 0.0), name="best PI")
+    if not (kp > 0.0 and ki >= 0.0):
+        raise NumericalError(f"the least-abscissa PI search left the PI gains (k_p > 0, k_i >= 0): k_p = {kp:.4g}, "
+                             f"k_i = {ki:.4g}, abscissa {result.value:.4g} ({result.message})")
+    law = pi_speed_loop(model, kp, ki, name="best PI")
     return Baseline("best PI", law, "this package: least abscissa of the design model over (k_p, k_i)",
                     "argmin alpha(F = [0, 0, -k_i, -k_p])",
                     {"k_p": kp, "k_i": ki, "abscissa": float(result.value), "converged": bool(result.converged),

@@ -45,7 +45,7 @@ from ._checks import check_real
 from .analysis.torsional import TorsionalDesignModel
 from .dde import LinearDDE, characteristic_roots, spectral_abscissa
 from .dde.system import dynamic_feedback_loop, observer_based_loop
-from .errors import ArgumentError, ArgumentTypeError
+from .errors import ArgumentError, ArgumentTypeError, NumericalError
 from .simulate.controllers import MEASUREMENT_OUTPUTS, RIG_SPEED_GAIN, ObserverFeedback, StateFeedback
 
 __all__ = ["LOOP_KINDS", "VerdictWindow", "LoopAbscissa", "loop_system", "loop_abscissa", "controller_loop",
@@ -169,7 +169,8 @@ def controller_abscissa(model: TorsionalDesignModel, controller) -> LoopAbscissa
     if at_zero.size:
         return LoopAbscissa(float(np.delete(roots, at_zero[0])[0].real), True)
     if roots[-1].real < -tol:
-        raise ArgumentError(f"the loop is rotation-neutral, but its rightmost roots {roots} pass s = 0 without it")
+        raise NumericalError(f"the loop is rotation-neutral, but its rightmost roots {roots} pass s = 0 without "
+                             "the root there: the spectrum cannot be trusted")
     return LoopAbscissa(float(roots[0].real), True)  # the neutral root lies left of all of these
 
 
