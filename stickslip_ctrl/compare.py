@@ -82,14 +82,12 @@ def comparison_controllers(params: DrillingParameters, designs: dict | None = No
     :class:`~stickslip_ctrl.synthesis.OutputFeedbackDesign` (default: the LMI, spectral and
     observer-based designs of the package's defaults on ``params``).
     """
-    from .synthesis import OutputFeedbackDesign, StateFeedbackDesign, design_output_feedback, design_state_feedback
+    from .synthesis import OutputFeedbackDesign, StateFeedbackDesign
 
     model = torsional_design_model(params)
     laws = {name: ("baseline", b.controller) for name, b in industrial_baselines(model).items()}
     if designs is None:
-        spectral = design_state_feedback(params, "spectral")
-        designs = {"Theorem 1 (LMI)": design_state_feedback(params, "lmi"), "spectral state feedback": spectral,
-                   "observer-based output feedback": design_output_feedback(params, state_feedback=spectral)}
+        designs = default_designs(params, robust=False)
     for name, design in designs.items():
         if isinstance(design, OutputFeedbackDesign):
             laws[name] = ("design", observer_feedback(model, design.F, design.G))
@@ -101,10 +99,10 @@ def comparison_controllers(params: DrillingParameters, designs: dict | None = No
     return laws
 
 
-def _window(model, abscissa: float, t_end: float):
+def _window(period: float, abscissa: float, t_end: float):
     """The controller's verdict window, or None where ``t_end`` is too short for one."""
     try:
-        return verdict_window(t_end, period=torsional_period(model), transient=transient_end(abscissa))
+        return verdict_window(t_end, period=period, transient=transient_end(abscissa))
     except ValueError:
         return None
 
@@ -163,9 +161,10 @@ def compare(params: DrillingParameters | None = None, *, designs: dict | None = 
     run = simulate([params] * len(cases), t_end=t_end, controller=controllers,
                    initial=fig3_initial_conditions(params, model))
     linear = {name: controller_abscissa(model, law) for name, (_, law) in laws.items()}
+    period = torsional_period(model)
     rows = []
     for k, (name, kind, law, label, _) in enumerate(cases):
-        window = _window(model, linear[name].abscissa, t_end)
+        window = _window(period, linear[name].abscissa, t_end)
         rows.append({"controller": name, "kind": kind, "torque_range": label,
                      **_row(run, k, params, law, window, linear[name])})
     table = pd.DataFrame.from_records(rows, columns=list(COLUMNS))
@@ -220,10 +219,8 @@ def robustness_maps(result: Comparison, out, *, omega0_points: int = 7, v0_point
     from .robustness import benchmark_box, sweep
 
     p = result.params
-    model = torsional_design_model(p)
-    period = torsional_period(model)
-    needed = max(minimum_t_end(period, transient_end(controller_abscissa(model, law).abscissa))
-                 for law in result.controllers.values())
+    period = torsional_period(torsional_design_model(p))
+    needed = max(minimum_t_end(period, transient_end(abscissa)) for abscissa in result.table.linear_abscissa)
     t_end = max(60.0, 10.0 * math.ceil(needed / 10.0))
     box = benchmark_box(p)
     grid = {"omega0": np.linspace(*box["omega0"], omega0_points), "v0": np.linspace(*box["v0"], v0_points)}
@@ -233,14 +230,13 @@ def robustness_maps(result: Comparison, out, *, omega0_points: int = 7, v0_point
                  progress=progress, chunk_size=max(1, math.ceil(samples / (4 * pool))))
 
 
-def comparison_markdown(result: Comparison, si_torque: float | None = None) -> list[str]:
-    """The comparison table as Markdown lines (``si_torque``: ``R0`` in N m, to add the peak torque in kN m).
-
-    ``result`` needs only a ``table`` attribute with :data:`COLUMNS`."""
+def comparison_markdown(table, si_torque: float | None = None) -> list[str]:
+    """:attr:`Comparison.table` (a DataFrame with :data:`COLUMNS`) as Markdown lines (``si_torque``:
+    ``R0`` in N m, to add the peak torque in kN m)."""
     head = ("| controller | torque range | eliminated | stick fraction | bit speed (min - max) | mean bit speed "
             "| peak R/R0 | RMS feedback /R0 | time saturated | linear abscissa |")
     lines = [head, "|" + "---|" * (head.count("|") - 1)]
-    for row in result.table.itertuples():
+    for row in table.itertuples():
         verdict = row.status if row.status != "ok" else {True: "yes", False: "no", None: "no verdict"}[row.eliminated]
         peak = f"{row.peak_torque_over_R0:.3g}" + (f" ({row.peak_torque_over_R0 * si_torque / 1e3:.3g} kN m)"
                                                    if si_torque else "")
@@ -253,19 +249,22 @@ def comparison_markdown(result: Comparison, si_torque: float | None = None) -> l
     return lines
 
 
-def default_designs(target, log: Callable[[str], None] = lambda message: None) -> dict:
+def default_designs(target, log: Callable[[str], None] = lambda message: None, *, robust: bool = True) -> dict:
     """The paper's designs at the package's defaults on ``target``: the LMI, spectral, observer-based and
-    robust (worst case over the benchmark box) designs, by name."""
+    (with ``robust``) robust (worst case over the benchmark box) designs, by name."""
     from .params import split_physical
     from .robustness import benchmark_box
     from .synthesis import design_output_feedback, design_state_feedback
 
     params = split_physical(target)[0]
-    log("designing the Theorem 1 (LMI), spectral, observer-based and robust controllers ...")
+    log("designing the Theorem 1 (LMI), spectral, observer-based" + (" and robust" if robust else "")
+        + " controllers ...")
     spectral = design_state_feedback(target, "spectral")
-    return {"Theorem 1 (LMI)": design_state_feedback(target, "lmi"), "spectral state feedback": spectral,
-            "observer-based output feedback": design_output_feedback(target, state_feedback=spectral),
-            "robust state feedback": design_state_feedback(target, "spectral", uncertainty=benchmark_box(params))}
+    designs = {"Theorem 1 (LMI)": design_state_feedback(target, "lmi"), "spectral state feedback": spectral,
+               "observer-based output feedback": design_output_feedback(target, state_feedback=spectral)}
+    if robust:
+        designs["robust state feedback"] = design_state_feedback(target, "spectral", uncertainty=benchmark_box(params))
+    return designs
 
 
 def write_comparison(out, *, rig=None, quick: bool = False, maps: bool = True, workers: int | None = None,
@@ -295,7 +294,7 @@ def write_comparison(out, *, rig=None, quick: bool = False, maps: bool = True, w
              + (f" = {si_torque:.4g} N m" if si_torque else "") + ". Each controller runs with an unlimited top "
              f"drive and with 0 <= R <= {TORQUE_RANGE_FACTOR:g} R0. Window metrics on each controller's verdict "
              "window (its last quarter here); peak torque and time saturated over the whole run.", "",
-             *comparison_markdown(result, si_torque)]
+             *comparison_markdown(result.table, si_torque)]
     if maps:
         log("robustness maps over omega0 in [3, 9], v0 in [0.5, 1.5] x nominal ...")
         sweep_result = robustness_maps(result, out / "maps", omega0_points=4 if quick else 7,

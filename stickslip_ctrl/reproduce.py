@@ -263,15 +263,6 @@ def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None
     return summary
 
 
-class _ComparisonTable:
-    """The comparison rows of ``summary.json`` in the shape :func:`comparison_markdown` reads."""
-
-    def __init__(self, records: list[dict]):
-        import pandas as pd
-
-        self.table = pd.DataFrame.from_records(records)
-
-
 def _design_table(lmi, spectral, output, robust, runs, *, paper) -> list[dict]:
     """One row per design (the paper's printed gains on this model included, on the paper's rig):
     gain norm, abscissae, and the Fig. 8 (state) or Fig. 10 (output) run on the full model."""
@@ -330,6 +321,8 @@ def _convergence(design) -> dict:
 
 
 def _report(summary: dict) -> str:
+    import pandas as pd
+
     note = summary["parameters_note"]
     paper_rig = summary["paper_gains_on_this_model"] is not None
     lines = ["# stickslip-ctrl reproduce", "",
@@ -377,7 +370,8 @@ def _report(summary: dict) -> str:
         lines.append(f"| {name} | {v['status']} | {v['torsional_stick_fraction']:.3f} | {v['bit_speed_range']:.4f} "
                      f"| {v['stick_slip_eliminated']} |")
     lines += ["", "## Industrial baselines and the paper's designs (`stickslip-ctrl compare` adds robustness maps)", "",
-              *comparison_markdown(_ComparisonTable(summary["comparison"]), summary.get("comparison_si_torque"))]
+              *comparison_markdown(pd.DataFrame.from_records(summary["comparison"]),
+                                   summary.get("comparison_si_torque"))]
     lines.append("")
     lines += _si_report(summary.get("si"))
     suffix = summary.get("figure_format", "png")

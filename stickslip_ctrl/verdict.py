@@ -106,8 +106,7 @@ def loop_abscissa(model: TorsionalDesignModel, kind: str, *, F=None, G=None, spe
     if kind == "output" and (observer_model is None or _same_system(observer_model.system, model.system)):
         if F is None or G is None:
             raise ArgumentError("kind 'output' needs F and G")
-        return max(spectral_abscissa(model.system.with_state_feedback(F)),
-                   spectral_abscissa(model.system.observer_error(G)))
+        return _separated_abscissa(model.system, F, G)
     return spectral_abscissa(loop_system(model, kind, F=F, G=G, speed_gain=speed_gain,
                                          observer_model=observer_model))
 
@@ -158,8 +157,7 @@ def controller_abscissa(model: TorsionalDesignModel, controller) -> LoopAbscissa
     by the separation principle, ``max(alpha(F), beta(G))`` (better conditioned than its 8-state loop).
     """
     if isinstance(controller, ObserverFeedback) and _same_system(controller.observer, model.system):
-        return LoopAbscissa(max(spectral_abscissa(model.system.with_state_feedback(controller.F)),
-                                spectral_abscissa(model.system.observer_error(controller.G))), False)
+        return LoopAbscissa(_separated_abscissa(model.system, controller.F, controller.G), False)
     loop = controller_loop(model, controller)
     if not _rotation_neutral(loop):
         return LoopAbscissa(spectral_abscissa(loop), False)
@@ -172,6 +170,12 @@ def controller_abscissa(model: TorsionalDesignModel, controller) -> LoopAbscissa
         raise NumericalError(f"the loop is rotation-neutral, but its rightmost roots {roots} pass s = 0 without "
                              "the root there: the spectrum cannot be trusted")
     return LoopAbscissa(float(roots[0].real), True)  # the neutral root lies left of all of these
+
+
+def _separated_abscissa(system: LinearDDE, F, G) -> float:
+    """``max(alpha(F), beta(G))`` of (44)-(45): the observer-based loop's abscissa when the observer is
+    the plant's own model (the separation principle)."""
+    return max(spectral_abscissa(system.with_state_feedback(F)), spectral_abscissa(system.observer_error(G)))
 
 
 def _same_system(a: LinearDDE, b: LinearDDE) -> bool:

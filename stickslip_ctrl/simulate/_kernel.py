@@ -216,11 +216,11 @@ def _ramp(ctrl, t, act):
 
 
 @nb.njit(cache=True, inline="always")
-def _applied_torque(ctrl, par, command, t, act):
-    """``R - R0`` the top drive applies at ``t``: the target (:func:`_target_torque`), or, while the
-    rate limit holds it (``act``), the ramp at that rate from where it began."""
+def _applied_torque(ctrl, target, t, act):
+    """``R - R0`` the top drive applies at ``t``: the ``target`` (:func:`_target_torque`), or, while
+    the rate limit holds it (``act``), the ramp at that rate from where it began."""
     if act[ACT_MODE] == RATE_TRACK:
-        return _target_torque(ctrl, par, command)
+        return target
     return _ramp(ctrl, t, act)
 
 
@@ -289,7 +289,7 @@ def _rhs(t, y, ax, to, par, ctrl, act, T, V, DL, DR, count, cursor, tau_guess, d
     law_on = act[ACT_LAW_ON] > 0.0
     command = _commanded_torque(ctrl, law_on, ph, phd, th, thd, y, Y_XC)
     target = _target_torque(ctrl, par, command)
-    applied = _applied_torque(ctrl, par, command, t, act)
+    applied = _applied_torque(ctrl, target, t, act)
 
     lam_g = dd + (eta2 * u - gamma * v0) / npsi  # the Filippov value of lambda g at u' = -v0
     slip_margin = 0.0
@@ -893,7 +893,7 @@ def _record(out, k, ya, fa, yb, fb, auxa, auxb, ta, tb, s, ctrl, par, act):
     out[k, O_BIT_TORQUE] = (1.0 - r) * auxa[A_BIT_TORQUE] + r * auxb[A_BIT_TORQUE]
     command = _commanded_torque(ctrl, act[ACT_LAW_ON] > 0.0, out[k, O_PHI], out[k, O_PHI_DOT], out[k, O_THETA],
                                 out[k, O_THETA_DOT], out[k], O_XC)
-    out[k, O_TORQUE] = _applied_torque(ctrl, par, command, s, act)
+    out[k, O_TORQUE] = _applied_torque(ctrl, _target_torque(ctrl, par, command), s, act)
 
 
 @nb.njit(cache=True, parallel=True)
