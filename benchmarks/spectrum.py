@@ -1,6 +1,6 @@
 """Benchmark: characteristic roots (issue "Characteristic roots for any LinearDDE").
 
-Run: python benchmarks/spectrum.py [--systems N]
+Run: python benchmarks/spectrum.py [--systems N] [--seed S]
 
 Prints, for the issue's targets:
   (a) random systems (seeded): 2-10 states, 1-3 delays in (0, 2], N(0, 1) entries; per system the
@@ -14,6 +14,7 @@ Prints, for the issue's targets:
 """
 
 import argparse
+import dataclasses
 import math
 import statistics
 import time
@@ -68,43 +69,60 @@ def relative_sigma_min(sys, s):
     return np.linalg.svd(M, compute_uv=False)[-1] / scale
 
 
-def random_systems(n_systems, seed=20261216):
+@dataclasses.dataclass(frozen=True)
+class SystemRow:
+    dimension: int
+    delays: int
+    real_min: float | None  # None: even the region right of -0.5 holds more than 100 roots
+    counted: int | None = None
+    found: int | None = None
+    windows: int | None = None
+    worst_sigma: float | None = None
+    ms: float | None = None
+
+
+def random_systems(n_systems, seed):
     rng = np.random.default_rng(seed)
     rows = []
     for _ in range(n_systems):
         sys = random_system(rng)
         edge, counted = region_edge(sys)
-        if edge is None:  # even the region right of -0.5 holds more than 100 roots
-            rows.append((sys.dimension, len(sys.delays), None, None, None, None, None))
+        if edge is None:
+            rows.append(SystemRow(sys.dimension, len(sys.delays), None))
             continue
-        start = time.perf_counter()
-        result = characteristic_roots(sys, real_min=edge)
-        seconds = time.perf_counter() - start
+        seconds = []
+        for _ in range(3):  # the machine is shared: the median of three calls
+            start = time.perf_counter()
+            result = characteristic_roots(sys, real_min=edge)
+            seconds.append(time.perf_counter() - start)
         worst = max((relative_sigma_min(sys, s) for s in result.roots), default=0.0)
-        rows.append((sys.dimension, len(sys.delays), edge, counted, int(result.multiplicities.sum()), worst,
-                     seconds * 1e3))
+        rows.append(SystemRow(sys.dimension, len(sys.delays), edge, counted, int(result.multiplicities.sum()),
+                              result.frequency_windows, worst, statistics.median(seconds) * 1e3))
     return rows
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--systems", type=int, default=40)
+    parser.add_argument("--seed", type=int, default=20261216)
     args = parser.parse_args()
 
-    print(f"(a) {args.systems} random systems (seeded), all roots with Re s >= real_min, complete=True")
-    rows = random_systems(args.systems)
-    print("    d  K  real_min  counted  found  max rel. sigma_min  ms/call")
-    for d, k, edge, counted, found, worst, ms in rows:
-        if edge is None:
-            print(f"  {d:3d} {k:2d}  (more than 100 roots right of -0.5: skipped)")
+    print(f"(a) {args.systems} random systems (seed {args.seed}), all roots with Re s >= real_min, complete=True")
+    rows = random_systems(args.systems, args.seed)
+    print("    d  K  real_min  counted  found  windows  max rel. sigma_min  ms/call")
+    for row in rows:
+        if row.real_min is None:
+            print(f"  {row.dimension:3d} {row.delays:2d}  (more than 100 roots right of -0.5: skipped)")
             continue
-        print(f"  {d:3d} {k:2d}  {edge:8.1f}  {counted:7d}  {found:5d}  {worst:18.1e}  {ms:7.1f}")
-    done = [r for r in rows if r[2] is not None]
-    small = [r[6] for r in done if r[0] <= 5]
-    print(f"  every system found its counted roots: {all(r[3] == r[4] for r in done)}; "
-          f"largest relative sigma_min {max(r[5] for r in done):.1e}")
+        print(f"  {row.dimension:3d} {row.delays:2d}  {row.real_min:8.1f}  {row.counted:7d}  {row.found:5d}  "
+              f"{row.windows:7d}  {row.worst_sigma:18.1e}  {row.ms:7.1f}")
+    done = [row for row in rows if row.real_min is not None]
+    small = [row.ms for row in done if row.dimension <= 5]
+    large = [row.ms for row in done if row.dimension > 5]
+    print(f"  every system found its counted roots: {all(row.counted == row.found for row in done)}; "
+          f"largest relative sigma_min {max(row.worst_sigma for row in done):.1e}")
     print(f"  up to 5 states: max {max(small):.1f} ms, median {statistics.median(small):.1f} ms per call "
-          f"(target <= 50 ms); 6-10 states: max {max(r[6] for r in done if r[0] > 5):.1f} ms")
+          f"(target <= 50 ms); 6-10 states: max {max(large):.1f} ms")
 
     model = design_model_from_coefficients(-2.625, 10.0, 2 * math.pi / 24)
     paper_gain = paper_gains()["F_spectral"]  # -F_opt of (50), the package's convention R_fb = +F x

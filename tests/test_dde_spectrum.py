@@ -304,6 +304,46 @@ def test_counting_without_a_delay_term_counts_the_right_eigenvalues():
     assert np.allclose(np.sort(result.roots.real), [-1.0])
 
 
+def test_roots_far_up_the_imaginary_axis_come_from_frequency_windows():
+    # x' = -x(t - 1): the 212 roots W_k(-1) right of -6.5 reach |Im s| = 660, beyond what a plain
+    # collocation of moderate size resolves; shifted collocations find them, each one exact
+    sys = LinearDDE([[0.0]], [([[-1.0]], 1.0)])
+    result = characteristic_roots(sys, real_min=-6.5)
+    expected = lambert_roots(0.0, -1.0, 1.0, -6.5)
+    assert result.frequency_windows >= 2
+    assert result.roots.size == expected.size == result.count_certificate.count
+    for s in expected:
+        assert np.min(np.abs(result.roots - s)) <= 1e-10 * (1.0 + abs(s))
+
+
+def _many_root_system():
+    """2 states, 3 delays (0.52, 1.54, 1.54): 203 roots right of -3.5, up to |Im s| = 289."""
+    rng = np.random.default_rng(7)
+    A0 = rng.normal(size=(2, 2))
+    return LinearDDE(A0, [(rng.normal(size=(2, 2)), 1.54), (rng.normal(size=(2, 2)), 1.539),
+                          (rng.normal(size=(2, 2)), 0.518)])
+
+
+def test_frequency_windows_agree_with_one_large_plain_collocation():
+    sys = _many_root_system()
+    windowed = characteristic_roots(sys, real_min=-3.5)
+    plain = characteristic_roots(sys, real_min=-3.5, initial_nodes=240)  # no windows at this degree
+    assert windowed.frequency_windows > 0 and plain.frequency_windows == 0
+    assert windowed.roots.size == plain.roots.size == windowed.count_certificate.count > 50
+    assert np.allclose(np.sort_complex(windowed.roots), np.sort_complex(plain.roots), rtol=1e-9, atol=0)
+
+
+def test_when_the_windows_stop_short_the_plain_collocation_completes_the_roots(monkeypatch):
+    from stickslip_ctrl.dde import spectrum
+
+    sys = _many_root_system()
+    windowed = characteristic_roots(sys, real_min=-3.5)
+    monkeypatch.setattr(spectrum, "_EMPTY_WINDOWS", 0)  # every window search gives up at once
+    plain = characteristic_roots(sys, real_min=-3.5)
+    assert plain.frequency_windows == 0 and plain.count_certificate.count == windowed.roots.size
+    assert np.allclose(np.sort_complex(windowed.roots), np.sort_complex(plain.roots), rtol=1e-9, atol=0)
+
+
 # ---- input --------------------------------------------------------------------------------
 
 

@@ -8,7 +8,8 @@ is refined by Newton's method on the bordered system
 ``[Delta(s) v; c^H v - 1] = 0`` and kept only if the relative residual
 ``sigma_min(Delta(s)) / (|s| + ||A0||_F + sum_k ||A_k||_F |exp(-s tau_k)|)`` is below
 ``tol``. The number of collocation nodes grows until the requested roots stop
-changing.
+changing. Roots far up the imaginary axis come from collocations of the frequency-shifted
+equation (``_Prepared.shifted_eigenvalues``), in windows.
 
 Only the history of ``z = V^T x`` is collocated, where the columns of ``V`` span
 the row spaces of the delayed matrices: a rank-``r`` delay term needs ``r``
@@ -68,6 +69,27 @@ _CLUSTER_RADIUS = 1e-4
 # order zero farther than _COUNT_SLACK from an integer means a root sits too close to the circle.
 _CLUSTER_POINTS = 32
 _COUNT_SLACK = 1e-3
+# Frequency windows. When the counted region holds many roots at high frequencies, a plain
+# collocation must grow until its reach covers them all, and its eigenproblem's cost grows like
+# the cube of its size. Past _PLAIN_SIZE_LIMIT rows the missing roots are found instead from the
+# frequency-shifted equation (_Prepared.shifted_eigenvalues), in windows of about
+# _WINDOW_MATRIX_SIZE rows stacked up the imaginary axis: several small eigenproblems in place of
+# one large one. A plain collocation at degree N resolves the roots with |Im s| up to about
+# 1.9 N / tau_max, a shifted one those within about 1.55 N / tau_max of its centre (both measured
+# on the random systems of benchmarks/spectrum.py); a window trusts _WINDOW_REACH N / tau_max either
+# side. After _EMPTY_WINDOWS windows in a row without a new root the search stops, and the plain
+# collocation grows instead: the count, not the windows, decides when the roots are complete.
+_PLAIN_SIZE_LIMIT = 128
+_WINDOW_MATRIX_SIZE = 72
+_WINDOW_REACH = 1.2
+_EMPTY_WINDOWS = 3
+# The windows start where the plain collocation's eigenvalues lie farther than this (relative) from
+# their refined roots: past that its errors grow quickly, and a root near the left edge is missed.
+_WINDOW_START_ERROR = 1e-4
+# A window also refines its eigenvalues up to this far (relative) left of the region's edge, and
+# those up to this many reaches from its centre (the next window starts two reaches up).
+_WINDOW_EDGE_SLACK = 1e-2
+_WINDOW_OVERLAP = 1.15
 # For a count= query the argument principle counts the roots right of an edge this far (relative)
 # left of the leftmost root returned, or halfway to the next root if that is nearer.
 _EDGE_GAP = 1e-2
@@ -111,6 +133,9 @@ class CharacteristicRoots:
     count_certificate : RootCount or None
         The independent count that certifies the roots complete (``complete=True``): how many roots
         lie right of its ``real_min``, found by the argument principle. ``None`` when not counted.
+    frequency_windows : int
+        How many collocations of the frequency-shifted equation completed the roots at high
+        frequencies (0: the plain collocation of degree ``nodes`` found them all).
     """
 
     roots: np.ndarray
@@ -123,6 +148,7 @@ class CharacteristicRoots:
     collocation_errors: np.ndarray
     resolved: np.ndarray
     count_certificate: counting.RootCount | None = None
+    frequency_windows: int = 0
 
     @property
     def abscissa(self) -> float:
@@ -163,23 +189,40 @@ class _DelayPart:
         else:
             self.V = np.zeros((d, 0))
         self._blocks: dict[int, tuple] = {}
+        self._term_blocks: dict[int, list] = {}
+        self._history_rows: dict[int, np.ndarray] = {}
 
     def blocks(self, N: int):
         """The A0-independent parts of the collocation matrix at degree N (cached)."""
         if N not in self._blocks:
-            d, V = self.V.shape[0], self.V
-            r = V.shape[1]
-            D = differentiation_matrix(N, -self.tau_max, 0.0)
-            corner = np.zeros((d, d))
-            top_right = np.zeros((d, r * N))
+            d, r = self.V.shape
+            corner, top_right = np.zeros((d, d)), np.zeros((d, r * N))
+            for term_corner, term_top_right in self.term_blocks(N):
+                corner += term_corner
+                top_right += term_top_right
+            self._blocks[N] = (corner, top_right, self.history_rows(N))
+        return self._blocks[N]
+
+    def term_blocks(self, N: int) -> list[tuple[np.ndarray, np.ndarray]]:
+        """Each delayed term's (corner, top-right) contribution to the first block row at degree N:
+        ``A_k x(-tau_k)`` interpolated from the nodes (the value at ``theta_0 = 0`` is ``x``). Cached."""
+        if N not in self._term_blocks:
+            V = self.V
+            out = []
             for Ak, tau in self.terms:
                 ell = barycentric_row(N, -self.tau_max, 0.0, -tau)
                 U = Ak @ V  # d x r
-                corner += ell[0] * (U @ V.T)
-                top_right += np.kron(ell[1:], U)
-            bottom = np.hstack([np.kron(D[1:, :1], V.T), np.kron(D[1:, 1:], np.eye(r))])
-            self._blocks[N] = (corner, top_right, bottom)
-        return self._blocks[N]
+                out.append((ell[0] * (U @ V.T), np.kron(ell[1:], U)))
+            self._term_blocks[N] = out
+        return self._term_blocks[N]
+
+    def history_rows(self, N: int) -> np.ndarray:
+        """The block rows ``z'(theta_j) = (D z)(theta_j)``, j = 1..N, of the collocation matrix. Cached."""
+        if N not in self._history_rows:
+            r = self.V.shape[1]
+            D = differentiation_matrix(N, -self.tau_max, 0.0)
+            self._history_rows[N] = np.hstack([np.kron(D[1:, :1], self.V.T), np.kron(D[1:, 1:], np.eye(r))])
+        return self._history_rows[N]
 
 
 _DELAY_PARTS: dict = {}
@@ -236,10 +279,32 @@ class _Prepared:
         corner, top_right, bottom = self.part.blocks(N)
         return np.vstack([np.hstack([self.A0 + corner, top_right]), bottom])
 
+    def collocation_size(self, N: int) -> int:
+        """Rows of the collocation matrix at degree N."""
+        return self.d + self.V.shape[1] * N
+
     def eigenvalues(self, N: int) -> tuple[np.ndarray, float]:
         """Collocation eigenvalues and the 1-norm of the collocation matrix."""
         M = self.generator(N) if self.terms else self.A0
         return np.linalg.eigvals(M), float(np.abs(M).sum(axis=0).max())
+
+    def shifted_eigenvalues(self, N: int, omega: float) -> np.ndarray:
+        """Collocation eigenvalues, at degree N, of the frequency-shifted equation, shifted back.
+
+        With ``x(t) = exp(i omega t) y(t)``, ``y' = (A0 - i omega I) y + sum_k A_k exp(-i omega tau_k)
+        y(t - tau_k)``, whose roots are ``s - i omega``: its collocation resolves the roots near
+        ``Im s = omega`` as the plain one resolves those near the real axis, with a complex matrix
+        no larger than the plain one at the same degree.
+        """
+        d = self.d
+        corner = (self.A0 - 1j * omega * np.eye(d)).astype(complex)
+        top_right = np.zeros((d, self.V.shape[1] * N), complex)
+        for (term_corner, term_top_right), tau in zip(self.part.term_blocks(N), self.taus, strict=True):
+            phase = np.exp(-1j * omega * tau)
+            corner += phase * term_corner
+            top_right += phase * term_top_right
+        M = np.vstack([np.hstack([corner, top_right]), self.part.history_rows(N)])
+        return np.linalg.eigvals(M) + 1j * omega
 
     # ---- refinement (compiled in ._newton) -------------------------------------------------
     def scale(self, s: np.ndarray) -> np.ndarray:
@@ -680,6 +745,13 @@ def characteristic_roots(sys: LinearDDE, *, real_min: float | None = None, count
       rounding dominates the collocation error) the refined roots, or the means of their
       clusters, are the same at two successive degrees.
 
+    When the counted region holds more roots than a plain collocation of about 128 rows finds
+    (roots far up the imaginary axis), the rest come from collocations of the frequency-shifted
+    equation ``y' = (A0 - i omega I) y + sum_k A_k exp(-i omega tau_k) y(t - tau_k)``, whose roots are
+    ``s - i omega``, in windows stacked up the imaginary axis: several small eigenproblems instead of
+    one large one (``frequency_windows`` says how many). The count still decides completeness; if the
+    windows stop short, the plain collocation grows as before.
+
     Roots on which Newton converges only linearly (near-multiple roots) are resolved as a cluster
     from contour moments (:func:`_moment_roots`); small eigenproblems run on one BLAS thread.
     """
@@ -701,7 +773,7 @@ def _characteristic_roots(prep: _Prepared, real_min, count, tol, max_nodes, init
     region = _count(prep, real_min, None) if (complete and real_min is not None) else None
     window = region.real_min if region is not None else real_min
     N = initial_nodes or _DEFAULT_INITIAL_NODES
-    previous, why = None, []
+    previous, why, windows_tried = None, [], False
     while True:
         eigs, size = prep.eigenvalues(N)
         confirmed = _confirmed(prep, _candidates(eigs, window, count), tol, N, eigs)
@@ -726,6 +798,12 @@ def _characteristic_roots(prep: _Prepared, real_min, count, tol, max_nodes, init
                     f"the collocation found {found}"]
                 # the roots found grow about linearly with the degree: aim at the count
                 growth = min(_MAX_GROWTH, max(_NODE_GROWTH, 1.1 * certificate.count / max(found, 1)))
+                if (region is not None and found < region.count and not windows_tried
+                        and prep.collocation_size(int(math.ceil(N * growth))) > _PLAIN_SIZE_LIMIT):
+                    windows_tried = True  # once: if they stop short, the plain collocation grows
+                    windowed = _completed_by_windows(prep, confirmed, region, tol)
+                    if windowed is not None:
+                        return dataclasses.replace(_restrict(windowed, real_min, count), count_certificate=region)
         else:
             why = _too_few(result, count) or _unconverged(result, near, previous, size)
             if not why:
@@ -737,6 +815,89 @@ def _characteristic_roots(prep: _Prepared, real_min, count, tol, max_nodes, init
                 f"characteristic roots did not converge within max_nodes={max_nodes} "
                 f"(last degree {N}): " + "; ".join(why) + ". The partial result is in .partial.", result)
         N = next_N
+
+
+def _completed_by_windows(prep: _Prepared, confirmed: CharacteristicRoots, region: counting.RootCount,
+                          tol: float) -> CharacteristicRoots | None:
+    """``confirmed`` completed by frequency windows (see ``_PLAIN_SIZE_LIMIT``) up the imaginary axis
+    until it holds the ``region.count`` roots counted right of ``region.real_min``.
+
+    The windows start at the highest root found and are stacked without gaps; each refines the
+    eigenvalues it trusts (within its reach of its centre, in the region) and adds the roots not
+    found before. Returns None when the windows stop first (past the count's bound, after
+    ``_EMPTY_WINDOWS`` empty windows in a row) or leave a root unresolved.
+    """
+    nodes = max(_DEFAULT_INITIAL_NODES, (_WINDOW_MATRIX_SIZE - prep.d) // prep.V.shape[1])
+    reach = _WINDOW_REACH * nodes / prep.tau_max
+    edge = region.real_min - 1e-6 * (1.0 + abs(region.real_min))
+    lower = _plain_reach(confirmed, edge)
+    result, empty, windows = confirmed, 0, 0
+    while _found(result, region) < region.count:
+        if lower > region.bound or empty >= _EMPTY_WINDOWS:
+            return None
+        center = lower + reach
+        eigs = prep.shifted_eigenvalues(nodes, center)
+        # an eigenvalue a little left of the edge may belong to a root right of it
+        slack = _WINDOW_EDGE_SLACK * (1.0 + np.abs(eigs))
+        # neighbouring windows overlap, so that an eigenvalue just outside both still has a window
+        near = eigs[(np.abs(eigs.imag - center) <= _WINDOW_OVERLAP * reach) & (eigs.imag > 0.0)
+                    & (eigs.real >= edge - slack)]
+        window = _confirmed(prep, np.concatenate([near, near.conj()]), tol, nodes,
+                            np.concatenate([eigs, eigs.conj()]))
+        before = _found(result, region)
+        result = _united(result, window)
+        empty = 0 if _found(result, region) > before else empty + 1
+        lower, windows = center + reach, windows + 1
+    if not _unresolved_counted(prep, result, region):
+        return None
+    return dataclasses.replace(result, frequency_windows=windows)
+
+
+def _unresolved_counted(prep: _Prepared, result: CharacteristicRoots, region: counting.RootCount) -> bool:
+    """Whether each root in the region that Newton left on rounding noise is confirmed by a local count.
+
+    Such a root has a tiny residual but may be ill-conditioned, so two points found near one root
+    could pass for two roots while another is missing, the total still matching the count. A circle
+    around it, halfway to the nearest other root found (and at most ``_CLUSTER_RADIUS`` times a
+    hundred, relative), must hold exactly its multiplicity (the argument principle).
+    """
+    for i in np.flatnonzero(~result.resolved & (result.roots.real >= region.real_min)):
+        root = complex(result.roots[i])
+        others = np.abs(np.delete(result.roots, i) - root)
+        radius = 100.0 * _CLUSTER_RADIUS * (1.0 + abs(root))
+        if others.size:
+            radius = min(radius, 0.5 * float(others.min()))
+        if _count_inside(prep, root, radius) != result.multiplicities[i]:
+            return False
+    return True
+
+
+def _plain_reach(confirmed: CharacteristicRoots, edge: float) -> float:
+    """Where the plain collocation stops being trusted: the lowest ``|Im s|`` in the region of a root
+    whose collocation eigenvalue was off by more than ``_WINDOW_START_ERROR`` (relative) or of a
+    spurious eigenvalue, and at most the highest root found (there its eigenvalues lose accuracy;
+    a root whose eigenvalue fell left of the edge is missed there)."""
+    inside = confirmed.roots.real >= edge
+    heights = np.abs(confirmed.roots.imag[inside])
+    poor = heights[confirmed.collocation_errors[inside] > _WINDOW_START_ERROR]
+    spurious = np.abs(confirmed.discarded.imag[confirmed.discarded.real >= edge])
+    return float(min(heights.max(initial=0.0), poor.min(initial=np.inf), spurious.min(initial=np.inf)))
+
+
+def _found(result: CharacteristicRoots, region: counting.RootCount) -> int:
+    """Roots of ``result`` (with multiplicity) in the counted region."""
+    return int(result.multiplicities[result.roots.real >= region.real_min].sum())
+
+
+def _united(a: CharacteristicRoots, b: CharacteristicRoots) -> CharacteristicRoots:
+    """The roots of ``a`` and those of ``b`` not already among them (within ``_MERGE_TOL``), sorted."""
+    new = np.array([not np.any(np.abs(a.roots - s) <= _MERGE_TOL * (1.0 + abs(s))) for s in b.roots], bool)
+    fields = ("roots", "residuals", "multiplicities", "right_vectors", "left_vectors", "collocation_errors",
+              "resolved")
+    joined = {name: np.concatenate([getattr(a, name), getattr(b, name)[new]]) for name in fields}
+    order = np.lexsort((-joined["roots"].imag, -joined["roots"].real))
+    return dataclasses.replace(a, discarded=np.concatenate([a.discarded, b.discarded]),
+                               **{name: value[order] for name, value in joined.items()})
 
 
 def _count(prep: _Prepared, edge: float, partial: CharacteristicRoots | None) -> counting.RootCount:
