@@ -1,6 +1,7 @@
 """Full-model simulator: stick phases, batching, convergence, input checks."""
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -357,3 +358,24 @@ def test_bit_bounce_stops_one_trajectory_and_its_metrics_say_so(params, model):
     assert bounce is not None and 0.0 < bounce < 0.1
     assert np.isnan(ranges[0]) and np.isfinite(ranges[1])
     assert np.all(np.isnan(run.phi_dot[0, run.t > bounce + 0.01]))
+
+
+def test_a_history_that_outgrows_its_storage_is_reproduced():
+    # the bit sticks for half the run at a constant torque: the delay grows to ~33 (12,500 steps),
+    # so the history outgrows its initial 4,096 samples twice; the kernel that wrote the reference
+    # (tests/data/make_history_growth_reference.py, commit 6d0b421) counted references on every
+    # array, today's borrows views of arrays owned until the run ends
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).parent / "data"))
+    from make_history_growth_reference import FIELDS, run
+
+    ref = np.load(Path(__file__).parent / "data" / "history_growth_reference.npz")
+    result = run()
+    assert np.nanmax(result.tau_n) / result.step_size > 3 * 4096
+    np.testing.assert_array_equal(result.t, ref["t"])
+    assert result.stick_time == pytest.approx(float(ref["stick_time"]), rel=0, abs=1e-12)
+    for field in FIELDS:
+        want = ref[field]
+        np.testing.assert_allclose(getattr(result, field), want, rtol=0, atol=1e-12 * max(1.0, np.abs(want).max()),
+                                   err_msg=field)

@@ -10,6 +10,12 @@ state-dependent delay (15) is solved at every stage by safeguarded Newton on tha
 runs trajectories in parallel, each with its own parameters, controller and initial history
 (``numba.prange``).
 
+Numba counts references on every array it passes to a function or slices, an atomic operation
+each; with a dozen arrays per right-hand side that was about 45 % of a trajectory's time. The arrays
+of a run are therefore used through borrowed views (:func:`_borrowed`, no reference count),
+owned by a tuple and two lists that live until the run returns (:func:`_keep_alive`); the
+history keeps the arrays it outgrew there too (at most as much memory again).
+
 The top-drive torque ``R - R0`` has one formula (:func:`_commanded_torque`, held within the range
 and the rate limit by :func:`_applied_torque`) for the right-hand side and the recording. Every
 stage of a step uses one law: the controller's own from the step after the one that ends at its
@@ -42,6 +48,8 @@ import math
 
 import numba as nb
 import numpy as np
+from numba.extending import intrinsic
+from numba.typed import List
 
 from ..integrate.hermite_numba import compact, hermite_value, hermite_weights, locate
 
@@ -132,6 +140,20 @@ EV_RATE_LIMIT_START, EV_RATE_LIMIT_END = 11, 12
 N_INFO = 10
 
 _TWO_PI = 2.0 * math.pi
+
+
+@intrinsic
+def _borrowed(typingctx, array):
+    """A view of ``array`` without its reference count (a null meminfo), for the hot loop: numba
+    counts references on every array it passes or slices (an atomic operation each), which cost
+    about a third of a trajectory's time. The view must not outlive ``array``'s owner."""
+    def codegen(context, builder, signature, args):
+        source = context.make_array(signature.args[0])(context, builder, value=args[0])
+        view = context.make_array(signature.return_type)(context, builder)
+        context.populate_array(view, data=source.data, shape=source.shape, strides=source.strides,
+                               itemsize=source.itemsize, meminfo=None)
+        return view._getvalue()
+    return array(array), codegen
 
 
 @nb.njit(cache=True)
@@ -537,9 +559,11 @@ def _log(ev_t, ev_c, info, t, code):
 
 
 @nb.njit(cache=True)
-def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol, t_out, out, ev_t, ev_c, info,
-            y_end):
-    """Advance one trajectory from t = 0 to ``t_end``; fills ``out`` (len(t_out) x N_FIELDS)."""
+def _initial_history(hist_t, hist_v, hist_d):
+    """The history's arrays, as borrowed views (:func:`_borrowed`), holding the initial samples (the
+    last one is t = 0 and holds the present positions): ``(T, V, DL, DR, count, capacity)`` and the
+    two lists that own every allocation until the end of the run (a history that grows keeps its
+    old arrays there: at most as much memory again)."""
     m = hist_t.shape[0]
     cap = max(4096, 4 * m)
     T = np.empty(cap)
@@ -552,24 +576,42 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol
             V[i, c] = hist_v[i, c]
             DL[i, c] = hist_d[i, c]
             DR[i, c] = hist_d[i, c]
-    count = m  # the last initial sample is t = 0 and holds the present positions
+    times_owned, columns_owned = List(), List()
+    times_owned.append(T)
+    for owned in (V, DL, DR):
+        columns_owned.append(owned)
+    return _borrowed(T), _borrowed(V), _borrowed(DL), _borrowed(DR), m, cap, times_owned, columns_owned
+
+
+@nb.njit(cache=True)
+def _scratch(y0):
+    """The run's fixed-size arrays as borrowed views, and the tuple of arrays that owns them: the
+    RK4 stages of a step and of a trial step; the state (from ``y0``), the step's end, the
+    derivatives at both ends and a trial point's state and derivative; the auxiliary values at both
+    ends and of a trial; the event values at both ends and of a trial; the history's two read
+    cursors; the actuator state ``act``."""
+    stages = np.empty((2, 4, N_STATE))
+    states = np.empty((6, N_STATE))
+    states[0] = y0
+    auxiliary = np.empty((3, N_AUX))
+    events = np.empty((3, N_EV))
     cursor = np.zeros(2, dtype=np.int64)
-    act = np.zeros(N_ACT)  # the applied torque starts on its target (RATE_TRACK)
-    act[ACT_LAW_ON] = 1.0 if ctrl[C_SWITCH_ON] <= 0.0 else 0.0
-    work = np.empty((4, N_STATE))
-    work_root = np.empty((4, N_STATE))
-    y_root = np.empty(N_STATE)
-    f_root = np.empty(N_STATE)
-    e_root = np.empty(N_EV)
-    y = y0.copy()
-    y1 = np.empty(N_STATE)
-    f0 = np.empty(N_STATE)
-    f1 = np.empty(N_STATE)
-    aux0 = np.empty(N_AUX)
-    aux1 = np.empty(N_AUX)
-    aux_tmp = np.empty(N_AUX)
-    e0 = np.empty(N_EV)
-    e1 = np.empty(N_EV)
+    act = np.zeros(N_ACT)
+    return ((stages, states, auxiliary, events, cursor, act), _borrowed(stages[0]), _borrowed(stages[1]),
+            _borrowed(states[0]), _borrowed(states[1]), _borrowed(states[2]), _borrowed(states[3]),
+            _borrowed(states[4]), _borrowed(states[5]), _borrowed(auxiliary[0]), _borrowed(auxiliary[1]),
+            _borrowed(auxiliary[2]), _borrowed(events[0]), _borrowed(events[1]), _borrowed(events[2]),
+            _borrowed(cursor), _borrowed(act))
+
+
+@nb.njit(cache=True)
+def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol, t_out, out, ev_t, ev_c, info,
+            y_end):
+    """Advance one trajectory from t = 0 to ``t_end``; fills ``out`` (len(t_out) x N_FIELDS)."""
+    T, V, DL, DR, count, cap, times_owned, columns_owned = _initial_history(hist_t, hist_v, hist_d)
+    (owners, work, work_root, y, y1, f0, f1, y_root, f_root, aux0, aux1, aux_tmp, e0, e1, e_root, cursor,
+     act) = _scratch(y0)
+    act[ACT_LAW_ON] = 1.0 if ctrl[C_SWITCH_ON] <= 0.0 else 0.0  # the applied torque starts on its target
     # The derivatives of the initial history may jump at t = 0 (``u_dot0``, ``phi_dot0`` against its
     # last slope); the state-dependent delay carries that kink forward as a kink of the right-hand
     # side, so the time at which t - tau_n passes 0 is made a step end (event 4). The state's
@@ -608,6 +650,7 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol
         info[INFO_T_STOP] = t
         for c in range(N_STATE):
             y_end[c] = y[c]
+        _keep_alive(times_owned, columns_owned, owners)
         return
     sat = _saturation_mode(ctrl, par, aux0[A_COMMAND])
     if sat != SAT_NONE:
@@ -819,7 +862,11 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol
                     V2[:count] = V[:count]
                     DL2[:count] = DL[:count]
                     DR2[:count] = DR[:count]
-                    T, V, DL, DR, cap = T2, V2, DL2, DR2, cap2
+                    times_owned.append(T2)
+                    columns_owned.append(V2)
+                    columns_owned.append(DL2)
+                    columns_owned.append(DR2)
+                    T, V, DL, DR, cap = _borrowed(T2), _borrowed(V2), _borrowed(DL2), _borrowed(DR2), cap2
             T[count] = t_new
             V[count, H_U] = y1[Y_U]
             V[count, H_PHI] = y1[Y_PHI]
@@ -870,6 +917,14 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol
     info[INFO_STEPS] = steps
     for c in range(N_STATE):
         y_end[c] = y[c]
+    _keep_alive(times_owned, columns_owned, owners)
+
+
+@nb.njit(cache=True, inline="never")
+def _keep_alive(*owners):
+    """A last use of what owns the borrowed views: numba frees an array after its last use, and a
+    borrowed view does not count as one. Every return of :func:`run_one` calls it."""
+    return len(owners)
 
 
 @nb.njit(cache=True)
