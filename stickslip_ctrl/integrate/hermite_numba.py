@@ -12,20 +12,35 @@ from __future__ import annotations
 
 import numba as nb
 
+#: ``locate`` walks this many samples from its cursor before it bisects
+_WALK = 8
+
 
 @nb.njit(cache=True, inline="always")
 def locate(T, count, s, cursor):
-    """Index ``i`` with ``T[i] <= s < T[i + 1]`` (``count - 2`` at the end), moving from ``cursor``."""
+    """Index ``i`` with ``T[i] <= s < T[i + 1]`` (0 before the start, ``count - 2`` at the end) in
+    the strictly increasing ``T[:count]``: a short walk from ``cursor`` (the nearly monotone queries
+    of a delay equation), else bisection (a delay that jumped, as a stuck bit's does)."""
     i = cursor
     if i > count - 2:
         i = count - 2
     if i < 0:
         i = 0
-    while i > 0 and T[i] > s:
-        i -= 1
-    while i < count - 2 and T[i + 1] <= s:
-        i += 1
-    return i
+    for _ in range(_WALK):
+        if i > 0 and T[i] > s:
+            i -= 1
+        elif i < count - 2 and T[i + 1] <= s:
+            i += 1
+        else:
+            return i
+    lo, hi = 0, count - 1  # the answer is the last index in [lo, hi - 1] with T <= s (or lo)
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if T[mid] <= s:
+            lo = mid
+        else:
+            hi = mid
+    return lo
 
 
 @nb.njit(cache=True, inline="always")

@@ -419,34 +419,58 @@ def simulate(params, *, t_end: float, controller=None, initial=None, step: float
     if model is not None:
         warnings.warn("simulate(model=...) is deprecated; use dynamics=...", DeprecationWarning, stacklevel=2)
         dynamics = model
-    if dynamics not in ("full", "averaged", "axial"):
-        raise ArgumentError(f"dynamics must be 'full', 'averaged' or 'axial', got {dynamics!r}")
     batched = not isinstance(params, DrillingParameters)
+    plist = _parameter_list(params, batched)
+    t_end, output_step, event_tol, max_steps, max_events = _checked_options(
+        dynamics, t_end, output_step, event_tol, max_steps, max_events)
+    B = len(plist)
+    controllers = ([open_loop(torsional_design_model(p)) for p in plist] if controller is None
+                   else _as_list(controller, B, "controller", _CONTROLLER_TYPES))
+    inits = ([fig3_initial_conditions(p) for p in plist] if initial is None
+             else _as_list(initial, B, "initial", (InitialConditions,)))
+    H = _step_sizes(plist, controllers, step, t_end, max_steps, batched)
+    packed = _Packed.of(plist, controllers, inits, dynamics)
+    n_out = int(math.floor(t_end / output_step + 1e-9)) + 1
+    t_out = np.arange(n_out) * output_step
+    if max_events is None:
+        cycles = max(t_end * p.sqrt_npsi / (p.tau_n0_bar + 2.0) for p in plist)
+        max_events = int(64 + 16 * cycles)
+    OUT, EVT, EVC, INFO, YEND = _run_kernel(*packed.arrays(), t_end, H, event_tol, t_out, max_events)
+    return _result(t_out, OUT, EVT, EVC, INFO, YEND, H, plist, batched)
+
+
+def _parameter_list(params, batched: bool) -> list[DrillingParameters]:
     plist = [params] if not batched else list(params)
     if not plist:
         raise ArgumentError("params must be a DrillingParameters or a non-empty sequence of them")
     for p in plist:
         if not isinstance(p, DrillingParameters):
             raise ArgumentTypeError(f"params entries must be DrillingParameters, got {type(p).__name__}")
-    B = len(plist)
+    return plist
+
+
+def _checked_options(dynamics, t_end, output_step, event_tol, max_steps, max_events):
+    """The run's options, checked: ``(t_end, output_step, event_tol, max_steps, max_events)``."""
+    if dynamics not in ("full", "averaged", "axial"):
+        raise ArgumentError(f"dynamics must be 'full', 'averaged' or 'axial', got {dynamics!r}")
     t_end = check_real("t_end", t_end, positive=True)
     output_step = check_real("output_step", output_step, positive=True)
     event_tol = check_real("event_tol", event_tol, positive=True)
     if event_tol > 1e-6:
         raise ArgumentError(f"event_tol must be at most 1e-6 (switching instants located to that fraction of "
-                         f"the time), got {event_tol!r}")
+                            f"the time), got {event_tol!r}")
     max_steps = check_count("max_steps", max_steps)
     if max_events is not None:
         max_events = check_count("max_events", max_events)
     if output_step > t_end:
         raise ArgumentError(f"output_step must be at most t_end = {t_end}, got {output_step}")
-    controllers = ([open_loop(torsional_design_model(p)) for p in plist] if controller is None
-                   else _as_list(controller, B, "controller", _CONTROLLER_TYPES))
-    inits = ([fig3_initial_conditions(p) for p in plist] if initial is None
-             else _as_list(initial, B, "initial", (InitialConditions,)))
+    return t_end, output_step, event_tol, max_steps, max_events
 
-    H = np.empty(B)
-    for b, (p, ctrl) in enumerate(zip(plist, controllers, strict=False)):
+
+def _step_sizes(plist, controllers, step, t_end, max_steps, batched) -> np.ndarray:
+    """Each trajectory's fixed RK4 step (the default or ``step``), checked against ``tau_n0`` and ``max_steps``."""
+    H = np.empty(len(plist))
+    for b, (p, ctrl) in enumerate(zip(plist, controllers, strict=True)):
         if step is None:
             H[b] = min(DEFAULT_FAST_STEP / p.sqrt_npsi, 1.0 / (1.0 + ctrl.rate(p.rho)))
         else:
@@ -457,58 +481,93 @@ def simulate(params, *, t_end: float, controller=None, initial=None, step: float
         if needed > max_steps:
             where = f" (parameter set {b})" if batched else ""
             raise ArgumentError(f"the run{where} would need about {needed:.3g} RK4 steps of {H[b]:.3g} to reach "
-                             f"t_end = {t_end:g}, more than max_steps = {max_steps:.3g} (the default step "
-                             "shrinks with the largest gain); pass a larger max_steps to allow it")
+                                f"t_end = {t_end:g}, more than max_steps = {max_steps:.3g} (the default step "
+                                "shrinks with the largest gain); pass a larger max_steps to allow it")
+    return H
 
-    # common history grid length: resample every history onto m points
-    m = max(len(init.history_t) for init in inits)
-    HT = np.empty((B, m))
-    HV = np.zeros((B, m, K.N_HIST))
-    HD = np.zeros((B, m, K.N_HIST))
-    Y0 = np.zeros((B, K.N_STATE))
-    AX0 = np.zeros(B, dtype=np.int64)
-    TO0 = np.zeros(B, dtype=np.int64)
-    CTRL = np.zeros((B, K.CTRL_SIZE))
-    PAR = np.zeros((B, K.N_PAR))
-    for b, (p, ctrl, init) in enumerate(zip(plist, controllers, inits, strict=False)):
-        _check_history_covers_the_delay(init, p)
-        delay = ctrl.as_linear().delay if hasattr(ctrl, "as_linear") else 0.0
-        if init.history_t[0] > -delay:
-            raise ArgumentError(f"the initial history covers [{init.history_t[0]:.4g}, 0], shorter than the "
-                             f"controller's delay {delay:.4g}")
-        t_h, u_h, ud_h, ph_h, phd_h = _resample(init, m)
-        HT[b] = t_h
-        HV[b, :, K.H_U], HD[b, :, K.H_U] = u_h, ud_h
-        HV[b, :, K.H_PHI], HD[b, :, K.H_PHI] = ph_h, phd_h
+
+@dataclass
+class _Packed:
+    """The kernel's input arrays for a batch (layouts of :mod:`._kernel`)."""
+
+    PAR: np.ndarray
+    CTRL: np.ndarray
+    HT: np.ndarray
+    HV: np.ndarray
+    HD: np.ndarray
+    Y0: np.ndarray
+    AX0: np.ndarray
+    TO0: np.ndarray
+
+    def arrays(self) -> tuple[np.ndarray, ...]:
+        return self.PAR, self.CTRL, self.HT, self.HV, self.HD, self.Y0, self.AX0, self.TO0
+
+    @classmethod
+    def of(cls, plist, controllers, inits, dynamics) -> _Packed:
+        """Pack every trajectory; what repeats in a batch (one controller, initial condition or
+        parameter set for many) is checked and packed once."""
+        B, m = len(plist), max(len(init.history_t) for init in inits)  # every history resampled to m points
+        packed = cls(PAR=np.zeros((B, K.N_PAR)), CTRL=np.zeros((B, K.CTRL_SIZE)), HT=np.empty((B, m)),
+                     HV=np.zeros((B, m, K.N_HIST)), HD=np.zeros((B, m, K.N_HIST)), Y0=np.zeros((B, K.N_STATE)),
+                     AX0=np.zeros(B, dtype=np.int64), TO0=np.zeros(B, dtype=np.int64))
+        memo: dict = {}
+        for b, (p, ctrl, init) in enumerate(zip(plist, controllers, inits, strict=True)):
+            packed._trajectory(b, p, ctrl, init, m, dynamics, memo)
+        return packed
+
+    def _trajectory(self, b, p, ctrl, init, m, dynamics, memo) -> None:
+        def once(key, make):
+            if key not in memo:
+                memo[key] = make()
+            return memo[key]
+
+        once(("covers", id(init), id(p)), lambda: _check_history_covers_the_delay(init, p))
+        once(("delay", id(init), id(ctrl)), lambda: _check_history_covers_the_controller(init, ctrl))
+        t_h, u_h, ud_h, ph_h, phd_h = once(("history", id(init)), lambda: _resample(init, m))
+        self.HT[b] = t_h
+        self.HV[b, :, K.H_U], self.HD[b, :, K.H_U] = u_h, ud_h
+        self.HV[b, :, K.H_PHI], self.HD[b, :, K.H_PHI] = ph_h, phd_h
         xc = slice(K.H_XC, K.H_XC + K.MAX_CONTROLLER_STATES)
-        HV[b, :, xc], HD[b, :, xc], xc0 = _controller_history(ctrl, init, ph_h, phd_h)
-        Y0[b] = [init.u[-1], init.u_dot0, init.phi[-1], init.phi_dot0, init.theta0, init.theta_dot0, *xc0]
+        self.HV[b, :, xc], self.HD[b, :, xc], xc0 = once(("controller history", id(ctrl), id(init)),
+                                                         lambda: _controller_history(ctrl, init, ph_h, phd_h))
+        self.Y0[b] = [init.u[-1], init.u_dot0, init.phi[-1], init.phi_dot0, init.theta0, init.theta_dot0, *xc0]
         if init.phi_dot0 < -p.omega0:
             raise ArgumentError(f"phi_dot0 = {init.phi_dot0} is below -omega0 = {-p.omega0}: the bit would turn "
-                             "backwards, outside the model")
-        AX0[b] = K.AX_SLIP if init.u_dot0 > -p.v0 else (K.AX_STICK if init.u_dot0 == -p.v0 else K.AX_UP)
-        TO0[b] = K.TO_STUCK if init.phi_dot0 == -p.omega0 else K.TO_ROLL
-        PAR[b, K.P_N:K.P_TAU_N0 + 1] = [p.n, p.psi, p.eta, p.gamma, p.lam, p.beta, p.rho, p.omega0, p.v0, p.tau_n0]
-        PAR[b, K.P_R0] = p.nominal_torque
-        PAR[b, K.P_MODEL] = K.MODEL_FULL
-        if dynamics == "averaged":
-            design = torsional_design_model(p)
-            PAR[b, K.P_MODEL], PAR[b, K.P_A], PAR[b, K.P_TAU_CRIT] = K.MODEL_AVERAGED, design.A, design.tau_crit
-        elif dynamics == "axial":
-            if init.phi_dot0 != 0.0:
-                raise ArgumentError("dynamics='axial' freezes the bit at the nominal speed: phi_dot0 must be 0")
-            PAR[b, K.P_MODEL] = K.MODEL_AXIAL
-        CTRL[b] = ctrl.pack()
+                                "backwards, outside the model")
+        self.AX0[b] = K.AX_SLIP if init.u_dot0 > -p.v0 else (K.AX_STICK if init.u_dot0 == -p.v0 else K.AX_UP)
+        self.TO0[b] = K.TO_STUCK if init.phi_dot0 == -p.omega0 else K.TO_ROLL
+        self.PAR[b] = once(("parameters", id(p), init.phi_dot0),
+                           lambda: _packed_parameters(p, dynamics, init))
+        self.CTRL[b] = once(("controller", id(ctrl)), ctrl.pack)
 
-    n_out = int(math.floor(t_end / output_step + 1e-9)) + 1
-    t_out = np.arange(n_out) * output_step
-    if max_events is None:
-        cycles = max(t_end * p.sqrt_npsi / (p.tau_n0_bar + 2.0) for p in plist)
-        max_events = int(64 + 16 * cycles)
-    OUT, EVT, EVC, INFO, YEND = _run_kernel(PAR, CTRL, HT, HV, HD, Y0, AX0, TO0, t_end, H, event_tol, t_out,
-                                            max_events)
+
+def _check_history_covers_the_controller(init: InitialConditions, ctrl) -> None:
+    delay = ctrl.as_linear().delay if hasattr(ctrl, "as_linear") else 0.0
+    if init.history_t[0] > -delay:
+        raise ArgumentError(f"the initial history covers [{init.history_t[0]:.4g}, 0], shorter than the "
+                            f"controller's delay {delay:.4g}")
+
+
+def _packed_parameters(p: DrillingParameters, dynamics: str, init: InitialConditions) -> np.ndarray:
+    """``par`` of the kernel (``P_*``) for ``p`` and the dynamics (the averaged model's ``A``, ``tau_crit``)."""
+    par = np.zeros(K.N_PAR)
+    par[K.P_N:K.P_TAU_N0 + 1] = [p.n, p.psi, p.eta, p.gamma, p.lam, p.beta, p.rho, p.omega0, p.v0, p.tau_n0]
+    par[K.P_R0] = p.nominal_torque
+    par[K.P_MODEL] = K.MODEL_FULL
+    if dynamics == "averaged":
+        design = torsional_design_model(p)
+        par[K.P_MODEL], par[K.P_A], par[K.P_TAU_CRIT] = K.MODEL_AVERAGED, design.A, design.tau_crit
+    elif dynamics == "axial":
+        if init.phi_dot0 != 0.0:
+            raise ArgumentError("dynamics='axial' freezes the bit at the nominal speed: phi_dot0 must be 0")
+        par[K.P_MODEL] = K.MODEL_AXIAL
+    return par
+
+
+def _result(t_out, OUT, EVT, EVC, INFO, YEND, H, plist, batched) -> SimulationResult:
+    """The kernel's output as a :class:`SimulationResult` (samples after a stop are NaN)."""
     status, events = [], []
-    for b in range(B):
+    for b in range(len(plist)):
         code = int(INFO[b, K.INFO_STATUS])
         status.append(STATUS_MESSAGES[code])
         t_stop = float(INFO[b, K.INFO_T_STOP])
