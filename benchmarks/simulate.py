@@ -2,8 +2,8 @@
 
 (a) one open-loop Fig. 3 trajectory, tau in [0, 100], best of 5              [<= 0.05 s]
 (b) 1,000 trajectories, parameters varied +-20 %, tau in [0, 100]             [<= 15 s on 2 cores]
-(c) the smooth averaged torsional case (30)-(31) against jitcdde at the same accuracy:
-    throughput ratio of our batch to jitcdde                                    [>= 10x]
+(c) the smooth averaged torsional case (30)-(31) against jitcdde at the same accuracy: one
+    trajectory [>= 2x faster], and the throughput ratio of our batch to jitcdde    [>= 10x]
 (d) what the default step costs in accuracy, against a run at a 4x smaller step: the open-loop
     cycle period and peak bit speed [<= 1e-3 relative], the axial limit-cycle period [<= 1e-6]
     (printed between (a) and (b))
@@ -175,15 +175,27 @@ def main(quick=False):
         if ours_error <= jit_error:
             break
     n_batch = 64 if quick else 256
-    start = time.perf_counter()
-    simulate([params] * n_batch, t_end=t_end, controller=ctrl, initial=init, dynamics="averaged",
-             step=fast_step / params.sqrt_npsi, output_step=0.05)
-    batch_wall = time.perf_counter() - start
+    options = dict(t_end=t_end, controller=ctrl, initial=init, dynamics="averaged",
+                   step=fast_step / params.sqrt_npsi, output_step=0.05)
+    batch_wall = best_of(3, lambda: simulate([params] * n_batch, **options))
+    single_wall = best_of(20, lambda: simulate(params, **options))
+    jit_wall = min([jit_wall] + [jitcdde_run(params, model, t_out, rtol=1e-9)[1] for _ in range(2)])
     ours_rate, jit_rate = n_batch / batch_wall, 1.0 / jit_wall
     print(f"(c) averaged model, tau in [0, {t_end}]: error in phi' against a fine run: ours {ours_error:.1e} "
-          f"(fast-time step {fast_step}), "
-          f"jitcdde (rtol 1e-9) {jit_error:.1e}; throughput ours {ours_rate:.1f} traj/s (batch of {n_batch}), "
+          f"(fast-time step {fast_step}), jitcdde (rtol 1e-9) {jit_error:.1e}; the best of several runs each: "
+          f"one trajectory ours {single_wall * 1e3:.2f} ms, jitcdde {jit_wall * 1e3:.2f} ms: ratio "
+          f"{jit_wall / single_wall:.1f}x [>= 2x]; throughput ours {ours_rate:.1f} traj/s (batch of {n_batch}), "
           f"jitcdde {jit_rate:.1f} traj/s: ratio {ours_rate / jit_rate:.1f}x [>= 10x]")
+
+
+def best_of(repeats, run):
+    """The shortest wall time of ``repeats`` calls (noise on a shared machine only adds)."""
+    walls = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        run()
+        walls.append(time.perf_counter() - start)
+    return min(walls)
 
 
 if __name__ == "__main__":

@@ -559,13 +559,15 @@ def _log(ev_t, ev_c, info, t, code):
 
 
 @nb.njit(cache=True)
-def _initial_history(hist_t, hist_v, hist_d):
+def _initial_history(hist_t, hist_v, hist_d, t_end, h):
     """The history's arrays, as borrowed views (:func:`_borrowed`), holding the initial samples (the
     last one is t = 0 and holds the present positions): ``(T, V, DL, DR, count, capacity)`` and the
     two lists that own every allocation until the end of the run (a history that grows keeps its
-    old arrays there: at most as much memory again)."""
+    old arrays there: at most as much memory again). The capacity is 4,096 samples (at least four
+    times the initial ones), or less for a short run: about as many as its steps (a run with more,
+    from events, grows or compacts its history as a long one does)."""
     m = hist_t.shape[0]
-    cap = max(4096, 4 * m)
+    cap = min(max(4096, 4 * m), m + int(math.ceil(t_end / h)) + 64)
     T = np.empty(cap)
     V = np.empty((cap, N_HIST))
     DL = np.empty((cap, N_HIST))
@@ -608,7 +610,7 @@ def _scratch(y0):
 def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol, t_out, out, ev_t, ev_c, info,
             y_end):
     """Advance one trajectory from t = 0 to ``t_end``; fills ``out`` (len(t_out) x N_FIELDS)."""
-    T, V, DL, DR, count, cap, times_owned, columns_owned = _initial_history(hist_t, hist_v, hist_d)
+    T, V, DL, DR, count, cap, times_owned, columns_owned = _initial_history(hist_t, hist_v, hist_d, t_end, h)
     (owners, work, work_root, y, y1, f0, f1, y_root, f_root, aux0, aux1, aux_tmp, e0, e1, e_root, cursor,
      act) = _scratch(y0)
     act[ACT_LAW_ON] = 1.0 if ctrl[C_SWITCH_ON] <= 0.0 else 0.0  # the applied torque starts on its target
