@@ -363,7 +363,7 @@ def test_bit_bounce_stops_one_trajectory_and_its_metrics_say_so(params, model):
 def test_a_history_that_outgrows_its_storage_is_reproduced():
     # the bit sticks for half the run at a constant torque: the delay grows to ~33 (12,500 steps),
     # so the history outgrows its initial 4,096 samples twice; the kernel that wrote the reference
-    # (tests/data/make_history_growth_reference.py, commit 6d0b421) counted references on every
+    # (tests/data/make_history_growth_reference.py, commit fe85e87) counted references on every
     # array, today's borrows views of arrays owned until the run ends
     import sys
 

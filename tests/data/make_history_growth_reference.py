@@ -1,7 +1,7 @@
 """Write ``history_growth_reference.npz``: a constant-torque run whose bit sticks for about half of
 tau in [0, 60], so that the state-dependent delay grows to about 33 (12,500 steps) and the kernel's
-history must grow past its initial 4,096 samples twice. Written by the kernel at commit 6d0b421,
-before the kernel used borrowed (reference-count-free) views of its arrays;
+history must grow past its initial 4,096 samples twice. Written by the kernel of commit fe85e87
+(unchanged up to 6d0b421), before the kernel used borrowed (reference-count-free) views of its arrays;
 ``tests/test_simulate.py::test_a_history_that_outgrows_its_storage_is_reproduced`` checks that
 today's kernel reproduces it to 1e-12. Run ``python tests/data/make_history_growth_reference.py``
 only to record a deliberate change of the simulator's results, and say so in the commit."""
