@@ -822,10 +822,12 @@ def _completed_by_windows(prep: _Prepared, confirmed: CharacteristicRoots, regio
     """``confirmed`` completed by frequency windows (see ``_PLAIN_SIZE_LIMIT``) up the imaginary axis
     until it holds the ``region.count`` roots counted right of ``region.real_min``.
 
-    The windows start at the highest root found and are stacked without gaps; each refines the
-    eigenvalues it trusts (within its reach of its centre, in the region) and adds the roots not
-    found before. Returns None when the windows stop first (past the count's bound, after
-    ``_EMPTY_WINDOWS`` empty windows in a row) or leave a root unresolved.
+    The windows start where the plain collocation stops being trusted (:func:`_plain_reach`) and
+    are stacked two reaches apart; each refines the eigenvalues it trusts (within
+    ``_WINDOW_OVERLAP`` reaches of its centre, in the region or just left of it) and adds the roots
+    not found before. Returns None when the windows stop first (past the count's bound, after
+    ``_EMPTY_WINDOWS`` empty windows in a row) or leave a root that Newton did not resolve and a
+    local count does not confirm (:func:`_unresolved_counted`).
     """
     nodes = max(_DEFAULT_INITIAL_NODES, (_WINDOW_MATRIX_SIZE - prep.d) // prep.V.shape[1])
     reach = _WINDOW_REACH * nodes / prep.tau_max

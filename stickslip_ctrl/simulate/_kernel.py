@@ -146,7 +146,7 @@ _TWO_PI = 2.0 * math.pi
 def _borrowed(typingctx, array):
     """A view of ``array`` without its reference count (a null meminfo), for the hot loop: numba
     counts references on every array it passes or slices (an atomic operation each), which cost
-    about a third of a trajectory's time. The view must not outlive ``array``'s owner."""
+    about 45 % of a trajectory's time. The view must not outlive ``array``'s owner."""
     def codegen(context, builder, signature, args):
         source = context.make_array(signature.args[0])(context, builder, value=args[0])
         view = context.make_array(signature.return_type)(context, builder)
