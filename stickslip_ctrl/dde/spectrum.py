@@ -156,6 +156,11 @@ class CharacteristicRoots:
         return float(self.roots[0].real)
 
 
+#: the fields of :class:`CharacteristicRoots` with one entry per root
+_ROOT_FIELDS = ("roots", "residuals", "multiplicities", "right_vectors", "left_vectors", "collocation_errors",
+                "resolved")
+
+
 @dataclass(frozen=True)
 class AbscissaGradient:
     """Spectral abscissa of a closed loop and its gradient with respect to the gain.
@@ -353,11 +358,17 @@ class _Prepared:
 
 
 
+def _just_left_of(edge: float) -> float:
+    """``edge`` less a rounding slack: collocation eigenvalues right of this are refined for a region
+    whose left edge is ``edge`` (a root on the edge may have its eigenvalue just left of it)."""
+    return edge - 1e-6 * (1.0 + abs(edge))
+
+
 def _candidates(eigs: np.ndarray, real_min: float | None, count: int | None) -> np.ndarray:
     """The collocation eigenvalues worth refining for the requested selection."""
     eigs = eigs[np.argsort(-eigs.real, kind="stable")]
     if real_min is not None:
-        window = eigs[eigs.real >= real_min - 1e-6 * (1.0 + abs(real_min))]
+        window = eigs[eigs.real >= _just_left_of(real_min)]
         if count is None:
             return window
         eigs = window
@@ -594,11 +605,7 @@ def _restrict(result: CharacteristicRoots, real_min: float | None, count: int | 
     idx = np.flatnonzero(keep)
     if count is not None:
         idx = idx[:count]
-    return dataclasses.replace(
-        result, roots=result.roots[idx], residuals=result.residuals[idx],
-        multiplicities=result.multiplicities[idx], right_vectors=result.right_vectors[idx],
-        left_vectors=result.left_vectors[idx], collocation_errors=result.collocation_errors[idx],
-        resolved=result.resolved[idx])
+    return dataclasses.replace(result, **{name: getattr(result, name)[idx] for name in _ROOT_FIELDS})
 
 
 def _same_roots(a: np.ndarray, b: np.ndarray, rel: float) -> bool:
@@ -787,7 +794,7 @@ def _characteristic_roots(prep: _Prepared, real_min, count, tol, max_nodes, init
             why = _too_few(result, count)
             if not why:
                 certificate = region or _count(prep, _edge_left_of(result, confirmed), result)
-                found = int(confirmed.multiplicities[confirmed.roots.real >= certificate.real_min].sum())
+                found = _found(confirmed, certificate)
                 # a root that Newton left on rounding noise is trusted only once the degree has
                 # stopped moving it (the convergence test of complete=False)
                 noisy = [] if np.all(result.resolved) else _unconverged(result, near, previous, size)
@@ -831,10 +838,10 @@ def _completed_by_windows(prep: _Prepared, confirmed: CharacteristicRoots, regio
     """
     nodes = max(_DEFAULT_INITIAL_NODES, (_WINDOW_MATRIX_SIZE - prep.d) // prep.V.shape[1])
     reach = _WINDOW_REACH * nodes / prep.tau_max
-    edge = region.real_min - 1e-6 * (1.0 + abs(region.real_min))
+    edge = _just_left_of(region.real_min)
     lower = _plain_reach(confirmed, edge)
-    result, empty, windows = confirmed, 0, 0
-    while _found(result, region) < region.count:
+    result, found, empty, windows = confirmed, _found(confirmed, region), 0, 0
+    while found < region.count:
         if lower > region.bound or empty >= _EMPTY_WINDOWS:
             return None
         center = lower + reach
@@ -846,9 +853,9 @@ def _completed_by_windows(prep: _Prepared, confirmed: CharacteristicRoots, regio
                     & (eigs.real >= edge - slack)]
         window = _confirmed(prep, np.concatenate([near, near.conj()]), tol, nodes,
                             np.concatenate([eigs, eigs.conj()]))
-        before = _found(result, region)
-        result = _united(result, window)
-        empty = 0 if _found(result, region) > before else empty + 1
+        result, before = _united(result, window), found
+        found = _found(result, region)
+        empty = 0 if found > before else empty + 1
         lower, windows = center + reach, windows + 1
     if not _unresolved_counted(prep, result, region):
         return None
@@ -894,9 +901,7 @@ def _found(result: CharacteristicRoots, region: counting.RootCount) -> int:
 def _united(a: CharacteristicRoots, b: CharacteristicRoots) -> CharacteristicRoots:
     """The roots of ``a`` and those of ``b`` not already among them (within ``_MERGE_TOL``), sorted."""
     new = np.array([not np.any(np.abs(a.roots - s) <= _MERGE_TOL * (1.0 + abs(s))) for s in b.roots], bool)
-    fields = ("roots", "residuals", "multiplicities", "right_vectors", "left_vectors", "collocation_errors",
-              "resolved")
-    joined = {name: np.concatenate([getattr(a, name), getattr(b, name)[new]]) for name in fields}
+    joined = {name: np.concatenate([getattr(a, name), getattr(b, name)[new]]) for name in _ROOT_FIELDS}
     order = np.lexsort((-joined["roots"].imag, -joined["roots"].real))
     return dataclasses.replace(a, discarded=np.concatenate([a.discarded, b.discarded]),
                                **{name: value[order] for name, value in joined.items()})

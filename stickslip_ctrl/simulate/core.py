@@ -534,10 +534,11 @@ class _Packed:
         if init.phi_dot0 < -p.omega0:
             raise ArgumentError(f"phi_dot0 = {init.phi_dot0} is below -omega0 = {-p.omega0}: the bit would turn "
                                 "backwards, outside the model")
+        if dynamics == "axial" and init.phi_dot0 != 0.0:
+            raise ArgumentError("dynamics='axial' freezes the bit at the nominal speed: phi_dot0 must be 0")
         self.AX0[b] = K.AX_SLIP if init.u_dot0 > -p.v0 else (K.AX_STICK if init.u_dot0 == -p.v0 else K.AX_UP)
         self.TO0[b] = K.TO_STUCK if init.phi_dot0 == -p.omega0 else K.TO_ROLL
-        self.PAR[b] = once(("parameters", id(p), init.phi_dot0),
-                           lambda: _packed_parameters(p, dynamics, init))
+        self.PAR[b] = once(("parameters", id(p)), lambda: _packed_parameters(p, dynamics))
         self.CTRL[b] = once(("controller", id(ctrl)), ctrl.pack)
 
 
@@ -548,7 +549,7 @@ def _check_history_covers_the_controller(init: InitialConditions, ctrl) -> None:
                             f"controller's delay {delay:.4g}")
 
 
-def _packed_parameters(p: DrillingParameters, dynamics: str, init: InitialConditions) -> np.ndarray:
+def _packed_parameters(p: DrillingParameters, dynamics: str) -> np.ndarray:
     """``par`` of the kernel (``P_*``) for ``p`` and the dynamics (the averaged model's ``A``, ``tau_crit``)."""
     par = np.zeros(K.N_PAR)
     par[K.P_N:K.P_TAU_N0 + 1] = [p.n, p.psi, p.eta, p.gamma, p.lam, p.beta, p.rho, p.omega0, p.v0, p.tau_n0]
@@ -558,8 +559,6 @@ def _packed_parameters(p: DrillingParameters, dynamics: str, init: InitialCondit
         design = torsional_design_model(p)
         par[K.P_MODEL], par[K.P_A], par[K.P_TAU_CRIT] = K.MODEL_AVERAGED, design.A, design.tau_crit
     elif dynamics == "axial":
-        if init.phi_dot0 != 0.0:
-            raise ArgumentError("dynamics='axial' freezes the bit at the nominal speed: phi_dot0 must be 0")
         par[K.P_MODEL] = K.MODEL_AXIAL
     return par
 
