@@ -1,5 +1,6 @@
 import math
 
+import numpy as np
 import pytest
 
 from stickslip_ctrl import besselink2016
@@ -46,3 +47,17 @@ def output_design(params):
     from stickslip_ctrl import design_output_feedback
 
     return design_output_feedback(params)
+
+
+def lowest_abscissa_nearby(abscissa_of, gain, limit, seed, count=40, relative_step=1e-3):
+    """The lowest ``abscissa_of(trial)`` over ``count`` random gains at ``relative_step x limit``
+    from ``gain``, each put back onto the bound ``||trial||_F <= limit`` (a local-optimality probe)."""
+    rng = np.random.default_rng(seed)
+    lowest = np.inf
+    for _ in range(count):
+        step = rng.normal(size=gain.shape)
+        trial = gain + relative_step * limit * step / np.linalg.norm(step)
+        if np.linalg.norm(trial) > limit:
+            trial *= limit / np.linalg.norm(trial)  # feasible: back onto the bound
+        lowest = min(lowest, abscissa_of(trial))
+    return lowest

@@ -52,6 +52,17 @@ def test_double_root_at_lambert_branch_point():
     assert result.multiplicities[0] == 2
 
 
+def test_a_quadruple_root_on_the_counting_path_is_no_crash(model):
+    # An observer gain for the default parameters' design model (least norm, a quadruple root at
+    # s = -4.5, built by the algebra of synthesis.assignment) whose characteristic matrix is
+    # exactly singular at a point the argument-principle count samples: the elimination divided
+    # by a zero pivot there (ZeroDivisionError). The abscissa is the quadruple root, split by the
+    # gain's rounding into a ring of radius about 5e-4.
+    G = np.array([[59.533845437512845, 16.099105603905187], [41.80018165198436, 11.81245144661499],
+                  [19.19905952580698, -71.97875678553915], [1.7357435082168917, -0.23765324757384576]])
+    assert spectral_abscissa(model.system.observer_error(G)) == pytest.approx(-4.5, abs=2e-3)
+
+
 def test_design_model_open_loop_abscissa_and_rigid_body_root(design_model):
     # The paper reports alpha(F = 0) = 0.2814 for the design model of (34).
     result = characteristic_roots(design_model)

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from conftest import lowest_abscissa_nearby
 
 from stickslip_ctrl import design_output_feedback, design_state_feedback
 from stickslip_ctrl.dde import LinearDDE, spectral_abscissa
@@ -26,14 +27,8 @@ def test_a_converged_design_is_locally_optimal(spectral, model):
     # 10-1e5 in these units, would lose 1e-2 and more along some of 40 random directions.
     assert spectral.converged and spectral.stationarity <= 1e-3
     base = spectral_abscissa(model.system.with_state_feedback(spectral.F))
-    rng = np.random.default_rng(7)
-    lowest = np.inf
-    for _ in range(40):
-        step = rng.normal(size=(1, 4))
-        trial = spectral.F + 1e-3 * DEFAULT_F_LIMIT * step / np.linalg.norm(step)
-        if np.linalg.norm(trial) > DEFAULT_F_LIMIT:
-            trial *= DEFAULT_F_LIMIT / np.linalg.norm(trial)  # feasible: back onto the bound
-        lowest = min(lowest, spectral_abscissa(model.system.with_state_feedback(trial)))
+    lowest = lowest_abscissa_nearby(lambda F: spectral_abscissa(model.system.with_state_feedback(F)), spectral.F,
+                                    DEFAULT_F_LIMIT, seed=7)
     assert lowest >= base - 1e-6
 
 

@@ -63,10 +63,10 @@ def eliminate(M, B, floor):
                 pivot, best = row, abs(M[row, col])
         if not np.isfinite(best):
             return False, det
+        if best == 0.0 and floor == 0.0:
+            return False, 0.0j
         if best <= floor:
             M[pivot, col] = floor
-        elif best == 0.0:
-            return False, 0.0j
         if pivot != col:
             det = -det
             for j in range(col, n):

@@ -4,8 +4,9 @@
 accept a :class:`~stickslip_ctrl.params.DrillingParameters` (the design model then comes from the
 averaging analysis) or a 4-state :class:`~stickslip_ctrl.dde.LinearDDE` design model
 (:mod:`~stickslip_ctrl.synthesis.design`). The building blocks: :mod:`~stickslip_ctrl.synthesis.lmi`
-(Theorem 1), :mod:`~stickslip_ctrl.synthesis.spectral` (the abscissa searches) and
-:mod:`~stickslip_ctrl.synthesis.robust` (designs over an uncertainty set).
+(Theorem 1), :mod:`~stickslip_ctrl.synthesis.spectral` (the abscissa searches),
+:mod:`~stickslip_ctrl.synthesis.assignment` (the observer start that assigns four roots on one
+vertical line) and :mod:`~stickslip_ctrl.synthesis.robust` (designs over an uncertainty set).
 """
 
 from .design import (

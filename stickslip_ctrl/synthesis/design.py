@@ -29,6 +29,7 @@ from .._checks import check_count, check_options, check_real, keyword_parameters
 from ..dde import LinearDDE, SpectrumConvergenceError, characteristic_roots, spectral_abscissa
 from ..errors import ArgumentError, ArgumentTypeError
 from ..params import DrillingParameters, split_physical
+from .assignment import assigned_observer_gain
 from .lmi import LMIInfeasibleError, RazumikhinCertificate, razumikhin_state_feedback
 from .results import OutputFeedbackDesign, StateFeedbackDesign
 from .robust import (
@@ -499,9 +500,15 @@ def design_output_feedback(params, *, state_feedback: StateFeedbackDesign | None
     gain_limit : float, optional
         The bound on ``||G||_F``, default :data:`DEFAULT_G_LIMIT` (the paper's observer gain norm).
     starts, n_starts, seed, time_limit, max_evaluations
-        Of the observer search, as for :func:`design_state_feedback`. The default starts are
-        :func:`placed_observer_gain` (poles placed for the delay-free limit) and ``n_starts - 1``
-        seeded random gains (:data:`DEFAULT_STARTS` in all).
+        Of the observer search, as for :func:`design_state_feedback`. The default starts
+        (:data:`DEFAULT_STARTS` in all, in this order) are the least-norm gain that puts four
+        roots of (45) on one vertical line as far left as the bound allows
+        (:func:`~stickslip_ctrl.synthesis.assignment.assigned_observer_gain`; only for a design
+        model with the structure of (34), (38), which every parameter set gives), then
+        :func:`placed_observer_gain` (poles placed for the delay-free limit), then seeded random
+        gains. The first makes the default design independent of ``seed``: on the default
+        parameters it is the best end point (beta = -8.388 for seeds 0-9, where the best of 200
+        random starts reached -8.355).
     **observer_options
         Further options of :func:`~stickslip_ctrl.synthesis.spectral.minimize_observer_abscissa`.
 
@@ -588,8 +595,14 @@ def _observer_search(params, model, sf, uncertainty, options):
 
 
 def _observer_starts(model: LinearDDE, limit: float, n_starts: int, seed: int) -> list[np.ndarray]:
-    shape, count = (model.dimension, model.C.shape[0]), check_count("n_starts", n_starts) - 1
-    return [_into_ball(placed_observer_gain(model), limit)] + random_starts(shape, count, limit, seed)
+    """The default observer starts, ``n_starts`` in all: the four-root assignment
+    (:func:`~stickslip_ctrl.synthesis.assignment.assigned_observer_gain`, when ``model`` has the
+    structure of (34), (38)), :func:`placed_observer_gain`, then seeded random gains."""
+    count = check_count("n_starts", n_starts)
+    assigned = assigned_observer_gain(model, limit)
+    structured = [] if assigned is None else [_into_ball(assigned.gain, limit)]
+    structured = (structured + [_into_ball(placed_observer_gain(model), limit)])[:count]
+    return structured + random_starts((model.dimension, model.C.shape[0]), count - len(structured), limit, seed)
 
 
 # ---------------------------------------------------------------------------------------------
