@@ -1,42 +1,79 @@
-"""Compiled (numba) helpers for a shared-time-grid history of several scalar signals.
+"""Compiled (numba) history of several scalar signals on a shared time grid: one array, one row per sample.
 
-Samples ``T[i]`` carry values ``V[i, c]`` and two derivatives: ``DL[i, c]`` (the limit from
-the left, used as the right-end slope of interval ``i - 1``) and ``DR[i, c]`` (from the right,
-the left-end slope of interval ``i``). Both agree where the signal is C1; a jump of the
-derivative (an impact) is stored exactly. Reading is piecewise-cubic Hermite interpolation
-with a cursor, which is O(1) for the nearly monotone queries of a delay equation.
+A history is a float64 array ``H`` of shape ``(capacity, 1 + 3 n)`` for ``n`` signals, of which the
+first ``count`` rows are filled; :func:`new_history` makes one. Row ``i`` holds the time
+``H[i, TIME]`` and, for each signal ``c``, its value (column :func:`value_column`) and two
+derivatives: the limit from the left (:func:`left_slope_column`, the right-end slope of interval
+``i - 1``) and from the right (:func:`right_slope_column`, the left-end slope of interval ``i``).
+Both agree where the signal is C1; a jump of the derivative (an impact) is stored exactly. One row
+per sample keeps what an interpolation reads in two neighbouring rows.
+
+Reading is piecewise-cubic Hermite interpolation (:func:`hermite_value`) after :func:`locate`,
+which walks from a cursor: O(1) for the nearly monotone queries of a delay equation. A sample is
+appended by writing its row (the right slopes once they are known); :func:`compact` drops the
+samples no query reaches any more and :func:`grown` makes a copy with more room.
 Generic: nothing here knows about drilling.
 """
 
 from __future__ import annotations
 
 import numba as nb
+import numpy as np
 
+#: the column of the sample times
+TIME = 0
+#: columns per signal: value, left slope, right slope
+_PER_SIGNAL = 3
 #: ``locate`` walks this many samples from its cursor before it bisects
 _WALK = 8
 
 
 @nb.njit(cache=True, inline="always")
-def locate(T, count, s, cursor):
-    """Index ``i`` with ``T[i] <= s < T[i + 1]`` (0 before the start, ``count - 2`` at the end) in
-    the strictly increasing ``T[:count]``: a short walk from ``cursor`` (the nearly monotone queries
-    of a delay equation), else bisection (a delay that jumped, as a stuck bit's does)."""
+def value_column(c):
+    """The column of signal ``c``'s values."""
+    return 1 + _PER_SIGNAL * c
+
+
+@nb.njit(cache=True, inline="always")
+def left_slope_column(c):
+    """The column of signal ``c``'s derivative from the left (the end slope of the interval before)."""
+    return 2 + _PER_SIGNAL * c
+
+
+@nb.njit(cache=True, inline="always")
+def right_slope_column(c):
+    """The column of signal ``c``'s derivative from the right (the start slope of the interval after)."""
+    return 3 + _PER_SIGNAL * c
+
+
+@nb.njit(cache=True)
+def new_history(capacity, signals):
+    """An empty history with room for ``capacity`` samples of ``signals`` signals."""
+    return np.empty((capacity, 1 + _PER_SIGNAL * signals))
+
+
+@nb.njit(cache=True, inline="always")
+def locate(H, count, s, cursor):
+    """Index ``i`` with ``H[i, TIME] <= s < H[i + 1, TIME]`` (0 before the start, ``count - 2`` at
+    the end) among the strictly increasing times of the first ``count`` samples: a short walk from
+    ``cursor`` (the nearly monotone queries of a delay equation), else bisection (a delay that
+    jumped, as a stuck bit's does)."""
     i = cursor
     if i > count - 2:
         i = count - 2
     if i < 0:
         i = 0
     for _ in range(_WALK):
-        if i > 0 and T[i] > s:
+        if i > 0 and H[i, TIME] > s:
             i -= 1
-        elif i < count - 2 and T[i + 1] <= s:
+        elif i < count - 2 and H[i + 1, TIME] <= s:
             i += 1
         else:
             return i
-    lo, hi = 0, count - 1  # the answer is the last index in [lo, hi - 1] with T <= s (or lo)
+    lo, hi = 0, count - 1  # the answer is the last index in [lo, hi - 1] with a time <= s (or lo)
     while hi - lo > 1:
         mid = (lo + hi) // 2
-        if T[mid] <= s:
+        if H[mid, TIME] <= s:
             lo = mid
         else:
             hi = mid
@@ -52,24 +89,30 @@ def hermite_weights(r, h):
 
 
 @nb.njit(cache=True, inline="always")
-def hermite_value(T, V, DL, DR, i, c, s):
-    """Cubic Hermite value of column ``c`` on interval ``i`` at ``s``."""
-    t0 = T[i]
-    h = T[i + 1] - t0
+def hermite_value(H, i, c, s):
+    """Cubic Hermite value of signal ``c`` on interval ``i`` (:func:`locate`) at ``s``."""
+    t0 = H[i, TIME]
+    h = H[i + 1, TIME] - t0
     w00, w10, w01, w11 = hermite_weights((s - t0) / h, h)
-    return w00 * V[i, c] + w10 * DR[i, c] + w01 * V[i + 1, c] + w11 * DL[i + 1, c]
+    return (w00 * H[i, value_column(c)] + w10 * H[i, right_slope_column(c)] + w01 * H[i + 1, value_column(c)]
+            + w11 * H[i + 1, left_slope_column(c)])
 
 
 @nb.njit(cache=True)
-def compact(T, V, DL, DR, count, keep_from):
-    """Drop samples before index ``keep_from``; returns the new count."""
+def compact(H, count, keep_from):
+    """Drop the samples before index ``keep_from`` (the rows move up); returns the new count."""
     if keep_from <= 0:
         return count
     n = count - keep_from
     for i in range(n):
-        T[i] = T[i + keep_from]
-        for c in range(V.shape[1]):
-            V[i, c] = V[i + keep_from, c]
-            DL[i, c] = DL[i + keep_from, c]
-            DR[i, c] = DR[i + keep_from, c]
+        for column in range(H.shape[1]):
+            H[i, column] = H[i + keep_from, column]
     return n
+
+
+@nb.njit(cache=True)
+def grown(H, count, capacity):
+    """A copy of the first ``count`` samples of ``H`` in a history with room for ``capacity``."""
+    G = np.empty((capacity, H.shape[1]))
+    G[:count] = H[:count]
+    return G

@@ -13,8 +13,18 @@ runs trajectories in parallel, each with its own parameters, controller and init
 Numba counts references on every array it passes to a function or slices, an atomic operation
 each; with a dozen arrays per right-hand side that was about 45 % of a trajectory's time. The arrays
 of a run are therefore used through borrowed views (:func:`_borrowed`, no reference count),
-owned by a tuple and two lists that live until the run returns (:func:`_keep_alive`); the
+owned by a tuple and a list that live until the run returns (:func:`_keep_alive`); the
 history keeps the arrays it outgrew there too (at most as much memory again).
+
+The pieces of a step are separate functions, after scipy's ``_ivp``: the RK4 step (:func:`_rk4`),
+the event location (:func:`_any_event`, :func:`_first_event`, :func:`_locate_event`), the mode
+switch (:func:`_switch_modes` and the three switches it calls, :func:`_switch_on`), the history
+(:func:`_append_sample`, :func:`_make_room`, :func:`_set_right_slopes`) and the output
+(:func:`_record`). What runs at every step is inlined and passes few arrays (measured: four
+per-step helpers passing 5-16 arrays each made a trajectory 16 % slower); the rest is called only
+when an event function changes sign or a mode changes. The history is one array with a row per
+sample (time, then each signal's value and two slopes), so a right-hand side passes one array for
+it instead of four: a trajectory is about 15 % faster for that alone.
 
 The top-drive torque ``R - R0`` has one formula (:func:`_commanded_torque`, held within the range
 and the rate limit by :func:`_applied_torque`) for the right-hand side and the recording. Every
@@ -39,7 +49,9 @@ Array layouts (all float64), each named once below and used by name everywhere (
 * the state ``y`` (``Y_*``): u, u', phi, phi', theta, theta', the controller's states;
 * the algebraic values ``aux`` (``A_*``) of the right-hand side; the event functions (``E_*``);
   the torque range's modes (``SAT_*``);
-* history columns (``H_*``): u, phi, the controller's states; output fields: ``FIELDS`` (``O_*``).
+* the history's signals (``H_*``): u, phi, the controller's states, each with its value and two
+  slopes in one row per sample (:mod:`~stickslip_ctrl.integrate.hermite_numba`); output fields:
+  ``FIELDS`` (``O_*``).
 """
 
 from __future__ import annotations
@@ -51,7 +63,18 @@ import numpy as np
 from numba.extending import intrinsic
 from numba.typed import List
 
-from ..integrate.hermite_numba import compact, hermite_value, hermite_weights, locate
+from ..integrate.hermite_numba import (
+    TIME,
+    compact,
+    grown,
+    hermite_value,
+    hermite_weights,
+    left_slope_column,
+    locate,
+    new_history,
+    right_slope_column,
+    value_column,
+)
 
 FIELDS = ("u", "u_dot", "phi", "phi_dot", "theta", "theta_dot", "g", "tau_n", "depth_of_cut", "torque",
           "torque_on_bit", "xhat1", "xhat2", "xhat3", "xhat4")
@@ -97,7 +120,8 @@ KIND_STATE, KIND_LINEAR = 1, 2
 #: the state ``y``: u, u', phi, phi', theta, theta', the controller's states
 Y_U, Y_U_DOT, Y_PHI, Y_PHI_DOT, Y_THETA, Y_THETA_DOT, Y_XC = range(7)
 N_STATE = Y_XC + MAX_CONTROLLER_STATES
-#: history columns: u, phi, the controller's states
+#: the history's signals (:mod:`~stickslip_ctrl.integrate.hermite_numba` gives their columns): u, phi,
+#: the controller's states
 H_U, H_PHI, H_XC = 0, 1, 2
 N_HIST = H_XC + MAX_CONTROLLER_STATES
 #: ``aux``: tau_n, g, depth of cut, R - R0 applied, torque on bit, lambda g (the Filippov value at u' = -v0),
@@ -156,35 +180,36 @@ def _borrowed(typingctx, array):
     return array(array), codegen
 
 
-@nb.njit(cache=True)
-def _solve_delay(t, phi_now, T, V, DL, DR, count, cursor, guess, omega0, target):
+@nb.njit(cache=True, inline="always")
+def _solve_delay(t, phi_now, history, count, cursor, guess, omega0, target):
     """tau with omega0 tau + phi(t) - phi(t - tau) = 2 pi/n (15) by safeguarded Newton on the history.
 
     Returns (tau, ok, phi(t - tau), interval index of t - tau, omega0 + phi'(t - tau)).
     """
     lo, hi = 0.0, math.inf
     tau = guess
-    earliest = t - T[0]
+    earliest = t - history[0, TIME]
     r = math.inf
     ph = 0.0
     i = cursor[CURSOR_DELAY]
     for _ in range(200):
         if tau > earliest:
             # the history does not reach back that far: is the root beyond it?
-            if omega0 * earliest + phi_now - V[0, 1] - target < 0.0:
+            if omega0 * earliest + phi_now - history[0, value_column(H_PHI)] - target < 0.0:
                 return earliest, False, ph, i, omega0
             hi = earliest
             tau = 0.5 * (lo + hi)
             continue
         s = t - tau
-        i = locate(T, count, s, cursor[CURSOR_DELAY])
+        i = locate(history, count, s, cursor[CURSOR_DELAY])
         cursor[CURSOR_DELAY] = i
-        t0 = T[i]
-        h = T[i + 1] - t0
+        t0 = history[i, TIME]
+        h = history[i + 1, TIME] - t0
         q = (s - t0) / h
         q2 = q * q
         q3 = q2 * q
-        x0, x1, d0, d1 = V[i, 1], V[i + 1, 1], DR[i, 1], DL[i + 1, 1]
+        x0, x1 = history[i, value_column(H_PHI)], history[i + 1, value_column(H_PHI)]
+        d0, d1 = history[i, right_slope_column(H_PHI)], history[i + 1, left_slope_column(H_PHI)]
         ph = (2.0 * q3 - 3.0 * q2 + 1.0) * x0 + (q3 - 2.0 * q2 + q) * h * d0 + (-2.0 * q3 + 3.0 * q2) * x1 \
             + (q3 - q2) * h * d1
         r = omega0 * tau + phi_now - ph - target
@@ -263,7 +288,7 @@ def _command_rate(ctrl, law_on, y, dy):
 
 
 @nb.njit(cache=True, inline="always")
-def _controller_rhs(t, y, ctrl, par, T, V, DL, DR, count, cursor, phi, theta, theta_dot, applied, command, dy):
+def _controller_rhs(t, y, ctrl, par, history, count, cursor, phi, theta, theta_dot, applied, command, dy):
     """The linear controller's ``x_c' = A_c x_c + A_c1 x_c(t - tau_c) + B_c m + E_c (R - R0 - R_ff)
     + W_c (R - R_cmd)`` into ``dy`` (``R`` the applied torque: an observer (42) is fed what the top
     drive delivers; ``W_c`` the anti-windup back-calculation); zero for other kinds."""
@@ -277,34 +302,34 @@ def _controller_rhs(t, y, ctrl, par, T, V, DL, DR, count, cursor, phi, theta, th
     delayed = ctrl[C_DELAY] > 0.0
     if delayed:
         so = t - ctrl[C_DELAY]
-        j = locate(T, count, so, cursor[CURSOR_CONTROLLER])
+        j = locate(history, count, so, cursor[CURSOR_CONTROLLER])
         cursor[CURSOR_CONTROLLER] = j
     for r in range(nc):
         acc = 0.0
         for c in range(nc):
             acc += ctrl[C_AC + _NC * r + c] * y[Y_XC + c]
             if delayed:
-                acc += ctrl[C_AC1 + _NC * r + c] * hermite_value(T, V, DL, DR, j, H_XC + c, so)
+                acc += ctrl[C_AC1 + _NC * r + c] * hermite_value(history, j, H_XC + c, so)
         b = C_BC + N_MEASUREMENTS * r
         acc += ctrl[b + M_ANGLE] * m_angle + ctrl[b + M_SPEED] * m_speed + ctrl[b + M_TORQUE] * m_torque
         dy[Y_XC + r] = acc + ctrl[C_EC + r] * fed + ctrl[C_WC + r] * windup
 
 
 @nb.njit(cache=True)
-def _rhs(t, y, ax, to, par, ctrl, act, T, V, DL, DR, count, cursor, tau_guess, dy, aux):
+def _rhs(t, y, ax, to, par, ctrl, act, history, count, cursor, tau_guess, dy, aux):
     """Right-hand side of (12)-(14) and of the controller's states; fills ``dy`` and ``aux``; returns a status."""
     n, psi, eta, gamma, lam = par[P_N], par[P_PSI], par[P_ETA], par[P_GAMMA], par[P_LAM]
     beta, rho, omega0, v0, tau_n0 = par[P_BETA], par[P_RHO], par[P_OMEGA0], par[P_V0], par[P_TAU_N0]
     npsi = n * psi
     eta2 = eta * eta
     u, ud, ph, phd, th, thd = y[Y_U], y[Y_U_DOT], y[Y_PHI], y[Y_PHI_DOT], y[Y_THETA], y[Y_THETA_DOT]
-    tau, ok, phi_d, i, slope_d = _solve_delay(t, ph, T, V, DL, DR, count, cursor, tau_guess, omega0, _TWO_PI / n)
+    tau, ok, phi_d, i, slope_d = _solve_delay(t, ph, history, count, cursor, tau_guess, omega0, _TWO_PI / n)
     if not ok:
         return STATUS_DELAY
     s = t - tau
-    if s > T[count - 1] + 1e-12 * max(1.0, abs(t)):
+    if s > history[count - 1, TIME] + 1e-12 * max(1.0, abs(t)):
         return STATUS_STEP  # the delay is shorter than the step: the history cannot supply u(t - tau)
-    u_d = hermite_value(T, V, DL, DR, i, 0, s)
+    u_d = hermite_value(history, i, H_U, s)
     dd = v0 * (tau - tau_n0) + u - u_d  # depth-of-cut deviation, (12)-(13)
     depth = v0 * tau + u - u_d          # scaled depth of cut d/L*, (5)
 
@@ -352,7 +377,7 @@ def _rhs(t, y, ax, to, par, ctrl, act, T, V, DL, DR, count, cursor, tau_guess, d
             dy[Y_PHI_DOT] = 0.0
     dy[Y_THETA] = thd
     dy[Y_THETA_DOT] = ((ph - th) + applied) / rho
-    _controller_rhs(t, y, ctrl, par, T, V, DL, DR, count, cursor, ph, th, thd, applied, command, dy)
+    _controller_rhs(t, y, ctrl, par, history, count, cursor, ph, th, thd, applied, command, dy)
 
     aux[A_TAU] = tau
     # d tau/dt from (15): the predictor of the next stage's Newton start (0 if the bit stood still at t - tau)
@@ -379,7 +404,7 @@ def _predict(tau, rate, dt):
 
 
 @nb.njit(cache=True)
-def _rk4(t, y, f0, h, ax, to, par, ctrl, act, T, V, DL, DR, count, cursor, tau_guess, tau_rate, out, aux,
+def _rk4(t, y, f0, h, ax, to, par, ctrl, act, history, count, cursor, tau_guess, tau_rate, out, aux,
          work):
     """One RK4 step from (t, y) with f0 = f(t, y); the end state goes to ``out``; returns a status.
 
@@ -391,24 +416,36 @@ def _rk4(t, y, f0, h, ax, to, par, ctrl, act, T, V, DL, DR, count, cursor, tau_g
     tmp = work[3]
     for c in range(N_STATE):
         tmp[c] = y[c] + 0.5 * h * f0[c]
-    status = _rhs(t + 0.5 * h, tmp, ax, to, par, ctrl, act, T, V, DL, DR, count, cursor,
+    status = _rhs(t + 0.5 * h, tmp, ax, to, par, ctrl, act, history, count, cursor,
                   _predict(tau_guess, tau_rate, 0.5 * h), k2, aux)
     if status != STATUS_OK:
         return status
     for c in range(N_STATE):
         tmp[c] = y[c] + 0.5 * h * k2[c]
-    status = _rhs(t + 0.5 * h, tmp, ax, to, par, ctrl, act, T, V, DL, DR, count, cursor, aux[A_TAU], k3, aux)
+    status = _rhs(t + 0.5 * h, tmp, ax, to, par, ctrl, act, history, count, cursor, aux[A_TAU], k3, aux)
     if status != STATUS_OK:
         return status
     for c in range(N_STATE):
         tmp[c] = y[c] + h * k3[c]
-    status = _rhs(t + h, tmp, ax, to, par, ctrl, act, T, V, DL, DR, count, cursor,
+    status = _rhs(t + h, tmp, ax, to, par, ctrl, act, history, count, cursor,
                   _predict(aux[A_TAU], aux[A_TAU_RATE], 0.5 * h), k4, aux)
     if status != STATUS_OK:
         return status
     for c in range(N_STATE):
         out[c] = y[c] + h / 6.0 * (f0[c] + 2.0 * k2[c] + 2.0 * k3[c] + k4[c])
     return STATUS_OK
+
+
+@nb.njit(cache=True, inline="always")
+def _step(t, y, f0, h, ax, to, par, ctrl, act, history, count, cursor, aux0, out, f_out, aux_out, aux_stages, work):
+    """One RK4 step from ``(t, y)`` (``f0``, ``aux0``: the right-hand side there) to ``out``, with the
+    right-hand side at its end in ``f_out`` and ``aux_out`` (the next step's first stage); returns
+    a status. ``aux_stages`` receives the stages' algebraic values (it may be ``aux_out``)."""
+    status = _rk4(t, y, f0, h, ax, to, par, ctrl, act, history, count, cursor, aux0[A_TAU], aux0[A_TAU_RATE], out,
+                  aux_stages, work)
+    if status != STATUS_OK:
+        return status
+    return _rhs(t + h, out, ax, to, par, ctrl, act, history, count, cursor, aux_stages[A_TAU], f_out, aux_out)
 
 
 @nb.njit(cache=True)
@@ -422,7 +459,7 @@ def _rate_event_value(act, ctrl, aux):
     return aux[A_TORQUE] - aux[A_TARGET]
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _event_values(t, y, aux, ax, to, sat, par, ctrl, act, next_jump, e):
     """Event functions, positive while nothing happens: 0 axial, 1 axial upper bound, 2 torsional
     (rolling: the bit speed ``omega0 + phi'``; stuck: the slip margin, ``-phi''`` that slip would
@@ -458,24 +495,23 @@ def _event_values(t, y, aux, ax, to, sat, par, ctrl, act, next_jump, e):
 
 
 @nb.njit(cache=True)
-def _event_on_step(c_, k, t, y, f0, hs, ax, to, sat, par, ctrl, act, T, V, DL, DR, count, cursor, tau_guess,
-                   tau_rate, next_jump, y_root, f_root, aux_tmp, work_root, e_root):
+def _event_on_step(c_, k, t, y, f0, hs, ax, to, sat, par, ctrl, act, history, count, cursor, aux0, next_jump,
+                   y_root, f_root, aux_tmp, work_root, e_root):
     """Event function ``k`` at ``t + c_ hs`` on the RK4 step re-integrated from ``t`` to there."""
-    _rk4(t, y, f0, c_ * hs, ax, to, par, ctrl, act, T, V, DL, DR, count, cursor, tau_guess, tau_rate, y_root,
-         aux_tmp, work_root)
-    _rhs(t + c_ * hs, y_root, ax, to, par, ctrl, act, T, V, DL, DR, count, cursor, aux_tmp[A_TAU], f_root, aux_tmp)
+    _step(t, y, f0, c_ * hs, ax, to, par, ctrl, act, history, count, cursor, aux0, y_root, f_root, aux_tmp,
+          aux_tmp, work_root)
     _event_values(t + c_ * hs, y_root, aux_tmp, ax, to, sat, par, ctrl, act, next_jump, e_root)
     return e_root[k]
 
 
 @nb.njit(cache=True)
-def _event_on_dense_output(c_, k, t, y, f0, y1, f1, hs, ax, to, sat, par, ctrl, act, T, V, DL, DR, count, cursor,
+def _event_on_dense_output(c_, k, t, y, f0, y1, f1, hs, ax, to, sat, par, ctrl, act, history, count, cursor,
                            tau_guess, tau_rate, next_jump, y_root, f_root, aux_tmp, e_root):
     """Event function ``k`` at ``t + c_ hs`` on the cubic Hermite interpolant of the step."""
     h00, h10, h01, h11 = hermite_weights(c_, hs)
     for q in range(N_STATE):
         y_root[q] = h00 * y[q] + h10 * f0[q] + h01 * y1[q] + h11 * f1[q]
-    _rhs(t + c_ * hs, y_root, ax, to, par, ctrl, act, T, V, DL, DR, count, cursor,
+    _rhs(t + c_ * hs, y_root, ax, to, par, ctrl, act, history, count, cursor,
          _predict(tau_guess, tau_rate, c_ * hs), f_root, aux_tmp)
     _event_values(t + c_ * hs, y_root, aux_tmp, ax, to, sat, par, ctrl, act, next_jump, e_root)
     return e_root[k]
@@ -560,29 +596,25 @@ def _log(ev_t, ev_c, info, t, code):
 
 @nb.njit(cache=True)
 def _initial_history(hist_t, hist_v, hist_d, t_end, h):
-    """The history's arrays, as borrowed views (:func:`_borrowed`), holding the initial samples (the
-    last one is t = 0 and holds the present positions): ``(T, V, DL, DR, count, capacity)`` and the
-    two lists that own every allocation until the end of the run (a history that grows keeps its
-    old arrays there: at most as much memory again). The capacity is 4,096 samples (at least four
-    times the initial ones), or less for a short run: about as many as its steps (a run with more,
-    from events, grows or compacts its history as a long one does)."""
+    """The history (:mod:`~stickslip_ctrl.integrate.hermite_numba`, as a borrowed view,
+    :func:`_borrowed`) holding the initial samples (the last one is t = 0 and holds the present
+    positions), its count and capacity, and the list that owns every allocation until the end of
+    the run (a history that grows keeps its old arrays there: at most as much memory again). The
+    capacity is 4,096 samples (at least four times the initial ones), or less for a short run:
+    about as many as its steps (a run with more, from events, grows or compacts its history as a
+    long one does)."""
     m = hist_t.shape[0]
     cap = min(max(4096, 4 * m), m + int(math.ceil(t_end / h)) + 64)
-    T = np.empty(cap)
-    V = np.empty((cap, N_HIST))
-    DL = np.empty((cap, N_HIST))
-    DR = np.empty((cap, N_HIST))
+    history = new_history(cap, N_HIST)
     for i in range(m):
-        T[i] = hist_t[i]
+        history[i, TIME] = hist_t[i]
         for c in range(N_HIST):
-            V[i, c] = hist_v[i, c]
-            DL[i, c] = hist_d[i, c]
-            DR[i, c] = hist_d[i, c]
-    times_owned, columns_owned = List(), List()
-    times_owned.append(T)
-    for owned in (V, DL, DR):
-        columns_owned.append(owned)
-    return _borrowed(T), _borrowed(V), _borrowed(DL), _borrowed(DR), m, cap, times_owned, columns_owned
+            history[i, value_column(c)] = hist_v[i, c]
+            history[i, left_slope_column(c)] = hist_d[i, c]
+            history[i, right_slope_column(c)] = hist_d[i, c]
+    owned = List()
+    owned.append(history)
+    return _borrowed(history), m, cap, owned
 
 
 @nb.njit(cache=True)
@@ -609,18 +641,97 @@ def _scratch(y0):
 @nb.njit(cache=True)
 def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol, t_out, out, ev_t, ev_c, info,
             y_end):
-    """Advance one trajectory from t = 0 to ``t_end``; fills ``out`` (len(t_out) x N_FIELDS)."""
-    T, V, DL, DR, count, cap, times_owned, columns_owned = _initial_history(hist_t, hist_v, hist_d, t_end, h)
+    """Advance one trajectory from t = 0 to ``t_end``; fills ``out`` (len(t_out) x N_FIELDS). Each step: its
+    size, the RK4 step, its first event (:func:`_first_event`; the step is cut there), its outputs, the
+    mode switch (:func:`_switch_modes`, :func:`_switch_on`), the history sample and the modes it implies."""
+    history, count, cap, owned = _initial_history(hist_t, hist_v, hist_d, t_end, h)
     (owners, work, work_root, y, y1, f0, f1, y_root, f_root, aux0, aux1, aux_tmp, e0, e1, e_root, cursor,
      act) = _scratch(y0)
-    act[ACT_LAW_ON] = 1.0 if ctrl[C_SWITCH_ON] <= 0.0 else 0.0  # the applied torque starts on its target
-    # The derivatives of the initial history may jump at t = 0 (``u_dot0``, ``phi_dot0`` against its
-    # last slope); the state-dependent delay carries that kink forward as a kink of the right-hand
-    # side, so the time at which t - tau_n passes 0 is made a step end (event 4). The state's
-    # first derivatives are continuous after t = 0 (the torsional stick stops the bit smoothly).
-    kink_passed = False
-    # Fixed breakpoints: the controller switch-on and, for a controller's constant delay, the
-    # times at which it carries the t = 0 and switch-on kinks forward.
+    fixed, n_fixed = _breakpoints(ctrl)
+    ax, to, t, fixed_ptr, hold, kink_passed, steps, e0_current = ax0, to0, 0.0, 0, 0, False, 0, False
+    on_logged = not ctrl[C_SWITCH_ON] > 0.0
+    status, sat, k_out = _start(par, ctrl, act, history, count, cursor, y, f0, aux0, ax, to, t_out, out, ev_t, ev_c,
+                                info)
+    while status == STATUS_OK and t < t_end - 1e-13 * max(1.0, t_end):
+        hs, fixed_ptr = _step_size(t, h, t_end, fixed, n_fixed, fixed_ptr)
+        next_jump = math.inf if kink_passed else 0.0
+        status = _rk4(t, y, f0, hs, ax, to, par, ctrl, act, history, count, cursor, aux0[A_TAU], aux0[A_TAU_RATE],
+                      y1, aux_tmp, work)
+        if status == STATUS_OK:
+            status = _rhs(t + hs, y1, ax, to, par, ctrl, act, history, count, cursor, aux_tmp[A_TAU], f1, aux1)
+        if status != STATUS_OK:
+            break
+        if not e0_current:  # else the last step's end values, in the same modes
+            _event_values(t, y, aux0, ax, to, sat, par, ctrl, act, next_jump, e0)
+        _event_values(t + hs, y1, aux1, ax, to, sat, par, ctrl, act, next_jump, e1)
+        fired, frac = -1, 1.0
+        if _any_event(e0, e1):  # the location (out of line) only where an event function changes sign
+            fired, frac = _first_event(t, y, f0, y1, f1, hs, ax, to, sat, hold, par, ctrl, act, history, count,
+                                       cursor, aux0, next_jump, event_tol, y_root, f_root, aux_tmp, work_root, e0,
+                                       e1, e_root)
+        hold = 1 if fired == E_TORSIONAL and frac == 0.0 else max(hold - 1, 0)  # no switching back at a tangency
+        if fired >= 0:
+            hs = frac * hs
+            _rk4(t, y, f0, hs, ax, to, par, ctrl, act, history, count, cursor, aux0[A_TAU], aux0[A_TAU_RATE], y1,
+                 aux_tmp, work)
+            _rhs(t + hs, y1, ax, to, par, ctrl, act, history, count, cursor, aux_tmp[A_TAU], f1, aux1)
+        t_new = t + hs
+        while k_out < t_out.shape[0] and t_out[k_out] <= t_new + 1e-12 * max(1.0, t_new):
+            _record(out, k_out, y, f0, y1, f1, aux0, aux1, t, t_new, t_out[k_out], ctrl, par, act)
+            k_out += 1
+        _account(info, hs, ax, to, sat, act[ACT_MODE], aux1[A_TAU])
+        jump_u = y1[Y_U_DOT]
+        if fired >= 0:
+            status, ax, to, sat, kink_passed = _switch_modes(fired, t_new, y1, aux1, ax, to, sat, kink_passed, par,
+                                                             ctrl, act, ev_t, ev_c, info)
+        switched_on_now = not on_logged and t_new >= ctrl[C_SWITCH_ON] - 1e-13 * max(1.0, ctrl[C_SWITCH_ON])
+        if switched_on_now and status == STATUS_OK:  # the step ends at the switch-on breakpoint
+            on_logged = True
+            _switch_on(t_new, y1, aux1, par, ctrl, act, ev_t, ev_c, info)
+        if hs > 0.0 and status == STATUS_OK:  # a zero-length step (a switch at its start) keeps the last sample
+            if count == cap:
+                history, count, cap = _make_room(history, count, cap, cursor, owned, t_new, aux1[A_TAU], ctrl)
+            count = _append_sample(history, count, t_new, y1, f1, jump_u)
+        _copy_into(y, y1)
+        t = t_new
+        if status != STATUS_OK:  # the run ends at the event (a bounce, an averaged model's stick)
+            break
+        unchanged = fired < 0 and not switched_on_now
+        if unchanged:  # the end-of-step derivative is the next step's first stage (FSAL)
+            _copy_into(f0, f1)
+            _copy_into(aux0, aux1)
+        else:
+            status = _rhs(t, y, ax, to, par, ctrl, act, history, count, cursor, aux1[A_TAU], f0, aux0)
+            if status != STATUS_OK:
+                break
+        # the range's and the rate limit's modes where no event placed them (switch-on jump, grazing contact)
+        new_sat = sat if fired == E_SATURATION else _saturation_mode(ctrl, par, aux0[A_COMMAND])
+        sat_followed = new_sat != sat
+        if sat_followed:
+            sat = _saturation_followed(sat, new_sat, t, ev_t, ev_c, info)
+        rate_followed = fired != E_RATE and _rate_mode_check(act, ctrl, aux0, t, ev_t, ev_c, info)
+        if rate_followed:
+            _rhs(t, y, ax, to, par, ctrl, act, history, count, cursor, aux0[A_TAU], f0, aux0)
+        e0_current = unchanged and not sat_followed and not rate_followed
+        if e0_current:
+            _copy_into(e0, e1)
+        _set_right_slopes(history, count, y, f0)
+        steps += 1
+    _finish(status, t, steps, k_out, out, info, y, y_end)
+    _keep_alive(owned, owners)
+
+
+@nb.njit(cache=True, inline="always")
+def _copy_into(target, source):
+    """``target[:] = source`` for two 1-d arrays of one size, as a loop (a slice costs a view each)."""
+    for c in range(target.shape[0]):
+        target[c] = source[c]
+
+
+@nb.njit(cache=True)
+def _breakpoints(ctrl):
+    """The fixed step ends, sorted: the controller switch-on and, for a controller's constant delay,
+    the times at which it carries the t = 0 and switch-on kinks forward (at most 3)."""
     fixed = np.empty(3)
     n_fixed = 0
     if ctrl[C_SWITCH_ON] > 0.0:
@@ -633,293 +744,292 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol
             fixed[n_fixed] = ctrl[C_SWITCH_ON] + ctrl[C_DELAY]
             n_fixed += 1
     fixed[:n_fixed] = np.sort(fixed[:n_fixed])
-    fixed_ptr = 0
-    hold = 0
-    ax, to = ax0, to0
-    omega0, v0, lam = par[P_OMEGA0], par[P_V0], par[P_LAM]
-    t = 0.0
-    n_out = t_out.shape[0]
-    k_out = 0
+    return fixed, n_fixed
+
+
+@nb.njit(cache=True)
+def _start(par, ctrl, act, history, count, cursor, y, f0, aux0, ax, to, t_out, out, ev_t, ev_c, info):
+    """The state at t = 0: the law in force, the right-hand side, the torque range's and the rate
+    limit's modes, the present slopes (a jump against the history is allowed) and the outputs at
+    t <= 0. Returns (status, saturation mode, outputs written)."""
+    act[ACT_LAW_ON] = 1.0 if ctrl[C_SWITCH_ON] <= 0.0 else 0.0  # the applied torque starts on its target
     for c in range(N_INFO):
         info[c] = 0.0
-    info[INFO_STATUS] = STATUS_OK
-    t_on = ctrl[C_SWITCH_ON]
-    on_logged = not t_on > 0.0
-
-    status = _rhs(t, y, ax, to, par, ctrl, act, T, V, DL, DR, count, cursor, par[P_TAU_N0], f0, aux0)
+    status = _rhs(0.0, y, ax, to, par, ctrl, act, history, count, cursor, par[P_TAU_N0], f0, aux0)
     if status != STATUS_OK:
-        info[INFO_STATUS] = status
-        info[INFO_T_STOP] = t
-        for c in range(N_STATE):
-            y_end[c] = y[c]
-        _keep_alive(times_owned, columns_owned, owners)
-        return
+        return status, SAT_NONE, 0
     sat = _saturation_mode(ctrl, par, aux0[A_COMMAND])
     if sat != SAT_NONE:
-        _log(ev_t, ev_c, info, t, EV_SATURATION_START)
-    if _rate_mode_check(act, ctrl, aux0, t, ev_t, ev_c, info):
-        _rhs(t, y, ax, to, par, ctrl, act, T, V, DL, DR, count, cursor, par[P_TAU_N0], f0, aux0)
-    # the present derivatives at t = 0 (a jump against the history is allowed)
-    DR[count - 1, H_U] = y[Y_U_DOT]
-    DR[count - 1, H_PHI] = y[Y_PHI_DOT]
-    for c in range(MAX_CONTROLLER_STATES):
-        DR[count - 1, H_XC + c] = f0[Y_XC + c]
-    while k_out < n_out and t_out[k_out] <= 0.0:
+        _log(ev_t, ev_c, info, 0.0, EV_SATURATION_START)
+    if _rate_mode_check(act, ctrl, aux0, 0.0, ev_t, ev_c, info):
+        _rhs(0.0, y, ax, to, par, ctrl, act, history, count, cursor, par[P_TAU_N0], f0, aux0)
+    _set_right_slopes(history, count, y, f0)
+    k_out = 0
+    while k_out < t_out.shape[0] and t_out[k_out] <= 0.0:
         _record(out, k_out, y, f0, y, f0, aux0, aux0, 0.0, 0.0, 0.0, ctrl, par, act)
         k_out += 1
+    return status, sat, k_out
 
-    steps = 0
-    while t < t_end - 1e-13 * max(1.0, t_end):
-        hs = min(h, t_end - t)
-        while fixed_ptr < n_fixed and fixed[fixed_ptr] <= t + 1e-13 * max(1.0, t):
-            fixed_ptr += 1
-        if fixed_ptr < n_fixed and fixed[fixed_ptr] < t + hs:
-            hs = fixed[fixed_ptr] - t
-        next_jump = math.inf if kink_passed else 0.0
-        status = _rk4(t, y, f0, hs, ax, to, par, ctrl, act, T, V, DL, DR, count, cursor, aux0[A_TAU], aux0[A_TAU_RATE],
-                      y1, aux_tmp, work)
-        if status == STATUS_OK:
-            status = _rhs(t + hs, y1, ax, to, par, ctrl, act, T, V, DL, DR, count, cursor, aux_tmp[A_TAU], f1, aux1)
-        if status != STATUS_OK:
-            info[INFO_STATUS] = status
-            info[INFO_T_STOP] = t
-            break
-        _event_values(t, y, aux0, ax, to, sat, par, ctrl, act, next_jump, e0)
-        _event_values(t + hs, y1, aux1, ax, to, sat, par, ctrl, act, next_jump, e1)
-        fired = -1
-        frac = 1.0
-        for k in range(N_EV):
-            if k == E_TORSIONAL and e0[k] <= 0.0 and e1[k] < 0.0 and hold == 0 and par[P_MODEL] != MODEL_AVERAGED:
-                # The torsional switching surface was left into the forbidden side from the very
-                # start of the step (a release whose rolling field points back into stick, or a
-                # stuck bit whose string torque already exceeds the bound): switch at once.
-                frac = 0.0
+
+@nb.njit(cache=True, inline="always")
+def _step_size(t, h, t_end, fixed, n_fixed, fixed_ptr):
+    """The next step from ``t``: ``h``, cut at ``t_end`` and at the next fixed breakpoint."""
+    hs = min(h, t_end - t)
+    while fixed_ptr < n_fixed and fixed[fixed_ptr] <= t + 1e-13 * max(1.0, t):
+        fixed_ptr += 1
+    if fixed_ptr < n_fixed and fixed[fixed_ptr] < t + hs:
+        hs = fixed[fixed_ptr] - t
+    return hs, fixed_ptr
+
+
+@nb.njit(cache=True, inline="always")
+def _any_event(e0, e1):
+    """Whether an event function is not positive at the step's end (``e1``): the only steps
+    :func:`_first_event` has to look at (the immediate torsional switch has ``e1 < 0`` too)."""
+    for k in range(N_EV):
+        if e1[k] <= 0.0:
+            return True
+    return False
+
+
+@nb.njit(cache=True)
+def _first_event(t, y, f0, y1, f1, hs, ax, to, sat, hold, par, ctrl, act, history, count, cursor, aux0,
+                 next_jump, event_tol, y_root, f_root, aux_tmp, work_root, e0, e1, e_root):
+    """The earliest event inside the step ``(t, t + hs]``: ``(event, fraction of the step)``, or
+    ``(-1, 1.0)``. An event function that changes sign is located by :func:`_locate_event`.
+
+    The torsional surface left into its forbidden side from the very start of the step (a release
+    whose rolling field points back into stick, or a stuck bit whose string torque already exceeds
+    the bound) switches at once (fraction 0), unless the previous step did just that (``hold``)."""
+    fired = -1
+    frac = 1.0
+    for k in range(N_EV):
+        if k == E_TORSIONAL and e0[k] <= 0.0 and e1[k] < 0.0 and hold == 0 and par[P_MODEL] != MODEL_AVERAGED:
+            return k, 0.0
+        if e0[k] > 0.0 and e1[k] <= 0.0:
+            b = _locate_event(k, t, y, f0, y1, f1, hs, ax, to, sat, par, ctrl, act, history, count, cursor,
+                              aux0, next_jump, event_tol, y_root, f_root, aux_tmp, work_root, e0, e1, e_root)
+            if b < frac:
+                frac = b
                 fired = k
-                break
-            if e0[k] > 0.0 and e1[k] <= 0.0:
-                # Illinois: first on the step's cubic Hermite dense output (one right-hand side per
-                # trial) down to a bracket of 1e-4 of the step, then, once that bracket is
-                # confirmed on the re-integrated step, on the re-integrated step itself to full
-                # precision (the located time is that of the RK4 solution, as without the first stage)
-                a, b = 0.0, 1.0
-                fa, fb = e0[k], e1[k]
-                side = 0
-                dense = True
-                for _ in range(200):
-                    if dense and b - a <= 1e-4:
-                        dense = False
-                        side = 0
-                        ta = e0[k] if a == 0.0 else _event_on_step(
-                            a, k, t, y, f0, hs, ax, to, sat, par, ctrl, act, T, V, DL, DR, count, cursor, aux0[A_TAU],
-                            aux0[A_TAU_RATE], next_jump, y_root, f_root, aux_tmp, work_root, e_root)
-                        tb = e1[k] if b == 1.0 else _event_on_step(
-                            b, k, t, y, f0, hs, ax, to, sat, par, ctrl, act, T, V, DL, DR, count, cursor, aux0[A_TAU],
-                            aux0[A_TAU_RATE], next_jump, y_root, f_root, aux_tmp, work_root, e_root)
-                        if ta > 0.0 and tb <= 0.0:
-                            fa, fb = ta, tb
-                        else:  # the dense output misplaced the root: the whole step again
-                            a, b, fa, fb = 0.0, 1.0, e0[k], e1[k]
-                    c_ = (a * fb - b * fa) / (fb - fa)
-                    if not (c_ > a and c_ < b):
-                        c_ = 0.5 * (a + b)
-                    if dense:
-                        fc = _event_on_dense_output(c_, k, t, y, f0, y1, f1, hs, ax, to, sat, par, ctrl, act, T, V,
-                                                    DL, DR, count, cursor, aux0[A_TAU], aux0[A_TAU_RATE],
-                                                    next_jump, y_root, f_root, aux_tmp, e_root)
-                    else:
-                        fc = _event_on_step(c_, k, t, y, f0, hs, ax, to, sat, par, ctrl, act, T, V, DL, DR, count,
-                                            cursor, aux0[A_TAU], aux0[A_TAU_RATE], next_jump, y_root, f_root,
-                                            aux_tmp, work_root, e_root)
-                    if fc > 0.0:
-                        a, fa = c_, fc
-                        if side == -1:
-                            fb *= 0.5
-                        side = -1
-                    else:
-                        b, fb = c_, fc
-                        if side == 1:
-                            fa *= 0.5
-                        side = 1
-                    if not dense and (b - a) * hs <= event_tol * max(1.0, t):
-                        break
-                if b < frac:
-                    frac = b
-                    fired = k
-        if hold > 0:
-            hold -= 1
-        if fired == E_TORSIONAL and frac == 0.0:
-            hold = 1  # a switch at the step start: stay one full step in the new mode (no switching back at a tangency)
-        if fired >= 0:
-            hs = frac * hs
-            _rk4(t, y, f0, hs, ax, to, par, ctrl, act, T, V, DL, DR, count, cursor, aux0[A_TAU], aux0[A_TAU_RATE], y1,
-                 aux_tmp, work)
-            _rhs(t + hs, y1, ax, to, par, ctrl, act, T, V, DL, DR, count, cursor, aux_tmp[A_TAU], f1, aux1)
-        t_new = t + hs
-        # outputs inside (t, t_new]
-        while k_out < n_out and t_out[k_out] <= t_new + 1e-12 * max(1.0, t_new):
-            _record(out, k_out, y, f0, y1, f1, aux0, aux1, t, t_new, t_out[k_out], ctrl, par, act)
-            k_out += 1
-        # time spent in stick phases
-        if to == TO_STUCK:
-            info[INFO_TORSIONAL_STICK_TIME] += hs
-        if ax == AX_STICK:
-            info[INFO_AXIAL_STICK_TIME] += hs
-        if sat != SAT_NONE:
-            info[INFO_SATURATED_TIME] += hs
-        if act[ACT_MODE] != RATE_TRACK:
-            info[INFO_RATE_LIMITED_TIME] += hs
-        if aux1[A_TAU] > info[INFO_MAX_DELAY]:
-            info[INFO_MAX_DELAY] = aux1[A_TAU]
-        # switch modes at the located event
-        jump_u = y1[Y_U_DOT]
-        if fired == E_BOUNCE:
-            info[INFO_STATUS] = STATUS_BOUNCE
-            info[INFO_T_STOP] = t_new
-            _log(ev_t, ev_c, info, t_new, EV_BOUNCE)
-            for c in range(N_STATE):
-                y[c] = y1[c]
-            t = t_new
-            break
-        if fired == E_TORSIONAL and par[P_MODEL] == MODEL_AVERAGED:
-            info[INFO_STATUS] = STATUS_AVERAGED_STICK
-            info[INFO_T_STOP] = t_new
-            for c in range(N_STATE):
-                y[c] = y1[c]
-            t = t_new
-            break
-        if fired == E_DELAY_KINK:
-            kink_passed = True
-        elif fired == E_RATE:
-            _rate_event(act, ctrl, aux1, t_new, ev_t, ev_c, info)
-        elif fired == E_SATURATION:
-            if sat == SAT_NONE:
-                low, high = ctrl[C_R_MIN] - par[P_R0], ctrl[C_R_MAX] - par[P_R0]
-                sat = SAT_LOW if aux1[A_COMMAND] - low < high - aux1[A_COMMAND] else SAT_HIGH
-                _log(ev_t, ev_c, info, t_new, EV_SATURATION_START)
-            else:
-                sat = SAT_NONE
-                _log(ev_t, ev_c, info, t_new, EV_SATURATION_END)
-        elif fired == E_TORSIONAL:
-            y1[Y_PHI_DOT] = -omega0
-            if to == TO_ROLL:
-                if aux1[A_SLIP_MARGIN] >= 0.0:  # slip would turn the bit backwards: the rock holds it
-                    to = TO_STUCK
-                    _log(ev_t, ev_c, info, t_new, EV_TORSIONAL_STICK_START)
-                # else the bit only touched zero speed and accelerates again at once
-            else:  # slip would accelerate the bit: it turns again
-                to = TO_ROLL
-                _log(ev_t, ev_c, info, t_new, EV_TORSIONAL_STICK_END)
-        elif fired == E_AXIAL or fired == E_AXIAL_UPPER:
-            if ax == AX_SLIP:
-                y1[Y_U_DOT] = -v0
-                new = _axial_mode_at_stick_speed(aux1[A_LAMBDA_G], lam)
-                if new == AX_STICK:
-                    _log(ev_t, ev_c, info, t_new, EV_AXIAL_STICK_START)
-                elif new == AX_UP:
-                    _log(ev_t, ev_c, info, t_new, EV_LIFT_START)
-                ax = new
-            elif ax == AX_STICK:
-                _log(ev_t, ev_c, info, t_new, EV_AXIAL_STICK_END)
-                if fired == E_AXIAL:
-                    ax = AX_SLIP
-                else:
-                    ax = AX_UP
-                    _log(ev_t, ev_c, info, t_new, EV_LIFT_START)
-            else:
-                y1[Y_U_DOT] = -v0
-                new = _axial_mode_at_stick_speed(aux1[A_LAMBDA_G], lam)
-                if new != AX_UP:
-                    _log(ev_t, ev_c, info, t_new, EV_LIFT_END)
-                    if new == AX_STICK:
-                        _log(ev_t, ev_c, info, t_new, EV_AXIAL_STICK_START)
-                ax = new
-        switched_on_now = False
-        if not on_logged and t_new >= t_on - 1e-13 * max(1.0, t_on):  # the step ends at the switch-on breakpoint
-            on_logged = True
-            switched_on_now = True
-            _log(ev_t, ev_c, info, t_new, EV_CONTROLLER_ON)
-            act[ACT_LAW_ON] = 1.0
-            # the command jumps: the rate limit ramps from the torque applied just before
-            new = _commanded_torque(ctrl, True, y1[Y_PHI], y1[Y_PHI_DOT], y1[Y_THETA], y1[Y_THETA_DOT], y1, Y_XC)
-            _ramp_towards(act, ctrl, aux1[A_TORQUE], _target_torque(ctrl, par, new), t_new, ev_t, ev_c, info)
-        # append the history sample (left derivative before any switch, right after); a zero-length
-        # step (a switch at the step start) keeps the last sample, whose right derivative is reset below
-        if hs > 0.0:
-            if count == cap:
-                s_min = t_new - aux1[A_TAU]  # the oldest time still read: the delay, and the controller's
-                if ctrl[C_KIND] == KIND_LINEAR:
-                    s_min = min(s_min, t_new - ctrl[C_DELAY])
-                keep = max(0, locate(T, count, s_min, 0) - 2)
-                if keep > cap // 4:
-                    count = compact(T, V, DL, DR, count, keep)
-                    cursor[CURSOR_DELAY] = max(0, cursor[CURSOR_DELAY] - keep)
-                    cursor[CURSOR_CONTROLLER] = max(0, cursor[CURSOR_CONTROLLER] - keep)
-                else:
-                    cap2 = 2 * cap
-                    T2 = np.empty(cap2)
-                    V2 = np.empty((cap2, N_HIST))
-                    DL2 = np.empty((cap2, N_HIST))
-                    DR2 = np.empty((cap2, N_HIST))
-                    T2[:count] = T[:count]
-                    V2[:count] = V[:count]
-                    DL2[:count] = DL[:count]
-                    DR2[:count] = DR[:count]
-                    times_owned.append(T2)
-                    columns_owned.append(V2)
-                    columns_owned.append(DL2)
-                    columns_owned.append(DR2)
-                    T, V, DL, DR, cap = _borrowed(T2), _borrowed(V2), _borrowed(DL2), _borrowed(DR2), cap2
-            T[count] = t_new
-            V[count, H_U] = y1[Y_U]
-            V[count, H_PHI] = y1[Y_PHI]
-            DL[count, H_U] = jump_u
-            DL[count, H_PHI] = f1[Y_PHI]
-            for c in range(MAX_CONTROLLER_STATES):
-                V[count, H_XC + c] = y1[Y_XC + c]
-                DL[count, H_XC + c] = f1[Y_XC + c]
-            count += 1
-        for c in range(N_STATE):
-            y[c] = y1[c]
-        t = t_new
-        if fired < 0 and not switched_on_now:
-            # no switch: the end-of-step derivative is the next step's first stage (FSAL)
-            for c in range(N_STATE):
-                f0[c] = f1[c]
-            for c in range(N_AUX):
-                aux0[c] = aux1[c]
+    return fired, frac
+
+
+@nb.njit(cache=True)
+def _locate_event(k, t, y, f0, y1, f1, hs, ax, to, sat, par, ctrl, act, history, count, cursor, aux0,
+                  next_jump, event_tol, y_root, f_root, aux_tmp, work_root, e0, e1, e_root):
+    """The fraction of the step at which event function ``k`` (positive at the start, not at the
+    end) reaches zero, by Illinois: first on the step's cubic Hermite dense output (one right-hand
+    side per trial) down to a bracket of 1e-4 of the step, then, once that bracket is confirmed on
+    the re-integrated step, on the re-integrated step itself to ``event_tol`` (the located time is
+    that of the RK4 solution, as without the first stage). Returns the bracket's right end."""
+    a, b = 0.0, 1.0
+    fa, fb = e0[k], e1[k]
+    side = 0
+    dense = True
+    for _ in range(200):
+        if dense and b - a <= 1e-4:
+            dense = False
+            side = 0
+            ta = e0[k] if a == 0.0 else _event_on_step(
+                a, k, t, y, f0, hs, ax, to, sat, par, ctrl, act, history, count, cursor, aux0, next_jump, y_root,
+                f_root, aux_tmp, work_root, e_root)
+            tb = e1[k] if b == 1.0 else _event_on_step(
+                b, k, t, y, f0, hs, ax, to, sat, par, ctrl, act, history, count, cursor, aux0, next_jump, y_root,
+                f_root, aux_tmp, work_root, e_root)
+            if ta > 0.0 and tb <= 0.0:
+                fa, fb = ta, tb
+            else:  # the dense output misplaced the root: the whole step again
+                a, b, fa, fb = 0.0, 1.0, e0[k], e1[k]
+        c_ = (a * fb - b * fa) / (fb - fa)
+        if not (c_ > a and c_ < b):
+            c_ = 0.5 * (a + b)
+        if dense:
+            fc = _event_on_dense_output(c_, k, t, y, f0, y1, f1, hs, ax, to, sat, par, ctrl, act, history,
+                                        count, cursor, aux0[A_TAU], aux0[A_TAU_RATE], next_jump, y_root, f_root,
+                                        aux_tmp, e_root)
         else:
-            status = _rhs(t, y, ax, to, par, ctrl, act, T, V, DL, DR, count, cursor, aux1[A_TAU], f0, aux0)
-            if status != STATUS_OK:
-                info[INFO_STATUS] = status
-                info[INFO_T_STOP] = t
-                break
-        if fired != E_SATURATION:
-            # the torque range's mode follows the command where no saturation event placed it (the
-            # switch-on jump; a grazing contact with the bound that the event test cannot see)
-            new_sat = _saturation_mode(ctrl, par, aux0[A_COMMAND])
-            if new_sat != sat:
-                _log(ev_t, ev_c, info, t, EV_SATURATION_START if sat == SAT_NONE else EV_SATURATION_END)
-                if sat != SAT_NONE and new_sat != SAT_NONE:
-                    _log(ev_t, ev_c, info, t, EV_SATURATION_START)
-                sat = new_sat
-        if fired != E_RATE and _rate_mode_check(act, ctrl, aux0, t, ev_t, ev_c, info):
-            _rhs(t, y, ax, to, par, ctrl, act, T, V, DL, DR, count, cursor, aux0[A_TAU], f0, aux0)
-        DR[count - 1, H_U] = y[Y_U_DOT]
-        DR[count - 1, H_PHI] = y[Y_PHI_DOT]
-        for c in range(MAX_CONTROLLER_STATES):
-            DR[count - 1, H_XC + c] = f0[Y_XC + c]
-        steps += 1
-    else:
-        info[INFO_T_STOP] = t
-    if info[INFO_STATUS] != STATUS_OK and k_out < n_out:
-        # mark the rest of the output as not reached: the caller masks it using t_stop
-        for k in range(k_out, n_out):
+            fc = _event_on_step(c_, k, t, y, f0, hs, ax, to, sat, par, ctrl, act, history, count, cursor, aux0,
+                                next_jump, y_root, f_root, aux_tmp, work_root, e_root)
+        if fc > 0.0:
+            a, fa = c_, fc
+            if side == -1:
+                fb *= 0.5
+            side = -1
+        else:
+            b, fb = c_, fc
+            if side == 1:
+                fa *= 0.5
+            side = 1
+        if not dense and (b - a) * hs <= event_tol * max(1.0, t):
+            break
+    return b
+
+
+@nb.njit(cache=True, inline="always")
+def _account(info, hs, ax, to, sat, rate_mode, tau):
+    """The step's time in the stick, saturation and rate-limit phases, and the largest delay."""
+    if to == TO_STUCK:
+        info[INFO_TORSIONAL_STICK_TIME] += hs
+    if ax == AX_STICK:
+        info[INFO_AXIAL_STICK_TIME] += hs
+    if sat != SAT_NONE:
+        info[INFO_SATURATED_TIME] += hs
+    if rate_mode != RATE_TRACK:
+        info[INFO_RATE_LIMITED_TIME] += hs
+    if tau > info[INFO_MAX_DELAY]:
+        info[INFO_MAX_DELAY] = tau
+
+
+@nb.njit(cache=True)
+def _switch_modes(fired, t_new, y1, aux1, ax, to, sat, kink_passed, par, ctrl, act, ev_t, ev_c, info):
+    """The modes after the event ``fired`` at ``t_new`` (``y1`` is set onto the switching surface
+    where the new mode needs it). Returns ``(status, ax, to, sat, kink_passed)``; a status other
+    than ``STATUS_OK`` ends the run (a bounce, a stick of the averaged model)."""
+    if fired == E_BOUNCE:
+        _log(ev_t, ev_c, info, t_new, EV_BOUNCE)
+        return STATUS_BOUNCE, ax, to, sat, kink_passed
+    if fired == E_TORSIONAL and par[P_MODEL] == MODEL_AVERAGED:
+        return STATUS_AVERAGED_STICK, ax, to, sat, kink_passed
+    if fired == E_DELAY_KINK:
+        kink_passed = True
+    elif fired == E_RATE:
+        _rate_event(act, ctrl, aux1, t_new, ev_t, ev_c, info)
+    elif fired == E_SATURATION:
+        sat = _saturation_switch(sat, aux1, par, ctrl, t_new, ev_t, ev_c, info)
+    elif fired == E_TORSIONAL:
+        to = _torsional_switch(to, y1, aux1, par, t_new, ev_t, ev_c, info)
+    elif fired == E_AXIAL or fired == E_AXIAL_UPPER:
+        ax = _axial_switch(fired, ax, y1, aux1, par, t_new, ev_t, ev_c, info)
+    return STATUS_OK, ax, to, sat, kink_passed
+
+
+@nb.njit(cache=True)
+def _saturation_switch(sat, aux1, par, ctrl, t_new, ev_t, ev_c, info):
+    """At a saturation event: the command reached the nearer bound of the range, or came back."""
+    if sat == SAT_NONE:
+        low, high = ctrl[C_R_MIN] - par[P_R0], ctrl[C_R_MAX] - par[P_R0]
+        _log(ev_t, ev_c, info, t_new, EV_SATURATION_START)
+        return SAT_LOW if aux1[A_COMMAND] - low < high - aux1[A_COMMAND] else SAT_HIGH
+    _log(ev_t, ev_c, info, t_new, EV_SATURATION_END)
+    return SAT_NONE
+
+
+@nb.njit(cache=True)
+def _torsional_switch(to, y1, aux1, par, t_new, ev_t, ev_c, info):
+    """At a torsional event (bit speed zero): a rolling bit sticks if slip would turn it backwards
+    (else it only touched zero speed and accelerates again at once); a stuck bit turns again."""
+    y1[Y_PHI_DOT] = -par[P_OMEGA0]
+    if to == TO_ROLL:
+        if aux1[A_SLIP_MARGIN] >= 0.0:  # slip would turn the bit backwards: the rock holds it
+            _log(ev_t, ev_c, info, t_new, EV_TORSIONAL_STICK_START)
+            return TO_STUCK
+        return TO_ROLL
+    _log(ev_t, ev_c, info, t_new, EV_TORSIONAL_STICK_END)  # slip would accelerate the bit: it turns again
+    return TO_ROLL
+
+
+@nb.njit(cache=True)
+def _axial_switch(fired, ax, y1, aux1, par, t_new, ev_t, ev_c, info):
+    """At an axial event: the Filippov mode (18) that follows (stick, slip or lift-off), logged."""
+    if ax == AX_STICK:
+        _log(ev_t, ev_c, info, t_new, EV_AXIAL_STICK_END)
+        if fired == E_AXIAL:
+            return AX_SLIP
+        _log(ev_t, ev_c, info, t_new, EV_LIFT_START)
+        return AX_UP
+    y1[Y_U_DOT] = -par[P_V0]
+    new = _axial_mode_at_stick_speed(aux1[A_LAMBDA_G], par[P_LAM])
+    if ax == AX_SLIP:
+        if new == AX_STICK:
+            _log(ev_t, ev_c, info, t_new, EV_AXIAL_STICK_START)
+        elif new == AX_UP:
+            _log(ev_t, ev_c, info, t_new, EV_LIFT_START)
+    elif new != AX_UP:
+        _log(ev_t, ev_c, info, t_new, EV_LIFT_END)
+        if new == AX_STICK:
+            _log(ev_t, ev_c, info, t_new, EV_AXIAL_STICK_START)
+    return new
+
+
+@nb.njit(cache=True)
+def _switch_on(t_new, y1, aux1, par, ctrl, act, ev_t, ev_c, info):
+    """At the end of the step that ends at the controller's switch-on: its law from now on; the
+    command jumps, so the rate limit ramps from the torque applied just before."""
+    _log(ev_t, ev_c, info, t_new, EV_CONTROLLER_ON)
+    act[ACT_LAW_ON] = 1.0
+    new = _commanded_torque(ctrl, True, y1[Y_PHI], y1[Y_PHI_DOT], y1[Y_THETA], y1[Y_THETA_DOT], y1, Y_XC)
+    _ramp_towards(act, ctrl, aux1[A_TORQUE], _target_torque(ctrl, par, new), t_new, ev_t, ev_c, info)
+
+
+@nb.njit(cache=True, inline="always")
+def _append_sample(history, count, t_new, y1, f1, jump_u):
+    """Append the step end to the history, with its left slopes (before any switch; the right ones
+    are set by :func:`_set_right_slopes`); the caller makes room first. Returns the new count."""
+    history[count, TIME] = t_new
+    history[count, value_column(H_U)] = y1[Y_U]
+    history[count, value_column(H_PHI)] = y1[Y_PHI]
+    history[count, left_slope_column(H_U)] = jump_u
+    history[count, left_slope_column(H_PHI)] = f1[Y_PHI]
+    for c in range(MAX_CONTROLLER_STATES):
+        history[count, value_column(H_XC + c)] = y1[Y_XC + c]
+        history[count, left_slope_column(H_XC + c)] = f1[Y_XC + c]
+    return count + 1
+
+
+@nb.njit(cache=True)
+def _make_room(history, count, cap, cursor, owned, t_new, tau, ctrl):
+    """A full history at ``t_new``: drop the samples no delay reads any more (before ``t_new - tau``
+    and the controller's ``t_new - tau_c``), if that frees more than a quarter; else twice the
+    capacity, the new array owned by ``owned`` (the old ones stay there until the run ends).
+    Returns ``(history, count, capacity)``."""
+    s_min = t_new - tau  # the oldest time still read
+    if ctrl[C_KIND] == KIND_LINEAR:
+        s_min = min(s_min, t_new - ctrl[C_DELAY])
+    keep = max(0, locate(history, count, s_min, 0) - 2)
+    if keep > cap // 4:
+        count = compact(history, count, keep)
+        cursor[CURSOR_DELAY] = max(0, cursor[CURSOR_DELAY] - keep)
+        cursor[CURSOR_CONTROLLER] = max(0, cursor[CURSOR_CONTROLLER] - keep)
+        return history, count, cap
+    larger = grown(history, count, 2 * cap)
+    owned.append(larger)
+    return _borrowed(larger), count, 2 * cap
+
+
+@nb.njit(cache=True)
+def _saturation_followed(sat, new_sat, t, ev_t, ev_c, info):
+    """The command left or entered the torque range where no saturation event placed it: log the
+    change (an end, then a start, for a jump from one bound to the other). Returns ``new_sat``."""
+    _log(ev_t, ev_c, info, t, EV_SATURATION_START if sat == SAT_NONE else EV_SATURATION_END)
+    if sat != SAT_NONE and new_sat != SAT_NONE:
+        _log(ev_t, ev_c, info, t, EV_SATURATION_START)
+    return new_sat
+
+
+@nb.njit(cache=True, inline="always")
+def _set_right_slopes(history, count, y, f0):
+    """The right slopes of the last history sample: the present derivatives (after any switch)."""
+    history[count - 1, right_slope_column(H_U)] = y[Y_U_DOT]
+    history[count - 1, right_slope_column(H_PHI)] = y[Y_PHI_DOT]
+    for c in range(MAX_CONTROLLER_STATES):
+        history[count - 1, right_slope_column(H_XC + c)] = f0[Y_XC + c]
+
+
+@nb.njit(cache=True)
+def _finish(status, t, steps, k_out, out, info, y, y_end):
+    """The run's end: its status, the time it stopped (``t_end``, or where it could not go on) and
+    step count, the final state, and the outputs it did not reach zeroed (the caller masks them
+    using ``t_stop``)."""
+    info[INFO_STATUS] = status
+    info[INFO_T_STOP] = t
+    if status != STATUS_OK and k_out < out.shape[0]:
+        for k in range(k_out, out.shape[0]):
             for c in range(N_FIELDS):
                 out[k, c] = 0.0
     info[INFO_STEPS] = steps
     for c in range(N_STATE):
         y_end[c] = y[c]
-    _keep_alive(times_owned, columns_owned, owners)
 
 
 @nb.njit(cache=True, inline="never")
@@ -954,8 +1064,8 @@ def _record(out, k, ya, fa, yb, fb, auxa, auxb, ta, tb, s, ctrl, par, act):
 
 
 @nb.njit(cache=True, parallel=True)
-def run_batch(PAR, CTRL, HT, HV, HD, Y0, AX0, TO0, t_end, H, event_tol, t_out, OUT, EVT, EVC, INFO, YEND):
+def run_batch(PAR, CTRL, HT, HV, HD, Y0, AX0, TO0, t_end, STEPS, event_tol, t_out, OUT, EVT, EVC, INFO, YEND):
     """Advance every trajectory of a batch in parallel (each exactly as :func:`run_one` alone)."""
     for b in nb.prange(PAR.shape[0]):
-        run_one(PAR[b], CTRL[b], HT[b], HV[b], HD[b], Y0[b], AX0[b], TO0[b], t_end, H[b], event_tol, t_out, OUT[b],
+        run_one(PAR[b], CTRL[b], HT[b], HV[b], HD[b], Y0[b], AX0[b], TO0[b], t_end, STEPS[b], event_tol, t_out, OUT[b],
                 EVT[b], EVC[b], INFO[b], YEND[b])
