@@ -164,6 +164,9 @@ EV_RATE_LIMIT_START, EV_RATE_LIMIT_END = 11, 12
 N_INFO = 10
 
 _TWO_PI = 2.0 * math.pi
+#: a Newton correction of (15) below this (relative) is the last one: the error after it is of the
+#: order of its square times the curvature of phi, far below rounding
+_NEWTON_ACCEPT = 1e-10
 
 
 @intrinsic
@@ -184,6 +187,9 @@ def _borrowed(typingctx, array):
 def _solve_delay(t, phi_now, history, count, cursor, guess, omega0, target):
     """tau with omega0 tau + phi(t) - phi(t - tau) = 2 pi/n (15) by safeguarded Newton on the history.
 
+    Newton stops at a residual below 1e-14 of the target or after a correction below
+    ``_NEWTON_ACCEPT`` (relative), which it then applies without evaluating again (phi(t - tau)
+    moved to first order): that saves the evaluation that would only confirm it.
     Returns (tau, ok, phi(t - tau), interval index of t - tau, omega0 + phi'(t - tau)).
     """
     lo, hi = 0.0, math.inf
@@ -222,6 +228,9 @@ def _solve_delay(t, phi_now, history, count, cursor, guess, omega0, target):
         if abs(r) <= 1e-14 * target:
             return tau, True, ph, i, slope
         new = tau - r / slope if slope > 1e-300 else -1.0
+        if new > lo and new < hi and abs(new - tau) <= _NEWTON_ACCEPT * tau:
+            # converged: the step's own error is of order its square; phi(t - tau) moves with it
+            return new, True, ph - (slope - omega0) * (new - tau), i, slope
         if not (new > lo and new < hi):
             new = 0.5 * (lo + hi) if hi < math.inf else 2.0 * tau + 1e-300
         if hi - lo <= 4e-16 * tau:
