@@ -149,3 +149,46 @@ def test_solve_linear_dde_rejects_bad_input(kwargs, error, message):
     arguments = dict(sys=_scalar_delay(), t_end=1.0, history=[1.0]) | kwargs
     with pytest.raises(error, match=message):
         solve_linear_dde(**arguments)
+
+
+def test_the_compiled_history_reproduces_cubics_and_derivative_jumps():
+    # Cubic Hermite interpolation is exact for cubics (a closed form): two signals sampled on an
+    # uneven grid with their exact slopes; the second has a slope jump at t = 1 (|t - 1| + t^3),
+    # stored as different left and right slopes.
+    from stickslip_ctrl.integrate.hermite_numba import (
+        TIME,
+        compact,
+        grown,
+        hermite_value,
+        hermite_value_and_slope,
+        left_slope_column,
+        locate,
+        new_history,
+        right_slope_column,
+        value_column,
+    )
+
+    times = np.array([0.0, 0.3, 0.45, 1.0, 1.2, 1.9, 2.5])
+    signals = [(lambda t: 1 - 2 * t + 0.5 * t ** 2 - t ** 3, lambda t, side=0: -2 + t - 3 * t ** 2),
+               (lambda t: abs(t - 1) + t ** 3, lambda t, side=0: np.sign(t - 1 if t != 1 else side) + 3 * t ** 2)]
+    H = new_history(10, len(signals))
+    for i, t in enumerate(times):
+        H[i, TIME] = t
+        for c, (f, df) in enumerate(signals):
+            H[i, value_column(c)] = f(t)
+            H[i, left_slope_column(c)] = df(t, side=-0.5)  # the limit from the left
+            H[i, right_slope_column(c)] = df(t, side=0.5)
+    count = len(times)
+    queries = np.random.default_rng(5).uniform(0.0, 2.5, 200)
+    for s in queries:
+        i = locate(H, count, s, 0)
+        assert times[i] <= s <= times[i + 1]
+        for c, (f, df) in enumerate(signals):
+            value, slope = hermite_value_and_slope(H, i, c, s)
+            assert hermite_value(H, i, c, s) == pytest.approx(f(s), abs=1e-12)
+            assert value == pytest.approx(f(s), abs=1e-12) and slope == pytest.approx(df(s), abs=1e-11)
+    # compaction and growth keep every sample that stays
+    G = grown(H, count, 20)
+    kept = compact(G, count, 3)
+    assert G.shape == (20, H.shape[1]) and kept == count - 3
+    np.testing.assert_array_equal(G[:kept], H[3:count])

@@ -11,3 +11,15 @@ def test_ruff_finds_nothing():
     result = subprocess.run([sys.executable, "-m", "ruff", "check", "stickslip_ctrl", "tests", "benchmarks"],
                             cwd=ROOT, capture_output=True, text=True)
     assert result.returncode == 0, result.stdout + result.stderr
+
+
+def test_no_simulator_function_is_longer_than_80_lines():
+    # the simulator's pieces stay readable at once (the kernel's step is split into its parts)
+    import ast
+
+    long = []
+    for path in sorted((ROOT / "stickslip_ctrl" / "simulate").glob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) and node.end_lineno - node.lineno + 1 > 80:
+                long.append(f"{path.name}:{node.name} ({node.end_lineno - node.lineno + 1} lines)")
+    assert not long, long

@@ -68,6 +68,7 @@ from ..integrate.hermite_numba import (
     compact,
     grown,
     hermite_value,
+    hermite_value_and_slope,
     hermite_weights,
     left_slope_column,
     locate,
@@ -209,22 +210,13 @@ def _solve_delay(t, phi_now, history, count, cursor, guess, omega0, target):
         s = t - tau
         i = locate(history, count, s, cursor[CURSOR_DELAY])
         cursor[CURSOR_DELAY] = i
-        t0 = history[i, TIME]
-        h = history[i + 1, TIME] - t0
-        q = (s - t0) / h
-        q2 = q * q
-        q3 = q2 * q
-        x0, x1 = history[i, value_column(H_PHI)], history[i + 1, value_column(H_PHI)]
-        d0, d1 = history[i, right_slope_column(H_PHI)], history[i + 1, left_slope_column(H_PHI)]
-        ph = (2.0 * q3 - 3.0 * q2 + 1.0) * x0 + (q3 - 2.0 * q2 + q) * h * d0 + (-2.0 * q3 + 3.0 * q2) * x1 \
-            + (q3 - q2) * h * d1
+        ph, phi_slope = hermite_value_and_slope(history, i, H_PHI, s)
         r = omega0 * tau + phi_now - ph - target
         if r > 0.0:
             hi = tau
         else:
             lo = tau
-        slope = omega0 + (6.0 * q2 - 6.0 * q) * (x0 - x1) / h + (3.0 * q2 - 4.0 * q + 1.0) * d0 \
-            + (3.0 * q2 - 2.0 * q) * d1
+        slope = omega0 + phi_slope  # d/dtau of the residual
         if abs(r) <= 1e-14 * target:
             return tau, True, ph, i, slope
         new = tau - r / slope if slope > 1e-300 else -1.0
