@@ -12,9 +12,9 @@ runs trajectories in parallel, each with its own parameters, controller and init
 
 Numba counts references on every array it passes to a function or slices, an atomic operation
 each; with a dozen arrays per right-hand side that was about 45 % of a trajectory's time. The arrays
-of a run are therefore used through borrowed views (:func:`_borrowed`, no reference count),
-owned by a tuple and a list that live until the run returns (:func:`_keep_alive`); the
-history keeps the arrays it outgrew there too (at most as much memory again).
+of a run are therefore used through borrowed views (:mod:`stickslip_ctrl._numba_views`, no
+reference count), owned by a tuple and a list that live until the run returns (``keep_alive``);
+the history keeps the arrays it outgrew there too (at most as much memory again).
 
 The pieces of a step are separate functions, after scipy's ``_ivp``: the RK4 step (:func:`_rk4`),
 the event location (:func:`_any_event`, :func:`_first_event`, :func:`_locate_event`), the mode
@@ -60,9 +60,10 @@ import math
 
 import numba as nb
 import numpy as np
-from numba.extending import intrinsic
 from numba.typed import List
 
+from .._numba_views import borrowed as _borrowed
+from .._numba_views import keep_alive as _keep_alive
 from ..integrate.hermite_numba import (
     TIME,
     compact,
@@ -168,20 +169,6 @@ _TWO_PI = 2.0 * math.pi
 #: a Newton correction of (15) below this (relative) is the last one: the error after it is of the
 #: order of its square times the curvature of phi, far below rounding
 _NEWTON_ACCEPT = 1e-10
-
-
-@intrinsic
-def _borrowed(typingctx, array):
-    """A view of ``array`` without its reference count (a null meminfo), for the hot loop: numba
-    counts references on every array it passes or slices (an atomic operation each), which cost
-    about 45 % of a trajectory's time. The view must not outlive ``array``'s owner."""
-    def codegen(context, builder, signature, args):
-        source = context.make_array(signature.args[0])(context, builder, value=args[0])
-        view = context.make_array(signature.return_type)(context, builder)
-        context.populate_array(view, data=source.data, shape=source.shape, strides=source.strides,
-                               itemsize=source.itemsize, meminfo=None)
-        return view._getvalue()
-    return array(array), codegen
 
 
 @nb.njit(cache=True, inline="always")
@@ -597,13 +584,12 @@ def _log(ev_t, ev_c, info, t, code):
 
 @nb.njit(cache=True)
 def _initial_history(hist_t, hist_v, hist_d, t_end, h):
-    """The history (:mod:`~stickslip_ctrl.integrate.hermite_numba`, as a borrowed view,
-    :func:`_borrowed`) holding the initial samples (the last one is t = 0 and holds the present
-    positions), its count and capacity, and the list that owns every allocation until the end of
-    the run (a history that grows keeps its old arrays there: at most as much memory again). The
-    capacity is 4,096 samples (at least four times the initial ones), or less for a short run:
-    about as many as its steps (a run with more, from events, grows or compacts its history as a
-    long one does)."""
+    """The history (:mod:`~stickslip_ctrl.integrate.hermite_numba`, as a borrowed view) holding the
+    initial samples (the last one is t = 0 and holds the present positions), its count and
+    capacity, and the list that owns every allocation until the end of the run (a history that
+    grows keeps its old arrays there: at most as much memory again). The capacity is 4,096 samples
+    (at least four times the initial ones), or less for a short run: about as many as its steps
+    (a run with more, from events, grows or compacts its history as a long one does)."""
     m = hist_t.shape[0]
     cap = min(max(4096, 4 * m), m + int(math.ceil(t_end / h)) + 64)
     history = new_history(cap, N_HIST)
@@ -1031,13 +1017,6 @@ def _finish(status, t, steps, k_out, out, info, y, y_end):
     info[INFO_STEPS] = steps
     for c in range(N_STATE):
         y_end[c] = y[c]
-
-
-@nb.njit(cache=True, inline="never")
-def _keep_alive(*owners):
-    """A last use of what owns the borrowed views: numba frees an array after its last use, and a
-    borrowed view does not count as one. Every return of :func:`run_one` calls it."""
-    return len(owners)
 
 
 @nb.njit(cache=True)
