@@ -73,6 +73,7 @@ def main():
         print("jitcdde comparison skipped: jitcdde is not installed (pip install -e '.[bench]')")
         return
     theirs, jit_wall = jitcdde_run(sys)
+    jit_wall = min([jit_wall] + [jitcdde_run(sys)[1] for _ in range(2)])  # the best of three runs
     jit_error = np.max(np.abs(theirs - reference))
     for n in (10, 15, 20, 30, 40, 50, 60, 65, 70, 75, 80, 90, 100):
         ours = solve_linear_dde(sys, T_END, history, step=tau / n)
