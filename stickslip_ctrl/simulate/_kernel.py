@@ -134,7 +134,11 @@ N_HIST = H_XC + MAX_CONTROLLER_STATES
 N_AUX = 11
 #: event functions (positive while nothing happens): axial, axial upper bound, torsional, bounce,
 #: the delayed time reaching the history's derivative jump, the commanded torque reaching (or
-#: leaving) the torque range
+#: leaving) the torque range. The derivative jump: the initial history's slopes may jump at t = 0
+#: (``u_dot0``, ``phi_dot0`` against its last slope), and the state-dependent delay carries that
+#: kink forward as a kink of the right-hand side, so the time at which t - tau_n passes 0 is made
+#: a step end (once: ``run_one``'s ``kink_passed``). The state's first derivatives are continuous
+#: after t = 0 (the torsional stick stops the bit smoothly).
 E_AXIAL, E_AXIAL_UPPER, E_TORSIONAL, E_BOUNCE, E_DELAY_KINK, E_SATURATION, E_RATE = range(7)
 N_EV = 7
 #: the actuator's rate state ``act``: its mode (``RATE_*``), and where and when a ramp began
@@ -428,7 +432,9 @@ def _rk4(t, y, f0, h, ax, to, par, ctrl, act, history, count, cursor, tau_guess,
 def _step(t, y, f0, h, ax, to, par, ctrl, act, history, count, cursor, aux0, out, f_out, aux_out, aux_stages, work):
     """One RK4 step from ``(t, y)`` (``f0``, ``aux0``: the right-hand side there) to ``out``, with the
     right-hand side at its end in ``f_out`` and ``aux_out`` (the next step's first stage); returns
-    a status. ``aux_stages`` receives the stages' algebraic values (it may be ``aux_out``)."""
+    a status. ``aux_stages`` receives the stages' algebraic values (it may be ``aux_out``).
+    :func:`run_one` writes the same two calls out: through this inlined helper, which takes many
+    arrays, a Fig. 3 trajectory was 3-5 % slower (0.0238-0.0240 against 0.0227-0.0233 s, measured)."""
     status = _rk4(t, y, f0, h, ax, to, par, ctrl, act, history, count, cursor, aux0[A_TAU], aux0[A_TAU_RATE], out,
                   aux_stages, work)
     if status != STATUS_OK:

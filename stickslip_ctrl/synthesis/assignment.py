@@ -100,32 +100,35 @@ def _coefficient_line(structure: TorsionalObserverStructure, roots: np.ndarray) 
     return np.concatenate([[0.0], solved[:, 0]]), np.concatenate([[1.0], solved[:, 1]])
 
 
-def _gain(structure: TorsionalObserverStructure, coefficients: np.ndarray, u: float, g31: float) -> np.ndarray:
-    """The least-norm gain with ``coefficients`` among those with ``1 - G32 = u`` and ``G31 = g31``."""
+def _fixed_entries(structure: TorsionalObserverStructure, coefficients: np.ndarray, u: float, g31: float):
+    """What ``coefficients`` fix once ``1 - G32 = u`` and ``G31 = g31`` are chosen: ``G12 = r2``,
+    ``G41``, ``G42``, and the right-hand side ``b`` of the two equations ``u G11 + G22 = b1``,
+    ``u G21 + G31 G22 = b2`` left for ``(G11, G21, G22)``."""
     p1, p0, c2, c1, c0 = coefficients
     c, k = structure.c, structure.k
     r2, r1, r0 = (c2 - p0 - 1 - c) / k, (c1 - (1 + c) * p1) / k, (c0 - (1 + c) * p0) / k
-    # (G11, G21, G22): u G11 + G22 = r1 - r2 G31 and u G21 + G31 G22 = r0 + u, least norm
-    M = np.array([[u, 0.0, 1.0], [0.0, u, g31]])
-    g11, g21, g22 = M.T @ np.linalg.solve(M @ M.T, np.array([r1 - r2 * g31, r0 + u]))
     g41 = (p0 - g31 * (p1 - g31)) / u - k
-    return np.array([[g11, r2], [g21, g22], [g31, 1.0 - u], [g41, p1 - g31]])
+    return r2, g41, p1 - g31, r1 - r2 * g31, r0 + u
+
+
+def _gain(structure: TorsionalObserverStructure, coefficients: np.ndarray, u: float, g31: float) -> np.ndarray:
+    """The least-norm gain with ``coefficients`` among those with ``1 - G32 = u`` and ``G31 = g31``."""
+    r2, g41, g42, b1, b2 = _fixed_entries(structure, coefficients, u, g31)
+    M = np.array([[u, 0.0, 1.0], [0.0, u, g31]])
+    g11, g21, g22 = M.T @ np.linalg.solve(M @ M.T, np.array([b1, b2]))  # least norm
+    return np.array([[g11, r2], [g21, g22], [g31, 1.0 - u], [g41, g42]])
 
 
 def _squared_norm(structure: TorsionalObserverStructure, line, x) -> float:
     """``||_gain(...)||_F^2`` at ``x = (p1, u, G31)`` on the coefficient ``line``, in closed form."""
     p1, u, g31 = x
     base, direction = line
-    _, p0, c2, c1, c0 = base + p1 * direction
-    c, k = structure.c, structure.k
-    r2, r1, r0 = (c2 - p0 - 1 - c) / k, (c1 - (1 + c) * p1) / k, (c0 - (1 + c) * p0) / k
-    b1, b2 = r1 - r2 * g31, r0 + u
+    r2, g41, g42, b1, b2 = _fixed_entries(structure, base + p1 * direction, u, g31)
     # ||(G11, G21, G22)||^2 = b^T (M M^T)^-1 b for M = [[u, 0, 1], [0, u, G31]]
     m11, m12, m22 = u * u + 1.0, g31, u * u + g31 * g31
     det = m11 * m22 - m12 * m12
     top = (m22 * b1 * b1 - 2.0 * m12 * b1 * b2 + m11 * b2 * b2) / det
-    g41 = (p0 - g31 * (p1 - g31)) / u - k
-    return top + r2 * r2 + g31 * g31 + (1.0 - u) ** 2 + g41 * g41 + (p1 - g31) ** 2
+    return top + r2 * r2 + g31 * g31 + (1.0 - u) ** 2 + g41 * g41 + g42 ** 2
 
 
 def _squared_norm_and_gradient(structure, line, x):
