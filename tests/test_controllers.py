@@ -37,33 +37,21 @@ def test_the_old_controllers_are_reproduced_as_instances(name, params, model):
     # controller_reference.npz was written by the kernel before the general linear controller
     # replaced its special cases (tests/data/make_controller_reference.py, commit 8430aee): the rig's
     # speed loop and the observer (42) now run as LinearController instances (laws on from t = 0;
-    # a later switch-on is handled differently now, test_the_switch_on_step_uses_one_law).
-    # Every quantity agrees to 1e-9 of its size, or to 10x the trajectory's own sensitivity to
-    # rounding where that is larger: the spread of two runs with v0 x (1 +- 1e-15). (The open loop's
-    # stick-slip moves its event times by about 3e-8 for that; a tolerance below it would test the
-    # kernel's arithmetic, not the controller.)
+    # a later switch-on is handled differently now, test_the_switch_on_step_uses_one_law)
     ref = np.load(REFERENCE)
-
-    def run_with(v0_factor):
-        return simulate(params.replace(v0=params.v0 * v0_factor), t_end=60.0,
-                        controller=_reference_controllers(model)[name], initial=fig3_initial_conditions(params, model),
-                        output_step=0.5)
-    run, perturbed = run_with(1.0), [run_with(1.0 + 1e-15), run_with(1.0 - 1e-15)]
-
-    def check(get, want, what):
-        sensitivity = max(float(np.max(np.abs(get(other) - get(run)), initial=0.0)) for other in perturbed)
-        np.testing.assert_allclose(get(run), want, rtol=0, err_msg=what,
-                                   atol=max(1e-9 * max(1.0, np.abs(want).max(initial=0.0)), 10.0 * sensitivity))
-
+    run = simulate(params, t_end=60.0, controller=_reference_controllers(model)[name],
+                   initial=fig3_initial_conditions(params, model), output_step=0.5)
     assert run.status == str(ref[f"{name}/status"])
-    for kind in ("torsional_stick", "axial_stick"):  # the same events ...
-        assert all(getattr(r.events, kind).shape == ref[f"{name}/{'stick' if kind == 'torsional_stick' else kind}"]
-                   .shape for r in [run, *perturbed]), kind
-        check(lambda r, kind=kind: getattr(r.events, kind),
-              ref[f"{name}/{'stick' if kind == 'torsional_stick' else kind}"], kind)
-    for field in FIELDS:  # ... and the same states
-        check(lambda r, field=field: getattr(r, field), ref[f"{name}/{field}"], field)
-    check(lambda r: r.xhat, ref[f"{name}/xhat"], "xhat")
+    for kind in ("stick", "axial_stick"):  # the same events ...
+        got, want = getattr(run.events, "torsional_stick" if kind == "stick" else kind), ref[f"{name}/{kind}"]
+        assert got.shape == want.shape, kind
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-9 * max(1.0, np.abs(want).max(initial=0.0)))
+    for field in FIELDS:  # ... and the same states to 1e-9 of each field's size
+        want = ref[f"{name}/{field}"]
+        np.testing.assert_allclose(getattr(run, field), want, rtol=0, atol=1e-9 * max(1.0, np.abs(want).max()),
+                                   err_msg=field)
+    np.testing.assert_allclose(run.xhat, ref[f"{name}/xhat"], rtol=0,
+                               atol=1e-9 * max(1.0, np.abs(ref[f"{name}/xhat"]).max()))
 
 
 @pytest.fixture(scope="module")

@@ -1,8 +1,19 @@
 """Write ``controller_reference.npz``: the simulator's results for its three pre-2026-12-16 controller
 kinds (the rig's speed loop, state feedback, the observer (42)), produced by the kernel *before* the
 general linear controller replaced its special cases (commit 8430aee). ``tests/test_controllers.py``
-checks that the general controller reproduces them to 1e-9. Run ``python tests/data/make_controller_reference.py``
-only to record a deliberate change of the simulator's results, and say so in the commit."""
+checks that the general controller reproduces them to 1e-9.
+
+The delay solve of (15) in that kernel carries the two later changes of its arithmetic, which are
+independent of the controller (``controller_reference_8430aee.patch``): Newton ends after a
+correction below 1e-10 applied without a confirming evaluation (commit 978af4c), and the
+residual's slope is ``omega0 + phi'`` with ``phi'`` summed first (3d13f43). They move a result at
+rounding level only, but 60 s of stick-slip amplify that to 4e-7 in ``u``, so the reference must be
+computed with the same delay solve as the kernel under test. To write it::
+
+    git worktree add /tmp/ref 8430aee && cd /tmp/ref && git apply <this directory>/controller_reference_8430aee.patch
+    PYTHONPATH=/tmp/ref python <this directory>/make_controller_reference.py
+
+Run it only to record a deliberate change of the simulator's results, and say so in the commit."""
 
 from pathlib import Path
 
@@ -40,6 +51,10 @@ def run(name, controller, p, model):
 
 
 if __name__ == "__main__":
+    import stickslip_ctrl.simulate
+    if hasattr(stickslip_ctrl.simulate, "LinearController"):
+        raise SystemExit(f"{stickslip_ctrl.simulate.__file__} has the general linear controller: run this "
+                         "script with the patched 8430aee tree first on PYTHONPATH (see its docstring)")
     p, model, controllers = scenarios()
     data = {}
     for name, controller in controllers.items():
