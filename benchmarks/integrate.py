@@ -5,16 +5,16 @@ The design model (34) with the paper's state feedback (-F_opt of (50), alpha = -
 Accuracy: the largest absolute error on the output grid (every 0.1) against a reference run of
 our solver at a much smaller step (its own convergence is printed). jitcdde runs at rtol = atol
 = 1e-9; our step is the largest in a ladder whose error is no larger than jitcdde's, and our time
-per trajectory is that of a batch of histories, the best of three runs [>= 5x faster].
+per trajectory is that of a batch of histories, the best of five runs timed in turn with jitcdde's
+[>= 5x faster].
 
 Run: python benchmarks/integrate.py   (jitcdde comes with the `bench` extra)
 """
 
 import math
-import time
 
 import numpy as np
-from simulate import compile_outside_the_project
+from simulate import CompiledJitcdde, interleaved_best
 
 from stickslip_ctrl.analysis import design_model_from_coefficients
 from stickslip_ctrl.integrate import solve_linear_dde
@@ -42,21 +42,14 @@ def history_of(sys, scale=1.0):
     return CubicHermiteSpline(*past_points(sys, scale))  # a scipy PPoly: read in one vectorised call
 
 
-def jitcdde_run(sys):
-    from jitcdde import jitcdde, t, y
+def jitcdde_model(sys):
+    """The closed loop's right-hand side for jitcdde, compiled once."""
+    from jitcdde import t, y
 
     (A1, tau), = sys.delays
     n = sys.dimension
     f = [sum(sys.A0[i, j] * y(j) + A1[i, j] * y(j, t - tau) for j in range(n)) for i in range(n)]
-    dde = jitcdde(f, max_delay=tau, verbose=False)
-    for s, value, slope in zip(*past_points(sys), strict=True):
-        dde.add_past_point(s, value, slope)
-    dde.set_integration_parameters(rtol=1e-9, atol=1e-9)
-    compile_outside_the_project(dde)
-    dde.initial_discontinuities_handled = True  # C1 at 0 by construction
-    start = time.perf_counter()
-    out = np.array([dde.integrate(s) for s in T_OUT])
-    return out, time.perf_counter() - start
+    return CompiledJitcdde(f, max_delay=tau)
 
 
 def main():
@@ -72,25 +65,25 @@ def main():
     except ImportError:
         print("jitcdde comparison skipped: jitcdde is not installed (pip install -e '.[bench]')")
         return
-    theirs, jit_wall = jitcdde_run(sys)
-    jit_wall = min([jit_wall] + [jitcdde_run(sys)[1] for _ in range(2)])  # the best of three runs
-    jit_error = np.max(np.abs(theirs - reference))
-    for n in (10, 15, 20, 30, 40, 50, 60, 65, 70, 75, 80, 90, 100):
-        ours = solve_linear_dde(sys, T_END, history, step=tau / n)
-        ours_error = np.max(np.abs(ours(T_OUT) - reference))
-        if ours_error <= jit_error:
-            break
-    batch = 256
-    histories = [history_of(sys, 1.0 + k / batch) for k in range(batch)]
-    walls = []
-    for _ in range(3):  # the best of three (the first also pays the memory's first touch)
-        start = time.perf_counter()
-        solve_linear_dde(sys, T_END, histories, step=tau / n)
-        walls.append(time.perf_counter() - start)
-    ours_per = min(walls) / batch
-    start = time.perf_counter()
-    solve_linear_dde(sys, T_END, history, step=tau / n)
-    single = time.perf_counter() - start
+    past = list(zip(*past_points(sys), strict=True))  # C1 at 0 by construction
+    with jitcdde_model(sys) as theirs_model:
+        theirs, _ = theirs_model.run(past, T_OUT, rtol=1e-9)
+        jit_error = np.max(np.abs(theirs - reference))
+        for n in (10, 15, 20, 30, 40, 50, 60, 65, 70, 75, 80, 90, 100):
+            ours = solve_linear_dde(sys, T_END, history, step=tau / n)
+            ours_error = np.max(np.abs(ours(T_OUT) - reference))
+            if ours_error <= jit_error:
+                break
+        batch = 256
+        histories = [history_of(sys, 1.0 + k / batch) for k in range(batch)]
+        # the batch, one trajectory and jitcdde's trajectory, timed in turn (jitcdde's integration alone)
+        jit_times = []
+        batch_wall, single, _ = interleaved_best(
+            5, lambda: solve_linear_dde(sys, T_END, histories, step=tau / n),
+            lambda: solve_linear_dde(sys, T_END, history, step=tau / n),
+            lambda: jit_times.append(theirs_model.run(past, T_OUT, rtol=1e-9)[1]))
+    jit_wall = min(jit_times)
+    ours_per = batch_wall / batch
     print(f"4-state closed loop, t in [0, {T_END:g}]: error ours {ours_error:.1e} (step tau/{n}), jitcdde (rtol 1e-9) "
           f"{jit_error:.1e}; jitcdde {jit_wall * 1e3:.1f} ms per trajectory, ours {ours_per * 1e3:.2f} ms per "
           f"trajectory in a batch of {batch} ({single * 1e3:.0f} ms alone): {jit_wall / ours_per:.1f}x [>= 5x]")

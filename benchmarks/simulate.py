@@ -4,6 +4,8 @@
 (b) 1,000 trajectories, parameters varied +-20 %, tau in [0, 100]             [<= 15 s on 2 cores]
 (c) the smooth averaged torsional case (30)-(31) against jitcdde at the same accuracy: one
     trajectory [>= 2x faster], and the throughput ratio of our batch to jitcdde    [>= 10x]
+    (jitcdde compiled once, each of its runs from a fresh integrator; ours and its timed in turn,
+    the best of each, and jitcdde's best over all its runs in both ratios)
 (d) what the default step costs in accuracy, against a run at a 4x smaller step: the open-loop
     cycle period and peak bit speed [<= 1e-3 relative], the axial limit-cycle period [<= 1e-6]
     (printed between (a) and (b))
@@ -18,6 +20,7 @@ import os
 import sys
 import tempfile
 import time
+import warnings
 
 import numpy as np
 
@@ -48,37 +51,74 @@ def smooth_initial(params, offset, speed=-0.2):
                              phi_dot=np.full_like(t, speed), u_dot0=0.0, phi_dot0=speed)
 
 
-def compile_outside_the_project(dde):
-    """jitcdde's C build, run in a temporary folder: its setuptools build must not read our pyproject.toml."""
-    here = os.getcwd()
-    with tempfile.TemporaryDirectory() as build:
-        os.chdir(build)
+class CompiledJitcdde:
+    """A jitcdde right-hand side compiled once, integrated from fresh integrators (each run the same
+    work from the same start, so repeated timings compare like with like); use as a context manager."""
+
+    def __init__(self, f, max_delay):
+        from jitcdde import jitcdde
+
+        self.n, self.max_delay = len(f), max_delay
+        self._folder = tempfile.TemporaryDirectory()
+        dde = jitcdde(f, max_delay=max_delay, verbose=False)
+        here = os.getcwd()
+        os.chdir(self._folder.name)  # the C build must not read our pyproject.toml
         try:
             dde.compile_C(simplify=False, verbose=False)
+            self.module = dde.save_compiled(destination=os.path.join(self._folder.name, "rhs"), overwrite=True)
         finally:
             os.chdir(here)
 
+    def __enter__(self):
+        return self
 
-def jitcdde_run(params, model, t_out, rtol):
-    from jitcdde import jitcdde, t, y
+    def __exit__(self, *exc):
+        self._folder.cleanup()
+
+    def run(self, past, t_out, rtol):
+        """Integrate from ``past`` (rows (time, value, slope)) at rtol = atol = ``rtol``, without a
+        discontinuity treatment (the past must be C1 at 0); returns (states on ``t_out``, wall time)."""
+        from jitcdde import jitcdde
+
+        dde = jitcdde(n=self.n, module_location=self.module, max_delay=self.max_delay, verbose=False)
+        for time_point, value, slope in past:
+            dde.add_past_point(time_point, value, slope)
+        dde.set_integration_parameters(rtol=rtol, atol=rtol)
+        dde.initial_discontinuities_handled = True
+        with warnings.catch_warnings():  # the first sample is the start itself: nothing to integrate
+            warnings.filterwarnings("ignore", message="The target time is smaller than the current time")
+            start = time.perf_counter()
+            out = np.array([dde.integrate(s) for s in t_out])
+            return out, time.perf_counter() - start
+
+
+def interleaved_best(rounds, *runs):
+    """The best wall time of each of ``runs`` (callables), timed in turn ``rounds`` times: the
+    machine's noise falls on all of them alike, and only adds."""
+    walls = [[] for _ in runs]
+    for _ in range(rounds):
+        for run, wall in zip(runs, walls, strict=True):
+            start = time.perf_counter()
+            run()
+            wall.append(time.perf_counter() - start)
+    return [min(wall) for wall in walls]
+
+
+def averaged_jitcdde(params, model):
+    """(30)-(31) at the constant torque R_ff for jitcdde, tau_n a state (differentiating (15) gives
+    tau_n' = 1 - (omega0 + phi'(t))/(omega0 + phi'(t - tau_n))), and the past of :func:`smooth_initial`."""
+    from jitcdde import t, y
 
     p = params
     bit = (-p.n * p.v0 * p.beta * model.A * (p.tau_n0 - model.tau_crit)
            + p.n * p.v0 / p.omega0 * (p.beta * model.A - 1.0) * (y(0) - y(0, t - y(4))))
-    # tau_n as a state: differentiating (15) gives tau_n' = 1 - (omega0 + phi'(t))/(omega0 + phi'(t - tau_n))
     f = [y(1), -(y(0) - y(2)) - bit, y(3), ((y(0) - y(2)) + model.feedforward) / p.rho,
          1 - (p.omega0 + y(1)) / (p.omega0 + y(1, t - y(4)))]
-    dde = jitcdde(f, max_delay=1.0, verbose=False)
     speed = -0.2
     tau0 = 2 * math.pi / (p.n * (p.omega0 + speed))
-    for s in np.linspace(-1.0, 0.0, 33):
-        dde.add_past_point(s, [model.twist_offset + speed * s, speed, 0.0, 0.0, tau0], [speed, 0.0, 0.0, 0.0, 0.0])
-    dde.set_integration_parameters(rtol=rtol, atol=rtol)
-    compile_outside_the_project(dde)
-    dde.initial_discontinuities_handled = True
-    start = time.perf_counter()
-    out = np.array([dde.integrate(s) for s in t_out])
-    return out, time.perf_counter() - start
+    past = [(s, [model.twist_offset + speed * s, speed, 0.0, 0.0, tau0], [speed, 0.0, 0.0, 0.0, 0.0])
+            for s in np.linspace(-1.0, 0.0, 33)]
+    return f, past
 
 
 def main(quick=False):
@@ -165,37 +205,36 @@ def main(quick=False):
     init = smooth_initial(params, model.twist_offset)
     reference = simulate(params, t_end=t_end, controller=ctrl, initial=init, dynamics="averaged",
                          step=0.05 / params.sqrt_npsi, output_step=0.05)
-    theirs, jit_wall = jitcdde_run(params, model, t_out, rtol=1e-9)
-    jit_error = np.max(np.abs(theirs[:, 1] - reference.phi_dot))
-    # our largest step (fast time) whose error is no larger than jitcdde's: the same accuracy
-    for fast_step in (1.6, 1.2, 1.0, 0.8, 0.6, 0.4):
-        ours = simulate(params, t_end=t_end, controller=ctrl, initial=init, dynamics="averaged",
-                        step=fast_step / params.sqrt_npsi, output_step=0.05)
-        ours_error = np.max(np.abs(ours.phi_dot - reference.phi_dot))
-        if ours_error <= jit_error:
-            break
-    n_batch = 64 if quick else 256
-    options = dict(t_end=t_end, controller=ctrl, initial=init, dynamics="averaged",
-                   step=fast_step / params.sqrt_npsi, output_step=0.05)
-    batch_wall = best_of(3, lambda: simulate([params] * n_batch, **options))
-    single_wall = best_of(20, lambda: simulate(params, **options))
-    jit_wall = min([jit_wall] + [jitcdde_run(params, model, t_out, rtol=1e-9)[1] for _ in range(2)])
+    f, past = averaged_jitcdde(params, model)
+    with CompiledJitcdde(f, max_delay=1.0) as theirs_model:
+        theirs, _ = theirs_model.run(past, t_out, rtol=1e-9)
+        jit_error = np.max(np.abs(theirs[:, 1] - reference.phi_dot))
+        # our largest step (fast time) whose error is no larger than jitcdde's: the same accuracy
+        for fast_step in (1.6, 1.2, 1.0, 0.8, 0.6, 0.4):
+            ours = simulate(params, t_end=t_end, controller=ctrl, initial=init, dynamics="averaged",
+                            step=fast_step / params.sqrt_npsi, output_step=0.05)
+            ours_error = np.max(np.abs(ours.phi_dot - reference.phi_dot))
+            if ours_error <= jit_error:
+                break
+        n_batch = 64 if quick else 256
+        options = dict(t_end=t_end, controller=ctrl, initial=init, dynamics="averaged",
+                       step=fast_step / params.sqrt_npsi, output_step=0.05)
+        # our single trajectory and then our batch, each timed in turn with jitcdde's (its integration
+        # alone); jitcdde's best over all its runs is the one both ratios use
+        jit_times = []
+
+        def jitcdde_trajectory():
+            jit_times.append(theirs_model.run(past, t_out, rtol=1e-9)[1])
+        single_wall, _ = interleaved_best(15, lambda: simulate(params, **options), jitcdde_trajectory)
+        batch_wall, _ = interleaved_best(9, lambda: simulate([params] * n_batch, **options), jitcdde_trajectory)
+    jit_wall = min(jit_times)
     ours_rate, jit_rate = n_batch / batch_wall, 1.0 / jit_wall
     print(f"(c) averaged model, tau in [0, {t_end}]: error in phi' against a fine run: ours {ours_error:.1e} "
-          f"(fast-time step {fast_step}), jitcdde (rtol 1e-9) {jit_error:.1e}; the best of several runs each: "
+          f"(fast-time step {fast_step}), jitcdde (rtol 1e-9) {jit_error:.1e}; the best of 15 (single) and 9 "
+          f"(batch) runs, each in turn with jitcdde's: "
           f"one trajectory ours {single_wall * 1e3:.2f} ms, jitcdde {jit_wall * 1e3:.2f} ms: ratio "
           f"{jit_wall / single_wall:.1f}x [>= 2x]; throughput ours {ours_rate:.1f} traj/s (batch of {n_batch}), "
           f"jitcdde {jit_rate:.1f} traj/s: ratio {ours_rate / jit_rate:.1f}x [>= 10x]")
-
-
-def best_of(repeats, run):
-    """The shortest wall time of ``repeats`` calls (noise on a shared machine only adds)."""
-    walls = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        run()
-        walls.append(time.perf_counter() - start)
-    return min(walls)
 
 
 if __name__ == "__main__":

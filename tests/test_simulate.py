@@ -188,6 +188,26 @@ def test_batch_equals_single_runs(params, model):
     assert batch.phi_dot.shape == (3, batch.t.size)
 
 
+def test_a_batch_with_repeated_trajectories_equals_single_runs(params, model):
+    # a repeated (parameters, controller, initial condition) triple is packed once and copied: every
+    # row still equals its own single run, whichever of the three repeats
+    other = params.replace(v0=params.v0 * 1.1)
+    speed_loop, constant = open_loop(model), open_loop(model, speed_gain=0.0)
+    init = fig3_initial_conditions(params, model)
+    still = InitialConditions.constant(u=init.u[-1], phi=init.phi[-1], u_dot0=0.0, phi_dot0=0.0,
+                                       length=init.history_t[-1] - init.history_t[0])
+    runs = [(params, speed_loop, init), (other, speed_loop, init), (params, speed_loop, init),
+            (params, constant, init), (params, speed_loop, still), (other, speed_loop, init)]
+    batch = simulate([r[0] for r in runs], t_end=5.0, controller=[r[1] for r in runs],
+                     initial=[r[2] for r in runs])
+    for b, (p, ctrl, start) in enumerate(runs):
+        single = simulate(p, t_end=5.0, controller=ctrl, initial=start)
+        assert np.array_equal(batch.data[b], single.data[0]), b
+        assert np.array_equal(batch.events[b].axial_stick, single.events.axial_stick), b
+    assert not np.array_equal(batch.data[0], batch.data[3]) and not np.array_equal(batch.data[0], batch.data[4])
+    assert batch.events[0].axial_stick is not batch.events[2].axial_stick
+
+
 def test_one_squeeze_rule_for_single_runs(params, model):
     from stickslip_ctrl.simulate import Events
 
@@ -379,3 +399,39 @@ def test_a_history_that_outgrows_its_storage_is_reproduced():
         want = ref[field]
         np.testing.assert_allclose(getattr(result, field), want, rtol=0, atol=1e-12 * max(1.0, np.abs(want).max()),
                                    err_msg=field)
+
+
+def _intervals_by_state_machine(times, codes, starts, ends, t_stop):
+    """A second method for one kind's intervals: walk the log with an open/closed state."""
+    rows, open_at = [], None
+    for t, c in zip(times, codes, strict=True):
+        if c in starts and open_at is None:
+            open_at = t
+        elif c in ends and open_at is not None:
+            rows.append((open_at, t))
+            open_at = None
+    if open_at is not None:
+        rows.append((open_at, t_stop))
+    return np.array(rows, dtype=float).reshape(-1, 2)
+
+
+def test_events_from_a_log_agree_with_a_state_machine():
+    # random logs with repeated starts, ends before any start, bounces and interleaved kinds
+    from stickslip_ctrl.simulate import Events
+    from stickslip_ctrl.simulate import _kernel as K
+
+    kinds = {"axial_stick": (K.EV_AXIAL_STICK_START, K.EV_AXIAL_STICK_END),
+             "lift": (K.EV_LIFT_START, K.EV_LIFT_END),
+             "torsional_stick": (K.EV_TORSIONAL_STICK_START, K.EV_TORSIONAL_STICK_END),
+             "saturated": (K.EV_SATURATION_START, K.EV_SATURATION_END),
+             "rate_limited": (K.EV_RATE_LIMIT_START, K.EV_RATE_LIMIT_END)}
+    rng = np.random.default_rng(7)
+    for size in [0, 1, 2, 3, *rng.integers(4, 60, size=200)]:
+        codes = rng.integers(K.EV_AXIAL_STICK_START, K.EV_RATE_LIMIT_END + 1, size=size)
+        times = np.sort(rng.uniform(0.0, 10.0, size=size))
+        events = Events.from_log(times, codes, 12.0)
+        for name, (start, end) in kinds.items():
+            want = _intervals_by_state_machine(times, codes, {start}, {end, K.EV_BOUNCE}, 12.0)
+            assert np.array_equal(getattr(events, name), want), (name, codes)
+        bounces = times[codes == K.EV_BOUNCE]
+        assert events.bit_bounce == (bounces[0] if bounces.size else None)

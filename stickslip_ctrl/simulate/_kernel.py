@@ -1055,3 +1055,13 @@ def run_batch(PAR, CTRL, HT, HV, HD, Y0, AX0, TO0, t_end, STEPS, event_tol, t_ou
     for b in nb.prange(PAR.shape[0]):
         run_one(PAR[b], CTRL[b], HT[b], HV[b], HD[b], Y0[b], AX0[b], TO0[b], t_end, STEPS[b], event_tol, t_out, OUT[b],
                 EVT[b], EVC[b], INFO[b], YEND[b])
+
+
+@nb.njit(cache=True)
+def run_in_turn(PAR, CTRL, HT, HV, HD, Y0, AX0, TO0, t_end, STEPS, event_tol, t_out, OUT, EVT, EVC, INFO, YEND):
+    """:func:`run_batch` on the calling thread alone: for one trajectory, which gains nothing from
+    the thread team and would pay for waking it (on a 2-core VM after 5 ms idle: a median of 5.9
+    ms, against 0.22 ms for an averaged-model run itself)."""
+    for b in range(PAR.shape[0]):
+        run_one(PAR[b], CTRL[b], HT[b], HV[b], HD[b], Y0[b], AX0[b], TO0[b], t_end, STEPS[b], event_tol, t_out, OUT[b],
+                EVT[b], EVC[b], INFO[b], YEND[b])

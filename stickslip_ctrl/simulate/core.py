@@ -38,6 +38,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._checks import check_count, check_real
+from ..analysis.averaging import averaged_coefficients
 from ..analysis.torsional import TorsionalDesignModel, torsional_design_model
 from ..errors import ArgumentError, ArgumentTypeError
 from ..integrate import hermite_interpolate
@@ -141,29 +142,41 @@ class Events:
 
     @staticmethod
     def from_log(times: np.ndarray, codes: np.ndarray, t_stop: float) -> Events:
-        def intervals(start_codes, end_codes):
-            rows, open_at = [], None
-            for t, c in zip(times, codes, strict=False):
-                if c in start_codes and open_at is None:
-                    open_at = t
-                elif c in end_codes and open_at is not None:
-                    rows.append((open_at, t))
-                    open_at = None
-            if open_at is not None:
-                rows.append((open_at, t_stop))
-            return np.array(rows, dtype=float).reshape(-1, 2)
-
+        """The events of one trajectory from the kernel's log (``times``, ``codes``: ``EV_*``); an
+        interval still open at the end closes at ``t_stop``; a bounce closes every open interval."""
+        if codes.size == 0:  # a smooth run (the averaged model's): nothing to scan
+            return Events(*(np.zeros((0, 2)) for _ in range(3)), bit_bounce=None, controller_on=None)
         bounce = times[codes == K.EV_BOUNCE]
         on = times[codes == K.EV_CONTROLLER_ON]
         return Events(
-            axial_stick=intervals({K.EV_AXIAL_STICK_START}, {K.EV_AXIAL_STICK_END, K.EV_BOUNCE}),
-            lift=intervals({K.EV_LIFT_START}, {K.EV_LIFT_END, K.EV_BOUNCE}),
-            torsional_stick=intervals({K.EV_TORSIONAL_STICK_START}, {K.EV_TORSIONAL_STICK_END, K.EV_BOUNCE}),
+            axial_stick=_intervals(times, codes, K.EV_AXIAL_STICK_START, K.EV_AXIAL_STICK_END, t_stop),
+            lift=_intervals(times, codes, K.EV_LIFT_START, K.EV_LIFT_END, t_stop),
+            torsional_stick=_intervals(times, codes, K.EV_TORSIONAL_STICK_START, K.EV_TORSIONAL_STICK_END, t_stop),
             bit_bounce=float(bounce[0]) if bounce.size else None,
             controller_on=float(on[0]) if on.size else None,
-            saturated=intervals({K.EV_SATURATION_START}, {K.EV_SATURATION_END, K.EV_BOUNCE}),
-            rate_limited=intervals({K.EV_RATE_LIMIT_START}, {K.EV_RATE_LIMIT_END, K.EV_BOUNCE}),
+            saturated=_intervals(times, codes, K.EV_SATURATION_START, K.EV_SATURATION_END, t_stop),
+            rate_limited=_intervals(times, codes, K.EV_RATE_LIMIT_START, K.EV_RATE_LIMIT_END, t_stop),
         )
+
+
+def _intervals(times: np.ndarray, codes: np.ndarray, start: int, end: int, t_stop: float) -> np.ndarray:
+    """(start, end) rows of one kind: an interval opens at a ``start`` code while none is open and
+    closes at the next ``end`` code or bounce; one still open closes at ``t_stop``.
+
+    Of a run of consecutive starts (or ends) only the first counts, and an end before any start
+    closes nothing, so the kept codes alternate start, end, start, ...
+    """
+    opens = codes == start
+    marks = opens | (codes == end) | (codes == K.EV_BOUNCE)
+    t, opening = times[marks], opens[marks]
+    first = np.ones(opening.size, dtype=bool)
+    first[1:] = opening[1:] != opening[:-1]
+    t, opening = t[first], opening[first]
+    if opening.size and not opening[0]:
+        t = t[1:]
+    if t.size % 2:
+        t = np.append(t, t_stop)
+    return t.reshape(-1, 2)
 
 
 def _time_in(intervals: np.ndarray, a: float, b: float) -> float:
@@ -505,15 +518,23 @@ class _Packed:
     @classmethod
     def of(cls, plist, controllers, inits, dynamics) -> _Packed:
         """Pack every trajectory; what repeats in a batch (one controller, initial condition or
-        parameter set for many) is checked and packed once."""
-        B, m = len(plist), max(len(init.history_t) for init in inits)  # every history resampled to m points
-        packed = cls(PAR=np.zeros((B, K.N_PAR)), CTRL=np.zeros((B, K.CTRL_SIZE)), HT=np.empty((B, m)),
-                     HV=np.zeros((B, m, K.N_HIST)), HD=np.zeros((B, m, K.N_HIST)), Y0=np.zeros((B, K.N_STATE)),
-                     AX0=np.zeros(B, dtype=np.int64), TO0=np.zeros(B, dtype=np.int64))
+        parameter set for many) is checked and packed once, and a repeated trajectory (the same
+        three objects) is packed once and copied."""
+        m = max(len(init.history_t) for init in inits)  # every history resampled to m points
+        row_of: dict = {}
+        rows = np.array([row_of.setdefault((id(p), id(c), id(i)), len(row_of))
+                         for p, c, i in zip(plist, controllers, inits, strict=True)], dtype=np.int64)
+        first = np.unique(rows, return_index=True)[1]
+        D = first.size
+        packed = cls(PAR=np.zeros((D, K.N_PAR)), CTRL=np.zeros((D, K.CTRL_SIZE)), HT=np.empty((D, m)),
+                     HV=np.zeros((D, m, K.N_HIST)), HD=np.zeros((D, m, K.N_HIST)), Y0=np.zeros((D, K.N_STATE)),
+                     AX0=np.zeros(D, dtype=np.int64), TO0=np.zeros(D, dtype=np.int64))
         memo: dict = {}
-        for b, (p, ctrl, init) in enumerate(zip(plist, controllers, inits, strict=True)):
-            packed._trajectory(b, p, ctrl, init, m, dynamics, memo)
-        return packed
+        for row, b in enumerate(first):
+            packed._trajectory(row, plist[b], controllers[b], inits[b], m, dynamics, memo)
+        if D == len(plist):
+            return packed
+        return cls(*(np.ascontiguousarray(array[rows]) for array in packed.arrays()))
 
     def _trajectory(self, b, p, ctrl, init, m, dynamics, memo) -> None:
         def once(key, make):
@@ -543,7 +564,9 @@ class _Packed:
 
 
 def _check_history_covers_the_controller(init: InitialConditions, ctrl) -> None:
-    delay = ctrl.as_linear().delay if hasattr(ctrl, "as_linear") else 0.0
+    # the delay through which the controller reads its own past: the linear controller's, the observer's tau_n0
+    delay = (ctrl.delay if isinstance(ctrl, LinearController) else
+             ctrl.observer_delay if isinstance(ctrl, ObserverFeedback) else 0.0)
     if init.history_t[0] > -delay:
         raise ArgumentError(f"the initial history covers [{init.history_t[0]:.4g}, 0], shorter than the "
                             f"controller's delay {delay:.4g}")
@@ -556,8 +579,8 @@ def _packed_parameters(p: DrillingParameters, dynamics: str) -> np.ndarray:
     par[K.P_R0] = p.nominal_torque
     par[K.P_MODEL] = K.MODEL_FULL
     if dynamics == "averaged":
-        design = torsional_design_model(p)
-        par[K.P_MODEL], par[K.P_A], par[K.P_TAU_CRIT] = K.MODEL_AVERAGED, design.A, design.tau_crit
+        averaged = averaged_coefficients(p)  # what the design model reads, without building it
+        par[K.P_MODEL], par[K.P_A], par[K.P_TAU_CRIT] = K.MODEL_AVERAGED, averaged.A, averaged.tau_crit
     elif dynamics == "axial":
         par[K.P_MODEL] = K.MODEL_AXIAL
     return par
@@ -565,17 +588,14 @@ def _packed_parameters(p: DrillingParameters, dynamics: str) -> np.ndarray:
 
 def _result(t_out, OUT, EVT, EVC, INFO, YEND, H, plist, batched) -> SimulationResult:
     """The kernel's output as a :class:`SimulationResult` (samples after a stop are NaN)."""
-    status, events = [], []
-    for b in range(len(plist)):
-        code = int(INFO[b, K.INFO_STATUS])
-        status.append(STATUS_MESSAGES[code])
-        t_stop = float(INFO[b, K.INFO_T_STOP])
-        if code != K.STATUS_OK:
-            OUT[b, t_out > t_stop] = np.nan
-        count = int(INFO[b, K.INFO_EVENTS])
-        events.append(Events.from_log(EVT[b, :count], EVC[b, :count], t_stop))
-    return SimulationResult(t=t_out, data=OUT, _status=tuple(status), _stop_time=INFO[:, K.INFO_T_STOP].copy(),
-                            _final_state=YEND, _events=tuple(events), _steps=INFO[:, K.INFO_STEPS].astype(int),
+    codes, t_stop, counts = INFO[:, K.INFO_STATUS].astype(int), INFO[:, K.INFO_T_STOP], INFO[:, K.INFO_EVENTS]
+    for b in np.flatnonzero(codes != K.STATUS_OK):
+        OUT[b, t_out > t_stop[b]] = np.nan
+    status = tuple(STATUS_MESSAGES[code] for code in codes.tolist())
+    events = tuple(Events.from_log(EVT[b, :count], EVC[b, :count], stop)
+                   for b, (count, stop) in enumerate(zip(counts.astype(int).tolist(), t_stop.tolist(), strict=True)))
+    return SimulationResult(t=t_out, data=OUT, _status=status, _stop_time=t_stop.copy(),
+                            _final_state=YEND, _events=events, _steps=INFO[:, K.INFO_STEPS].astype(int),
                             _step_size=H, params=tuple(plist), batched=batched,
                             _stick_time=INFO[:, K.INFO_TORSIONAL_STICK_TIME].copy(),
                             _saturated_time=INFO[:, K.INFO_SATURATED_TIME].copy(),
@@ -594,7 +614,8 @@ def _run_kernel(PAR, CTRL, HT, HV, HD, Y0, AX0, TO0, t_end, H, event_tol, t_out,
     EVC = np.zeros((B, capacity), dtype=np.int64)
     INFO = np.zeros((B, K.N_INFO))
     YEND = np.zeros((B, K.N_STATE))
-    K.run_batch(PAR, CTRL, HT, HV, HD, Y0, AX0, TO0, t_end, H, event_tol, t_out, OUT, EVT, EVC, INFO, YEND)
+    run = K.run_batch if B > 1 else K.run_in_turn  # one trajectory: no thread team to wake
+    run(PAR, CTRL, HT, HV, HD, Y0, AX0, TO0, t_end, H, event_tol, t_out, OUT, EVT, EVC, INFO, YEND)
     full = np.flatnonzero(INFO[:, K.INFO_EVENT_OVERFLOW] > 0)
     if full.size == 0:
         return OUT, EVT, EVC, INFO, YEND
