@@ -192,3 +192,33 @@ def test_the_compiled_history_reproduces_cubics_and_derivative_jumps():
     kept = compact(G, count, 3)
     assert G.shape == (20, H.shape[1]) and kept == count - 3
     np.testing.assert_array_equal(G[:kept], H[3:count])
+
+
+def test_the_compiled_history_second_derivative_and_its_bound():
+    # On a cubic the Hermite interpolant is the cubic itself (a closed form), so the jet's second
+    # derivative is 1 - 6 t and, on each interval, the bound is the larger |1 - 6 t| at its ends.
+    from stickslip_ctrl.integrate.hermite_numba import (
+        TIME,
+        hermite_curvature_bound,
+        hermite_jet,
+        left_slope_column,
+        locate,
+        new_history,
+        right_slope_column,
+        value_column,
+    )
+
+    times = np.array([-1.0, -0.2, 0.1, 0.7, 1.6])
+    H = new_history(8, 1)
+    H[:5, TIME] = times
+    H[:5, value_column(0)] = 2 + 0.5 * times ** 2 - times ** 3
+    H[:5, left_slope_column(0)] = H[:5, right_slope_column(0)] = times - 3 * times ** 2
+    for s in np.random.default_rng(9).uniform(-1.0, 1.6, 100):
+        i = locate(H, 5, s, 0)
+        value, slope, curvature = hermite_jet(H, i, 0, s)
+        assert value == pytest.approx(2 + 0.5 * s ** 2 - s ** 3, abs=1e-12)
+        assert slope == pytest.approx(s - 3 * s ** 2, abs=1e-11)
+        assert curvature == pytest.approx(1 - 6 * s, abs=1e-10)
+    for i in range(4):
+        ends = np.abs(1 - 6 * times[i:i + 2])
+        assert hermite_curvature_bound(H, i, 0) == pytest.approx(ends.max(), rel=1e-12)

@@ -435,3 +435,41 @@ def test_events_from_a_log_agree_with_a_state_machine():
             assert np.array_equal(getattr(events, name), want), (name, codes)
         bounces = times[codes == K.EV_BOUNCE]
         assert events.bit_bounce == (bounces[0] if bounces.size else None)
+
+
+def test_the_delay_solve_ends_within_rounding_from_any_start():
+    # (15) on a smooth history with exact slopes: whichever start (off by 1e-10 to 1e-2), the
+    # returned tau leaves a residual of (15) at the solver's own tolerance (1e-14 of 2 pi/n, twice
+    # for margin) on the interpolant, and the returned phi(t - tau) is the interpolant's there. A
+    # Newton solve stopped a step too early would leave curvature x step^2 (1e-9 from a 1e-4 start).
+    from stickslip_ctrl.integrate.hermite_numba import (
+        TIME,
+        hermite_value,
+        left_slope_column,
+        locate,
+        new_history,
+        right_slope_column,
+        value_column,
+    )
+    from stickslip_ctrl.simulate import _kernel as K
+
+    grid = np.linspace(-2.0, 0.0, 101)
+    H = new_history(128, K.N_HIST)
+    H[:101, TIME] = grid
+    H[:101, value_column(K.H_PHI)] = 0.3 * np.sin(2 * grid) - 0.2 * grid
+    H[:101, left_slope_column(K.H_PHI)] = H[:101, right_slope_column(K.H_PHI)] = 0.6 * np.cos(2 * grid) - 0.2
+    omega0, target = 6.0, 2 * math.pi / 4
+    rng = np.random.default_rng(3)
+    for phi_now in rng.uniform(-0.5, 0.5, 20):
+        cursor = np.zeros(2, dtype=np.int64)
+        exact, *_ = K._solve_delay(0.0, phi_now, H, 101, cursor, 0.26, omega0, target)
+        for offset in (1e-10, 1e-8, -1e-6, 1e-4, -1e-2):
+            cursor[:] = 0
+            tau, ok, phi_delayed, i, slope, curvature = K._solve_delay(0.0, phi_now, H, 101, cursor,
+                                                                        exact * (1 + offset), omega0, target)
+            j = locate(H, 101, -tau, 0)
+            on_interpolant = hermite_value(H, j, K.H_PHI, -tau)
+            assert ok
+            assert abs(omega0 * tau + phi_now - on_interpolant - target) <= 2e-14 * target, (phi_now, offset)
+            assert phi_delayed == pytest.approx(on_interpolant, abs=1e-14)
+            assert tau == pytest.approx(exact, rel=1e-14)

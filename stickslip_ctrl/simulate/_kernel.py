@@ -68,8 +68,9 @@ from ..integrate.hermite_numba import (
     TIME,
     compact,
     grown,
+    hermite_curvature_bound,
+    hermite_jet,
     hermite_value,
-    hermite_value_and_slope,
     hermite_weights,
     left_slope_column,
     locate,
@@ -127,11 +128,13 @@ N_STATE = Y_XC + MAX_CONTROLLER_STATES
 H_U, H_PHI, H_XC = 0, 1, 2
 N_HIST = H_XC + MAX_CONTROLLER_STATES
 #: ``aux``: tau_n, g, depth of cut, R - R0 applied, torque on bit, lambda g (the Filippov value at u' = -v0),
-#: the slip margin (-phi'' that slip would have), d tau_n/dt, R - R0 commanded (before the torque range)
-#: the target ``clip(R_cmd)`` the applied torque follows, and its rate of change
-(A_TAU, A_G, A_DEPTH, A_TORQUE, A_BIT_TORQUE, A_LAMBDA_G, A_SLIP_MARGIN, A_TAU_RATE, A_COMMAND, A_TARGET,
- A_TARGET_RATE) = range(11)
-N_AUX = 11
+#: the slip margin (-phi'' that slip would have), R - R0 commanded (before the torque range), the
+#: target ``clip(R_cmd)`` the applied torque follows, and its rate of change; and where the delay
+#: was solved, for the next solve's start (:func:`_predicted_delay`): the time, phi there, and
+#: omega0 + phi' and phi'' at the delayed time
+(A_TAU, A_G, A_DEPTH, A_TORQUE, A_BIT_TORQUE, A_LAMBDA_G, A_SLIP_MARGIN, A_COMMAND, A_TARGET, A_TARGET_RATE,
+ A_TIME, A_PHI, A_DELAY_SLOPE, A_DELAY_CURVATURE) = range(14)
+N_AUX = 14
 #: event functions (positive while nothing happens): axial, axial upper bound, torsional, bounce,
 #: the delayed time reaching the history's derivative jump, the commanded torque reaching (or
 #: leaving) the torque range. The derivative jump: the initial history's slopes may jump at t = 0
@@ -170,38 +173,76 @@ EV_RATE_LIMIT_START, EV_RATE_LIMIT_END = 11, 12
 N_INFO = 10
 
 _TWO_PI = 2.0 * math.pi
-#: a Newton correction of (15) below this (relative) is the last one: the error after it is of the
-#: order of its square times the curvature of phi, far below rounding
-_NEWTON_ACCEPT = 1e-10
+#: Newton on (15) ends after a correction whose own error, bounded by its square times the
+#: curvature of phi (:func:`_newton_done`), is below this fraction of tau: under half its last bit
+_NEWTON_ROUNDING = 1e-16
+#: corrections larger than this fraction of tau are not tested (the bound could pass only on a
+#: nearly straight history)
+_NEWTON_TESTED = 1e-6
+
+
+@nb.njit(cache=True, inline="always")
+def _newton_done(history, i, s_new, step, slope, tau):
+    """Whether the Newton correction ``step`` of tau in (15), to ``s_new = t - tau_new``, is the last.
+
+    Newton's error after a step is ``r'' step^2/(2 r')`` with ``r' = slope = omega0 + phi'`` and
+    ``|r''| = |phi''|``; on the interval ``i`` of the history, which must hold ``s_new`` (a knot
+    can carry a jump of phi'), ``|phi''|`` is at most :func:`hermite_curvature_bound`. The step is
+    the last when that bound is below ``_NEWTON_ROUNDING`` tau.
+    """
+    if abs(step) > _NEWTON_TESTED * tau or s_new < history[i, TIME] or s_new > history[i + 1, TIME]:
+        return False
+    return hermite_curvature_bound(history, i, H_PHI) * step * step <= 2.0 * _NEWTON_ROUNDING * slope * tau
+
+
+@nb.njit(cache=True, inline="always")
+def _predicted_delay(base, t, phi_now, omega0):
+    """A start for the Newton solve of (15) at ``(t, phi(t))`` from the solve of another point,
+    ``base`` (its ``aux``): tau to second order in the changes ``dt``, ``dphi`` of t and phi(t).
+
+    With ``S = omega0 + phi'`` and ``P2 = phi''`` at the base's delayed time, subtracting (15) at
+    the two points gives ``S dtau = (S - omega0) dt - dphi + P2 (dt - dtau)^2/2`` to that order.
+    The base's own tau where the bit stood still at its delayed time (``S`` about 0).
+    """
+    S = base[A_DELAY_SLOPE]
+    if S <= 1e-12:
+        return base[A_TAU]
+    per_S = 1.0 / S
+    dt = t - base[A_TIME]
+    first = ((S - omega0) * dt - (phi_now - base[A_PHI])) * per_S
+    gap = dt - first
+    guess = base[A_TAU] + first + 0.5 * base[A_DELAY_CURVATURE] * gap * gap * per_S
+    return guess if guess > 0.0 else base[A_TAU]
 
 
 @nb.njit(cache=True, inline="always")
 def _solve_delay(t, phi_now, history, count, cursor, guess, omega0, target):
     """tau with omega0 tau + phi(t) - phi(t - tau) = 2 pi/n (15) by safeguarded Newton on the history.
 
-    Newton stops at a residual below 1e-14 of the target or after a correction below
-    ``_NEWTON_ACCEPT`` (relative), which it then applies without evaluating again (phi(t - tau)
-    moved to first order): that saves the evaluation that would only confirm it.
-    Returns (tau, ok, phi(t - tau), interval index of t - tau, omega0 + phi'(t - tau)).
+    Newton stops at a residual below 1e-14 of the target or after a correction that leaves an
+    error below rounding (:func:`_newton_done`), which it then applies without evaluating again
+    (phi(t - tau) moved to first order, whose error is of the same order): that saves the
+    evaluation that would only confirm it.
+    Returns (tau, ok, phi(t - tau), interval index of t - tau, omega0 + phi'(t - tau), phi''(t - tau)).
     """
     lo, hi = 0.0, math.inf
     tau = guess
     earliest = t - history[0, TIME]
     r = math.inf
-    ph = 0.0
+    ph, slope, curvature = 0.0, omega0, 0.0
     i = cursor[CURSOR_DELAY]
     for _ in range(200):
         if tau > earliest:
             # the history does not reach back that far: is the root beyond it?
             if omega0 * earliest + phi_now - history[0, value_column(H_PHI)] - target < 0.0:
-                return earliest, False, ph, i, omega0
+                return earliest, False, ph, i, omega0, 0.0
             hi = earliest
             tau = 0.5 * (lo + hi)
             continue
         s = t - tau
         i = locate(history, count, s, cursor[CURSOR_DELAY])
         cursor[CURSOR_DELAY] = i
-        ph, phi_slope = hermite_value_and_slope(history, i, H_PHI, s)
+        ph, phi_slope, curvature = hermite_jet(history, i, H_PHI, s)
         r = omega0 * tau + phi_now - ph - target
         if r > 0.0:
             hi = tau
@@ -209,17 +250,16 @@ def _solve_delay(t, phi_now, history, count, cursor, guess, omega0, target):
             lo = tau
         slope = omega0 + phi_slope  # d/dtau of the residual
         if abs(r) <= 1e-14 * target:
-            return tau, True, ph, i, slope
+            return tau, True, ph, i, slope, curvature
         new = tau - r / slope if slope > 1e-300 else -1.0
-        if new > lo and new < hi and abs(new - tau) <= _NEWTON_ACCEPT * tau:
-            # converged: the step's own error is of order its square; phi(t - tau) moves with it
-            return new, True, ph - (slope - omega0) * (new - tau), i, slope
+        if new > lo and new < hi and _newton_done(history, i, t - new, new - tau, slope, tau):
+            return new, True, ph - phi_slope * (new - tau), i, slope, curvature
         if not (new > lo and new < hi):
             new = 0.5 * (lo + hi) if hi < math.inf else 2.0 * tau + 1e-300
         if hi - lo <= 4e-16 * tau:
-            return tau, True, ph, i, slope
+            return tau, True, ph, i, slope, curvature
         tau = new
-    return tau, abs(r) <= 1e-10 * target, ph, i, slope
+    return tau, abs(r) <= 1e-10 * target, ph, i, slope, curvature
 
 
 @nb.njit(cache=True, inline="always")
@@ -308,14 +348,17 @@ def _controller_rhs(t, y, ctrl, par, history, count, cursor, phi, theta, theta_d
 
 
 @nb.njit(cache=True)
-def _rhs(t, y, ax, to, par, ctrl, act, history, count, cursor, tau_guess, dy, aux):
-    """Right-hand side of (12)-(14) and of the controller's states; fills ``dy`` and ``aux``; returns a status."""
+def _rhs(t, y, ax, to, par, ctrl, act, history, count, cursor, base, dy, aux):
+    """Right-hand side of (12)-(14) and of the controller's states; fills ``dy`` and ``aux``; returns a
+    status. The delay's Newton solve starts from its prediction from ``base``, the ``aux`` of an
+    earlier right-hand side (which may be ``aux`` itself)."""
     n, psi, eta, gamma, lam = par[P_N], par[P_PSI], par[P_ETA], par[P_GAMMA], par[P_LAM]
     beta, rho, omega0, v0, tau_n0 = par[P_BETA], par[P_RHO], par[P_OMEGA0], par[P_V0], par[P_TAU_N0]
     npsi = n * psi
     eta2 = eta * eta
     u, ud, ph, phd, th, thd = y[Y_U], y[Y_U_DOT], y[Y_PHI], y[Y_PHI_DOT], y[Y_THETA], y[Y_THETA_DOT]
-    tau, ok, phi_d, i, slope_d = _solve_delay(t, ph, history, count, cursor, tau_guess, omega0, _TWO_PI / n)
+    tau, ok, phi_d, i, slope_d, curvature_d = _solve_delay(t, ph, history, count, cursor,
+                                                           _predicted_delay(base, t, ph, omega0), omega0, _TWO_PI / n)
     if not ok:
         return STATUS_DELAY
     s = t - tau
@@ -372,8 +415,7 @@ def _rhs(t, y, ax, to, par, ctrl, act, history, count, cursor, tau_guess, dy, au
     _controller_rhs(t, y, ctrl, par, history, count, cursor, ph, th, thd, applied, command, dy)
 
     aux[A_TAU] = tau
-    # d tau/dt from (15): the predictor of the next stage's Newton start (0 if the bit stood still at t - tau)
-    aux[A_TAU_RATE] = (slope_d - omega0 - phd) / slope_d if slope_d > 1e-12 else 0.0
+    aux[A_TIME], aux[A_PHI], aux[A_DELAY_SLOPE], aux[A_DELAY_CURVATURE] = t, ph, slope_d, curvature_d
     aux[A_G] = g
     aux[A_DEPTH] = depth
     aux[A_TORQUE] = applied
@@ -388,19 +430,12 @@ def _rhs(t, y, ax, to, par, ctrl, act, history, count, cursor, tau_guess, dy, au
     return STATUS_OK
 
 
-@nb.njit(cache=True, inline="always")
-def _predict(tau, rate, dt):
-    """tau + rate dt, or tau where that is not positive."""
-    g = tau + rate * dt
-    return g if g > 0.0 else tau
-
-
 @nb.njit(cache=True)
-def _rk4(t, y, f0, h, ax, to, par, ctrl, act, history, count, cursor, tau_guess, tau_rate, out, aux,
-         work):
+def _rk4(t, y, f0, h, ax, to, par, ctrl, act, history, count, cursor, base, out, aux, work):
     """One RK4 step from (t, y) with f0 = f(t, y); the end state goes to ``out``; returns a status.
 
-    ``tau_guess``, ``tau_rate``: tau_n and its rate at ``t``, to start the stages' Newton solves of (15).
+    ``base``: the ``aux`` of f0, from which the first stage's delay solve starts (each later
+    stage's from the stage before, in ``aux``).
     """
     k2 = work[0]
     k3 = work[1]
@@ -408,19 +443,17 @@ def _rk4(t, y, f0, h, ax, to, par, ctrl, act, history, count, cursor, tau_guess,
     tmp = work[3]
     for c in range(N_STATE):
         tmp[c] = y[c] + 0.5 * h * f0[c]
-    status = _rhs(t + 0.5 * h, tmp, ax, to, par, ctrl, act, history, count, cursor,
-                  _predict(tau_guess, tau_rate, 0.5 * h), k2, aux)
+    status = _rhs(t + 0.5 * h, tmp, ax, to, par, ctrl, act, history, count, cursor, base, k2, aux)
     if status != STATUS_OK:
         return status
     for c in range(N_STATE):
         tmp[c] = y[c] + 0.5 * h * k2[c]
-    status = _rhs(t + 0.5 * h, tmp, ax, to, par, ctrl, act, history, count, cursor, aux[A_TAU], k3, aux)
+    status = _rhs(t + 0.5 * h, tmp, ax, to, par, ctrl, act, history, count, cursor, aux, k3, aux)
     if status != STATUS_OK:
         return status
     for c in range(N_STATE):
         tmp[c] = y[c] + h * k3[c]
-    status = _rhs(t + h, tmp, ax, to, par, ctrl, act, history, count, cursor,
-                  _predict(aux[A_TAU], aux[A_TAU_RATE], 0.5 * h), k4, aux)
+    status = _rhs(t + h, tmp, ax, to, par, ctrl, act, history, count, cursor, aux, k4, aux)
     if status != STATUS_OK:
         return status
     for c in range(N_STATE):
@@ -435,11 +468,10 @@ def _step(t, y, f0, h, ax, to, par, ctrl, act, history, count, cursor, aux0, out
     a status. ``aux_stages`` receives the stages' algebraic values (it may be ``aux_out``).
     :func:`run_one` writes the same two calls out: through this inlined helper, which takes many
     arrays, a Fig. 3 trajectory was 3-5 % slower (0.0238-0.0240 against 0.0227-0.0233 s, measured)."""
-    status = _rk4(t, y, f0, h, ax, to, par, ctrl, act, history, count, cursor, aux0[A_TAU], aux0[A_TAU_RATE], out,
-                  aux_stages, work)
+    status = _rk4(t, y, f0, h, ax, to, par, ctrl, act, history, count, cursor, aux0, out, aux_stages, work)
     if status != STATUS_OK:
         return status
-    return _rhs(t + h, out, ax, to, par, ctrl, act, history, count, cursor, aux_stages[A_TAU], f_out, aux_out)
+    return _rhs(t + h, out, ax, to, par, ctrl, act, history, count, cursor, aux_stages, f_out, aux_out)
 
 
 @nb.njit(cache=True)
@@ -500,13 +532,12 @@ def _event_on_step(c_, k, t, y, f0, hs, ax, to, sat, par, ctrl, act, history, co
 
 @nb.njit(cache=True)
 def _event_on_dense_output(c_, k, t, y, f0, y1, f1, hs, ax, to, sat, par, ctrl, act, history, count, cursor,
-                           tau_guess, tau_rate, next_jump, y_root, f_root, aux_tmp, e_root):
+                           aux0, next_jump, y_root, f_root, aux_tmp, e_root):
     """Event function ``k`` at ``t + c_ hs`` on the cubic Hermite interpolant of the step."""
     h00, h10, h01, h11 = hermite_weights(c_, hs)
     for q in range(N_STATE):
         y_root[q] = h00 * y[q] + h10 * f0[q] + h01 * y1[q] + h11 * f1[q]
-    _rhs(t + c_ * hs, y_root, ax, to, par, ctrl, act, history, count, cursor,
-         _predict(tau_guess, tau_rate, c_ * hs), f_root, aux_tmp)
+    _rhs(t + c_ * hs, y_root, ax, to, par, ctrl, act, history, count, cursor, aux0, f_root, aux_tmp)
     _event_values(t + c_ * hs, y_root, aux_tmp, ax, to, sat, par, ctrl, act, next_jump, e_root)
     return e_root[k]
 
@@ -648,10 +679,9 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol
     while status == STATUS_OK and t < t_end - 1e-13 * max(1.0, t_end):
         hs, fixed_ptr = _step_size(t, h, t_end, fixed, n_fixed, fixed_ptr)
         next_jump = math.inf if kink_passed else 0.0
-        status = _rk4(t, y, f0, hs, ax, to, par, ctrl, act, history, count, cursor, aux0[A_TAU], aux0[A_TAU_RATE],
-                      y1, aux_tmp, work)
+        status = _rk4(t, y, f0, hs, ax, to, par, ctrl, act, history, count, cursor, aux0, y1, aux_tmp, work)
         if status == STATUS_OK:
-            status = _rhs(t + hs, y1, ax, to, par, ctrl, act, history, count, cursor, aux_tmp[A_TAU], f1, aux1)
+            status = _rhs(t + hs, y1, ax, to, par, ctrl, act, history, count, cursor, aux_tmp, f1, aux1)
         if status != STATUS_OK:
             break
         if not e0_current:  # else the last step's end values, in the same modes
@@ -665,9 +695,8 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol
         hold = 1 if fired == E_TORSIONAL and frac == 0.0 else max(hold - 1, 0)  # no switching back at a tangency
         if fired >= 0:
             hs = frac * hs
-            _rk4(t, y, f0, hs, ax, to, par, ctrl, act, history, count, cursor, aux0[A_TAU], aux0[A_TAU_RATE], y1,
-                 aux_tmp, work)
-            _rhs(t + hs, y1, ax, to, par, ctrl, act, history, count, cursor, aux_tmp[A_TAU], f1, aux1)
+            _rk4(t, y, f0, hs, ax, to, par, ctrl, act, history, count, cursor, aux0, y1, aux_tmp, work)
+            _rhs(t + hs, y1, ax, to, par, ctrl, act, history, count, cursor, aux_tmp, f1, aux1)
         t_new = t + hs
         while k_out < t_out.shape[0] and t_out[k_out] <= t_new + 1e-12 * max(1.0, t_new):
             _record(out, k_out, y, f0, y1, f1, aux0, aux1, t, t_new, t_out[k_out], ctrl, par, act)
@@ -694,7 +723,7 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol
             _copy_into(f0, f1)
             _copy_into(aux0, aux1)
         else:
-            status = _rhs(t, y, ax, to, par, ctrl, act, history, count, cursor, aux1[A_TAU], f0, aux0)
+            status = _rhs(t, y, ax, to, par, ctrl, act, history, count, cursor, aux1, f0, aux0)
             if status != STATUS_OK:
                 break
         # the range's and the rate limit's modes where no event placed them (switch-on jump, grazing contact)
@@ -704,7 +733,7 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol
             sat = _saturation_followed(sat, new_sat, t, ev_t, ev_c, info)
         rate_followed = fired != E_RATE and _rate_mode_check(act, ctrl, aux0, t, ev_t, ev_c, info)
         if rate_followed:
-            _rhs(t, y, ax, to, par, ctrl, act, history, count, cursor, aux0[A_TAU], f0, aux0)
+            _rhs(t, y, ax, to, par, ctrl, act, history, count, cursor, aux0, f0, aux0)
         e0_current = unchanged and not sat_followed and not rate_followed
         if e0_current:
             _copy_into(e0, e1)
@@ -748,14 +777,15 @@ def _start(par, ctrl, act, history, count, cursor, y, f0, aux0, ax, to, t_out, o
     act[ACT_LAW_ON] = 1.0 if ctrl[C_SWITCH_ON] <= 0.0 else 0.0  # the applied torque starts on its target
     for c in range(N_INFO):
         info[c] = 0.0
-    status = _rhs(0.0, y, ax, to, par, ctrl, act, history, count, cursor, par[P_TAU_N0], f0, aux0)
+    aux0[A_TAU], aux0[A_DELAY_SLOPE] = par[P_TAU_N0], 0.0  # the first solve starts from tau_n0
+    status = _rhs(0.0, y, ax, to, par, ctrl, act, history, count, cursor, aux0, f0, aux0)
     if status != STATUS_OK:
         return status, SAT_NONE, 0
     sat = _saturation_mode(ctrl, par, aux0[A_COMMAND])
     if sat != SAT_NONE:
         _log(ev_t, ev_c, info, 0.0, EV_SATURATION_START)
     if _rate_mode_check(act, ctrl, aux0, 0.0, ev_t, ev_c, info):
-        _rhs(0.0, y, ax, to, par, ctrl, act, history, count, cursor, par[P_TAU_N0], f0, aux0)
+        _rhs(0.0, y, ax, to, par, ctrl, act, history, count, cursor, aux0, f0, aux0)
     _set_right_slopes(history, count, y, f0)
     k_out = 0
     while k_out < t_out.shape[0] and t_out[k_out] <= 0.0:
@@ -839,8 +869,7 @@ def _locate_event(k, t, y, f0, y1, f1, hs, ax, to, sat, par, ctrl, act, history,
             c_ = 0.5 * (a + b)
         if dense:
             fc = _event_on_dense_output(c_, k, t, y, f0, y1, f1, hs, ax, to, sat, par, ctrl, act, history,
-                                        count, cursor, aux0[A_TAU], aux0[A_TAU_RATE], next_jump, y_root, f_root,
-                                        aux_tmp, e_root)
+                                        count, cursor, aux0, next_jump, y_root, f_root, aux_tmp, e_root)
         else:
             fc = _event_on_step(c_, k, t, y, f0, hs, ax, to, sat, par, ctrl, act, history, count, cursor, aux0,
                                 next_jump, y_root, f_root, aux_tmp, work_root, e_root)

@@ -35,6 +35,7 @@ import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 
 from .._checks import check_count, check_real
@@ -51,6 +52,10 @@ __all__ = ["InitialConditions", "fig3_initial_conditions", "Events", "Simulation
 
 #: default RK4 step in the fast time of (19) (``simulate(step=None)``)
 DEFAULT_FAST_STEP = 0.1
+#: trajectories per chunk a thread takes in turn: small chunks balance trajectories of unequal
+#: cost (a bounce ends one early) and a core shared with another process (measured with a busy
+#: loop on one of two cores: 256 averaged-model trajectories in 36-39 ms, against 44 ms in halves)
+_CHUNK = 4
 #: default tolerance (scaled time, relative to ``max(1, t)``) to which switching instants are located
 DEFAULT_EVENT_TOL = 1e-13
 #: default bound on the RK4 steps of one trajectory (``simulate(max_steps=...)``)
@@ -144,8 +149,8 @@ class Events:
     def from_log(times: np.ndarray, codes: np.ndarray, t_stop: float) -> Events:
         """The events of one trajectory from the kernel's log (``times``, ``codes``: ``EV_*``); an
         interval still open at the end closes at ``t_stop``; a bounce closes every open interval."""
-        if codes.size == 0:  # a smooth run (the averaged model's): nothing to scan
-            return Events(*(np.zeros((0, 2)) for _ in range(3)), bit_bounce=None, controller_on=None)
+        if codes.size == 0:  # a smooth run (the averaged model's): nothing to scan, one answer for all
+            return _NO_EVENTS
         bounce = times[codes == K.EV_BOUNCE]
         on = times[codes == K.EV_CONTROLLER_ON]
         return Events(
@@ -157,6 +162,18 @@ class Events:
             saturated=_intervals(times, codes, K.EV_SATURATION_START, K.EV_SATURATION_END, t_stop),
             rate_limited=_intervals(times, codes, K.EV_RATE_LIMIT_START, K.EV_RATE_LIMIT_END, t_stop),
         )
+
+
+def _no_intervals() -> np.ndarray:
+    """A read-only (0, 2) array: the intervals of a kind that never occurred."""
+    empty = np.zeros((0, 2))
+    empty.flags.writeable = False
+    return empty
+
+
+#: the events of an empty log, shared by every trajectory that has one (frozen, its arrays read-only)
+_NO_EVENTS = Events(*(_no_intervals() for _ in range(3)), bit_bounce=None, controller_on=None,
+                    saturated=_no_intervals(), rate_limited=_no_intervals())
 
 
 def _intervals(times: np.ndarray, codes: np.ndarray, start: int, end: int, t_stop: float) -> np.ndarray:
@@ -483,20 +500,28 @@ def _checked_options(dynamics, t_end, output_step, event_tol, max_steps, max_eve
 def _step_sizes(plist, controllers, step, t_end, max_steps, batched) -> np.ndarray:
     """Each trajectory's fixed RK4 step (the default or ``step``), checked against ``tau_n0`` and ``max_steps``."""
     H = np.empty(len(plist))
+    step = None if step is None else check_real("step", step, positive=True)
+    checked: dict = {}  # a repeated (parameters, controller) pair is checked once
     for b, (p, ctrl) in enumerate(zip(plist, controllers, strict=True)):
-        if step is None:
-            H[b] = min(DEFAULT_FAST_STEP / p.sqrt_npsi, 1.0 / (1.0 + ctrl.rate(p.rho)))
-        else:
-            H[b] = check_real("step", step, positive=True)
-        if H[b] >= p.tau_n0 / 4:
-            raise ArgumentError(f"step must be below tau_n0/4 = {p.tau_n0 / 4:.4g}, got {H[b]:.4g}")
-        needed = math.ceil(t_end / H[b])
-        if needed > max_steps:
-            where = f" (parameter set {b})" if batched else ""
-            raise ArgumentError(f"the run{where} would need about {needed:.3g} RK4 steps of {H[b]:.3g} to reach "
-                                f"t_end = {t_end:g}, more than max_steps = {max_steps:.3g} (the default step "
-                                "shrinks with the largest gain); pass a larger max_steps to allow it")
+        key = (id(p), id(ctrl))
+        if key not in checked:
+            checked[key] = _checked_step(p, ctrl, step, t_end, max_steps, b if batched else None)
+        H[b] = checked[key]
     return H
+
+
+def _checked_step(p, ctrl, step, t_end, max_steps, b) -> float:
+    """The step of trajectory ``b`` (None: a single run): ``step``, or the default of ``p`` and ``ctrl``, checked."""
+    h = min(DEFAULT_FAST_STEP / p.sqrt_npsi, 1.0 / (1.0 + ctrl.rate(p.rho))) if step is None else step
+    if h >= p.tau_n0 / 4:
+        raise ArgumentError(f"step must be below tau_n0/4 = {p.tau_n0 / 4:.4g}, got {h:.4g}")
+    needed = math.ceil(t_end / h)
+    if needed > max_steps:
+        where = "" if b is None else f" (parameter set {b})"
+        raise ArgumentError(f"the run{where} would need about {needed:.3g} RK4 steps of {h:.3g} to "
+                            f"reach t_end = {t_end:g}, more than max_steps = {max_steps:.3g} (the default step "
+                            "shrinks with the largest gain); pass a larger max_steps to allow it")
+    return h
 
 
 @dataclass
@@ -614,8 +639,11 @@ def _run_kernel(PAR, CTRL, HT, HV, HD, Y0, AX0, TO0, t_end, H, event_tol, t_out,
     EVC = np.zeros((B, capacity), dtype=np.int64)
     INFO = np.zeros((B, K.N_INFO))
     YEND = np.zeros((B, K.N_STATE))
-    run = K.run_batch if B > 1 else K.run_in_turn  # one trajectory: no thread team to wake
-    run(PAR, CTRL, HT, HV, HD, Y0, AX0, TO0, t_end, H, event_tol, t_out, OUT, EVT, EVC, INFO, YEND)
+    if B == 1:  # one trajectory: no thread team to wake
+        K.run_in_turn(PAR, CTRL, HT, HV, HD, Y0, AX0, TO0, t_end, H, event_tol, t_out, OUT, EVT, EVC, INFO, YEND)
+    else:
+        with numba.parallel_chunksize(_CHUNK):
+            K.run_batch(PAR, CTRL, HT, HV, HD, Y0, AX0, TO0, t_end, H, event_tol, t_out, OUT, EVT, EVC, INFO, YEND)
     full = np.flatnonzero(INFO[:, K.INFO_EVENT_OVERFLOW] > 0)
     if full.size == 0:
         return OUT, EVT, EVC, INFO, YEND

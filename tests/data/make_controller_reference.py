@@ -3,12 +3,13 @@ kinds (the rig's speed loop, state feedback, the observer (42)), produced by the
 general linear controller replaced its special cases (commit 8430aee). ``tests/test_controllers.py``
 checks that the general controller reproduces them to 1e-9.
 
-The delay solve of (15) in that kernel carries the two later changes of its arithmetic, which are
-independent of the controller (``controller_reference_8430aee.patch``): Newton ends after a
-correction below 1e-10 applied without a confirming evaluation (commit 978af4c), and the
-residual's slope is ``omega0 + phi'`` with ``phi'`` summed first (3d13f43). They move a result at
-rounding level only, but 60 s of stick-slip amplify that to 4e-7 in ``u``, so the reference must be
-computed with the same delay solve as the kernel under test. To write it::
+The delay solve of (15) in that kernel carries the later changes of its arithmetic, which are
+independent of the controller (``controller_reference_8430aee.patch``): the Hermite value and
+derivatives of today's ``hermite_jet``, Newton's end after a correction whose error bound is below
+rounding, applied without a confirming evaluation (``_newton_done``), and its start predicted to
+second order from the previous solve (``_predicted_delay``). They move a result at rounding level
+only, but 60 s of stick-slip amplify that to up to 4e-7 in ``u``, so the reference must be computed with
+the same delay solve as the kernel under test. To write it::
 
     git worktree add /tmp/ref 8430aee && cd /tmp/ref && git apply <this directory>/controller_reference_8430aee.patch
     PYTHONPATH=/tmp/ref python <this directory>/make_controller_reference.py
