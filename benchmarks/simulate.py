@@ -216,6 +216,8 @@ def main(quick=False):
             ours_error = np.max(np.abs(ours.phi_dot - reference.phi_dot))
             if ours_error <= jit_error:
                 break
+        default = simulate(params, t_end=t_end, controller=ctrl, initial=init, dynamics="averaged", output_step=0.05)
+        default_error = np.max(np.abs(default.phi_dot - reference.phi_dot))
         n_batch = 64 if quick else 256
         options = dict(t_end=t_end, controller=ctrl, initial=init, dynamics="averaged",
                        step=fast_step / params.sqrt_npsi, output_step=0.05)
@@ -234,7 +236,8 @@ def main(quick=False):
           f"(batch) runs, each in turn with jitcdde's: "
           f"one trajectory ours {single_wall * 1e3:.2f} ms, jitcdde {jit_wall * 1e3:.2f} ms: ratio "
           f"{jit_wall / single_wall:.1f}x [>= 2x]; throughput ours {ours_rate:.1f} traj/s (batch of {n_batch}), "
-          f"jitcdde {jit_rate:.1f} traj/s: ratio {ours_rate / jit_rate:.1f}x [>= 10x]")
+          f"jitcdde {jit_rate:.1f} traj/s: ratio {ours_rate / jit_rate:.1f}x [>= 10x]; the averaged model's own "
+          f"default step (tau_n0/10, fast-time {default.step_size * params.sqrt_npsi:.2f}): error {default_error:.1e}")
 
 
 if __name__ == "__main__":

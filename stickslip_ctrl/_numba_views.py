@@ -1,12 +1,17 @@
 """Arrays without reference counts for compiled hot loops (numba); generic, nothing here knows drilling.
 
-Numba counts references on every array it passes to a function or slices: an atomic increment and
-decrement each. In a loop that passes a dozen arrays per right-hand side that is a large share of
-the time (45 % of a simulator trajectory, measured). :func:`borrowed` gives a view of the same
-data, shape and strides with a null meminfo, so those calls return at once. A borrowed view does
-not keep its array alive: whoever uses one keeps the owner alive until the last use, and calls
-:func:`keep_alive` on the owners there (numba frees an array after its last use, and a borrowed
-view does not count as one).
+Numba counts references on every array it passes to a function or slices: an out-of-line call to
+``NRT_incref`` and ``NRT_decref`` each, with an atomic operation. In a loop that passes a dozen
+arrays per right-hand side that is a large share of the time (45 % of a simulator trajectory,
+measured). Two remedies:
+
+* :func:`borrowed` gives a view of the same data, shape and strides with a null meminfo, so those
+  calls return at once. A borrowed view does not keep its array alive: whoever uses one keeps the
+  owner alive until the last use, and calls :func:`keep_alive` on the owners there (numba frees an
+  array after its last use, and a borrowed view does not count as one).
+* :func:`without_refcounts` compiles a function that allocates no array without the counting at
+  all, so not even the calls are made (they were still 30 % of a simulator trajectory with borrowed
+  views, sampled with perf). Numba refuses, at compile time, an allocation in such a function.
 """
 
 from __future__ import annotations
@@ -14,7 +19,7 @@ from __future__ import annotations
 import numba as nb
 from numba.extending import intrinsic
 
-__all__ = ["borrowed", "keep_alive"]
+__all__ = ["borrowed", "keep_alive", "without_refcounts"]
 
 
 @intrinsic
@@ -33,3 +38,10 @@ def borrowed(typingctx, array):
 def keep_alive(*owners):
     """A last use of the arrays (or containers of arrays) that own borrowed views."""
     return len(owners)
+
+
+def without_refcounts(function):
+    """``numba.njit(cache=True)`` without reference counting (numba's ``_nrt=False``), for a function
+    that creates no array (a slice or a view is fine): no ``NRT_incref``/``NRT_decref`` call for its
+    array arguments and views. An allocation in it is a ``numba.TypingError`` when it compiles."""
+    return nb.njit(cache=True, _nrt=False)(function)

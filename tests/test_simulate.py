@@ -338,6 +338,23 @@ def test_averaged_model_matches_method_of_steps_reference(params, model):
     assert np.max(np.abs(ours.theta_dot - ref[:, 3])) < 1e-6
 
 
+def test_the_averaged_models_default_step_matches_the_method_of_steps(params, model):
+    # its own default step (tau_n0/10, ten times the full model's on these parameters) against the
+    # independent method-of-steps solution (solve_ivp, DOP853, 1e-12), as in the test above
+    from reference_sdde import MethodOfSteps
+
+    offset = model.twist_offset
+    init = InitialConditions.constant(u=0.0, phi=offset, u_dot0=0.0, phi_dot0=-0.2, length=4 * params.tau_n0)
+    ours = simulate(params, t_end=8.0, controller=OpenLoop(model.feedforward), initial=init, dynamics="averaged",
+                    output_step=0.05)
+    full_default = simulate(params, t_end=0.1, controller=OpenLoop(model.feedforward), initial=init)
+    assert ours.status == "ok" and ours.step_size > 5 * full_default.step_size
+    reference = MethodOfSteps(params, model.A, model.tau_crit, lambda s: offset, 0.0, 0.0, -0.2,
+                              model.feedforward).run(8.0, step=0.15)(ours.t)
+    assert np.max(np.abs(ours.phi - reference[:, 0])) < 1e-6
+    assert np.max(np.abs(ours.phi_dot - reference[:, 1])) < 1e-6
+
+
 def test_axial_model_limit_cycle_period_and_convergence(params):
     # The fast axial model (19) with a constant delay: the default parameters have etab^2 = 0.1,
     # gammab = 0.05, taub_n0 = 10, the case of Fig. 5 (period 11.95 in the paper). Reference: the

@@ -20,6 +20,7 @@ import math
 import numba as nb
 import numpy as np
 
+from .._numba_views import without_refcounts
 from ..integrate.hermite_numba import hermite_weights
 
 SLIP, STICK, SLIP_UP = 0, 1, 2  # u~' > -1 (g = 0), u~' = -1 (g in [0, 1]), u~' < -1 (g = 1)
@@ -45,7 +46,7 @@ MIN_EXTRAPOLATION_CYCLES, RATIO_AGREEMENT = 10, 1e-2
 _GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(4)
 
 
-@nb.njit(cache=True)
+@without_refcounts
 def _locate(T, count, s):
     """The last index ``i`` with ``T[i] <= s`` (as ``bisect_right - 1``), by binary search (a cursor
     kept between reads measured 2.4x slower here: the shared mutable state defeats numba's inlining)."""
@@ -59,7 +60,7 @@ def _locate(T, count, s):
     return lo - 1
 
 
-@nb.njit(cache=True)
+@without_refcounts
 def _read(T, U, W, count, s, u0):
     """``u~(s)`` from the history (cubic Hermite), ``u0`` before its first sample."""
     if count == 0 or s < T[0]:
@@ -72,20 +73,20 @@ def _read(T, U, W, count, s, u0):
     return w00 * U[i] + w10 * W[i] + w01 * U[i + 1] + w11 * W[i + 1]
 
 
-@nb.njit(cache=True)
+@without_refcounts
 def _contact(par, T, U, W, count, t, u):
     """(lambda/v0b) g that keeps the stick: ``(etab^2 + 1) u - u(t - tau) - gammab``."""
     return par[P_K] * u - _read(T, U, W, count, t - par[P_TAU], par[P_U0]) - par[P_C]
 
 
-@nb.njit(cache=True)
+@without_refcounts
 def _slip_accel(par, lagged, u, w, mode):
     """``u~''`` in slip (``mode`` SLIP or SLIP_UP) from the delayed value ``lagged = u~(t - tau)``."""
     a = -par[P_C] * w - par[P_K] * u + lagged
     return a + par[P_L] if mode == SLIP_UP else a
 
 
-@nb.njit(cache=True)
+@without_refcounts
 def _accel(par, T, U, W, count, t, u, w, mode):
     """``u~''`` at ``t`` in ``mode`` (0 in stick), reading the delayed value from the history."""
     if mode == STICK:
@@ -93,7 +94,7 @@ def _accel(par, T, U, W, count, t, u, w, mode):
     return _slip_accel(par, _read(T, U, W, count, t - par[P_TAU], par[P_U0]), u, w, mode)
 
 
-@nb.njit(cache=True)
+@without_refcounts
 def _rk4(par, T, U, W, count, t, u, w, a, h, mode):
     """One RK4 step in slip; the delayed value is read once per stage time (the two middle stages
     share theirs). Returns the new ``(u, u')`` and ``u~(t + h - tau)``."""
@@ -105,7 +106,7 @@ def _rk4(par, T, U, W, count, t, u, w, a, h, mode):
     return u + h / 6 * (w + 2 * k2u + 2 * k3u + k4u), w + h / 6 * (a + 2 * k2w + 2 * k3w + k4w), lag_end
 
 
-@nb.njit(cache=True)
+@without_refcounts
 def _mode_at_stick_velocity(par, T, U, W, count, t, u):
     """Filippov: which mode follows when u~' reaches -1."""
     value = _contact(par, T, U, W, count, t, u)
@@ -114,18 +115,18 @@ def _mode_at_stick_velocity(par, T, U, W, count, t, u):
     return SLIP if value < 0.0 else SLIP_UP
 
 
-@nb.njit(cache=True)
+@without_refcounts
 def _stick_exit(par, T, U, W, count, t, u, s, bound):
     return _contact(par, T, U, W, count, s, u - (s - t)) - bound
 
 
-@nb.njit(cache=True)
+@without_refcounts
 def _cubic(r, h, f0, f1, d0, d1):
     w00, w10, w01, w11 = hermite_weights(r, h)
     return w00 * f0 + w10 * d0 + w01 * f1 + w11 * d1
 
 
-@nb.njit(cache=True)
+@without_refcounts
 def _brent(kind, xa, xb, xtol, rtol, par, T, U, W, count, q0, q1, q2, q3, q4):
     """A root in [xa, xb] by Brent's method (the algorithm of scipy's ``brentq``): ``kind`` 0 is the
     stick's exit (``_stick_exit`` with t, u, bound = q0, q1, q2), 1 the cubic ``_cubic`` (h, f0, f1,
@@ -175,7 +176,7 @@ def _brent(kind, xa, xb, xtol, rtol, par, T, U, W, count, q0, q1, q2, q3, q4):
     return xcur
 
 
-@nb.njit(cache=True)
+@without_refcounts
 def _append(T, U, W, ACC, count, t, u, w, a):
     """Append a sample (a restart at the same instant replaces it); returns the new count."""
     if count > 0 and t == T[count - 1]:
@@ -185,7 +186,7 @@ def _append(T, U, W, ACC, count, t, u, w, a):
     return count + 1
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, _nrt=True)  # its slice copies need the runtime (explicit: not inherited)
 def _compact(T, U, W, ACC, count, oldest):
     """Drop the samples before the last one at or before ``oldest``; returns the new count."""
     first = _locate(T, count, oldest) if T[0] <= oldest else 0
@@ -196,7 +197,7 @@ def _compact(T, U, W, ACC, count, oldest):
     return n
 
 
-@nb.njit(cache=True)
+@without_refcounts
 def _settled(onsets, n_onsets, period_tol):
     """The last five stick onsets give four periods within ``period_tol`` (relative) of each other."""
     if n_onsets < 5:
@@ -208,7 +209,7 @@ def _settled(onsets, n_onsets, period_tol):
     return hi - lo <= period_tol * (onsets[n_onsets - 1] - onsets[n_onsets - 2])
 
 
-@nb.njit(cache=True)
+@without_refcounts
 def _aitken(x0, x1, x2):
     """Aitken's delta-squared limit of three terms of a geometrically converging sequence and the
     ratio ``(x2 - x1)/(x1 - x0)``; ``(nan, nan)`` unless that ratio lies in (0, 1) (a monotone
@@ -222,13 +223,13 @@ def _aitken(x0, x1, x2):
     return x2 + d2 * r / (1.0 - r), r
 
 
-@nb.njit(cache=True)
+@without_refcounts
 def _push(ex, at, value):
     """Shift ``value`` into the three-term record starting at ``ex[at]``."""
     ex[at], ex[at + 1], ex[at + 2] = ex[at + 1], ex[at + 2], value
 
 
-@nb.njit(cache=True)
+@without_refcounts
 def _period_limit_settled(ex, cycles, period, tol):
     """Record the latest ``period``; True when its Aitken limit moved by at most ``tol`` (relative)
     since the previous cycle and the two latest ratio estimates agree to ``RATIO_AGREEMENT``.
@@ -247,7 +248,7 @@ def _period_limit_settled(ex, cycles, period, tol):
     return settled
 
 
-@nb.njit(cache=True)
+@without_refcounts
 def _mean_limit_settled(ex, par, step, T, U, W, count, SW_T, SW_M, n_sw, ONSETS, n_on, tol):
     """Record the mean contact (23) of the latest cycle (and of the three before it, when the record
     does not hold the previous one: means are computed only once the periods have settled, they
@@ -264,7 +265,7 @@ def _mean_limit_settled(ex, par, step, T, U, W, count, SW_T, SW_M, n_sw, ONSETS,
     return settled
 
 
-@nb.njit(cache=True)
+@without_refcounts
 def integrate_to_limit_cycle(par, step, t_end, w0, period_tol, keep, T, U, W, ACC, SW_T, SW_M, ONSETS, info,
                              extrapolation_tol, ex):
     """Integrate (19) from the constant history ``u0`` with ``u~'(0) = w0`` until the stick-to-stick
@@ -362,7 +363,7 @@ def integrate_to_limit_cycle(par, step, t_end, w0, period_tol, keep, T, U, W, AC
     info[I_U], info[I_W] = u, w
 
 
-@nb.njit(cache=True)
+@without_refcounts
 def mean_contact(par, step, T, U, W, count, SW_T, SW_M, n_sw, t0, t1):
     """(1/(t1 - t0)) * integral of (lambda/v0b) g over [t0, t1] (23), by composite Gauss quadrature
     on the stick pieces (edges every ``step`` from each piece's start); the pieces from the switch log."""
@@ -381,7 +382,7 @@ def mean_contact(par, step, T, U, W, count, SW_T, SW_M, n_sw, t0, t1):
     return total / (t1 - t0)
 
 
-@nb.njit(cache=True)
+@without_refcounts
 def _piece(par, step, T, U, W, count, a, b, mode):
     L = par[P_L]
     if mode == SLIP_UP:

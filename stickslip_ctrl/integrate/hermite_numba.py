@@ -22,6 +22,8 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
+from .._numba_views import without_refcounts
+
 #: the column of the sample times
 TIME = 0
 #: columns per signal: value, left slope, right slope
@@ -137,7 +139,7 @@ def hermite_curvature_bound(H, i, c):
     return max(abs(chord - 4.0 * d0 - 2.0 * d1), abs(2.0 * d0 + 4.0 * d1 - chord)) / h
 
 
-@nb.njit(cache=True)
+@without_refcounts
 def compact(H, count, keep_from):
     """Drop the samples before index ``keep_from`` (the rows move up); returns the new count."""
     if keep_from <= 0:

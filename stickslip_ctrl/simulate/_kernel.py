@@ -64,6 +64,7 @@ from numba.typed import List
 
 from .._numba_views import borrowed as _borrowed
 from .._numba_views import keep_alive as _keep_alive
+from .._numba_views import without_refcounts as _without_refcounts
 from ..integrate.hermite_numba import (
     TIME,
     compact,
@@ -287,7 +288,7 @@ def _target_torque(ctrl, par, command):
     return min(max(command, ctrl[C_R_MIN] - par[P_R0]), ctrl[C_R_MAX] - par[P_R0])
 
 
-@nb.njit(cache=True)
+@_without_refcounts
 def _ramp(ctrl, t, act):
     """The torque of the ramp the rate limit holds (``act``) at ``t``."""
     slope = ctrl[C_RATE] if act[ACT_MODE] == RATE_UP else -ctrl[C_RATE]
@@ -347,7 +348,7 @@ def _controller_rhs(t, y, ctrl, par, history, count, cursor, phi, theta, theta_d
         dy[Y_XC + r] = acc + ctrl[C_EC + r] * fed + ctrl[C_WC + r] * windup
 
 
-@nb.njit(cache=True)
+@_without_refcounts
 def _rhs(t, y, ax, to, par, ctrl, act, history, count, cursor, base, dy, aux):
     """Right-hand side of (12)-(14) and of the controller's states; fills ``dy`` and ``aux``; returns a
     status. The delay's Newton solve starts from its prediction from ``base``, the ``aux`` of an
@@ -430,7 +431,7 @@ def _rhs(t, y, ax, to, par, ctrl, act, history, count, cursor, base, dy, aux):
     return STATUS_OK
 
 
-@nb.njit(cache=True)
+@_without_refcounts
 def _rk4(t, y, f0, h, ax, to, par, ctrl, act, history, count, cursor, base, out, aux, work):
     """One RK4 step from (t, y) with f0 = f(t, y); the end state goes to ``out``; returns a status.
 
@@ -474,7 +475,7 @@ def _step(t, y, f0, h, ax, to, par, ctrl, act, history, count, cursor, aux0, out
     return _rhs(t + h, out, ax, to, par, ctrl, act, history, count, cursor, aux_stages, f_out, aux_out)
 
 
-@nb.njit(cache=True)
+@_without_refcounts
 def _rate_event_value(act, ctrl, aux):
     """Event 6: tracking, the rate limit less the target's speed; ramping, the gap left to the target."""
     mode = int(act[ACT_MODE])
@@ -520,7 +521,7 @@ def _event_values(t, y, aux, ax, to, sat, par, ctrl, act, next_jump, e):
     e[E_DELAY_KINK] = next_jump - (t - aux[A_TAU])
 
 
-@nb.njit(cache=True)
+@_without_refcounts
 def _event_on_step(c_, k, t, y, f0, hs, ax, to, sat, par, ctrl, act, history, count, cursor, aux0, next_jump,
                    y_root, f_root, aux_tmp, work_root, e_root):
     """Event function ``k`` at ``t + c_ hs`` on the RK4 step re-integrated from ``t`` to there."""
@@ -530,7 +531,7 @@ def _event_on_step(c_, k, t, y, f0, hs, ax, to, sat, par, ctrl, act, history, co
     return e_root[k]
 
 
-@nb.njit(cache=True)
+@_without_refcounts
 def _event_on_dense_output(c_, k, t, y, f0, y1, f1, hs, ax, to, sat, par, ctrl, act, history, count, cursor,
                            aux0, next_jump, y_root, f_root, aux_tmp, e_root):
     """Event function ``k`` at ``t + c_ hs`` on the cubic Hermite interpolant of the step."""
@@ -542,7 +543,7 @@ def _event_on_dense_output(c_, k, t, y, f0, y1, f1, hs, ax, to, sat, par, ctrl, 
     return e_root[k]
 
 
-@nb.njit(cache=True)
+@_without_refcounts
 def _axial_mode_at_stick_speed(lam_g, lam):
     """Filippov at u' = -v0 (18): stick if lambda g in [0, lambda], else the side the field points to."""
     if lam_g < 0.0:
@@ -552,7 +553,7 @@ def _axial_mode_at_stick_speed(lam_g, lam):
     return AX_STICK
 
 
-@nb.njit(cache=True)
+@_without_refcounts
 def _rate_event(act, ctrl, aux, t, ev_t, ev_c, info):
     """At a rate event: a tracked target outrunning the limit starts a ramp; a ramp that meets its
     target tracks it again, or ramps on the other way if the target moves too fast there."""
@@ -585,7 +586,7 @@ def _rate_mode_check(act, ctrl, aux, t, ev_t, ev_c, info):
     return False
 
 
-@nb.njit(cache=True)
+@_without_refcounts
 def _ramp_towards(act, ctrl, start, target, t, ev_t, ev_c, info):
     """After a jump of the target: ramp from ``start`` towards it at the rate limit (if there is one)."""
     if not ctrl[C_RATE] < math.inf or start == target:
@@ -606,7 +607,7 @@ def _saturation_mode(ctrl, par, command):
     return SAT_NONE
 
 
-@nb.njit(cache=True)
+@_without_refcounts
 def _log(ev_t, ev_c, info, t, code):
     """Append an event; past the log's capacity it is only counted (``INFO_EVENTS`` is the true count
     and ``INFO_EVENT_OVERFLOW`` is set), so the caller can run the trajectory again with room for all."""
@@ -769,7 +770,7 @@ def _breakpoints(ctrl):
     return fixed, n_fixed
 
 
-@nb.njit(cache=True)
+@_without_refcounts
 def _start(par, ctrl, act, history, count, cursor, y, f0, aux0, ax, to, t_out, out, ev_t, ev_c, info):
     """The state at t = 0: the law in force, the right-hand side, the torque range's and the rate
     limit's modes, the present slopes (a jump against the history is allowed) and the outputs at
@@ -815,7 +816,7 @@ def _any_event(e0, e1):
     return False
 
 
-@nb.njit(cache=True)
+@_without_refcounts
 def _first_event(t, y, f0, y1, f1, hs, ax, to, sat, hold, par, ctrl, act, history, count, cursor, aux0,
                  next_jump, event_tol, y_root, f_root, aux_tmp, work_root, e0, e1, e_root):
     """The earliest event inside the step ``(t, t + hs]``: ``(event, fraction of the step)``, or
@@ -838,7 +839,7 @@ def _first_event(t, y, f0, y1, f1, hs, ax, to, sat, hold, par, ctrl, act, histor
     return fired, frac
 
 
-@nb.njit(cache=True)
+@_without_refcounts
 def _locate_event(k, t, y, f0, y1, f1, hs, ax, to, sat, par, ctrl, act, history, count, cursor, aux0,
                   next_jump, event_tol, y_root, f_root, aux_tmp, work_root, e0, e1, e_root):
     """The fraction of the step at which event function ``k`` (positive at the start, not at the
@@ -903,7 +904,7 @@ def _account(info, hs, ax, to, sat, rate_mode, tau):
         info[INFO_MAX_DELAY] = tau
 
 
-@nb.njit(cache=True)
+@_without_refcounts
 def _switch_modes(fired, t_new, y1, aux1, ax, to, sat, kink_passed, par, ctrl, act, ev_t, ev_c, info):
     """The modes after the event ``fired`` at ``t_new`` (``y1`` is set onto the switching surface
     where the new mode needs it). Returns ``(status, ax, to, sat, kink_passed)``; a status other
@@ -926,7 +927,7 @@ def _switch_modes(fired, t_new, y1, aux1, ax, to, sat, kink_passed, par, ctrl, a
     return STATUS_OK, ax, to, sat, kink_passed
 
 
-@nb.njit(cache=True)
+@_without_refcounts
 def _saturation_switch(sat, aux1, par, ctrl, t_new, ev_t, ev_c, info):
     """At a saturation event: the command reached the nearer bound of the range, or came back."""
     if sat == SAT_NONE:
@@ -937,7 +938,7 @@ def _saturation_switch(sat, aux1, par, ctrl, t_new, ev_t, ev_c, info):
     return SAT_NONE
 
 
-@nb.njit(cache=True)
+@_without_refcounts
 def _torsional_switch(to, y1, aux1, par, t_new, ev_t, ev_c, info):
     """At a torsional event (bit speed zero): a rolling bit sticks if slip would turn it backwards
     (else it only touched zero speed and accelerates again at once); a stuck bit turns again."""
@@ -951,7 +952,7 @@ def _torsional_switch(to, y1, aux1, par, t_new, ev_t, ev_c, info):
     return TO_ROLL
 
 
-@nb.njit(cache=True)
+@_without_refcounts
 def _axial_switch(fired, ax, y1, aux1, par, t_new, ev_t, ev_c, info):
     """At an axial event: the Filippov mode (18) that follows (stick, slip or lift-off), logged."""
     if ax == AX_STICK:
@@ -974,7 +975,7 @@ def _axial_switch(fired, ax, y1, aux1, par, t_new, ev_t, ev_c, info):
     return new
 
 
-@nb.njit(cache=True)
+@_without_refcounts
 def _switch_on(t_new, y1, aux1, par, ctrl, act, ev_t, ev_c, info):
     """At the end of the step that ends at the controller's switch-on: its law from now on; the
     command jumps, so the rate limit ramps from the torque applied just before."""
@@ -1019,7 +1020,7 @@ def _make_room(history, count, cap, cursor, owned, t_new, tau, ctrl):
     return _borrowed(larger), count, 2 * cap
 
 
-@nb.njit(cache=True)
+@_without_refcounts
 def _saturation_followed(sat, new_sat, t, ev_t, ev_c, info):
     """The command left or entered the torque range where no saturation event placed it: log the
     change (an end, then a start, for a jump from one bound to the other). Returns ``new_sat``."""
@@ -1038,7 +1039,7 @@ def _set_right_slopes(history, count, y, f0):
         history[count - 1, right_slope_column(H_XC + c)] = f0[Y_XC + c]
 
 
-@nb.njit(cache=True)
+@_without_refcounts
 def _finish(status, t, steps, k_out, out, info, y, y_end):
     """The run's end: its status, the time it stopped (``t_end``, or where it could not go on) and
     step count, the final state, and the outputs it did not reach zeroed (the caller masks them
@@ -1054,7 +1055,7 @@ def _finish(status, t, steps, k_out, out, info, y, y_end):
         y_end[c] = y[c]
 
 
-@nb.njit(cache=True)
+@_without_refcounts
 def _record(out, k, ya, fa, yb, fb, auxa, auxb, ta, tb, s, ctrl, par, act):
     """Output at time s in [ta, tb] by cubic Hermite (state) and linear (algebraic) interpolation;
     the top-drive torque from the interpolated state by :func:`_commanded_torque` (the law of the

@@ -52,6 +52,9 @@ __all__ = ["InitialConditions", "fig3_initial_conditions", "Events", "Simulation
 
 #: default RK4 step in the fast time of (19) (``simulate(step=None)``)
 DEFAULT_FAST_STEP = 0.1
+#: the averaged model's default step is tau_n0 over this: it has no axial time scale to resolve,
+#: and (15) is read through a cubic Hermite history (benchmarks/simulate.py (c) prints its error)
+AVERAGED_STEPS_PER_DELAY = 10
 #: trajectories per chunk a thread takes in turn: small chunks balance trajectories of unequal
 #: cost (a bounce ends one early) and a core shared with another process (measured with a busy
 #: loop on one of two cores: 256 averaged-model trajectories in 36-39 ms, against 44 ms in halves)
@@ -403,14 +406,14 @@ def simulate(params, *, t_end: float, controller=None, initial=None, step: float
         feedforward and the top-drive speed loop, :mod:`.controllers`).
     initial : InitialConditions, one or one per parameter set. Default:
         ``fig3_initial_conditions(p)``. (Both defaults need each sample's design model: the averaging
-        analysis runs once per distinct ``(gammab, etab)``, about 20-30 ms each on two cores, and is
-        cached; a batch of 1,000 samples that all vary psi, eta or gamma spends 20-30 s on it.)
+        analysis runs once per distinct ``(gammab, etab)``, about 10-20 ms each on two cores, and is
+        cached; a batch of 1,000 samples that all vary psi, eta or gamma spends 10-20 s on it.)
     step : RK4 step in slow time; default the smaller of ``DEFAULT_FAST_STEP/sqrt(n psi)`` (0.1 in
-        fast time, about 120 steps per axial stick-slip period) and
+        fast time, about 120 steps per axial stick-slip period; for ``dynamics="averaged"``, which
+        has no axial time scale, ``tau_n0/AVERAGED_STEPS_PER_DELAY``, ``tau_n0/10``) and
         ``1/(1 + rate)``, the controller's rate bound (``max(max|F|, k)/rho``, and ``max|G|`` with
         an observer; ``LinearController.rate`` for a linear controller), ``k`` the speed gain of
-        the rig's open loop.
-        ``benchmarks/simulate.py`` prints what the default step costs in accuracy.
+        the rig's open loop. ``benchmarks/simulate.py`` prints what the default steps cost in accuracy.
     output_step : spacing of the output grid.
     max_events : initial capacity of the event log per trajectory (default from ``t_end``). The log
         is never a limit: a trajectory with more events runs again with room for all of them, so
@@ -458,7 +461,7 @@ def simulate(params, *, t_end: float, controller=None, initial=None, step: float
                    else _as_list(controller, B, "controller", _CONTROLLER_TYPES))
     inits = ([fig3_initial_conditions(p) for p in plist] if initial is None
              else _as_list(initial, B, "initial", (InitialConditions,)))
-    H = _step_sizes(plist, controllers, step, t_end, max_steps, batched)
+    H = _step_sizes(plist, controllers, step, t_end, max_steps, batched, dynamics)
     packed = _Packed.of(plist, controllers, inits, dynamics)
     n_out = int(math.floor(t_end / output_step + 1e-9)) + 1
     t_out = np.arange(n_out) * output_step
@@ -497,7 +500,7 @@ def _checked_options(dynamics, t_end, output_step, event_tol, max_steps, max_eve
     return t_end, output_step, event_tol, max_steps, max_events
 
 
-def _step_sizes(plist, controllers, step, t_end, max_steps, batched) -> np.ndarray:
+def _step_sizes(plist, controllers, step, t_end, max_steps, batched, dynamics) -> np.ndarray:
     """Each trajectory's fixed RK4 step (the default or ``step``), checked against ``tau_n0`` and ``max_steps``."""
     H = np.empty(len(plist))
     step = None if step is None else check_real("step", step, positive=True)
@@ -505,14 +508,19 @@ def _step_sizes(plist, controllers, step, t_end, max_steps, batched) -> np.ndarr
     for b, (p, ctrl) in enumerate(zip(plist, controllers, strict=True)):
         key = (id(p), id(ctrl))
         if key not in checked:
-            checked[key] = _checked_step(p, ctrl, step, t_end, max_steps, b if batched else None)
+            checked[key] = _checked_step(p, ctrl, step, t_end, max_steps, b if batched else None, dynamics)
         H[b] = checked[key]
     return H
 
 
-def _checked_step(p, ctrl, step, t_end, max_steps, b) -> float:
-    """The step of trajectory ``b`` (None: a single run): ``step``, or the default of ``p`` and ``ctrl``, checked."""
-    h = min(DEFAULT_FAST_STEP / p.sqrt_npsi, 1.0 / (1.0 + ctrl.rate(p.rho))) if step is None else step
+def _checked_step(p, ctrl, step, t_end, max_steps, b, dynamics) -> float:
+    """The step of trajectory ``b`` (None: a single run): ``step``, or the default of ``p``, ``ctrl``
+    and the dynamics, checked."""
+    h = step
+    if step is None:
+        model_step = (p.tau_n0 / AVERAGED_STEPS_PER_DELAY if dynamics == "averaged" else
+                      DEFAULT_FAST_STEP / p.sqrt_npsi)
+        h = min(model_step, 1.0 / (1.0 + ctrl.rate(p.rho)))
     if h >= p.tau_n0 / 4:
         raise ArgumentError(f"step must be below tau_n0/4 = {p.tau_n0 / 4:.4g}, got {h:.4g}")
     needed = math.ceil(t_end / h)
