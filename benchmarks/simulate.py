@@ -44,7 +44,11 @@ def varied_parameters(base, count, spread=0.2, seed=1):
             for _ in range(count)]
 
 
-def smooth_initial(params, offset, speed=-0.2):
+#: the bit-speed perturbation of the smooth averaged-model start, for our solver and jitcdde alike
+SMOOTH_SPEED = -0.2
+
+
+def smooth_initial(params, offset, speed=SMOOTH_SPEED):
     """A history at constant bit-speed perturbation (no derivative jump at t = 0)."""
     t = np.linspace(-4 * params.tau_n0, 0.0, 65)
     return InitialConditions(history_t=t, u=np.zeros_like(t), u_dot=np.zeros_like(t), phi=offset + speed * t,
@@ -114,7 +118,7 @@ def averaged_jitcdde(params, model):
            + p.n * p.v0 / p.omega0 * (p.beta * model.A - 1.0) * (y(0) - y(0, t - y(4))))
     f = [y(1), -(y(0) - y(2)) - bit, y(3), ((y(0) - y(2)) + model.feedforward) / p.rho,
          1 - (p.omega0 + y(1)) / (p.omega0 + y(1, t - y(4)))]
-    speed = -0.2
+    speed = SMOOTH_SPEED
     tau0 = 2 * math.pi / (p.n * (p.omega0 + speed))
     past = [(s, [model.twist_offset + speed * s, speed, 0.0, 0.0, tau0], [speed, 0.0, 0.0, 0.0, 0.0])
             for s in np.linspace(-1.0, 0.0, 33)]

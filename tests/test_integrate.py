@@ -159,8 +159,8 @@ def test_the_compiled_history_reproduces_cubics_and_derivative_jumps():
         TIME,
         compact,
         grown,
+        hermite_jet,
         hermite_value,
-        hermite_value_and_slope,
         left_slope_column,
         locate,
         new_history,
@@ -184,7 +184,7 @@ def test_the_compiled_history_reproduces_cubics_and_derivative_jumps():
         i = locate(H, count, s, 0)
         assert times[i] <= s <= times[i + 1]
         for c, (f, df) in enumerate(signals):
-            value, slope = hermite_value_and_slope(H, i, c, s)
+            value, slope, _ = hermite_jet(H, i, c, s)
             assert hermite_value(H, i, c, s) == pytest.approx(f(s), abs=1e-12)
             assert value == pytest.approx(f(s), abs=1e-12) and slope == pytest.approx(df(s), abs=1e-11)
     # compaction and growth keep every sample that stays

@@ -8,9 +8,9 @@ derivatives: the limit from the left (:func:`left_slope_column`, the right-end s
 Both agree where the signal is C1; a jump of the derivative (an impact) is stored exactly. One row
 per sample keeps what an interpolation reads in two neighbouring rows.
 
-Reading is piecewise-cubic Hermite interpolation (:func:`hermite_value`, with derivatives
-:func:`hermite_value_and_slope` and :func:`hermite_jet`, and :func:`hermite_curvature_bound` of an
-interval) after :func:`locate`,
+Reading is piecewise-cubic Hermite interpolation (:func:`hermite_value`, with the first and second
+derivatives :func:`hermite_jet`, and :func:`hermite_curvature_bound` of an interval) after
+:func:`locate`,
 which walks from a cursor: O(1) for the nearly monotone queries of a delay equation. A sample is
 appended by writing its row (the right slopes once they are known); :func:`compact` drops the
 samples no query reaches any more and :func:`grown` makes a copy with more room.
@@ -111,22 +111,14 @@ def hermite_jet(H, i, c, s):
     per_h = 1.0 / h  # one division for the three
     r = (s - t0) * per_h
     r2 = r * r
-    r3 = r2 * r
     x0, x1 = H[i, value_column(c)], H[i + 1, value_column(c)]
     d0, d1 = H[i, right_slope_column(c)], H[i + 1, left_slope_column(c)]
-    value = (2.0 * r3 - 3.0 * r2 + 1.0) * x0 + (r3 - 2.0 * r2 + r) * h * d0 + (-2.0 * r3 + 3.0 * r2) * x1 \
-        + (r3 - r2) * h * d1
+    w00, w10, w01, w11 = hermite_weights(r, h)
+    value = w00 * x0 + w10 * d0 + w01 * x1 + w11 * d1
     fall = (x0 - x1) * per_h
     slope = (6.0 * r2 - 6.0 * r) * fall + (3.0 * r2 - 4.0 * r + 1.0) * d0 + (3.0 * r2 - 2.0 * r) * d1
     curvature = ((12.0 * r - 6.0) * fall + (6.0 * r - 4.0) * d0 + (6.0 * r - 2.0) * d1) * per_h
     return value, slope, curvature
-
-
-@nb.njit(cache=True, inline="always")
-def hermite_value_and_slope(H, i, c, s):
-    """Cubic Hermite value of signal ``c`` on interval ``i`` at ``s`` and its derivative there."""
-    value, slope, _ = hermite_jet(H, i, c, s)
-    return value, slope
 
 
 @nb.njit(cache=True, inline="always")

@@ -18,6 +18,7 @@ Generic mathematics: nothing here knows about drilling.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -282,26 +283,17 @@ def _rate(A0, x, delayed, Bu, forced, stage, i, out, n):
         out[r] = acc
 
 
-#: the RK4 march compiled for each state dimension, by :func:`_rk4_march`
-_MARCHES: dict = {}
-
-
-def _rk4_march(n: int):
-    """The RK4 march for state dimension ``n``: RK4 for each trajectory of a batch.
+@functools.cache
+def _rk4_march(N: int):
+    """The RK4 march for state dimension ``N``: RK4 for each trajectory of a batch.
 
     The delayed terms do not depend on the stage's state, so they are read once per stage time: at
     ``t_i + h/2`` for the two middle stages, and the one at ``t_i + h`` is the next step's at
-    ``t_{i+1}`` (the same point of the same, already final, grid). ``n`` is compiled in as a
+    ``t_{i+1}`` (the same point of the same, already final, grid). ``N`` is compiled in as a
     constant, so the loops over the state have a known length, which LLVM unrolls and vectorises
-    (a 4-state march 1.4x faster, measured); each dimension is compiled once and cached on disk.
+    (a 4-state march 1.4x faster, measured); each dimension is compiled once per process (and
+    cached on disk).
     """
-    if n not in _MARCHES:
-        _MARCHES[n] = _compiled_march(n)
-    return _MARCHES[n]
-
-
-def _compiled_march(N: int):
-    """:func:`_rk4_march`'s kernel with the state dimension ``N`` a constant of its code."""
     @nb.njit(cache=True, parallel=True, fastmath=True)
     def march(A0, Ak, x0, past, counts, offsets, weights, Bu, forced, h, steps, X, F):
         for b in nb.prange(x0.shape[0]):

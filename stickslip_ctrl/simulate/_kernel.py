@@ -468,7 +468,8 @@ def _step(t, y, f0, h, ax, to, par, ctrl, act, history, count, cursor, aux0, out
     right-hand side at its end in ``f_out`` and ``aux_out`` (the next step's first stage); returns
     a status. ``aux_stages`` receives the stages' algebraic values (it may be ``aux_out``).
     :func:`run_one` writes the same two calls out: through this inlined helper, which takes many
-    arrays, a Fig. 3 trajectory was 3-5 % slower (0.0238-0.0240 against 0.0227-0.0233 s, measured)."""
+    arrays, a Fig. 3 trajectory was 10 % slower (14.1 against 12.9 ms CPU, one thread, min of four
+    alternating runs, results identical)."""
     status = _rk4(t, y, f0, h, ax, to, par, ctrl, act, history, count, cursor, aux0, out, aux_stages, work)
     if status != STATUS_OK:
         return status
