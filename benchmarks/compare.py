@@ -15,7 +15,7 @@ import time
 import pandas as pd
 
 from stickslip_ctrl import besselink2016
-from stickslip_ctrl.compare import compare, default_designs, write_comparison
+from stickslip_ctrl.jobs.compare import compare, default_designs, write_comparison
 
 
 def main():

@@ -12,7 +12,7 @@ import time
 def run(args):
     with tempfile.TemporaryDirectory() as out:
         start = time.perf_counter()
-        result = subprocess.run([sys.executable, "-m", "stickslip_ctrl.cli", "reproduce", "--out", out, *args],
+        result = subprocess.run([sys.executable, "-m", "stickslip_ctrl.jobs.cli", "reproduce", "--out", out, *args],
                                 capture_output=True, text=True)
         wall = time.perf_counter() - start
     if result.returncode != 0:

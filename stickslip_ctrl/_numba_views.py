@@ -2,16 +2,14 @@
 
 Numba counts references on every array it passes to a function or slices: an out-of-line call to
 ``NRT_incref`` and ``NRT_decref`` each, with an atomic operation. In a loop that passes a dozen
-arrays per right-hand side that is a large share of the time (45 % of a simulator trajectory,
-measured). Two remedies:
+arrays per right-hand side that is a large share of the time. Two remedies:
 
 * :func:`borrowed` gives a view of the same data, shape and strides with a null meminfo, so those
   calls return at once. A borrowed view does not keep its array alive: whoever uses one keeps the
   owner alive until the last use, and calls :func:`keep_alive` on the owners there (numba frees an
   array after its last use, and a borrowed view does not count as one).
 * :func:`without_refcounts` compiles a function that allocates no array without the counting at
-  all, so not even the calls are made (they were still 30 % of a simulator trajectory with borrowed
-  views, sampled with perf). Numba refuses, at compile time, an allocation in such a function.
+  all, so not even the calls are made. Numba refuses, at compile time, an allocation in such a function.
 """
 
 from __future__ import annotations

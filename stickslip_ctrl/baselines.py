@@ -48,6 +48,7 @@ get back-calculation anti-windup with tracking time ``T_t = T_i = k_p/k_i`` (Ast
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -71,7 +72,17 @@ Z_TORQUE_MEAN_PERIODS = 10.0
 
 @dataclass(frozen=True)
 class LumpedEquivalents:
-    """Pipe data of the published rules, as the lumped model has them (module docstring), scaled."""
+    """Pipe data of the published rules, as the lumped model has them (module docstring), scaled.
+
+    Attributes
+    ----------
+    impedance : float
+        ``zeta = sqrt(I1 C)`` (scaled: 1).
+    stick_slip_frequency : float
+        ``omega_s = sqrt(C/I1)`` (scaled: 1).
+    top_drive_inertia : float
+        ``J = I2`` (scaled: ``rho``).
+    """
 
     impedance: float
     stick_slip_frequency: float
@@ -80,7 +91,21 @@ class LumpedEquivalents:
 
 @dataclass(frozen=True)
 class Baseline:
-    """A baseline controller: the simulator law, where its rule comes from, and what the rule gave."""
+    """A baseline controller: the simulator law, where its rule comes from, and what the rule gave.
+
+    Attributes
+    ----------
+    name : str
+        The label in tables.
+    controller : TorqueLaw
+        The simulator law, tuned on the model the baseline was built for.
+    source : str
+        Where the rule is published.
+    rule : str
+        The rule in one line.
+    gains : dict
+        The numbers the rule gave.
+    """
 
     name: str
     controller: object = field(repr=False)
@@ -88,9 +113,43 @@ class Baseline:
     rule: str
     gains: dict
 
+    def law(self, model: TorsionalDesignModel, *, switch_on: float = 0.0,
+            baseline_speed_gain: float = RIG_SPEED_GAIN):
+        """The baseline's law with its tuned gains and ``model``'s feedforward (35).
+
+        Parameters
+        ----------
+        model : TorsionalDesignModel
+            The design model whose feedforward the law holds (the gains stay those of the rule
+            on the model the baseline was tuned for).
+        switch_on : float
+            0 (the default): the baseline is the rig's controller from the start; later, it takes
+            over from the speed loop of gain ``baseline_speed_gain``.
+        baseline_speed_gain : float
+            That speed loop's gain.
+
+        Returns
+        -------
+        TorqueLaw
+        """
+        law = self.controller
+        if law.feedforward != model.feedforward:
+            law = dataclasses.replace(law, feedforward=model.feedforward)
+        return law if switch_on == 0.0 else law.switched_on(switch_on, baseline_speed_gain)
+
 
 def lumped_equivalents(model: TorsionalDesignModel) -> LumpedEquivalents:
-    """``zeta = sqrt(I1 C)``, ``omega_s = sqrt(C/I1)`` and ``J = I2`` in the scaled units of (16): 1, 1, ``rho``."""
+    """``zeta = sqrt(I1 C)``, ``omega_s = sqrt(C/I1)`` and ``J = I2`` in the scaled units of (16): 1, 1, ``rho``.
+
+    Parameters
+    ----------
+    model : TorsionalDesignModel
+        The design model the rule is applied to (its parameters and feedforward).
+
+    Returns
+    -------
+    LumpedEquivalents
+    """
     return LumpedEquivalents(impedance=1.0, stick_slip_frequency=1.0, top_drive_inertia=model.params.rho)
 
 
@@ -100,6 +159,17 @@ def stiff_speed_loop(model: TorsionalDesignModel, *, speed_gain: float = RIG_SPE
     The rig's open loop of the whole package (:func:`~stickslip_ctrl.simulate.open_loop`): a
     time constant ``rho/k`` far below the torsional period, so the top drive holds its speed and
     reflects the torsional wave.
+
+    Parameters
+    ----------
+    model : TorsionalDesignModel
+        The design model the rule is applied to (its parameters and feedforward).
+    speed_gain : float
+        The proportional gain ``k``.
+
+    Returns
+    -------
+    Baseline
     """
     return Baseline("stiff speed loop", open_loop(model, speed_gain=speed_gain),
                     "conventional top-drive speed control", f"k_p = {speed_gain:g} (stiff)", {"k_p": speed_gain})
@@ -108,7 +178,28 @@ def stiff_speed_loop(model: TorsionalDesignModel, *, speed_gain: float = RIG_SPE
 def pi_speed_loop(model: TorsionalDesignModel, kp: float, ki: float, *,
                   name: str = "PI speed loop") -> LinearController:
     """The PI speed loop ``R_fb = -k_p theta' - k_i x_i``, ``x_i' = theta'`` with back-calculation
-    anti-windup (``T_t = k_p/k_i``), as a :class:`~stickslip_ctrl.simulate.LinearController`."""
+    anti-windup (``T_t = k_p/k_i``), as a :class:`~stickslip_ctrl.simulate.LinearController`.
+
+    Parameters
+    ----------
+    model : TorsionalDesignModel
+        The design model the rule is applied to (its parameters and feedforward).
+    kp : float
+        The proportional gain (> 0).
+    ki : float
+        The integral gain (>= 0).
+    name : str
+        The law's label.
+
+    Returns
+    -------
+    LinearController
+
+    Raises
+    ------
+    ArgumentError
+        ``kp <= 0`` or ``ki < 0``.
+    """
     kp = check_real("kp", kp, positive=True)
     ki = check_real("ki", ki, nonnegative=True)
     return LinearController(A=[[0.0]], B=[[0.0, 1.0, 0.0]], C=[[-ki]], D=[[0.0, -kp, 0.0]],
@@ -119,7 +210,17 @@ def softspeed_pi(model: TorsionalDesignModel) -> Baseline:
     """SoftSpeed (Kyllingstad and Nessjoen, SPE/IADC 119660, 2009): a PI speed loop with
     ``k_i = J omega_s^2`` (the integral term cancels the top drive's inertia at the stick-slip
     frequency) and ``k_p = zeta`` (the remaining real impedance matches the string's, so the wave
-    at ``omega_s`` is absorbed), on the lumped equivalents (:func:`lumped_equivalents`)."""
+    at ``omega_s`` is absorbed), on the lumped equivalents (:func:`lumped_equivalents`).
+
+    Parameters
+    ----------
+    model : TorsionalDesignModel
+        The design model the rule is applied to (its parameters and feedforward).
+
+    Returns
+    -------
+    Baseline
+    """
     eq = lumped_equivalents(model)
     kp, ki = eq.impedance, eq.top_drive_inertia * eq.stick_slip_frequency ** 2
     return Baseline("SoftSpeed PI", pi_speed_loop(model, kp, ki, name="SoftSpeed PI"),
@@ -131,7 +232,19 @@ def soft_torque(model: TorsionalDesignModel, *, speed_gain: float = RIG_SPEED_GA
     """Soft Torque Rotary System (Javanmardi and Gaspard 1992; Dwars, SPE/IADC 173037, 2015): the stiff
     speed loop with its set point lowered by the high-pass filtered string torque,
     ``R_fb = -k (theta' + HP(T)/zeta)``, ``HP(T) = T - x_f``, ``x_f' = omega_c (T - x_f)``,
-    ``omega_c = omega_s/4``."""
+    ``omega_c = omega_s/4``.
+
+    Parameters
+    ----------
+    model : TorsionalDesignModel
+        The design model the rule is applied to (its parameters and feedforward).
+    speed_gain : float
+        The gain ``k`` of the stiff speed loop.
+
+    Returns
+    -------
+    Baseline
+    """
     eq = lumped_equivalents(model)
     k, h, wc = speed_gain, 1.0 / eq.impedance, SOFT_TORQUE_CORNER * eq.stick_slip_frequency
     law = LinearController(A=[[-wc]], B=[[0.0, 0.0, wc]], C=[[k * h]], D=[[0.0, -k, -k * h]],
@@ -146,7 +259,19 @@ def z_torque(model: TorsionalDesignModel, *, speed_gain: float = RIG_SPEED_GAIN)
     ``theta'_set = -T/zeta - x_m/T_m``, the top drive yielding to the unfiltered torque as an
     infinitely long pipe of impedance ``zeta`` would, and ``x_m' = theta'`` a slow integral of the
     speed error (``T_m`` ten stick-slip periods) that returns the mean speed to its set point
-    (back-calculation anti-windup with ``T_t = T_m``)."""
+    (back-calculation anti-windup with ``T_t = T_m``).
+
+    Parameters
+    ----------
+    model : TorsionalDesignModel
+        The design model the rule is applied to (its parameters and feedforward).
+    speed_gain : float
+        The gain ``k`` of the stiff speed loop.
+
+    Returns
+    -------
+    Baseline
+    """
     eq = lumped_equivalents(model)
     k, h = speed_gain, 1.0 / eq.impedance
     tm = Z_TORQUE_MEAN_PERIODS * 2.0 * math.pi / eq.stick_slip_frequency
@@ -175,6 +300,22 @@ def best_pi(model: TorsionalDesignModel, *, seed: int = 0) -> Baseline:
     :func:`~stickslip_ctrl.optimize.minimize_nonsmooth` from the best point of a logarithmic grid
     (``k_p``, ``k_i`` in [1e-2, 1e3], 13 x 13). ``gains`` records the abscissa reached and whether
     the optimiser converged.
+
+    Parameters
+    ----------
+    model : TorsionalDesignModel
+        The design model the rule is applied to (its parameters and feedforward).
+    seed : int
+        The seed of the optimiser's gradient sampling.
+
+    Returns
+    -------
+    Baseline
+
+    Raises
+    ------
+    NumericalError
+        The search left the PI gains (``k_p > 0``, ``k_i >= 0``).
     """
     objective = _pi_abscissa(model)
     grid = np.logspace(-2, 3, 13)
@@ -197,6 +338,17 @@ BASELINES = (stiff_speed_loop, softspeed_pi, soft_torque, z_torque, best_pi)
 
 
 def industrial_baselines(model: TorsionalDesignModel) -> dict[str, Baseline]:
-    """Every baseline of this module for ``model``, by name, in the order of :data:`BASELINES`."""
+    """Every baseline of this module for ``model``, by name, in the order of :data:`BASELINES`.
+
+    Parameters
+    ----------
+    model : TorsionalDesignModel
+        The design model the rule is applied to (its parameters and feedforward).
+
+    Returns
+    -------
+    dict
+        Name -> :class:`Baseline`.
+    """
     built = [builder(model) for builder in BASELINES]
     return {b.name: b for b in built}

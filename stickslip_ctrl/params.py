@@ -144,8 +144,8 @@ class DrillingParameters(_Validated):
 class PhysicalDrillingSystem(_Validated):
     """SI description of the lumped drill-string model (1)-(8).
 
-    Attributes (SI units)
-    ---------------------
+    Attributes
+    ----------
     M : bottom-hole mass [kg];  D : axial viscous damping [N s/m];  K : axial stiffness [N/m];
     C : torsional stiffness [N m/rad];  I1 : bottom inertia [kg m^2];  I2 : top-drive inertia [kg m^2];
     n : number of blades;  a : bit radius [m];  eps : intrinsic specific energy [Pa];

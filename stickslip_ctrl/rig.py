@@ -94,7 +94,24 @@ def _build(kind: str, table: dict, source: str):
 
 
 def read_rig(text: str, *, source: str = "<string>") -> Rig:
-    """A :class:`Rig` from the text of a rig file (see the module docstring for the format)."""
+    """A :class:`Rig` from the text of a rig file (see the module docstring for the format).
+
+    Parameters
+    ----------
+    text : str
+        The TOML text.
+    source : str
+        Where it came from, for errors.
+
+    Returns
+    -------
+    Rig
+
+    Raises
+    ------
+    RigFileError
+        A malformed file, an unknown or missing key, or a value out of range (naming the key and its unit).
+    """
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -110,7 +127,24 @@ def read_rig(text: str, *, source: str = "<string>") -> Rig:
 
 
 def load_rig(path) -> Rig:
-    """A :class:`Rig` from the rig file at ``path`` (``FileNotFoundError`` when there is none)."""
+    """A :class:`Rig` from the rig file at ``path`` (``FileNotFoundError`` when there is none).
+
+    Parameters
+    ----------
+    path : str or path
+        The rig file.
+
+    Returns
+    -------
+    Rig
+
+    Raises
+    ------
+    FileNotFoundError
+        No file at ``path``.
+    RigFileError
+        As :func:`read_rig`.
+    """
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"no rig file at {str(path)!r}")
@@ -118,7 +152,12 @@ def load_rig(path) -> Rig:
 
 
 def example_rig_path() -> Path:
-    """The example rig shipped with the package (``stickslip_ctrl/rigs/example.toml``)."""
+    """The example rig shipped with the package (``stickslip_ctrl/rigs/example.toml``).
+
+    Returns
+    -------
+    pathlib.Path
+    """
     return Path(str(resources.files("stickslip_ctrl") / "rigs" / "example.toml"))
 
 
@@ -129,6 +168,10 @@ def example_rig() -> Rig:
     Its torsional design model (32)-(34) is that of :func:`~stickslip_ctrl.besselink2016` to a
     fraction of a per cent; its axial parameters cannot be (a steel string has ``eta`` near 2,
     the default 12.08), and the file states each deviation.
+
+    Returns
+    -------
+    Rig
 
     Examples
     --------

@@ -120,6 +120,13 @@ class SIObserverGain:
 
     ``si[i, j]`` is in the unit of ``d x_i/dt`` (``STATE_UNITS[i]`` per second) per unit of the
     measurement ``j`` (``OUTPUT_UNITS[j]``).
+
+    Attributes
+    ----------
+    scaled : ndarray, shape (4, 2)
+    si : ndarray, shape (4, 2)
+    time_scale : float
+        ``t* = sqrt(I1/C)`` in seconds.
     """
 
     scaled: np.ndarray
@@ -132,6 +139,15 @@ class SIObserverGain:
 
 def state_feedback_in_si(F, system: PhysicalDrillingSystem) -> SIGain:
     """The gain ``F`` of ``R_fb = F x`` (scaled state (32), scaled torque) in SI units of ``system``.
+
+    Parameters
+    ----------
+    F : array_like, shape (1, 4)
+    system : PhysicalDrillingSystem
+
+    Returns
+    -------
+    SIGain
 
     Examples
     --------
@@ -149,7 +165,22 @@ def state_feedback_in_si(F, system: PhysicalDrillingSystem) -> SIGain:
 
 
 def observer_gain_in_si(G, system: PhysicalDrillingSystem) -> SIObserverGain:
-    """The observer gain ``G`` (4 x 2) of (42) in SI units of ``system``."""
+    """The observer gain ``G`` (4 x 2) of (42) in SI units of ``system``.
+
+    Parameters
+    ----------
+    G : array_like, shape (4, 2)
+    system : PhysicalDrillingSystem
+
+    Returns
+    -------
+    SIObserverGain
+
+    Raises
+    ------
+    ArgumentError
+        ``G`` not a finite 4 x 2 array.
+    """
     system = _system(system)
     scaled = np.asarray(G, dtype=float)
     if scaled.shape != (4, 2) or not np.all(np.isfinite(scaled)):
@@ -161,10 +192,30 @@ def observer_gain_in_si(G, system: PhysicalDrillingSystem) -> SIObserverGain:
 
 
 def state_to_si(x, system: PhysicalDrillingSystem) -> np.ndarray:
-    """The scaled design state (32) (shape (..., 4)) in SI: [rad, rad/s, rad, rad/s]."""
+    """The scaled design state (32) (shape (..., 4)) in SI: [rad, rad/s, rad, rad/s].
+
+    Parameters
+    ----------
+    x : array_like, shape (..., 4)
+    system : PhysicalDrillingSystem
+
+    Returns
+    -------
+    ndarray
+    """
     return np.asarray(x, dtype=float) * _state_scale(_system(system))
 
 
 def state_from_si(x_si, system: PhysicalDrillingSystem) -> np.ndarray:
-    """The inverse of :func:`state_to_si`."""
+    """The inverse of :func:`state_to_si`.
+
+    Parameters
+    ----------
+    x_si : array_like, shape (..., 4)
+    system : PhysicalDrillingSystem
+
+    Returns
+    -------
+    ndarray
+    """
     return np.asarray(x_si, dtype=float) / _state_scale(_system(system))

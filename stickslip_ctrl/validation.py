@@ -1,13 +1,14 @@
 """Closed-loop validation: any gain on the full nonlinear model (12)-(15), (18) (Section V's figures).
 
-``validate(params, design, scenario=...)`` simulates one of the paper's scenarios and returns
-the metrics that decide whether torsional stick-slip is gone:
-
-* ``"fig3"``: the open loop, the Fig. 3 initial conditions;
-* ``"fig8"``: state feedback from the same initial conditions;
-* ``"fig9"``: state feedback switched on at ``tau = 25``, during the open-loop stick-slip;
-* ``"fig10"``: observer-based output feedback, 10 % initial observer error in the downhole
-  variables and none in the surface ones (Figs. 11-12 are its observer errors).
+``validate(params, design, scenario=...)`` runs a design's law (``design.law(model)``, a
+simulator law, a bare gain or ``None`` for the open loop) in a
+:class:`~stickslip_ctrl.simulate.Scenario` and returns the metrics that decide whether torsional
+stick-slip is gone. The paper's scenarios (:data:`~stickslip_ctrl.simulate.SCENARIOS`) start from
+the Fig. 3 initial conditions: ``"fig3"`` (the open loop, ``design=None``), ``"fig8"`` (state
+feedback on from the start), ``"fig9"`` (switched on at ``tau = 25``, during the open-loop
+stick-slip) and ``"fig10"`` (observer-based output feedback, 10 % initial observer error in the
+downhole variables and none in the surface ones; Figs. 11-12 are its observer errors). A scenario
+does not choose the law: the design does.
 
 The open loop (``baseline``) is the rig without stick-slip control. By default
 (``"speed_loop"``) that is ``R - R0 = R_ff - k theta'``, the feedforward of (35) with the rig's
@@ -19,6 +20,7 @@ torsional stick-slip cycle. ``"constant_torque"`` (``R - R0 = R_ff``) and ``"nom
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -26,28 +28,14 @@ from functools import lru_cache
 import numpy as np
 
 from .analysis import axial_limit_cycle, torsional_design_model
-from .dde import spectral_abscissa
-from .dde.system import as_real_matrix
-from .errors import ArgumentError, ArgumentTypeError
+from .errors import ArgumentError
 from .params import DrillingParameters, PhysicalDrillingSystem, split_physical
-from .simulate import (
-    RIG_SPEED_GAIN,
-    OpenLoop,
-    SimulationResult,
-    fig3_initial_conditions,
-    observer_feedback,
-    open_loop,
-    simulate,
-    state_feedback,
-)
-from .synthesis import OutputFeedbackDesign, StateFeedbackDesign
+from .simulate import RIG_SPEED_GAIN, SCENARIOS, OpenLoop, Scenario, SimulationResult, as_scenario
 from .units import RAD_PER_S_TO_RPM
-from .verdict import loop_abscissa, stick_slip_eliminated, torsional_period, transient_end, verdict_window
+from .verdict import controller_abscissa, stick_slip_eliminated, torsional_period, transient_end, verdict_window
 
 __all__ = ["SCENARIOS", "BASELINES", "ValidationResult", "validate"]
 
-#: scenario -> (controller kind, switch-on time)
-SCENARIOS = {"fig3": ("open", 0.0), "fig8": ("state", 0.0), "fig9": ("state", 25.0), "fig10": ("output", 0.0)}
 
 #: open-loop readings accepted by ``validate(..., baseline=...)``
 BASELINES = ("speed_loop", "constant_torque", "nominal_torque")
@@ -75,6 +63,31 @@ class ValidationResult:
     switch-on, the simulated samples of that segment), ``certified_level`` the design's
     ``domain_level``, and ``inside_certified_domain`` whether the first is at most the second: only
     then does the certificate vouch for this run. ``None`` for other designs.
+
+    Attributes
+    ----------
+    scenario, status : str
+        The scenario's name and how the run ended.
+    t_end : float
+    final_window : (float, float)
+    torsional_stick_fraction, bit_speed_range : float
+        On the verdict window.
+    bit_speed_range_after_first_stick : float
+    first_torsional_stick : float or None
+    axial_amplitude : float
+        The range of ``u'`` on the verdict window.
+    peak_controller_torque : float
+    time_scale_ratio : float or None
+    observer_error_envelope : ndarray or None
+    bit_bounce : float or None
+    stick_slip_eliminated : bool
+    loop_abscissa : float
+    simulation : SimulationResult
+        The run.
+    history_level, certified_level : float or None
+    inside_certified_domain : bool or None
+    physical : PhysicalDrillingSystem or None
+        The SI system, for :meth:`si`.
     """
 
     scenario: str
@@ -150,7 +163,7 @@ def _axial_period(eta_bar2: float, gamma_bar: float, tau_bar_n: float) -> float:
     return axial_limit_cycle(eta_bar2, gamma_bar, tau_bar_n).period
 
 
-def validate(params: DrillingParameters, design=None, scenario: str = "fig8", *, t_end: float = 100.0,
+def validate(params: DrillingParameters, design=None, scenario: Scenario | str = "fig8", *, t_end: float | None = None,
              switch_on: float | None = None, output_step: float = 0.01, baseline: str = "speed_loop",
              speed_gain: float = RIG_SPEED_GAIN) -> ValidationResult:
     """Run ``design`` (``None`` for the open loop) in ``scenario`` on the full model and measure it.
@@ -160,20 +173,23 @@ def validate(params: DrillingParameters, design=None, scenario: str = "fig8", *,
     params : DrillingParameters or PhysicalDrillingSystem
         The plant (an SI system is scaled by (16)-(17), and :meth:`ValidationResult.si` then gives
         the metrics in rpm, N m and seconds).
-    design : StateFeedbackDesign, OutputFeedbackDesign, array or None
-        The controller (a bare gain ``F`` of shape (1, 4) is state feedback); ``None`` runs the
-        open loop.
-    scenario : {"fig3", "fig8", "fig9", "fig10"}
-        The paper's closed-loop scenarios (module docstring): initial conditions and switch-on.
-    t_end : float
-        Horizon; it must hold the verdict window after the loop's transient.
+    design : design result, baseline, TorqueLaw, array or None
+        The controller: anything with ``law(model, ...)`` (the package's designs and baselines),
+        a simulator law as built, or a bare gain ``F`` of shape (1, 4) (state feedback);
+        ``None`` runs the rig's open loop.
+    scenario : Scenario or {"fig3", "fig8", "fig9", "fig10"}
+        The start, switch-on, horizon, observer error and top drive of the run
+        (:class:`~stickslip_ctrl.simulate.Scenario`; the names are the paper's, module docstring).
+    t_end : float, optional
+        Horizon (default the scenario's, else 100); it must hold the verdict window after the
+        loop's transient.
     switch_on : float, optional
         When the controller takes over (default: the scenario's).
     output_step : float
         Spacing of the recorded trajectories.
     baseline : {"speed_loop", "constant_torque", "nominal_torque"}
-        The open loop of ``"fig3"`` and the torque law before the switch-on of the others:
-        ``R - R0 = R_ff - speed_gain theta'``, ``R - R0 = R_ff``, or (``"fig3"`` only) ``R = R0``.
+        The open loop (``design=None``) and the torque law before the switch-on of the others:
+        ``R - R0 = R_ff - speed_gain theta'``, ``R - R0 = R_ff``, or (open loop only) ``R = R0``.
     speed_gain : float
         The rig's top-drive speed-loop gain.
 
@@ -188,6 +204,8 @@ def validate(params: DrillingParameters, design=None, scenario: str = "fig8", *,
     ArgumentError
         ``t_end`` too short for the verdict window (:mod:`stickslip_ctrl.verdict`; the message
         names the minimum ``t_end``), or an unknown scenario or baseline.
+    ArgumentTypeError
+        A design that is none of the above.
 
     Examples
     --------
@@ -200,70 +218,70 @@ def validate(params: DrillingParameters, design=None, scenario: str = "fig8", *,
     True
     """
     params, physical = split_physical(params)
+    scenario = as_scenario(scenario)
+    if switch_on is not None:
+        scenario = dataclasses.replace(scenario, switch_on=switch_on)
     if baseline not in BASELINES:
         raise ArgumentError(f"baseline must be one of {BASELINES}, got {baseline!r}")
-    if scenario not in SCENARIOS:
-        raise ArgumentError(f"scenario must be one of {sorted(SCENARIOS)}, got {scenario!r}")
-    if baseline == "nominal_torque" and scenario != "fig3":
-        raise ArgumentError(f"baseline 'nominal_torque' applies to scenario 'fig3' only, got scenario {scenario!r}")
+    if baseline == "nominal_torque" and design is not None:
+        raise ArgumentError("baseline 'nominal_torque' is an open loop: it takes design=None")
     k = 0.0 if baseline != "speed_loop" else speed_gain
-    kind, default_on = SCENARIOS[scenario]
-    on = default_on if switch_on is None else float(switch_on)
     model = torsional_design_model(params)
-    if kind == "open":
-        controller = OpenLoop(0.0) if baseline == "nominal_torque" else open_loop(model, speed_gain=k)
-        F = None
-        alpha = loop_abscissa(model, "open", speed_gain=k)
-    elif kind == "state":
-        if isinstance(design, (StateFeedbackDesign, OutputFeedbackDesign)):
-            F = design.F
-        elif isinstance(design, (np.ndarray, list, tuple)):
-            F = as_real_matrix(design, "design (a bare gain F)", (1, 4))
-        else:
-            raise ArgumentTypeError(f"scenario {scenario!r} needs a StateFeedbackDesign, an OutputFeedbackDesign's F "
-                                    f"or a bare gain F of shape (1, 4), got {type(design).__name__}")
-        controller = state_feedback(model, F, switch_on=on, baseline_speed_gain=k)
-        alpha = loop_abscissa(model, "state", F=F)
-    else:
-        if not isinstance(design, OutputFeedbackDesign):
-            raise ArgumentTypeError(f"scenario {scenario!r} needs an OutputFeedbackDesign, got {type(design).__name__}")
-        F = design.F
-        controller = observer_feedback(model, design.F, design.G, switch_on=on, baseline_speed_gain=k)
-        alpha = loop_abscissa(model, "output", F=design.F, G=design.G)
-    if not (math.isfinite(t_end) and t_end > max(on, 0.0)):
-        raise ArgumentError(f"t_end must be finite and after the switch-on time {on}, got {t_end!r}")
+    law = OpenLoop(0.0) if baseline == "nominal_torque" else scenario.law(design, model, baseline_speed_gain=k)
+    on = 0.0 if design is None else scenario.switch_on
+    t_end = _horizon(t_end, scenario, on)
+    alpha = controller_abscissa(model, law).abscissa
     window = verdict_window(t_end, period=torsional_period(model, speed_gain),
-                            transient=transient_end(alpha, on if kind != "open" else 0.0)).bounds
-    run = simulate(params, t_end=t_end, controller=controller, initial=fig3_initial_conditions(params, model),
-                   output_step=output_step)
+                            transient=transient_end(alpha, on)).bounds
+    run = scenario.simulate(params, law, model=model, t_end=t_end, output_step=output_step)
+    metrics = _run_metrics(run, params, window)
+    feedback_torque = np.abs(run.torque - law.feedforward)[run.t >= on]  # the design's R_fb
+    peak = float(np.nanmax(feedback_torque)) if design is not None else 0.0
+    envelope = None
+    if law.estimates_state:
+        x = model.state(run.phi, run.phi_dot, run.theta, run.theta_dot)
+        inside = (run.t >= window[0]) & (run.t <= window[1])
+        envelope = np.nanmax(np.abs(run.xhat - x)[:, inside], axis=1)
+    return ValidationResult(
+        scenario=scenario.name, status=run.status, t_end=float(t_end), final_window=window, **metrics,
+        peak_controller_torque=peak, time_scale_ratio=_time_scale_ratio(params, alpha) if design is not None else None,
+        observer_error_envelope=envelope,
+        stick_slip_eliminated=stick_slip_eliminated(run.status, metrics["torsional_stick_fraction"],
+                                                    metrics["bit_bounce"]),
+        loop_abscissa=float(alpha), simulation=run, physical=physical, **_certified_domain(design, model, run, on))
+
+
+#: the horizon of :func:`validate` when neither the call nor the scenario gives one
+DEFAULT_T_END = 100.0
+
+
+def _horizon(t_end, scenario: Scenario, on: float) -> float:
+    t_end = t_end if t_end is not None else (scenario.t_end if scenario.t_end is not None else DEFAULT_T_END)
+    if not (isinstance(t_end, (int, float)) and math.isfinite(t_end) and t_end > max(on, 0.0)):
+        raise ArgumentError(f"t_end must be finite and after the switch-on time {on}, got {t_end!r}")
+    return float(t_end)
+
+
+def _run_metrics(run, params: DrillingParameters, window) -> dict:
+    """The stick, bit-speed, axial and bounce metrics of one run on its verdict window."""
     events = run.events
     first_stick = float(events.torsional_stick[0, 0]) if len(events.torsional_stick) else None
     speed = run.phi_dot + params.omega0
-    mask_final = (run.t >= window[0]) & (run.t <= window[1])
+    inside = (run.t >= window[0]) & (run.t <= window[1])
     after = run.t >= (first_stick if first_stick is not None else window[0])
-    range_after = float(np.nanmax(speed[after]) - np.nanmin(speed[after]))
-    feedback_torque = np.abs(run.torque - model.feedforward)[run.t >= on]  # the design's R_fb
-    peak = float(np.nanmax(feedback_torque)) if kind != "open" else 0.0
-    ratio = None
-    if F is not None:
-        period = _axial_period(params.eta_bar ** 2, params.gamma_bar, params.tau_n0_bar)
-        axial_frequency = 2.0 * math.pi / (period / params.sqrt_npsi)
-        decay = -spectral_abscissa(model.system.with_state_feedback(F))
-        ratio = axial_frequency / decay if decay > 0 else None
-    envelope = None
-    if kind == "output":
-        x = model.state(run.phi, run.phi_dot, run.theta, run.theta_dot)
-        envelope = np.nanmax(np.abs(run.xhat - x)[:, mask_final], axis=1)
-    stick_fraction = float(run.torsional_stick_fraction(window))
-    return ValidationResult(
-        scenario=scenario, status=run.status, t_end=float(t_end), final_window=window,
-        torsional_stick_fraction=stick_fraction, bit_speed_range=float(run.bit_speed_range(window)),
-        bit_speed_range_after_first_stick=range_after, first_torsional_stick=first_stick,
-        axial_amplitude=float(np.nanmax(run.u_dot[mask_final]) - np.nanmin(run.u_dot[mask_final])),
-        peak_controller_torque=peak, time_scale_ratio=ratio, observer_error_envelope=envelope,
-        bit_bounce=events.bit_bounce,
-        stick_slip_eliminated=stick_slip_eliminated(run.status, stick_fraction, events.bit_bounce),
-        loop_abscissa=float(alpha), simulation=run, physical=physical, **_certified_domain(design, model, run, on))
+    return {"torsional_stick_fraction": float(run.torsional_stick_fraction(window)),
+            "bit_speed_range": float(run.bit_speed_range(window)),
+            "bit_speed_range_after_first_stick": float(np.nanmax(speed[after]) - np.nanmin(speed[after])),
+            "first_torsional_stick": first_stick,
+            "axial_amplitude": float(np.nanmax(run.u_dot[inside]) - np.nanmin(run.u_dot[inside])),
+            "bit_bounce": events.bit_bounce}
+
+
+def _time_scale_ratio(params: DrillingParameters, alpha: float) -> float | None:
+    """The axial limit cycle's frequency over the loop's decay rate ``-alpha`` (None for a loop that does not decay)."""
+    period = _axial_period(params.eta_bar ** 2, params.gamma_bar, params.tau_n0_bar)
+    axial_frequency = 2.0 * math.pi / (period / params.sqrt_npsi)
+    return axial_frequency / -alpha if alpha < 0 else None
 
 
 def _certified_domain(design, model, run, switch_on: float) -> dict:

@@ -44,9 +44,10 @@ import numpy as np
 from ._checks import check_real
 from .analysis.torsional import TorsionalDesignModel
 from .dde import LinearDDE, characteristic_roots, spectral_abscissa
-from .dde.system import dynamic_feedback_loop, observer_based_loop
+from .dde.system import observer_based_loop, same_system
 from .errors import ArgumentError, ArgumentTypeError, NumericalError
-from .simulate.controllers import MEASUREMENT_OUTPUTS, RIG_SPEED_GAIN, ObserverFeedback, StateFeedback
+from .simulate.controllers import RIG_SPEED_GAIN
+from .simulate.laws import TorqueLaw
 
 __all__ = ["LOOP_KINDS", "VerdictWindow", "LoopAbscissa", "loop_system", "loop_abscissa", "controller_loop",
            "controller_abscissa", "torsional_period", "transient_end", "verdict_window", "minimum_t_end",
@@ -65,7 +66,19 @@ TRANSIENT_TIME_CONSTANTS = 5.0
 def stick_slip_eliminated(status: str, stick_fraction: float, bit_bounce: float | None) -> bool:
     """The verdict on one run: it reached ``t_end`` (``status == "ok"``), the bit never stuck in the
     verdict window (``stick_fraction == 0``, exactly: a single stuck instant counts), and it did not
-    bounce. A NaN fraction (the run stopped before the window) is not eliminated."""
+    bounce. A NaN fraction (the run stopped before the window) is not eliminated.
+
+    Parameters
+    ----------
+    status : str
+    stick_fraction : float
+        On the verdict window.
+    bit_bounce : float or None
+
+    Returns
+    -------
+    bool
+    """
     return bool(status == "ok" and stick_fraction == 0.0 and bit_bounce is None)
 
 
@@ -81,6 +94,15 @@ def loop_system(model: TorsionalDesignModel, kind: str, *, F=None, G=None, speed
         The rig's open loop with its speed loop of gain ``speed_gain``; state feedback ``F`` (44);
         observer-based feedback ``F``, ``G`` (42) whose observer is built on ``observer_model``
         (default ``model``: then the spectrum is that of (44) and (45) together).
+
+    Returns
+    -------
+    LinearDDE
+
+    Raises
+    ------
+    ArgumentError
+        An unknown kind, or a kind without its gains.
     """
     if kind not in LOOP_KINDS:
         raise ArgumentError(f"kind must be one of {LOOP_KINDS}, got {kind!r}")
@@ -102,8 +124,22 @@ def loop_abscissa(model: TorsionalDesignModel, kind: str, *, F=None, G=None, spe
     For ``"output"`` with the observer built on the plant's own model, the separation principle
     makes it exactly ``max(alpha(F), beta(G))`` of (44)-(45), computed on the 4-state systems
     (better conditioned than the 8-state loop, whose collocation resolves multiple roots poorly).
+
+    Parameters
+    ----------
+    model, kind, F, G, speed_gain, observer_model
+        As :func:`loop_system` takes them.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ArgumentError
+        As :func:`loop_system`.
     """
-    if kind == "output" and (observer_model is None or _same_system(observer_model.system, model.system)):
+    if kind == "output" and (observer_model is None or same_system(observer_model.system, model.system)):
         if F is None or G is None:
             raise ArgumentError("kind 'output' needs F and G")
         return _separated_abscissa(model.system, F, G)
@@ -113,7 +149,13 @@ def loop_abscissa(model: TorsionalDesignModel, kind: str, *, F=None, G=None, spe
 
 @dataclass(frozen=True)
 class LoopAbscissa:
-    """The spectral abscissa of a loop and whether its neutral rotation mode (module docstring) was left out."""
+    """The spectral abscissa of a loop and whether its neutral rotation mode (module docstring) was left out.
+
+    Attributes
+    ----------
+    abscissa : float
+    neutral_rotation : bool
+    """
 
     abscissa: float
     neutral_rotation: bool
@@ -127,19 +169,35 @@ class LoopAbscissa:
 _ROTATION = np.array([1.0, 0.0, 1.0, 0.0])
 
 
-def controller_loop(model: TorsionalDesignModel, controller) -> LinearDDE:
-    """The linear model of ``controller`` (any of the simulator's laws) on the plant ``model``: (44)
-    for :class:`~stickslip_ctrl.simulate.StateFeedback`, else the design model with the controller's
-    states (:func:`~stickslip_ctrl.dde.system.dynamic_feedback_loop`, in ``[x; x_c]``), measured
-    through :data:`~stickslip_ctrl.simulate.MEASUREMENT_OUTPUTS`."""
-    if isinstance(controller, StateFeedback):
-        return model.system.with_state_feedback(controller.F)
-    if not hasattr(controller, "as_linear"):
-        raise ArgumentTypeError(f"controller must be one of the simulator's laws, got {type(controller).__name__}")
-    law = controller.as_linear()
-    plant = LinearDDE(model.system.A0, model.system.delays, B=model.system.B, C=MEASUREMENT_OUTPUTS)
-    return dynamic_feedback_loop(plant, law.A, law.B, law.C, law.D, E_c=law.E[:, None], A_c_delayed=law.A_delayed,
-                                 controller_delay=law.delay)
+def controller_loop(model: TorsionalDesignModel, controller: TorqueLaw) -> LinearDDE:
+    """The linear model of ``controller`` (any simulator law) closing the loop on the plant ``model``.
+
+    Parameters
+    ----------
+    model : TorsionalDesignModel
+        The plant's design model (32)-(34).
+    controller : TorqueLaw
+        The law; it builds its own loop (:meth:`~stickslip_ctrl.simulate.TorqueLaw.linear_loop`):
+        (44) for state feedback, the design model with the controller's states in ``[x; x_c]`` for
+        a law on the measurements.
+
+    Returns
+    -------
+    LinearDDE
+
+    Raises
+    ------
+    ArgumentTypeError
+        ``controller`` is not a :class:`~stickslip_ctrl.simulate.TorqueLaw`.
+    """
+    return _law(controller).linear_loop(model)
+
+
+def _law(controller) -> TorqueLaw:
+    if not isinstance(controller, TorqueLaw):
+        raise ArgumentTypeError(f"controller must be one of the simulator's laws (a TorqueLaw), got "
+                                f"{type(controller).__name__}")
+    return controller
 
 
 def _rotation_neutral(loop: LinearDDE) -> bool:
@@ -150,14 +208,32 @@ def _rotation_neutral(loop: LinearDDE) -> bool:
     return bool(np.linalg.norm(static @ e) <= 1e-12 * max(1.0, np.linalg.norm(static)))
 
 
-def controller_abscissa(model: TorsionalDesignModel, controller) -> LoopAbscissa:
+def controller_abscissa(model: TorsionalDesignModel, controller: TorqueLaw) -> LoopAbscissa:
     """The spectral abscissa of :func:`controller_loop`, without the neutral rotation mode (module docstring).
 
-    An :class:`~stickslip_ctrl.simulate.ObserverFeedback` whose observer is ``model``'s own goes
-    by the separation principle, ``max(alpha(F), beta(G))`` (better conditioned than its 8-state loop).
+    Parameters
+    ----------
+    model : TorsionalDesignModel
+        The plant's design model.
+    controller : TorqueLaw
+        The law. Where it knows a better-conditioned route
+        (:meth:`~stickslip_ctrl.simulate.TorqueLaw.separated_abscissa`: an observer on ``model``'s
+        own model goes by the separation principle, ``max(alpha(F), beta(G))``), that is used.
+
+    Returns
+    -------
+    LoopAbscissa
+
+    Raises
+    ------
+    ArgumentTypeError
+        Not a simulator law.
+    NumericalError
+        A rotation-neutral loop whose computed roots pass ``s = 0`` without the root there.
     """
-    if isinstance(controller, ObserverFeedback) and _same_system(controller.observer, model.system):
-        return LoopAbscissa(_separated_abscissa(model.system, controller.F, controller.G), False)
+    separated = _law(controller).separated_abscissa(model)
+    if separated is not None:
+        return LoopAbscissa(separated, False)
     loop = controller_loop(model, controller)
     if not _rotation_neutral(loop):
         return LoopAbscissa(spectral_abscissa(loop), False)
@@ -178,17 +254,27 @@ def _separated_abscissa(system: LinearDDE, F, G) -> float:
     return max(spectral_abscissa(system.with_state_feedback(F)), spectral_abscissa(system.observer_error(G)))
 
 
-def _same_system(a: LinearDDE, b: LinearDDE) -> bool:
-    return (np.array_equal(a.A0, b.A0) and np.array_equal(a.B, b.B) and np.array_equal(a.C, b.C)
-            and len(a.delays) == len(b.delays)
-            and all(ta == tb and np.array_equal(Aa, Ab)
-                    for (Aa, ta), (Ab, tb) in zip(a.delays, b.delays, strict=True)))
 
 
 def torsional_period(model: TorsionalDesignModel, speed_gain: float = RIG_SPEED_GAIN) -> float:
     """``T = 2 pi / omega_t``: ``omega_t`` the imaginary part of the rightmost oscillatory root of the open loop.
 
     The open loop is the design model with the rig's speed loop (``loop_system(model, "open")``).
+
+    Parameters
+    ----------
+    model : TorsionalDesignModel
+    speed_gain : float
+        The rig's speed-loop gain.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ArgumentError
+        No oscillatory root among the six rightmost.
     """
     roots = characteristic_roots(loop_system(model, "open", speed_gain=speed_gain), count=6).roots
     oscillatory = roots[roots.imag > 1e-8 * max(1.0, float(np.max(np.abs(roots))))]
@@ -199,7 +285,24 @@ def torsional_period(model: TorsionalDesignModel, speed_gain: float = RIG_SPEED_
 
 
 def transient_end(abscissa: float, switch_on: float = 0.0) -> float:
-    """``switch_on + 5 / |abscissa|``: when the loop's transient is over (module docstring)."""
+    """``switch_on + 5 / |abscissa|``: when the loop's transient is over (module docstring).
+
+    Parameters
+    ----------
+    abscissa : float
+        The loop's spectral abscissa.
+    switch_on : float
+        When the loop was closed.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ArgumentError
+        An abscissa within 1e-6 of zero.
+    """
     abscissa = check_real("abscissa", abscissa)
     if abs(abscissa) < 1e-6:
         raise ArgumentError(f"the loop's spectral abscissa {abscissa:.3g} is about 0: its transient never ends, so no "
@@ -208,13 +311,32 @@ def transient_end(abscissa: float, switch_on: float = 0.0) -> float:
 
 
 def minimum_t_end(period: float, transient: float) -> float:
-    """The shortest ``t_end`` whose window (``W = max(3 T, t_end/4)``) begins after ``transient``."""
+    """The shortest ``t_end`` whose window (``W = max(3 T, t_end/4)``) begins after ``transient``.
+
+    Parameters
+    ----------
+    period : float
+        ``T``.
+    transient : float
+        The transient's end.
+
+    Returns
+    -------
+    float
+    """
     return max(transient + WINDOW_PERIODS * period, transient / (1.0 - WINDOW_FRACTION))
 
 
 @dataclass(frozen=True)
 class VerdictWindow:
-    """The final window ``[start, end]`` a stick-slip verdict is read on, and what set it."""
+    """The final window ``[start, end]`` a stick-slip verdict is read on, and what set it.
+
+    Attributes
+    ----------
+    start, end : float
+    torsional_period : float
+    transient_end : float
+    """
 
     start: float
     end: float
@@ -235,6 +357,21 @@ def verdict_window(t_end: float, *, period: float, transient: float) -> VerdictW
 
     ``period`` is ``T`` (:func:`torsional_period`), ``transient`` the end of the transient
     (:func:`transient_end`).
+
+    Parameters
+    ----------
+    t_end : float
+    period : float
+    transient : float
+
+    Returns
+    -------
+    VerdictWindow
+
+    Raises
+    ------
+    ArgumentError
+        The window would begin before the transient ends.
     """
     t_end = check_real("t_end", t_end, positive=True)
     width = max(WINDOW_PERIODS * period, WINDOW_FRACTION * t_end)

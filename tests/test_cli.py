@@ -8,7 +8,7 @@ import sys
 import pandas as pd
 import pytest
 
-from stickslip_ctrl.cli import main
+from stickslip_ctrl.jobs.cli import main
 
 
 def test_help_lists_the_reproduce_command(capsys):
@@ -104,7 +104,7 @@ def test_reproduce_failure_gives_nonzero_exit(tmp_path, capsys):
 
 
 def test_console_script_entry_point_runs():
-    result = subprocess.run([sys.executable, "-m", "stickslip_ctrl.cli", "--help"], capture_output=True, text=True)
+    result = subprocess.run([sys.executable, "-m", "stickslip_ctrl.jobs.cli", "--help"], capture_output=True, text=True)
     assert result.returncode == 0 and "stickslip-ctrl" in result.stdout
 
 
@@ -196,7 +196,7 @@ def test_sweep_interrupted_or_killed_leaves_no_workers_and_resumes(tmp_path, sig
     import time
 
     out = tmp_path / "s"
-    argv = [sys.executable, "-m", "stickslip_ctrl.cli", "sweep", "--design", "open", "--grid", "omega0=3:9:24",
+    argv = [sys.executable, "-m", "stickslip_ctrl.jobs.cli", "sweep", "--design", "open", "--grid", "omega0=3:9:24",
             "--grid", "v0=3:8:20", "--out", str(out), "--workers", "2"]
     proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
@@ -246,7 +246,7 @@ def test_an_empty_out_folder_is_refused_by_name(command, capsys):
 
 def test_reproduce_refuses_an_empty_path():
     from stickslip_ctrl.errors import ArgumentError
-    from stickslip_ctrl.reproduce import reproduce
+    from stickslip_ctrl.jobs.reproduce import reproduce
 
     with pytest.raises(ArgumentError, match="out must name a folder"):
         reproduce("")

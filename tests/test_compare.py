@@ -4,8 +4,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from stickslip_ctrl.cli import main
-from stickslip_ctrl.compare import COLUMNS, TORQUE_RANGE_FACTOR, compare
+from stickslip_ctrl.jobs.cli import main
+from stickslip_ctrl.jobs.compare import COLUMNS, TORQUE_RANGE_FACTOR, compare
 from stickslip_ctrl.verdict import controller_abscissa, torsional_period, transient_end, verdict_window
 
 

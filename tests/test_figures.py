@@ -50,8 +50,8 @@ def test_a_several_panel_figure_draws_into_the_figure_it_is_given(draw, params, 
 
 
 def test_figure_formats_are_checked_before_any_work(tmp_path):
-    from stickslip_ctrl.cli import main
-    from stickslip_ctrl.reproduce import reproduce
+    from stickslip_ctrl.jobs.cli import main
+    from stickslip_ctrl.jobs.reproduce import reproduce
 
     with pytest.raises(ValueError, match="format must be one of"):
         reproduce(tmp_path / "r", format="jpg")

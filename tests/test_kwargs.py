@@ -39,6 +39,7 @@ def _public_callables_with_kwargs():
 
 def _calls(params, model):
     """A minimal valid call of each, as a function of the extra keywords."""
+    from stickslip_ctrl.simulate import SCENARIOS, open_loop
     from stickslip_ctrl.synthesis.robust import as_uncertainty
 
     box = as_uncertainty(params, {"omega0": (4.0, 6.0)})
@@ -52,9 +53,9 @@ def _calls(params, model):
             torsional.linearised_torsional_poles(params, **kw)),
         "stickslip_ctrl.synthesis.design.design_state_feedback": lambda **kw: (
             stickslip_ctrl.design_state_feedback(params, "spectral", max_evaluations=1, **kw)),
-        "stickslip_ctrl.synthesis.design.design_output_feedback": lambda **kw: (
+        "stickslip_ctrl.synthesis.observer_design.design_output_feedback": lambda **kw: (
             stickslip_ctrl.design_output_feedback(params, max_evaluations=1, **kw)),
-        "stickslip_ctrl.synthesis.design.tradeoff": lambda **kw: (
+        "stickslip_ctrl.synthesis.tradeoff.tradeoff": lambda **kw: (
             stickslip_ctrl.synthesis.tradeoff(params, [10.0], max_evaluations=1, **kw)),
         "stickslip_ctrl.synthesis.robust.worst_case_state_feedback": lambda **kw: (
             stickslip_ctrl.synthesis.robust.worst_case_state_feedback(box, start_F, gain_limit=10.0,
@@ -65,6 +66,8 @@ def _calls(params, model):
         "stickslip_ctrl.synthesis.spectral.minimize_feedback_abscissa": lambda **kw: (
             stickslip_ctrl.synthesis.spectral.minimize_feedback_abscissa(model.system, n_starts=1,
                                                                          max_evaluations=1, **kw)),
+        "stickslip_ctrl.simulate.scenario.Scenario.simulate": lambda **kw: (
+            SCENARIOS["fig3"].simulate(params, open_loop(model), t_end=1.0, **kw)),
         "stickslip_ctrl.synthesis.spectral.minimize_observer_abscissa": lambda **kw: (
             stickslip_ctrl.synthesis.spectral.minimize_observer_abscissa(model.system, n_starts=1,
                                                                          max_evaluations=1, **kw)),

@@ -8,8 +8,8 @@ import pytest
 
 from stickslip_ctrl import besselink2016, design_output_feedback, design_state_feedback
 from stickslip_ctrl.analysis import torsional_design_model
-from stickslip_ctrl.cli import main
 from stickslip_ctrl.errors import ArgumentError
+from stickslip_ctrl.jobs.cli import main
 from stickslip_ctrl.rig import RigFileError, example_rig, example_rig_path, load_rig, read_rig
 from stickslip_ctrl.synthesis import OutputFeedbackDesign, StateFeedbackDesign
 from stickslip_ctrl.units import observer_gain_in_si, state_feedback_in_si, state_from_si, state_to_si
@@ -191,7 +191,7 @@ def test_sweep_cli_with_a_rig_a_saved_design_and_a_bare_gain(tmp_path, capsys):
 
 @pytest.mark.slow
 def test_reproduce_on_a_rig_leaves_out_the_papers_numbers(tmp_path):
-    from stickslip_ctrl.reproduce import reproduce
+    from stickslip_ctrl.jobs.reproduce import reproduce
 
     summary = reproduce(tmp_path, quick=True, log=lambda message: None, rig=example_rig())
     assert summary["paper_gains_on_this_model"] is None and summary["alpha_open_loop"]["paper"] is None

@@ -55,11 +55,12 @@ def test_output_rows_judge_the_coupled_loop_of_the_sample(params, model, output_
     # separation principle); off it, the nominal observer runs against the sample's plant, and the
     # abscissa is checked by the argument principle on the 8 x 8 characteristic matrix.
     from stickslip_ctrl.analysis import torsional_design_model
-    from stickslip_ctrl.robustness import _linear_verdict
+    from stickslip_ctrl.robustness.evaluate import _linear_verdict
     from stickslip_ctrl.verdict import loop_system
 
     F, G = output_design.F, output_design.G
-    nominal, status = _linear_verdict(params, "output", F, G, model)
+    law = output_design.law(model)  # the observer built on the nominal design model, as the sweep runs it
+    nominal, status = _linear_verdict(params, law)
     separated = max(output_design.alpha, output_design.beta)
     assert status == "ok" and nominal == pytest.approx(separated, abs=1e-8)
     # the 8-state loop itself (not the shortcut taken at the design point): its rightmost roots are
@@ -76,7 +77,7 @@ def test_output_rows_judge_the_coupled_loop_of_the_sample(params, model, output_
         assert np.min(np.abs(union - s)) <= 1e-9 * (1 + abs(s))
     assert joint.real.max() == pytest.approx(separated, abs=1e-4)
     sample = params.replace(omega0=3.5, v0=1.4 * params.v0)
-    abscissa, _ = _linear_verdict(sample, "output", F, G, model)
+    abscissa, _ = _linear_verdict(sample, law)
     plant = torsional_design_model(sample)
     _assert_rightmost(loop_system(plant, "output", F=F, G=G, observer_model=model), abscissa)
     # the old verdict, max(alpha, beta) of the sample's own model, describes another system

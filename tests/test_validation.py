@@ -109,10 +109,10 @@ def test_bad_scenarios(params, lmi_design):
         validate(params, lmi_design, "fig9", baseline="nominal_torque")
     with pytest.raises(ValueError, match="scenario"):
         validate(params, lmi_design, "fig99")
-    with pytest.raises(TypeError, match="OutputFeedbackDesign"):
-        validate(params, lmi_design, "fig10")
-    with pytest.raises(TypeError, match="StateFeedbackDesign"):
-        validate(params, None, "fig8")
+    with pytest.raises(TypeError, match="law"):  # a scenario does not choose the law: the design does
+        validate(params, object(), "fig10")
+    with pytest.raises(ValueError, match="nominal_torque"):
+        validate(params, lmi_design, "fig3", baseline="nominal_torque")
 
 
 def test_a_bare_gain_validates_like_its_design(params, lmi_design):

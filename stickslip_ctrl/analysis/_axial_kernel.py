@@ -49,7 +49,7 @@ _GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(4)
 @without_refcounts
 def _locate(T, count, s):
     """The last index ``i`` with ``T[i] <= s`` (as ``bisect_right - 1``), by binary search (a cursor
-    kept between reads measured 2.4x slower here: the shared mutable state defeats numba's inlining)."""
+    kept between reads is slower: the shared mutable state defeats numba's inlining)."""
     lo, hi = 0, count  # bisect_right: the first index with T[i] > s
     while lo < hi:
         mid = (lo + hi) // 2

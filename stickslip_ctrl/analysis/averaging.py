@@ -90,7 +90,18 @@ def _fit_delays(gamma_bar: float, eta_bar: float) -> tuple[float, ...]:
 
 
 def default_fit_delays(gamma_bar: float, eta_bar: float) -> np.ndarray:
-    """The fast-time delays on which :func:`averaged_coefficients` fits its line."""
+    """The fast-time delays on which :func:`averaged_coefficients` fits its line.
+
+    Parameters
+    ----------
+    gamma_bar, eta_bar : float
+        The fast-time damping and stiffness of (19).
+
+    Returns
+    -------
+    ndarray
+        Fast-time delays, increasing, all above the axial critical delay of (22).
+    """
     return np.array(_fit_delays(float(gamma_bar), float(eta_bar)))
 
 
@@ -103,9 +114,31 @@ def averaged_contact(eta_bar2: float, gamma_bar: float, delays, *, step: float =
     0.89 per cycle here), so each run stops as soon as the Aitken extrapolations of its periods and
     mean contacts settle to 1e-8 (relative), in about half the cycles the period tolerance alone
     needs; the values returned are those limits, within 1e-7 of runs settled to a period tolerance
-    of 1e-13 on the tested grid (+-20 % on psi, eta, gamma). A new ``(gammab, etab)`` costs about
-    20 ms on two cores. A delay whose run fails is run again through :func:`axial_limit_cycle`,
+    of 1e-13 on the tested grid (+-20 % on psi, eta, gamma) (``benchmarks/analysis.py`` prints the
+    cost of a new ``(gammab, etab)``). A delay whose run fails is run again through :func:`axial_limit_cycle`,
     which raises the named error with its evidence.
+
+    Parameters
+    ----------
+    eta_bar2, gamma_bar : float
+        The fast-time ``etab^2 > 0`` and ``gammab >= 0`` of (19).
+    delays : array_like
+        Fast-time delays ``taub_n > 0``.
+    step : float
+        The RK4 step in fast time.
+
+    Returns
+    -------
+    mean_contact, periods : ndarray
+        The cycle average of ``(lambda/v0b) g`` and the cycle's period at each delay.
+
+    Raises
+    ------
+    ArgumentError
+        ``delays`` empty or not finite.
+    NumericalError
+        A limit cycle that does not settle, or a bit bounce (the named errors of
+        :func:`~stickslip_ctrl.analysis.axial.axial_limit_cycle`).
     """
     delays = np.atleast_1d(np.asarray(delays, dtype=float))
     if delays.ndim != 1 or delays.size == 0 or not np.all(np.isfinite(delays)):
@@ -152,6 +185,25 @@ def fast_time_averaged_coefficients(gamma_bar: float, eta_bar: float, *, delays=
     The slope ``A`` is the least-squares line through the limit-cycle averages at ``delays``
     (fast time; default :func:`default_fit_delays`), each limit cycle computed with the RK4
     step ``step``. The slow-time ``tau_crit`` needs :meth:`AveragedCoefficients.with_time_scale`.
+
+    Parameters
+    ----------
+    gamma_bar, eta_bar : float
+        The fast-time damping (``>= 0``) and stiffness (``> 0``) of (19).
+    delays : array_like, optional
+        The fast-time delays of the fit.
+    step : float
+        The RK4 step in fast time.
+
+    Returns
+    -------
+    AveragedCoefficients
+        ``A`` and the fast-time critical delay, with the fit's residual.
+
+    Raises
+    ------
+    NoAxialLimitCycleError
+        The axial equilibrium is stable at the fit's delays: no limit cycle to average.
     """
     gamma_bar = check_real("gamma_bar", gamma_bar, nonnegative=True)
     eta_bar = check_real("eta_bar", eta_bar, positive=True)
@@ -176,6 +228,25 @@ def averaged_coefficients(params: DrillingParameters, *, delays=None, step: floa
 
     See :func:`fast_time_averaged_coefficients`; the result carries ``sqrt(n psi)`` so that
     ``tau_crit`` is in slow time.
+
+    Parameters
+    ----------
+    params : DrillingParameters
+        The scaled parameters.
+    delays : array_like, optional
+        The fast-time delays of the fit.
+    step : float
+        The RK4 step in fast time.
+
+    Returns
+    -------
+    AveragedCoefficients
+        ``A`` and ``tau_crit`` in slow time.
+
+    Raises
+    ------
+    NoAxialLimitCycleError
+        No axial limit cycle for these parameters.
     """
     if not isinstance(params, DrillingParameters):
         raise ArgumentTypeError(f"params must be DrillingParameters, got {type(params).__name__}")

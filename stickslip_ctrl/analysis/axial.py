@@ -45,7 +45,20 @@ __all__ = [
 # ---------------------------------------------------------------------------------------------
 
 def axial_crossings(gamma_bar: float, eta_bar2: float) -> DelayCrossings:
-    """Imaginary-axis crossings of ``P(s) = s^2 + gammab s + etab^2 + 1 - exp(-s taub_n)`` (22)."""
+    """Imaginary-axis crossings of ``P(s) = s^2 + gammab s + etab^2 + 1 - exp(-s taub_n)`` (22).
+
+    Parameters
+    ----------
+    gamma_bar : float
+        The fast-time damping ``gammab >= 0``.
+    eta_bar2 : float
+        The fast-time ``etab^2 > 0``.
+
+    Returns
+    -------
+    DelayCrossings
+        The crossing frequencies and the delays at which each root pair crosses.
+    """
     gamma_bar = check_real("gamma_bar", gamma_bar, nonnegative=True)
     eta_bar2 = check_real("eta_bar2", eta_bar2, positive=True)
     return delay_crossings([1.0, gamma_bar, eta_bar2 + 1.0], [-1.0])
@@ -55,6 +68,16 @@ def axial_critical_delay(gamma_bar: float, eta_bar: float) -> float:
     """The smallest fast-time delay ``taub_n`` at which the axial equilibrium of (22) loses stability.
 
     ``0`` if it is unstable without delay, ``inf`` if no delay destabilises it (cached per pair).
+
+    Parameters
+    ----------
+    gamma_bar, eta_bar : float
+        The fast-time damping and stiffness of (19).
+
+    Returns
+    -------
+    float
+        The critical fast-time delay (0 or inf as above).
     """
     return _critical_delay(check_real("gamma_bar", gamma_bar, nonnegative=True),
                            check_real("eta_bar", eta_bar, positive=True))
@@ -76,6 +99,19 @@ class AxialStabilityChart:
 
     ``stable_intervals[i]`` lists the stable delay intervals at ``eta_bar2[i]``;
     ``boundary`` is the set of crossing points ``(taub_n, etab^2)``, the curves of Fig. 4.
+
+    Attributes
+    ----------
+    gamma_bar : float
+        The damping of the chart.
+    tau_max : float
+        The largest delay charted.
+    eta_bar2 : ndarray
+        The grid of ``etab^2``.
+    stable_intervals : tuple
+        Per ``etab^2``, the stable ``(start, end)`` delay intervals.
+    boundary : ndarray, shape (k, 2)
+        The crossing points ``(taub_n, etab^2)``.
     """
 
     gamma_bar: float
@@ -91,7 +127,23 @@ class AxialStabilityChart:
 
 def axial_stability_chart(gamma_bar: float, *, tau_max: float = 40.0, eta_bar2_max: float = 2.0,
                           points: int = 400) -> AxialStabilityChart:
-    """The stability chart of Fig. 4 for one damping ``gamma_bar``, by tau-decomposition."""
+    """The stability chart of Fig. 4 for one damping ``gamma_bar``, by tau-decomposition.
+
+    Parameters
+    ----------
+    gamma_bar : float
+        The fast-time damping ``gammab >= 0``.
+    tau_max : float
+        The largest delay of the chart.
+    eta_bar2_max : float
+        The largest ``etab^2`` of the chart.
+    points : int
+        Grid points in ``etab^2``.
+
+    Returns
+    -------
+    AxialStabilityChart
+    """
     tau_max = check_real("tau_max", tau_max, positive=True)
     eta_bar2_max = check_real("eta_bar2_max", eta_bar2_max, positive=True)
     points = check_count("points", points, minimum=2)
@@ -117,6 +169,23 @@ class AxialLimitCycle:
     The trace starts at the onset of the stick phase. ``contact`` is ``(lambda/v0b) g``;
     ``delta = u~(taub) - u~(taub - taub_n)`` the deviation of the depth of cut. In units of
     ``v0b`` the depth of cut is ``taub_n + delta``, which stays positive (no bit bounce).
+
+    Attributes
+    ----------
+    eta_bar2, gamma_bar, tau_bar_n : float
+        The fast-time parameters and the constant delay of the cycle.
+    lam_over_v0_bar : float
+        ``lambda/v0b`` (inf: the contact never saturates).
+    period, mean_contact, stick_fraction : float
+        The cycle's period, its average of ``(lambda/v0b) g`` and the fraction it spends in stick.
+    periodicity_error : float
+        The largest difference of the whole state one period apart.
+    cycles : int
+        Cycles integrated before the period settled.
+    step : float
+        The RK4 step.
+    t, u, u_dot, delta, contact : ndarray
+        One period of the trace from the stick onset.
     """
 
     eta_bar2: float
@@ -236,6 +305,19 @@ def axial_limit_cycle(eta_bar2: float, gamma_bar: float, tau_bar_n: float, *,
     eta_bar2, gamma_bar, tau_bar_n : the fast-time ``etab^2 > 0``, ``gammab >= 0``, ``taub_n > 0``.
     lam_over_v0_bar : ``lambda/v0b``, the largest contact value; ``inf`` (default) never saturates.
     step : RK4 step in fast time (must be below ``tau_bar_n``).
+
+    Returns
+    -------
+    AxialLimitCycle
+
+    Raises
+    ------
+    BitBounceError
+        The depth of cut reaches zero on the cycle.
+    ConvergenceError
+        The period does not settle within ``max_cycles``.
+    ArgumentError
+        A step too large, or a delay at which the equilibrium is stable (no cycle).
     """
     eta_bar2, gamma_bar, tau_bar_n, L, step, max_cycles = _check_cycle_arguments(
         eta_bar2, gamma_bar, tau_bar_n, lam_over_v0_bar, step, max_cycles)

@@ -35,7 +35,23 @@ def stability_mask(chart, taus: np.ndarray) -> np.ndarray:
 
 def fig4_stability_chart(gamma_bars=(0.0, 0.2, 0.4, 0.6), *, tau_max: float = 40.0, eta_bar2_max: float = 2.0,
                          points: int = 300, ax=None) -> Figure:
-    """Fig. 4: stability of the axial equilibrium (22) in the ``(taub_n, etab^2)`` plane."""
+    """Fig. 4: stability of the axial equilibrium (22) in the ``(taub_n, etab^2)`` plane.
+
+    Parameters
+    ----------
+    gamma_bars : sequence of float
+        The dampings to chart, one curve each.
+    tau_max, eta_bar2_max : float
+        The chart's extent.
+    points : int
+        Grid points in ``etab^2``.
+    ax : matplotlib Axes, optional
+        Where to draw (default a new figure).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     fig, ax = axes_for(ax, (8, 4.5))
     taus = np.linspace(0.0, tau_max, 800)
     for k, gamma_bar in enumerate(gamma_bars):
@@ -54,7 +70,21 @@ def fig4_stability_chart(gamma_bars=(0.0, 0.2, 0.4, 0.6), *, tau_max: float = 40
 
 def fig5_axial_limit_cycle(params: DrillingParameters | None = None, *, eta_bar2: float = 0.1,
                            gamma_bar: float = 0.05, tau_bar_n: float = 10.0, fig=None) -> Figure:
-    """Fig. 5: one period of the axial stick-slip limit cycle: ``u~``, ``delta`` and ``g``."""
+    """Fig. 5: one period of the axial stick-slip limit cycle: ``u~``, ``delta`` and ``g``.
+
+    Parameters
+    ----------
+    params : DrillingParameters, optional
+        Its ``lambda/v0b`` saturates the contact (default: none).
+    eta_bar2, gamma_bar, tau_bar_n : float
+        The fast-time parameters of the cycle.
+    fig : matplotlib Figure, optional
+        Where to draw (default a new figure).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     params = params or besselink2016()
     cycle = axial_limit_cycle(eta_bar2, gamma_bar, tau_bar_n, lam_over_v0_bar=params.lam / params.v0_bar)
     fig, axes = panels_for(fig, 3, (7, 6), sharex=True)
@@ -70,7 +100,23 @@ def fig5_axial_limit_cycle(params: DrillingParameters | None = None, *, eta_bar2
 
 
 def fig6_averaged_contact(eta_bar2: float = 0.1, gamma_bars=(0.05, 0.2, 0.4), *, delays=None, ax=None) -> Figure:
-    """Fig. 6: the average of ``(lambda/v0b) g`` over the limit cycle against the delay, with the fitted lines."""
+    """Fig. 6: the average of ``(lambda/v0b) g`` over the limit cycle against the delay, with the fitted lines.
+
+    Parameters
+    ----------
+    eta_bar2 : float
+        The fast-time ``etab^2``.
+    gamma_bars : sequence of float
+        The dampings, one curve each.
+    delays : array_like, optional
+        The fast-time delays (default: a grid over each curve's unstable range).
+    ax : matplotlib Axes, optional
+        Where to draw.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     fig, ax = axes_for(ax, (7, 4.5))
     eta_bar = math.sqrt(eta_bar2)
     for k, gamma_bar in enumerate(gamma_bars):
@@ -89,7 +135,21 @@ def fig6_averaged_contact(eta_bar2: float = 0.1, gamma_bars=(0.05, 0.2, 0.4), *,
 
 
 def fig7_averaged_torques(params: DrillingParameters | None = None, *, speed_range=(0.3, 2.0), ax=None) -> Figure:
-    """Fig. 7: averaged cutting, contact and total torque-on-bit against the bit speed (27), (28)."""
+    """Fig. 7: averaged cutting, contact and total torque-on-bit against the bit speed (27), (28).
+
+    Parameters
+    ----------
+    params : DrillingParameters, optional
+        The parameters (default :func:`~stickslip_ctrl.params.besselink2016`).
+    speed_range : (float, float)
+        The bit speeds drawn, as multiples of ``omega0``.
+    ax : matplotlib Axes, optional
+        Where to draw.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     params = params or besselink2016()
     speeds = np.linspace(speed_range[0] * params.omega0, speed_range[1] * params.omega0, 300)
     torques = averaged_torques(params, speeds)

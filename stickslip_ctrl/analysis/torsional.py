@@ -35,6 +35,20 @@ def design_model_from_coefficients(c: float, rho: float, tau_n0: float) -> Linea
     State ``x = [phi - n v0 beta A (tau_n0 - tau_n^crit), phi', theta, theta']``;
     ``A0``, ``A1 = c e2 e1^T`` and ``B = e4/rho`` as in (34), outputs ``C`` of (38).
     ``c = n v0 (beta A - 1)/omega0`` is the averaged velocity-weakening coefficient.
+
+    Parameters
+    ----------
+    c : float
+        The coefficient of the delayed term.
+    rho : float
+        The top-drive inertia ratio (> 0).
+    tau_n0 : float
+        The nominal delay (> 0).
+
+    Returns
+    -------
+    LinearDDE
+        ``A0``, one delay ``(A1, tau_n0)``, ``B`` and ``C``.
     """
     c = check_real("c", c)
     rho = check_real("rho", rho, positive=True)
@@ -126,7 +140,24 @@ def torsional_design_model(params: DrillingParameters, **averaging_options) -> T
 
 
 def first_order_delay(params: DrillingParameters, bit_speed_perturbation) -> np.ndarray:
-    """``tau_n ~= 2 pi/(n (omega0 + phi'))`` (28); the bit speed must stay above ``-omega0``."""
+    """``tau_n ~= 2 pi/(n (omega0 + phi'))`` (28); the bit speed must stay above ``-omega0``.
+
+    Parameters
+    ----------
+    params : DrillingParameters
+    bit_speed_perturbation : array_like
+        ``phi'``, the bit speed relative to ``omega0``.
+
+    Returns
+    -------
+    ndarray
+        The delay at each speed.
+
+    Raises
+    ------
+    ArgumentError
+        A bit speed at or below ``-omega0`` (the bit not turning forwards).
+    """
     phi_dot = np.asarray(bit_speed_perturbation, dtype=float)
     if np.any(~np.isfinite(phi_dot)) or np.any(phi_dot <= -params.omega0):
         raise ArgumentError(f"bit_speed_perturbation must be finite and > -omega0 = {-params.omega0} "
@@ -136,7 +167,15 @@ def first_order_delay(params: DrillingParameters, bit_speed_perturbation) -> np.
 
 @dataclass(frozen=True)
 class AveragedTorques:
-    """Averaged torque-on-bit perturbations of (27) against the bit speed (Fig. 7)."""
+    """Averaged torque-on-bit perturbations of (27) against the bit speed (Fig. 7).
+
+    Attributes
+    ----------
+    bit_speed : ndarray
+        The absolute bit speeds.
+    cutting, contact, total : ndarray
+        The averaged cutting and contact torques and their sum at each speed.
+    """
 
     bit_speed: np.ndarray      # omega0 + phi', the absolute scaled bit speed
     cutting: np.ndarray        # n v0 (tau_n - tau_n0)
@@ -145,7 +184,20 @@ class AveragedTorques:
 
 
 def averaged_torques(params: DrillingParameters, bit_speed, **averaging_options) -> AveragedTorques:
-    """Cutting, contact and total torque of (27) with the delay (28), at absolute bit speeds ``bit_speed``."""
+    """Cutting, contact and total torque of (27) with the delay (28), at absolute bit speeds ``bit_speed``.
+
+    Parameters
+    ----------
+    params : DrillingParameters
+    bit_speed : array_like
+        Absolute bit speeds (> 0).
+    **averaging_options
+        Passed to :func:`~stickslip_ctrl.analysis.averaging.averaged_coefficients`.
+
+    Returns
+    -------
+    AveragedTorques
+    """
     speed = np.asarray(bit_speed, dtype=float)
     tau_n = first_order_delay(params, speed - params.omega0)
     coefficients = averaged_coefficients(params, **averaging_options)
@@ -159,6 +211,17 @@ def linearised_torsional_poles(params: DrillingParameters, **averaging_options) 
 
     (29): ``phi'' + (phi - theta) = const - k phi'`` with ``k = 2 pi v0 (beta A - 1)/omega0^2``,
     a negative damping when ``beta A < 1``.
+
+    Parameters
+    ----------
+    params : DrillingParameters
+    **averaging_options
+        Passed to :func:`~stickslip_ctrl.analysis.averaging.averaged_coefficients`.
+
+    Returns
+    -------
+    ndarray
+        The two poles of (29).
     """
     A = averaged_coefficients(params, **averaging_options).A
     k = 2.0 * math.pi * params.v0 * (params.beta * A - 1.0) / params.omega0 ** 2

@@ -55,6 +55,11 @@ def to_statespace(sys: LinearDDE, pade_order: int):
         State ``[x, z_1, ..., z_K]`` (``z_k`` the approximants' states), inputs ``u`` (one zero
         input without ``B``), outputs ``y = C x`` (``x`` itself without ``C``), ``D = 0``.
 
+    Raises
+    ------
+    ArgumentTypeError
+        ``sys`` is not a ``LinearDDE``.
+
     Examples
     --------
     ``x' = -x(t - 1)``: the rightmost roots are ``W_0(-1) = -0.31813 +- 1.33724 i`` (Lambert W).
@@ -102,7 +107,24 @@ def to_statespace(sys: LinearDDE, pade_order: int):
 def from_statespace(ss, delays=()) -> LinearDDE:
     """The delay equation ``x' = A x + sum_k A_k x(t - tau_k) + B u``, ``y = C x`` of a ``control.StateSpace``
     with the delayed terms ``delays = [(A_k, tau_k), ...]`` added; a nonzero ``D`` is rejected, and an
-    all-zero ``B`` (what :func:`to_statespace` gives a system without input) becomes ``B = None``."""
+    all-zero ``B`` (what :func:`to_statespace` gives a system without input) becomes ``B = None``.
+
+    Parameters
+    ----------
+    ss : control.StateSpace
+        A continuous-time system with ``D = 0``.
+    delays : sequence of (array, float)
+        The delayed terms ``(A_k, tau_k)``.
+
+    Returns
+    -------
+    LinearDDE
+
+    Raises
+    ------
+    ArgumentError
+        A nonzero ``D``, a discrete-time system, or delayed matrices of the wrong shape.
+    """
     import control
 
     if not isinstance(ss, control.StateSpace):
@@ -125,7 +147,24 @@ def _omega(omega) -> np.ndarray:
 
 
 def frequency_response(sys: LinearDDE, omega):
-    """The exact ``C Delta(j w)^-1 B`` of ``sys`` at ``omega`` as a ``control.FrequencyResponseData``."""
+    """The exact ``C Delta(j w)^-1 B`` of ``sys`` at ``omega`` as a ``control.FrequencyResponseData``.
+
+    Parameters
+    ----------
+    sys : LinearDDE
+        A system with ``B`` and ``C``.
+    omega : array_like
+        Frequencies (rad per unit time).
+
+    Returns
+    -------
+    control.FrequencyResponseData
+
+    Raises
+    ------
+    ArgumentError
+        ``sys`` lacks ``B`` or ``C``, or bad frequencies.
+    """
     import control
 
     if sys.B is None or sys.C is None:
@@ -138,7 +177,26 @@ def frequency_response(sys: LinearDDE, omega):
 def loop_frequency_response(sys: LinearDDE, F, omega):
     """The loop of the state feedback ``u = F x`` broken at the plant input, ``L(j w) = -F Delta(j w)^-1 B``
     (with the package's ``u = +F x`` the closed loop is ``1 + L = 0`` at its roots), as a
-    ``control.FrequencyResponseData``."""
+    ``control.FrequencyResponseData``.
+
+    Parameters
+    ----------
+    sys : LinearDDE
+        A system with ``B``.
+    F : array_like, shape (inputs, d)
+        The state-feedback gain.
+    omega : array_like
+        Frequencies.
+
+    Returns
+    -------
+    control.FrequencyResponseData
+
+    Raises
+    ------
+    ArgumentError
+        ``sys`` lacks ``B``, or bad frequencies.
+    """
     import control
 
     if sys.B is None:
@@ -207,6 +265,17 @@ def stability_margins(sys: LinearDDE, F, *, omega_max: float | None = None, poin
     encirclement count; ``w = 0`` is left out of the sampling (an indentation around a root there)
     and counted separately (``k = 0``).
 
+    Parameters
+    ----------
+    sys : LinearDDE
+        A system with a single input ``B``.
+    F : array_like, shape (1, d)
+        The state-feedback gain.
+    omega_max : float, optional
+        The highest frequency sampled.
+    points : int
+        Log-spaced frequencies sampled.
+
     Returns
     -------
     StabilityMargins
@@ -260,6 +329,23 @@ def margins_figure(sys: LinearDDE, F, *, omega=None, margins: StabilityMargins |
     given; returns the figure. The Nyquist curve is drawn for ``w > 0`` with its mirror dashed; the
     open loop's root at ``s = 0`` (if any) sends it to infinity as ``w -> 0``, so the view is
     limited to the region around ``-1``.
+
+    Parameters
+    ----------
+    sys : LinearDDE
+        A system with a single input.
+    F : array_like, shape (1, d)
+        The state-feedback gain.
+    omega : array_like, optional
+        Frequencies drawn.
+    margins : StabilityMargins, optional
+        The margins to mark.
+    fig : matplotlib Figure, optional
+        Where to draw.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     from matplotlib.figure import Figure
     from matplotlib.patches import Circle

@@ -33,19 +33,57 @@ def _unit_chebyshev(N: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def chebyshev_points(N: int, a: float, b: float) -> np.ndarray:
-    """The N+1 Chebyshev extreme points on [a, b], from ``b`` down to ``a``."""
+    """The N+1 Chebyshev extreme points on [a, b], from ``b`` down to ``a``.
+
+    Parameters
+    ----------
+    N : int
+        The degree (N + 1 points).
+    a, b : float
+        The interval.
+
+    Returns
+    -------
+    ndarray, shape (N + 1,)
+    """
     x, _, _ = _unit_chebyshev(N)
     return a + (b - a) * (x + 1.0) / 2.0
 
 
 def differentiation_matrix(N: int, a: float, b: float) -> np.ndarray:
-    """Spectral differentiation matrix on the points of :func:`chebyshev_points`."""
+    """Spectral differentiation matrix on the points of :func:`chebyshev_points`.
+
+    Parameters
+    ----------
+    N : int
+        The degree.
+    a, b : float
+        The interval.
+
+    Returns
+    -------
+    ndarray, shape (N + 1, N + 1)
+    """
     _, D, _ = _unit_chebyshev(N)
     return D * (2.0 / (b - a))
 
 
 def barycentric_row(N: int, a: float, b: float, t: float) -> np.ndarray:
-    """Values at ``t`` of the N+1 Lagrange basis polynomials on the Chebyshev points of [a, b]."""
+    """Values at ``t`` of the N+1 Lagrange basis polynomials on the Chebyshev points of [a, b].
+
+    Parameters
+    ----------
+    N : int
+        The degree.
+    a, b : float
+        The interval.
+    t : float
+        The evaluation point.
+
+    Returns
+    -------
+    ndarray, shape (N + 1,)
+    """
     x, _, w = _unit_chebyshev(N)
     nodes = a + (b - a) * (x + 1.0) / 2.0
     diff = t - nodes

@@ -110,6 +110,23 @@ def count_roots_right_of(prep, real_min: float) -> RootCount:
 
     ``prep`` is the spectrum module's prepared system (``delta``, ``modulus_bound``, ``taus``, ``V``).
     Raises :class:`RootCountError` when every shifted contour meets a root.
+
+    Parameters
+    ----------
+    prep : prepared system
+        As above.
+    real_min : float
+        The left edge of the counted half-plane.
+
+    Returns
+    -------
+    RootCount
+        The count and the contour it was read on.
+
+    Raises
+    ------
+    RootCountError
+        Every shifted contour meets a root, or the count would need more points than allowed.
     """
     edge, evaluations = float(real_min), 0
     for _ in range(_SHIFTS):

@@ -28,6 +28,15 @@ class Crossing:
 
     ``direction`` is +1 when the pair moves into the right half-plane as ``tau`` grows,
     -1 when it moves out of it.
+
+    Attributes
+    ----------
+    tau : float
+        The delay of the crossing.
+    omega : float
+        The crossing frequency (> 0).
+    direction : int
+        +1 (into the right half-plane) or -1.
     """
 
     tau: float
@@ -126,6 +135,21 @@ def delay_crossings(q, p) -> DelayCrossings:
 
     The root count at ``tau = 0+`` treats roots of ``q + p`` on the imaginary axis by the
     direction in which they leave it as ``tau`` grows from zero.
+
+    Parameters
+    ----------
+    q, p : sequence of float
+        Polynomial coefficients, highest power first (``deg p < deg q``).
+
+    Returns
+    -------
+    DelayCrossings
+        The crossing frequencies, the crossings up to any delay, and the count at ``tau = 0+``.
+
+    Raises
+    ------
+    ArgumentError
+        Complex coefficients, ``deg q <= deg p``, ``p = 0``, or ``q(0) + p(0) = 0``.
     """
     q, p = _poly(q, "q"), _poly(p, "p")
     if np.any(np.abs(q.imag) > 0) or np.any(np.abs(p.imag) > 0):

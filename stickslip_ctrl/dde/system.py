@@ -14,7 +14,8 @@ import numpy as np
 
 from ..errors import ArgumentError, ArgumentTypeError
 
-__all__ = ["LinearDDE", "ComplexCoefficientError", "as_real_matrix", "observer_based_loop", "dynamic_feedback_loop"]
+__all__ = ["LinearDDE", "ComplexCoefficientError", "as_real_matrix", "observer_based_loop", "dynamic_feedback_loop",
+           "same_system"]
 
 
 class ComplexCoefficientError(ArgumentTypeError):
@@ -25,6 +26,27 @@ def as_real_matrix(value, name: str, shape: tuple[int | None, int | None] | None
     """Return ``value`` as a finite real 2-D float array, or raise ``ValueError`` naming ``name``.
 
     ``shape`` entries that are not ``None`` are required exactly.
+
+    Parameters
+    ----------
+    value : array_like
+    name : str
+        The argument's name in an error.
+    shape : tuple, optional
+        The required shape (``None`` entries free).
+
+    Returns
+    -------
+    ndarray
+
+    Raises
+    ------
+    ArgumentError
+        Not finite, not 2-D or of the wrong shape.
+    ArgumentTypeError
+        Not numeric.
+    ComplexCoefficientError
+        Complex entries.
     """
     if np.iscomplexobj(value) or (isinstance(value, (list, tuple)) and np.iscomplexobj(np.asarray(value))):
         raise ComplexCoefficientError(f"{name} must be real, got a complex matrix (cast it with .real if the "
@@ -63,6 +85,11 @@ class LinearDDE:
         Input matrix (needed by :meth:`with_state_feedback`).
     C : (p, d) array, optional
         Output matrix (needed by :meth:`observer_error`).
+
+    Raises
+    ------
+    ArgumentError
+        Non-square or inconsistent matrices, negative or non-finite delays.
     """
 
     A0: np.ndarray
@@ -180,6 +207,25 @@ def observer_based_loop(plant: LinearDDE, observer: LinearDDE, F, G) -> LinearDD
     Where ``observer`` equals ``plant`` the matrices are block-triangular and the spectrum is that
     of ``A0 + B F`` together with that of ``A0 - G C`` (the separation principle); elsewhere it is
     not. A delay both share is one term.
+
+    Parameters
+    ----------
+    plant, observer : LinearDDE
+        Systems of one dimension with ``B`` and ``C``.
+    F : array_like, shape (inputs, d)
+        The feedback on the estimate.
+    G : array_like, shape (d, outputs)
+        The observer gain.
+
+    Returns
+    -------
+    LinearDDE
+        The loop in ``[x; e]``.
+
+    Raises
+    ------
+    ArgumentError
+        Systems without ``B`` or ``C``, of other dimensions, or gains of the wrong shape.
     """
     for name, sys in (("plant", plant), ("observer", observer)):
         if not isinstance(sys, LinearDDE) or sys.B is None or sys.C is None:
@@ -218,6 +264,29 @@ def dynamic_feedback_loop(plant: LinearDDE, A_c, B_c, C_c, D_c, *, E_c=None, A_c
 
     A controller without states (``A_c`` of shape (0, 0)) is static output feedback,
     ``A0 -> A0 + B D_c C``. A delay the plant and the controller share is one term.
+
+    Parameters
+    ----------
+    plant : LinearDDE
+        A system with ``B`` and ``C``.
+    A_c, B_c, C_c, D_c : array_like
+        The controller's matrices.
+    E_c : array_like, optional
+        The controller's input from ``u``.
+    A_c_delayed : array_like, optional
+        The controller's delayed term.
+    controller_delay : float
+        Its delay ``tau_c``.
+
+    Returns
+    -------
+    LinearDDE
+        The loop in ``[x; x_c]``.
+
+    Raises
+    ------
+    ArgumentError
+        Matrices of inconsistent shapes, or a delayed term without a delay.
     """
     if not isinstance(plant, LinearDDE) or plant.B is None or plant.C is None:
         raise ArgumentError("plant must be a LinearDDE with an input matrix B and an output matrix C")
@@ -241,3 +310,20 @@ def dynamic_feedback_loop(plant: LinearDDE, A_c, B_c, C_c, D_c, *, E_c=None, A_c
         terms.setdefault(float(controller_delay), np.zeros((d + nc, d + nc)))[d:, d:] += as_real_matrix(
             A_c_delayed, "A_c_delayed", (nc, nc))
     return LinearDDE(A0, [(Ak, tau) for tau, Ak in terms.items()])
+
+
+def same_system(a: LinearDDE, b: LinearDDE) -> bool:
+    """Whether two delay systems hold exactly the same matrices and delays (``B`` and ``C`` included).
+
+    Parameters
+    ----------
+    a, b : LinearDDE
+
+    Returns
+    -------
+    bool
+    """
+    return (np.array_equal(a.A0, b.A0) and np.array_equal(a.B, b.B) and np.array_equal(a.C, b.C)
+            and len(a.delays) == len(b.delays)
+            and all(ta == tb and np.array_equal(Aa, Ab)
+                    for (Aa, ta), (Ab, tb) in zip(a.delays, b.delays, strict=True)))

@@ -21,7 +21,20 @@ __all__ = ["HermiteHistory", "hermite_interpolate", "hermite_cubic", "hermite_we
 def hermite_weights(r, h):
     """The cubic Hermite weights of ``(x0, x0', x1, x1')`` at the fraction ``r`` (a float or an array) of
     an interval of length ``h``: the package's one Python copy of the formula (the compiled one is
-    :func:`stickslip_ctrl.integrate.hermite_numba.hermite_weights`)."""
+    :func:`stickslip_ctrl.integrate.hermite_numba.hermite_weights`).
+
+    Parameters
+    ----------
+    r : float or ndarray
+        The fraction of the interval, in [0, 1].
+    h : float
+        The interval's length.
+
+    Returns
+    -------
+    tuple of four floats or ndarrays
+        The weights of ``x0``, ``x0'``, ``x1``, ``x1'``.
+    """
     r2 = r * r
     r3 = r2 * r
     return 2 * r3 - 3 * r2 + 1, (r3 - 2 * r2 + r) * h, -2 * r3 + 3 * r2, (r3 - r2) * h
@@ -29,7 +42,21 @@ def hermite_weights(r, h):
 
 def hermite_cubic(r: float, h: float, x0: float, d0: float, x1: float, d1: float) -> tuple[float, float]:
     """Value and slope of the cubic Hermite interpolant on an interval of length ``h`` at the fraction
-    ``r`` of it, from the end values ``x0, x1`` and end slopes ``d0, d1``."""
+    ``r`` of it, from the end values ``x0, x1`` and end slopes ``d0, d1``.
+
+    Parameters
+    ----------
+    r : float
+        The fraction of the interval.
+    h : float
+        The interval's length.
+    x0, d0, x1, d1 : float
+        The end values and slopes.
+
+    Returns
+    -------
+    value, slope : float
+    """
     w00, w10, w01, w11 = hermite_weights(r, h)
     value = w00 * x0 + w10 * d0 + w01 * x1 + w11 * d1
     r2 = r * r
@@ -39,7 +66,21 @@ def hermite_cubic(r: float, h: float, x0: float, d0: float, x1: float, d1: float
 
 def hermite_interpolate(t, x, dx, at) -> tuple[np.ndarray, np.ndarray]:
     """Piecewise-cubic Hermite value and slope at the points ``at`` from samples ``(t, x, x')``
-    (``scipy.interpolate.CubicHermiteSpline``; a point outside ``t`` uses the nearest end interval)."""
+    (``scipy.interpolate.CubicHermiteSpline``; a point outside ``t`` uses the nearest end interval).
+
+    Parameters
+    ----------
+    t : array_like
+        Increasing sample times.
+    x, dx : array_like
+        The samples and their slopes.
+    at : array_like
+        Where to interpolate.
+
+    Returns
+    -------
+    value, slope : ndarray
+    """
     spline = CubicHermiteSpline(np.asarray(t, float), np.asarray(x, float), np.asarray(dx, float))
     at = np.asarray(at, dtype=float)
     return spline(at), spline(at, 1)
@@ -50,6 +91,11 @@ class HermiteHistory:
 
     Before the first sample, ``initial(t)`` (a callable returning ``(x, x')``) is used when it
     was given; otherwise reading there is an error.
+
+    Parameters
+    ----------
+    initial : callable, optional
+        ``initial(t) -> (x, x')`` before the first sample.
     """
 
     __slots__ = ("t", "x", "dx", "initial")

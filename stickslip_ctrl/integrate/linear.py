@@ -81,7 +81,17 @@ class LinearDDESolution:
 def default_step(sys: LinearDDE) -> float:
     """A step resolving the fastest time scale ``1 / r`` ten times, ``r`` the spectral radius of ``A0``
     plus ``sum_k ||A_k||_2``; the shortest delay divided by the smallest whole number that gets below it,
-    and one that divides every delay when one nearby does (then the order stays four)."""
+    and one that divides every delay when one nearby does (then the order stays four).
+
+    Parameters
+    ----------
+    sys : LinearDDE
+
+    Returns
+    -------
+    float
+        The RK4 step.
+    """
     scale = float(np.max(np.abs(np.linalg.eigvals(sys.A0))) + sum(np.linalg.norm(Ak, 2) for Ak, _ in sys.delays))
     target = 1.0 / (_STEPS_PER_SCALE * max(scale, 1e-12))
     if not sys.delays:
@@ -290,8 +300,8 @@ def _rk4_march(N: int):
     The delayed terms do not depend on the stage's state, so they are read once per stage time: at
     ``t_i + h/2`` for the two middle stages, and the one at ``t_i + h`` is the next step's at
     ``t_{i+1}`` (the same point of the same, already final, grid). ``N`` is compiled in as a
-    constant, so the loops over the state have a known length, which LLVM unrolls and vectorises
-    (a 4-state march 1.4x faster, measured); each dimension is compiled once per process (and
+    constant, so the loops over the state have a known length, which LLVM unrolls and vectorises;
+    each dimension is compiled once per process (and
     cached on disk).
     """
     @nb.njit(cache=True, parallel=True, fastmath=True)

@@ -39,6 +39,27 @@ class NonsmoothResult:
 
     ``history`` has one row per accepted iterate: (phase 0 = BFGS / 1 = sampling, value,
     stationarity measure or gradient norm, sampling radius or nan).
+
+    Attributes
+    ----------
+    x : ndarray
+        The minimiser found.
+    value : float
+        ``f(x)``.
+    stationarity : float
+        The last stationarity measure (the minimum-norm sampled gradient).
+    radius : float
+        The last sampling radius.
+    converged : bool
+        Stationary at the smallest radius within the tolerance.
+    message : str
+        Why the search ended (a budget, stationarity, no progress).
+    evaluations, bfgs_iterations, sampling_iterations : int
+        The work done.
+    seconds : float
+        Wall time.
+    history : ndarray
+        One row per accepted iterate, as above.
     """
 
     x: np.ndarray
@@ -59,6 +80,18 @@ def min_norm_in_hull(G: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
     Solved as nonnegative least squares with the simplex constraint ``sum(lam) = 1`` appended as
     a heavily weighted row (exact up to about ``1/weight``).
+
+    Parameters
+    ----------
+    G : ndarray, shape (m, n)
+        The points (rows).
+
+    Returns
+    -------
+    point : ndarray, shape (n,)
+        The minimum-norm point of the hull.
+    lam : ndarray, shape (m,)
+        Its convex weights.
     """
     G = np.asarray(G, dtype=float)
     scale = max(1.0, float(np.max(np.abs(G))))
@@ -112,6 +145,15 @@ def minimize_nonsmooth(f: Objective, x0, *, seed: int = 0, bfgs_max_iter: int = 
         multiple root.
 
     With ``radii=()`` only the BFGS phase runs (``converged`` is then False: no stationarity is measured).
+
+    Returns
+    -------
+    NonsmoothResult
+
+    Raises
+    ------
+    ArgumentError
+        A non-finite ``x0``, a bad ``samples``, or an objective not finite at ``x0``.
     """
     x = np.array(x0, dtype=float).ravel()
     if x.size == 0 or not np.all(np.isfinite(x)):

@@ -22,9 +22,12 @@ from .core import (
     fig3_initial_conditions,
     simulate,
 )
+from .laws import UNLIMITED, MeasurementLaw, TopDrive, TorqueLaw
+from .scenario import SCENARIOS, Scenario, as_scenario
 
 __all__ = [
     "simulate", "SimulationResult", "Events", "InitialConditions", "fig3_initial_conditions", "STATUS_MESSAGES",
+    "TorqueLaw", "MeasurementLaw", "TopDrive", "UNLIMITED", "Scenario", "SCENARIOS", "as_scenario",
     "OpenLoop", "StateFeedback", "ObserverFeedback", "open_loop", "state_feedback", "observer_feedback",
     "RIG_SPEED_GAIN", "LinearController", "with_torque_range", "MEASUREMENTS", "MEASUREMENT_OUTPUTS",
     "MAX_CONTROLLER_STATES",

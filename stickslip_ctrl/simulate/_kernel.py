@@ -20,11 +20,10 @@ The pieces of a step are separate functions, after scipy's ``_ivp``: the RK4 ste
 the event location (:func:`_any_event`, :func:`_first_event`, :func:`_locate_event`), the mode
 switch (:func:`_switch_modes` and the three switches it calls, :func:`_switch_on`), the history
 (:func:`_append_sample`, :func:`_make_room`, :func:`_set_right_slopes`) and the output
-(:func:`_record`). What runs at every step is inlined and passes few arrays (measured: four
-per-step helpers passing 5-16 arrays each made a trajectory 16 % slower); the rest is called only
-when an event function changes sign or a mode changes. The history is one array with a row per
-sample (time, then each signal's value and two slopes), so a right-hand side passes one array for
-it instead of four: a trajectory is about 15 % faster for that alone.
+(:func:`_record`). What runs at every step is inlined and passes few arrays (each array passed
+costs time in a compiled call); the rest is called only when an event function changes sign or a
+mode changes. The history is one array with a row per sample (time, then each signal's value and
+two slopes), so a right-hand side passes one array for it instead of four.
 
 The top-drive torque ``R - R0`` has one formula (:func:`_commanded_torque`, held within the range
 and the rate limit by :func:`_applied_torque`) for the right-hand side and the recording. Every
@@ -467,9 +466,8 @@ def _step(t, y, f0, h, ax, to, par, ctrl, act, history, count, cursor, aux0, out
     """One RK4 step from ``(t, y)`` (``f0``, ``aux0``: the right-hand side there) to ``out``, with the
     right-hand side at its end in ``f_out`` and ``aux_out`` (the next step's first stage); returns
     a status. ``aux_stages`` receives the stages' algebraic values (it may be ``aux_out``).
-    :func:`run_one` writes the same two calls out: through this inlined helper, which takes many
-    arrays, a Fig. 3 trajectory was 10 % slower (14.1 against 12.9 ms CPU, one thread, min of four
-    alternating runs, results identical)."""
+    :func:`run_one` writes the same two calls out rather than call this helper, which takes many
+    arrays (slower; CHANGELOG.md)."""
     status = _rk4(t, y, f0, h, ax, to, par, ctrl, act, history, count, cursor, aux0, out, aux_stages, work)
     if status != STATUS_OK:
         return status
@@ -1091,8 +1089,7 @@ def run_batch(PAR, CTRL, HT, HV, HD, Y0, AX0, TO0, t_end, STEPS, event_tol, t_ou
 @nb.njit(cache=True)
 def run_in_turn(PAR, CTRL, HT, HV, HD, Y0, AX0, TO0, t_end, STEPS, event_tol, t_out, OUT, EVT, EVC, INFO, YEND):
     """:func:`run_batch` on the calling thread alone: for one trajectory, which gains nothing from
-    the thread team and would pay for waking it (on a 2-core VM after 5 ms idle: a median of 5.9
-    ms, against 0.22 ms for an averaged-model run itself)."""
+    the thread team and would pay for waking it."""
     for b in range(PAR.shape[0]):
         run_one(PAR[b], CTRL[b], HT[b], HV[b], HD[b], Y0[b], AX0[b], TO0[b], t_end, STEPS[b], event_tol, t_out, OUT[b],
                 EVT[b], EVC[b], INFO[b], YEND[b])

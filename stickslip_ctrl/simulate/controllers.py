@@ -43,6 +43,7 @@ paper's reference [2].
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -50,13 +51,14 @@ import numpy as np
 
 from .._checks import check_real
 from ..analysis.torsional import SURFACE_OUTPUTS, TorsionalDesignModel
-from ..dde import LinearDDE
-from ..dde.system import as_real_matrix
+from ..dde import LinearDDE, spectral_abscissa
+from ..dde.system import as_real_matrix, observer_based_loop, same_system
 from ..errors import ArgumentError, ArgumentTypeError
 from . import _kernel as K
+from .laws import Design, MeasurementLaw, TorqueLaw, checked_torque_range
 
 __all__ = ["OpenLoop", "StateFeedback", "ObserverFeedback", "LinearController", "open_loop", "state_feedback",
-           "observer_feedback", "with_torque_range", "RIG_SPEED_GAIN", "MEASUREMENTS", "MEASUREMENT_OUTPUTS",
+           "observer_feedback", "with_torque_range", "as_law", "RIG_SPEED_GAIN", "MEASUREMENTS", "MEASUREMENT_OUTPUTS",
            "MAX_CONTROLLER_STATES"]
 
 
@@ -79,23 +81,12 @@ MAX_CONTROLLER_STATES = K.MAX_CONTROLLER_STATES
 
 
 def _check_torque_range(law) -> None:
-    """Validate ``torque_range`` in place: None or ``(R_min, R_max)`` with ``R_min < R_max`` (inf
-    allowed); and ``torque_rate_limit``: None or > 0."""
+    """Validate, in place, ``torque_range`` (None or ``(R_min, R_max)`` with ``R_min < R_max``, inf
+    allowed) and ``torque_rate_limit`` (None or > 0)."""
     if law.torque_rate_limit is not None:
         object.__setattr__(law, "torque_rate_limit", check_real("torque_rate_limit", law.torque_rate_limit,
                                                                 positive=True, allow_inf=True))
-    value = law.torque_range
-    if value is None:
-        return
-    try:
-        low, high = value
-    except (TypeError, ValueError) as exc:
-        raise ArgumentTypeError(f"torque_range must be None or a pair (R_min, R_max), got {value!r}") from exc
-    low = check_real("torque_range[0] (R_min)", low, allow_inf=True)
-    high = check_real("torque_range[1] (R_max)", high, allow_inf=True)
-    if not low < high:
-        raise ArgumentError(f"torque_range must have R_min < R_max, got {value!r}")
-    object.__setattr__(law, "torque_range", (low, high))
+    object.__setattr__(law, "torque_range", checked_torque_range(law.torque_range))
 
 
 def _header(kind: int, law, twist_offset: float = 0.0, switch_on: float = 0.0,
@@ -133,7 +124,7 @@ def _vector(value, name, size):
 
 
 @dataclass(frozen=True)
-class LinearController:
+class LinearController(MeasurementLaw):
     """A linear controller with states ``x_c`` fed by the surface measurements ``m`` (:data:`MEASUREMENTS`).
 
     ``x_c' = A x_c + A_delayed x_c(t - delay) + B m + E (R - R0 - R_ff) + antiwindup (R - R_cmd)``,
@@ -151,6 +142,11 @@ class LinearController:
     delay : the controller's own constant delay ``tau_c`` (> 0 where ``A_delayed`` is nonzero).
     feedforward : ``R_ff`` of (35); initial_state : ``x_c`` on the whole initial history (default 0).
     name : a label for tables and figures.
+
+    Raises
+    ------
+    ArgumentError
+        Matrices of inconsistent shapes, too many states, a delayed term without a delay, bad limits.
     """
 
     A: np.ndarray
@@ -195,7 +191,16 @@ class LinearController:
         return self.A.shape[0]
 
     def as_linear(self) -> LinearController:
+        """The law itself (it is the general form)."""
         return self
+
+    def controller_history(self, init, phi_values, phi_slopes):
+        """The constant ``initial_state`` on the whole initial history and at ``t = 0``."""
+        m, n = phi_values.size, K.MAX_CONTROLLER_STATES
+        values, slopes, now = np.zeros((m, n)), np.zeros((m, n)), np.zeros(n)
+        values[:, :self.states] = self.initial_state
+        now[:self.states] = self.initial_state
+        return values, slopes, now
 
     def rate(self, rho: float) -> float:
         """A rate bound for the default step: the largest of the direct loop gain ``|D|/rho``, the
@@ -223,10 +228,21 @@ class LinearController:
 
 
 @dataclass(frozen=True)
-class OpenLoop:
+class OpenLoop(MeasurementLaw):
     """``R - R0 = feedforward - speed_gain * theta'``: the rig without stick-slip control.
 
     ``speed_gain = 0`` is a constant top-drive torque (no stable mean speed, module docstring).
+
+    Parameters
+    ----------
+    feedforward : float
+        ``R_ff`` of (35).
+    speed_gain : float
+        ``k >= 0``.
+    torque_range : (float, float) or None
+        ``(R_min, R_max)``, scaled absolute torque.
+    torque_rate_limit : float or None
+        The bound on ``|dR/dt|``.
     """
 
     feedforward: float
@@ -249,15 +265,33 @@ class OpenLoop:
     def rate(self, rho: float) -> float:
         return self.speed_gain / rho
 
-    def pack(self) -> np.ndarray:
-        return self.as_linear().pack()
+    def switched_on(self, at: float, baseline_speed_gain: float) -> OpenLoop:
+        """The open loop runs from the start: itself."""
+        return self
 
 
 @dataclass(frozen=True)
-class StateFeedback:
+class StateFeedback(TorqueLaw):
     """``R - R0 = R_ff + F x`` for ``t >= switch_on``, ``x = [phi - twist_offset, phi', theta, theta']`` (32).
 
     Before ``switch_on``: ``R - R0 = R_ff - baseline_speed_gain * theta'`` (the rig's open loop).
+
+    Parameters
+    ----------
+    F : array_like, shape (1, 4)
+        The gain on the design state.
+    feedforward : float
+        ``R_ff`` of (35).
+    twist_offset : float
+        The averaged twist ``n v0 beta A (tau_n0 - tau_crit)``.
+    switch_on : float
+        When the feedback takes over.
+    baseline_speed_gain : float
+        The speed loop's gain before it.
+    torque_range : (float, float) or None
+        ``(R_min, R_max)``, scaled absolute torque.
+    torque_rate_limit : float or None
+        The bound on ``|dR/dt|``.
     """
 
     F: np.ndarray
@@ -279,9 +313,13 @@ class StateFeedback:
         ctrl[K.C_F:K.C_F + 4] = self.F[0]
         return ctrl
 
+    def linear_loop(self, model: TorsionalDesignModel) -> LinearDDE:
+        """(44): ``A0 + B F`` on the design model."""
+        return model.system.with_state_feedback(self.F)
+
 
 @dataclass(frozen=True)
-class ObserverFeedback:
+class ObserverFeedback(MeasurementLaw):
     """Observer-based output feedback (42): ``R_fb = F xhat`` for ``t >= switch_on``.
 
     ``xhat' = A0 xhat + A1 xhat(t - tau) + B R_fb + G (y - C xhat)`` with ``y = [theta, theta']``;
@@ -291,6 +329,32 @@ class ObserverFeedback:
     Before ``switch_on`` the rig's open loop ``R_ff - baseline_speed_gain * theta'`` drives the
     string and the observer is fed that torque. ``R_fb`` in the observer is the torque the top
     drive applies (within ``torque_range``) less ``R_ff``.
+
+    Parameters
+    ----------
+    F : array_like, shape (1, 4)
+        The feedback on the estimate.
+    G : array_like, shape (4, 2)
+        The observer gain.
+    observer : LinearDDE
+        The model the observer runs on.
+    feedforward, twist_offset : float
+        As for :class:`StateFeedback`.
+    switch_on : float
+        When the feedback takes over.
+    observer_initial_error : float
+        ``e`` above.
+    baseline_speed_gain : float
+        The speed loop's gain before the switch-on.
+    torque_range : (float, float) or None
+        ``(R_min, R_max)``, scaled absolute torque.
+    torque_rate_limit : float or None
+        The bound on ``|dR/dt|``.
+
+    Raises
+    ------
+    ArgumentError
+        An observer that is not the 4-state, one-delay design model with ``B`` and the outputs (38).
     """
 
     F: np.ndarray
@@ -330,21 +394,74 @@ class ObserverFeedback:
     def rate(self, rho: float) -> float:
         return max(max(float(np.max(np.abs(self.F))), self.baseline_speed_gain) / rho, float(np.max(np.abs(self.G))))
 
-    def pack(self) -> np.ndarray:
-        return self.as_linear().pack()
-
     @property
     def observer_delay(self) -> float:
+        """The observer's constant delay ``tau`` of (42)."""
         return self.observer.delays[0][1]
+
+    @property
+    def own_delay(self) -> float:
+        return self.observer_delay
+
+    @property
+    def estimates_state(self) -> bool:
+        """True: ``x_c = xhat`` estimates the design state."""
+        return True
+
+    def with_observer_error(self, error: float) -> ObserverFeedback:
+        """This law with ``observer_initial_error = error``."""
+        return dataclasses.replace(self, observer_initial_error=error)
+
+    def linear_loop(self, model: TorsionalDesignModel) -> LinearDDE:
+        """The coupled loop of the plant ``model`` and this observer in ``[x; e]``, ``e = xhat - x``
+        (:func:`~stickslip_ctrl.dde.system.observer_based_loop`)."""
+        return observer_based_loop(model.system, self.observer, self.F, self.G)
+
+    def separated_abscissa(self, model: TorsionalDesignModel) -> float | None:
+        """``max(alpha(F), beta(G))`` of (44)-(45) where the observer is ``model``'s own (the
+        separation principle; better conditioned than the 8-state loop), else None."""
+        if not same_system(self.observer, model.system):
+            return None
+        return max(spectral_abscissa(model.system.with_state_feedback(self.F)),
+                   spectral_abscissa(model.system.observer_error(self.G)))
+
+    def controller_history(self, init, phi_values, phi_slopes):
+        """The estimate starts from the true state with the downhole estimates scaled by
+        ``1 + observer_initial_error`` (Fig. 10); the surface ones are exact."""
+        m, n = phi_values.size, K.MAX_CONTROLLER_STATES
+        values, slopes, now = np.zeros((m, n)), np.zeros((m, n)), np.zeros(n)
+        scale = 1.0 + self.observer_initial_error  # the estimate's history: [phi - twist, phi', theta, theta']
+        values[:, 0], slopes[:, 0] = scale * phi_values - self.twist_offset, scale * phi_slopes
+        values[:, 1] = scale * phi_slopes
+        values[:, 2] = init.theta0
+        values[:, 3] = init.theta_dot0
+        now[:4] = [scale * init.phi[-1] - self.twist_offset, scale * init.phi_dot0, init.theta0, init.theta_dot0]
+        return values, slopes, now
 
 
 def with_torque_range(controller, torque_range, *, rate_limit: float | None = None):
     """``controller`` with the top-drive torque range ``(R_min, R_max)`` (scaled absolute torque;
     ``None``: unlimited), for example ``(0, 2 * params.nominal_torque)``, and the rate limit
-    ``|dR/dt| <= rate_limit`` (scaled torque per scaled time; ``None``: unlimited)."""
-    import dataclasses
+    ``|dR/dt| <= rate_limit`` (scaled torque per scaled time; ``None``: unlimited), in place of its own.
 
-    if not dataclasses.is_dataclass(controller) or not hasattr(controller, "torque_range"):
+    Parameters
+    ----------
+    controller : TorqueLaw
+        Any simulator law.
+    torque_range : (float, float) or None
+    rate_limit : float or None
+
+    Returns
+    -------
+    TorqueLaw
+        A copy with the new limits.
+
+    Raises
+    ------
+    ArgumentTypeError
+        ``controller`` is not a :class:`~stickslip_ctrl.simulate.TorqueLaw`.
+    """
+    if not isinstance(controller, TorqueLaw):
         raise ArgumentTypeError(f"controller must be one of the simulator's laws, got {type(controller).__name__}")
     return dataclasses.replace(controller, torque_range=torque_range, torque_rate_limit=rate_limit)
 
@@ -353,6 +470,19 @@ def open_loop(model: TorsionalDesignModel, *, speed_gain: float = RIG_SPEED_GAIN
     """The rig's open loop for ``model``: ``R - R0 = R_ff - speed_gain * theta'`` ((35), module docstring).
 
     ``speed_gain=0`` gives the constant feedforward torque ``R_ff`` alone.
+
+    Parameters
+    ----------
+    model : TorsionalDesignModel
+        The design model whose feedforward (35) and twist offset the law uses.
+    speed_gain : float
+        The speed loop's gain ``k``.
+    torque_range : (float, float), optional
+        The law's own torque range.
+
+    Returns
+    -------
+    OpenLoop
     """
     return OpenLoop(model.feedforward, speed_gain=speed_gain, torque_range=torque_range)
 
@@ -362,6 +492,23 @@ def state_feedback(model: TorsionalDesignModel, F, *, switch_on: float = 0.0,
     """State feedback ``R_fb = F x`` (Theorem 1, (44)) on top of the feedforward of ``model``.
 
     Before ``switch_on`` the rig's open loop (:func:`open_loop` with ``baseline_speed_gain``) runs.
+
+    Parameters
+    ----------
+    model : TorsionalDesignModel
+        The design model whose feedforward (35) and twist offset the law uses.
+    F : array_like, shape (1, 4)
+        The gain.
+    switch_on : float
+        When it takes over.
+    baseline_speed_gain : float
+        The speed loop before it.
+    torque_range : (float, float), optional
+        The law's own torque range.
+
+    Returns
+    -------
+    StateFeedback
     """
     return StateFeedback(F=F, feedforward=model.feedforward, twist_offset=model.twist_offset, switch_on=switch_on,
                          baseline_speed_gain=baseline_speed_gain, torque_range=torque_range)
@@ -373,8 +520,72 @@ def observer_feedback(model: TorsionalDesignModel, F, G, *, switch_on: float = 0
     """Observer-based output feedback (42) built on the design model of ``model``.
 
     Before ``switch_on`` the rig's open loop (:func:`open_loop` with ``baseline_speed_gain``) runs.
+
+    Parameters
+    ----------
+    model : TorsionalDesignModel
+        The design model whose feedforward (35) and twist offset the law uses.
+    F : array_like, shape (1, 4)
+        The feedback on the estimate.
+    G : array_like, shape (4, 2)
+        The observer gain.
+    switch_on : float
+        When it takes over.
+    observer_initial_error : float
+        The relative error of the initial downhole estimates.
+    baseline_speed_gain : float
+        The speed loop before it.
+    torque_range : (float, float), optional
+        The law's own torque range.
+
+    Returns
+    -------
+    ObserverFeedback
     """
     return ObserverFeedback(F=F, G=G, observer=model.system, feedforward=model.feedforward,
                             twist_offset=model.twist_offset, switch_on=switch_on,
                             observer_initial_error=observer_initial_error,
                             baseline_speed_gain=baseline_speed_gain, torque_range=torque_range)
+
+
+def as_law(design, model: TorsionalDesignModel, *, switch_on: float = 0.0,
+           baseline_speed_gain: float = RIG_SPEED_GAIN) -> TorqueLaw:
+    """The simulator law of whatever a runner was given as a design, built on ``model``.
+
+    Parameters
+    ----------
+    design : None, TorqueLaw, Design or array
+        ``None``: the rig's open loop (:func:`open_loop` with ``speed_gain=baseline_speed_gain``);
+        a :class:`~stickslip_ctrl.simulate.TorqueLaw`: that law as built; a design result or
+        baseline (anything with ``law(model, ...)``, :class:`~stickslip_ctrl.simulate.laws.Design`):
+        its law on ``model``; a bare gain ``F`` of shape (1, 4): state feedback (44).
+    model : TorsionalDesignModel
+        The design model the law is built on.
+    switch_on : float
+        When a design's law takes over.
+    baseline_speed_gain : float
+        The rig's speed loop before it (and the open loop's gain).
+
+    Returns
+    -------
+    TorqueLaw
+
+    Raises
+    ------
+    ArgumentTypeError
+        ``design`` is none of these.
+    ArgumentError
+        A bare gain of the wrong shape.
+    """
+    if design is None:
+        return open_loop(model, speed_gain=baseline_speed_gain)
+    if isinstance(design, TorqueLaw):
+        return design
+    if isinstance(design, Design):
+        return design.law(model, switch_on=switch_on, baseline_speed_gain=baseline_speed_gain)
+    if isinstance(design, (np.ndarray, list, tuple)):
+        F = as_real_matrix(design, "design (a bare gain F)", (1, 4))
+        return state_feedback(model, F, switch_on=switch_on, baseline_speed_gain=baseline_speed_gain)
+    raise ArgumentTypeError(f"design must be None (the open loop), a simulator law (TorqueLaw), a design or "
+                            f"baseline with a law() method, or a bare gain F of shape (1, 4); got "
+                            f"{type(design).__name__}")

@@ -17,10 +17,7 @@ Model and stick rules (see also :mod:`._kernel`):
   While stuck the axial contact law (18) goes on acting: under the growing weight on bit (the
   hook keeps feeding) the stopped bit settles into the rock. The depth of cut, and with it the
   torque needed to restart the bit, grows, and the restart comes once the string has wound up
-  past it. (The earlier rule froze the cut at the stick and restarted at the ``g = 0`` torque;
-  the digging-in then happened after the release as about 20 micro-sticks. The present rule
-  gives the same cycle (period 8.22 against 8.21, peak bit speed 15.1 against 15.0) with one
-  stick phase per cycle.) Whether the string winds up past the bound depends on the top drive:
+  past it. Whether the string winds up past the bound depends on the top drive:
   the rig's speed loop (the default open loop, :mod:`.controllers`) winds it up and stick-slip
   recurs. A constant top-drive torque ``R_ff`` cannot (its twist only oscillates about ``R_ff``),
   and the bit, slowed by the model's unstable mean-speed mode, ends in a permanent stick.
@@ -33,19 +30,22 @@ from __future__ import annotations
 import math
 import warnings
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numba
 import numpy as np
 
 from .._checks import check_count, check_real
 from ..analysis.averaging import averaged_coefficients
-from ..analysis.torsional import TorsionalDesignModel, torsional_design_model
+from ..analysis.torsional import torsional_design_model
 from ..errors import ArgumentError, ArgumentTypeError
 from ..integrate import hermite_interpolate
 from ..params import DrillingParameters
 from . import _kernel as K
-from .controllers import LinearController, ObserverFeedback, OpenLoop, StateFeedback, open_loop
+from .controllers import open_loop
+from .initial import InitialConditions, fig3_initial_conditions
+from .laws import TopDrive, TorqueLaw
+from .results import Events, SimulationResult
 
 __all__ = ["InitialConditions", "fig3_initial_conditions", "Events", "SimulationResult", "simulate",
            "STATUS_MESSAGES"]
@@ -56,8 +56,7 @@ DEFAULT_FAST_STEP = 0.1
 #: and (15) is read through a cubic Hermite history (benchmarks/simulate.py (c) prints its error)
 AVERAGED_STEPS_PER_DELAY = 10
 #: trajectories per chunk a thread takes in turn: small chunks balance trajectories of unequal
-#: cost (a bounce ends one early) and a core shared with another process (measured with a busy
-#: loop on one of two cores: 256 averaged-model trajectories in 36-39 ms, against 44 ms in halves)
+#: cost (a bounce ends one early) and a core shared with another process
 _CHUNK = 4
 #: default tolerance (scaled time, relative to ``max(1, t)``) to which switching instants are located
 DEFAULT_EVENT_TOL = 1e-13
@@ -71,294 +70,6 @@ STATUS_MESSAGES = {
     K.STATUS_STEP: "the delay became shorter than the step",
     K.STATUS_AVERAGED_STICK: "the bit stopped in the averaged model, which has no stick phase",
 }
-
-
-@dataclass(frozen=True)
-class InitialConditions:
-    """Initial state and history (``t <= 0``) of the full model.
-
-    ``history_t`` increases to 0; ``u``, ``u_dot``, ``phi``, ``phi_dot`` give the history with its
-    derivative (for the delayed terms and the delay (15)); their last entries are the positions at
-    ``t = 0``. The present velocities ``u_dot0``, ``phi_dot0`` may differ from the history's last
-    slope. ``theta0``, ``theta_dot0``: the top drive at ``t = 0``.
-    """
-
-    history_t: np.ndarray
-    u: np.ndarray
-    u_dot: np.ndarray
-    phi: np.ndarray
-    phi_dot: np.ndarray
-    u_dot0: float
-    phi_dot0: float
-    theta0: float = 0.0
-    theta_dot0: float = 0.0
-
-    def __post_init__(self):
-        t = np.asarray(self.history_t, dtype=float)
-        if t.ndim != 1 or t.size < 2 or not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0) or t[-1] != 0.0:
-            raise ArgumentError("history_t must be a finite, strictly increasing 1-D array of at least two "
-                             "times ending at 0")
-        object.__setattr__(self, "history_t", t)
-        for name in ("u", "u_dot", "phi", "phi_dot"):
-            arr = np.asarray(getattr(self, name), dtype=float)
-            if arr.shape != t.shape or not np.all(np.isfinite(arr)):
-                raise ArgumentError(f"{name} must be a finite array with the shape of history_t {t.shape}, "
-                                 f"got shape {arr.shape}")
-            object.__setattr__(self, name, arr)
-        for name in ("u_dot0", "phi_dot0", "theta0", "theta_dot0"):
-            object.__setattr__(self, name, check_real(name, getattr(self, name)))
-
-    @classmethod
-    def constant(cls, *, u: float, phi: float, u_dot0: float, phi_dot0: float, theta0: float = 0.0,
-                 theta_dot0: float = 0.0, length: float = 2.0) -> InitialConditions:
-        """Constant histories ``u(t) = u``, ``phi(t) = phi`` on ``[-length, 0]``."""
-        length = check_real("length", length, positive=True)
-        t = np.array([-length, 0.0])
-        return cls(history_t=t, u=np.full(2, float(u)), u_dot=np.zeros(2), phi=np.full(2, float(phi)),
-                   phi_dot=np.zeros(2), u_dot0=u_dot0, phi_dot0=phi_dot0, theta0=theta0, theta_dot0=theta_dot0)
-
-
-def fig3_initial_conditions(params: DrillingParameters, model: TorsionalDesignModel | None = None,
-                            ) -> InitialConditions:
-    """The initial conditions of Figs. 3 and 8: the averaged equilibrium with ``phi'(0) = -2.5``.
-
-    ``phi(t) = n v0 beta A (tau_n0 - tau_crit)`` for ``t <= 0`` (the averaged twist),
-    ``theta(0) = theta'(0) = 0``, ``u'(0) = 0`` and ``u(t) = n psi v0 A (tau_n0 - tau_crit)/eta^2``
-    for ``t <= 0``. The paper prints the last without ``/eta^2``; we take the value that makes it
-    the averaged axial equilibrium of (12) (``eta^2 u = n psi lambda <g>`` with (24)), which is what
-    the printed twist is for the torsional equation. ``model`` defaults to
-    ``torsional_design_model(params)``.
-    """
-    model = model if model is not None else torsional_design_model(params)
-    cut = model.A * (params.tau_n0 - model.tau_crit)
-    u_eq = params.n * params.psi * params.v0 * cut / params.eta ** 2
-    return InitialConditions.constant(u=u_eq, phi=model.twist_offset, u_dot0=0.0, phi_dot0=-2.5,
-                                      length=4.0 * params.tau_n0)
-
-
-@dataclass(frozen=True)
-class Events:
-    """Switching events of one trajectory: intervals as (start, end) rows."""
-
-    axial_stick: np.ndarray
-    lift: np.ndarray
-    torsional_stick: np.ndarray
-    bit_bounce: float | None
-    controller_on: float | None
-    saturated: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
-    rate_limited: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
-
-    @staticmethod
-    def from_log(times: np.ndarray, codes: np.ndarray, t_stop: float) -> Events:
-        """The events of one trajectory from the kernel's log (``times``, ``codes``: ``EV_*``); an
-        interval still open at the end closes at ``t_stop``; a bounce closes every open interval."""
-        if codes.size == 0:  # a smooth run (the averaged model's): nothing to scan, one answer for all
-            return _NO_EVENTS
-        bounce = times[codes == K.EV_BOUNCE]
-        on = times[codes == K.EV_CONTROLLER_ON]
-        return Events(
-            axial_stick=_intervals(times, codes, K.EV_AXIAL_STICK_START, K.EV_AXIAL_STICK_END, t_stop),
-            lift=_intervals(times, codes, K.EV_LIFT_START, K.EV_LIFT_END, t_stop),
-            torsional_stick=_intervals(times, codes, K.EV_TORSIONAL_STICK_START, K.EV_TORSIONAL_STICK_END, t_stop),
-            bit_bounce=float(bounce[0]) if bounce.size else None,
-            controller_on=float(on[0]) if on.size else None,
-            saturated=_intervals(times, codes, K.EV_SATURATION_START, K.EV_SATURATION_END, t_stop),
-            rate_limited=_intervals(times, codes, K.EV_RATE_LIMIT_START, K.EV_RATE_LIMIT_END, t_stop),
-        )
-
-
-def _no_intervals() -> np.ndarray:
-    """A read-only (0, 2) array: the intervals of a kind that never occurred."""
-    empty = np.zeros((0, 2))
-    empty.flags.writeable = False
-    return empty
-
-
-#: the events of an empty log, shared by every trajectory that has one (frozen, its arrays read-only)
-_NO_EVENTS = Events(*(_no_intervals() for _ in range(3)), bit_bounce=None, controller_on=None,
-                    saturated=_no_intervals(), rate_limited=_no_intervals())
-
-
-def _intervals(times: np.ndarray, codes: np.ndarray, start: int, end: int, t_stop: float) -> np.ndarray:
-    """(start, end) rows of one kind: an interval opens at a ``start`` code while none is open and
-    closes at the next ``end`` code or bounce; one still open closes at ``t_stop``.
-
-    Of a run of consecutive starts (or ends) only the first counts, and an end before any start
-    closes nothing, so the kept codes alternate start, end, start, ...
-    """
-    opens = codes == start
-    marks = opens | (codes == end) | (codes == K.EV_BOUNCE)
-    t, opening = times[marks], opens[marks]
-    first = np.ones(opening.size, dtype=bool)
-    first[1:] = opening[1:] != opening[:-1]
-    t, opening = t[first], opening[first]
-    if opening.size and not opening[0]:
-        t = t[1:]
-    if t.size % 2:
-        t = np.append(t, t_stop)
-    return t.reshape(-1, 2)
-
-
-def _time_in(intervals: np.ndarray, a: float, b: float) -> float:
-    if intervals.size == 0:
-        return 0.0
-    return float(np.sum(np.clip(np.minimum(intervals[:, 1], b) - np.maximum(intervals[:, 0], a), 0.0, None)))
-
-
-class _Trajectory:
-    """A recorded field of :class:`SimulationResult`: shape ``(batch, len(t))``, or ``(len(t),)`` for
-    a single parameter set."""
-
-    def __init__(self, name: str, doc: str):
-        self.name, self.__doc__ = name, doc
-
-    def __get__(self, result, owner=None):
-        if result is None:
-            return self
-        arr = result.data[:, :, K.FIELDS.index(self.name)]
-        return arr if result.batched else arr[0]
-
-
-def _squeezed(name: str, doc: str) -> property:
-    """A per-trajectory quantity: a sequence over the batch, its one element for a single parameter set."""
-    def get(result):
-        values = getattr(result, "_" + name)
-        return values if result.batched else values[0]
-    return property(get, doc=doc)
-
-
-@dataclass(frozen=True, repr=False)
-class SimulationResult:
-    """Trajectories of :func:`simulate`.
-
-    One rule for shapes: every per-trajectory quantity has a leading batch axis for a batch (a
-    sequence of parameter sets) and none for a single :class:`~stickslip_ctrl.params.DrillingParameters`.
-    That holds for the recorded fields (``u, u_dot, phi, phi_dot, theta, theta_dot, g, tau_n,
-    depth_of_cut, torque`` (the top-drive torque ``R - R0``), ``torque_on_bit``: shape
-    ``(batch, len(t))`` or ``(len(t),)``; ``xhat``: ``(batch, 4, len(t))`` or ``(4, len(t))``) and for ``status``,
-    ``stop_time``, ``final_state``, ``events``, ``steps``, ``step_size`` and ``stick_time``.
-    ``t`` is the output grid. Samples after a trajectory stopped (bit bounce) are NaN; ``status``,
-    ``stop_time`` and ``final_state`` say where and why; ``success`` and ``message`` sum it up, as
-    in scipy's ``OdeResult``.
-    """
-
-    t: np.ndarray
-    data: np.ndarray                     # (batch, len(t), N_FIELDS)
-    _status: tuple[str, ...]
-    _stop_time: np.ndarray
-    _final_state: np.ndarray             # (batch, 10)
-    _events: tuple[Events, ...]
-    _steps: np.ndarray
-    _step_size: np.ndarray
-    params: tuple[DrillingParameters, ...]
-    batched: bool = True
-    _stick_time: np.ndarray | None = None
-    _saturated_time: np.ndarray | None = None
-    _rate_limited_time: np.ndarray | None = None
-
-    status = _squeezed("status", "``\"ok\"`` (reached ``t_end``) or why the trajectory stopped (``STATUS_MESSAGES``).")
-    stop_time = _squeezed("stop_time", "The time each trajectory ended (``t_end`` unless it stopped early).")
-    final_state = _squeezed("final_state", "The state at ``stop_time`` (10 entries, the kernel's state layout).")
-    events = _squeezed("events", "The switching events (:class:`Events`) of each trajectory.")
-    steps = _squeezed("steps", "RK4 steps taken.")
-    step_size = _squeezed("step_size", "The fixed RK4 step of each trajectory.")
-    stick_time = _squeezed("stick_time", "Total time in torsional stick, accumulated step by step in the kernel "
-                                         "(independent of the event log; equals the summed "
-                                         "``events.torsional_stick`` intervals).")
-    saturated_time = _squeezed("saturated_time", "Total time the commanded top-drive torque lay outside the "
-                                                 "controller's torque range (so the applied one was held at its "
-                                                 "bound), accumulated in the kernel; equals the summed "
-                                                 "``events.saturated`` intervals.")
-    rate_limited_time = _squeezed("rate_limited_time", "Total time the applied torque ramped at the controller's "
-                                                       "rate limit instead of following its command; equals the "
-                                                       "summed ``events.rate_limited`` intervals.")
-
-    @property
-    def xhat(self) -> np.ndarray:
-        """The observer's estimate (zero without an observer): shape ``(batch, 4, len(t))`` or ``(4, len(t))``."""
-        first = K.FIELDS.index("xhat1")
-        arr = np.moveaxis(self.data[:, :, first:first + 4], 2, 1)
-        return arr if self.batched else arr[0]
-
-    @property
-    def ok(self) -> np.ndarray | bool:
-        """True for trajectories that reached ``t_end``."""
-        flags = np.array([s == "ok" for s in self._status])
-        return flags if self.batched else bool(flags[0])
-
-    @property
-    def success(self) -> bool:
-        """True if every trajectory reached ``t_end``."""
-        return all(s == "ok" for s in self._status)
-
-    @property
-    def message(self) -> str:
-        """How the integration ended, in words."""
-        stopped = [(b, s) for b, s in enumerate(self._status) if s != "ok"]
-        if not stopped:
-            return "every trajectory reached t_end" if self.batched else "reached t_end"
-        if not self.batched:
-            return f"stopped at t = {self._stop_time[0]:.6g}: {self._status[0]}"
-        reasons = sorted({s for _, s in stopped})
-        return (f"{len(self._status) - len(stopped)} of {len(self._status)} trajectories reached t_end; "
-                f"{len(stopped)} stopped ({', '.join(reasons)})")
-
-    def __repr__(self) -> str:
-        size = f"batch of {len(self._status)}" if self.batched else "single run"
-        return f"SimulationResult({size}, t in [0, {self.t[-1]:.6g}], {len(self.t)} samples, {self.message!r})"
-
-    def _window(self, window):
-        t_end = self.t[-1]
-        if window is None:
-            window = (0.75 * t_end, t_end)
-        a, b = (float(w) for w in window)
-        if not (0.0 <= a < b <= t_end + 1e-9):
-            raise ArgumentError(f"window must satisfy 0 <= start < end <= t_end = {t_end}, got {window!r}")
-        return a, b
-
-    def bit_speed_range(self, window=None) -> np.ndarray | float:
-        """``max - min`` of the bit speed ``omega0 + phi'`` over ``window`` (default: the last quarter).
-
-        NaN for a trajectory that stopped (``status``) before the window began.
-        """
-        a, b = self._window(window)
-        mask = (self.t >= a) & (self.t <= b)
-        phi_dot = self.data[:, mask, K.FIELDS.index("phi_dot")]
-        reached = np.any(np.isfinite(phi_dot), axis=1)
-        out = np.full(phi_dot.shape[0], np.nan)
-        out[reached] = np.nanmax(phi_dot[reached], axis=1) - np.nanmin(phi_dot[reached], axis=1)
-        return out if self.batched else float(out[0])
-
-    def torsional_stick_fraction(self, window=None) -> np.ndarray | float:
-        """Fraction of ``window`` (default: the last quarter) that the bit spends in torsional stick."""
-        a, b = self._window(window)
-        out = np.array([_time_in(ev.torsional_stick, a, b) / (b - a) for ev in self._events])
-        return out if self.batched else float(out[0])
-
-    def axial_stick_fraction(self, window=None) -> np.ndarray | float:
-        """Fraction of ``window`` spent in axial stick (``u' = -v0``: the bit still axially, turning or not)."""
-        a, b = self._window(window)
-        out = np.array([_time_in(ev.axial_stick, a, b) / (b - a) for ev in self._events])
-        return out if self.batched else float(out[0])
-
-
-_FIELD_DOCS = {
-    "u": "Axial position of the bit relative to the nominal motion (12).",
-    "u_dot": "Axial bit velocity relative to the nominal ``v0``.",
-    "phi": "Bit angle relative to the nominal rotation.",
-    "phi_dot": "Bit speed relative to the nominal ``omega0`` (the bit speed is ``omega0 + phi_dot``).",
-    "theta": "Top-drive angle relative to the nominal rotation.",
-    "theta_dot": "Top-drive speed relative to the nominal ``omega0``.",
-    "g": "The contact multiplier of the set-valued law (18): 0 in slip, 1 in lift-off, the Filippov value in "
-         "[0, 1] in axial stick.",
-    "tau_n": "The state-dependent delay (15): the time for the bit to turn ``2 pi / n``.",
-    "depth_of_cut": "The depth of cut (the axial advance over the last blade passage).",
-    "torque": "The top-drive torque ``R - R0`` applied (feedforward plus feedback).",
-    "torque_on_bit": "The torque on the bit (the set-valued contact law in stick).",
-}
-for _name in K.FIELDS:
-    if not _name.startswith("xhat"):
-        setattr(SimulationResult, _name, _Trajectory(_name, _FIELD_DOCS.get(_name, f"The recorded field {_name!r}.")))
 
 
 def _as_list(value, n, name, types):
@@ -387,27 +98,25 @@ def _check_history_covers_the_delay(init: InitialConditions, params: DrillingPar
                          "start history_t further back")
 
 
-_CONTROLLER_TYPES = (OpenLoop, StateFeedback, ObserverFeedback, LinearController)
+_CONTROLLER_TYPES = (TorqueLaw,)
 
 
 def simulate(params, *, t_end: float, controller=None, initial=None, step: float | None = None,
              output_step: float = 0.01, max_events: int | None = None, dynamics: str = "full",
              event_tol: float = DEFAULT_EVENT_TOL, max_steps: int = DEFAULT_MAX_STEPS,
-             model: str | None = None) -> SimulationResult:
+             top_drive: TopDrive | None = None, model: str | None = None) -> SimulationResult:
     """Integrate the full model (12)-(15), (18) with axial and torsional stick (module docstring).
 
     Parameters
     ----------
     params : DrillingParameters or a sequence of them (a batch).
     t_end : final scaled time (> 0).
-    controller : OpenLoop, StateFeedback, ObserverFeedback or LinearController (:mod:`.controllers`),
-        one for all or one per parameter set.
+    controller : TorqueLaw (:mod:`.laws`: OpenLoop, StateFeedback, ObserverFeedback, LinearController
+        or a law of your own), one for all or one per parameter set.
         Default: ``open_loop(torsional_design_model(p))``, the rig's open loop of each ``p`` (the
         feedforward and the top-drive speed loop, :mod:`.controllers`).
     initial : InitialConditions, one or one per parameter set. Default:
-        ``fig3_initial_conditions(p)``. (Both defaults need each sample's design model: the averaging
-        analysis runs once per distinct ``(gammab, etab)``, about 10-20 ms each on two cores, and is
-        cached; a batch of 1,000 samples that all vary psi, eta or gamma spends 10-20 s on it.)
+        ``fig3_initial_conditions(p)`` (both defaults need each sample's design model, cached).
     step : RK4 step in slow time; default the smaller of ``DEFAULT_FAST_STEP/sqrt(n psi)`` (0.1 in
         fast time, about 120 steps per axial stick-slip period; for ``dynamics="averaged"``, which
         has no axial time scale, ``tau_n0/AVERAGED_STEPS_PER_DELAY``, ``tau_n0/10``) and
@@ -423,6 +132,8 @@ def simulate(params, *, t_end: float, controller=None, initial=None, step: float
         state is not integrated; the run stops if the bit reaches zero speed), or ``"axial"``: (12)
         with (18) alone, the bit turning at exactly the nominal speed, so that the delay is the
         constant ``tau_n0`` of the fast axial model (19) (set ``phi_dot0 = 0``).
+    top_drive : TopDrive, optional
+        The machine that applies every law's torque, its limits on top of each law's own.
     model : deprecated name of ``dynamics`` (``model`` means a design model elsewhere in the package).
 
     Returns
@@ -457,8 +168,7 @@ def simulate(params, *, t_end: float, controller=None, initial=None, step: float
     t_end, output_step, event_tol, max_steps, max_events = _checked_options(
         dynamics, t_end, output_step, event_tol, max_steps, max_events)
     B = len(plist)
-    controllers = ([open_loop(torsional_design_model(p)) for p in plist] if controller is None
-                   else _as_list(controller, B, "controller", _CONTROLLER_TYPES))
+    controllers = _laws(plist, controller, top_drive)
     inits = ([fig3_initial_conditions(p) for p in plist] if initial is None
              else _as_list(initial, B, "initial", (InitialConditions,)))
     H = _step_sizes(plist, controllers, step, t_end, max_steps, batched, dynamics)
@@ -470,6 +180,19 @@ def simulate(params, *, t_end: float, controller=None, initial=None, step: float
         max_events = int(64 + 16 * cycles)
     OUT, EVT, EVC, INFO, YEND = _run_kernel(*packed.arrays(), t_end, H, event_tol, t_out, max_events)
     return _result(t_out, OUT, EVT, EVC, INFO, YEND, H, plist, batched)
+
+
+def _laws(plist, controller, top_drive) -> list[TorqueLaw]:
+    """Each trajectory's law (the default open loop of each parameter set), held by ``top_drive``;
+    a law shared by several trajectories stays one object (it is packed once)."""
+    laws = ([open_loop(torsional_design_model(p)) for p in plist] if controller is None
+            else _as_list(controller, len(plist), "controller", _CONTROLLER_TYPES))
+    if top_drive is None:
+        return laws
+    if not isinstance(top_drive, TopDrive):
+        raise ArgumentTypeError(f"top_drive must be a TopDrive or None, got {type(top_drive).__name__}")
+    held: dict = {}
+    return [held.setdefault(id(law), law.with_top_drive(top_drive)) for law in laws]
 
 
 def _parameter_list(params, batched: bool) -> list[DrillingParameters]:
@@ -583,7 +306,7 @@ class _Packed:
         self.HV[b, :, K.H_PHI], self.HD[b, :, K.H_PHI] = ph_h, phd_h
         xc = slice(K.H_XC, K.H_XC + K.MAX_CONTROLLER_STATES)
         self.HV[b, :, xc], self.HD[b, :, xc], xc0 = once(("controller history", id(ctrl), id(init)),
-                                                         lambda: _controller_history(ctrl, init, ph_h, phd_h))
+                                                         lambda: ctrl.controller_history(init, ph_h, phd_h))
         self.Y0[b] = [init.u[-1], init.u_dot0, init.phi[-1], init.phi_dot0, init.theta0, init.theta_dot0, *xc0]
         if init.phi_dot0 < -p.omega0:
             raise ArgumentError(f"phi_dot0 = {init.phi_dot0} is below -omega0 = {-p.omega0}: the bit would turn "
@@ -596,10 +319,8 @@ class _Packed:
         self.CTRL[b] = once(("controller", id(ctrl)), ctrl.pack)
 
 
-def _check_history_covers_the_controller(init: InitialConditions, ctrl) -> None:
-    # the delay through which the controller reads its own past: the linear controller's, the observer's tau_n0
-    delay = (ctrl.delay if isinstance(ctrl, LinearController) else
-             ctrl.observer_delay if isinstance(ctrl, ObserverFeedback) else 0.0)
+def _check_history_covers_the_controller(init: InitialConditions, ctrl: TorqueLaw) -> None:
+    delay = ctrl.own_delay  # the delay through which the controller reads its own past
     if init.history_t[0] > -delay:
         raise ArgumentError(f"the initial history covers [{init.history_t[0]:.4g}, 0], shorter than the "
                             f"controller's delay {delay:.4g}")
@@ -662,27 +383,6 @@ def _run_kernel(PAR, CTRL, HT, HV, HD, Y0, AX0, TO0, t_end, H, event_tol, t_out,
     EVC = np.concatenate([EVC, np.zeros((B, needed - capacity), dtype=np.int64)], axis=1)
     OUT[full], EVT[full], EVC[full], INFO[full], YEND[full] = out2, evt2, evc2, info2, yend2
     return OUT, EVT, EVC, INFO, YEND
-
-
-def _controller_history(ctrl, init: InitialConditions, ph_h, phd_h):
-    """The controller states' initial history (values and slopes on the history grid) and present value.
-
-    The observer (42) starts from the true state with the downhole estimates scaled by
-    ``1 + observer_initial_error``; a :class:`LinearController` from its constant ``initial_state``.
-    """
-    m, n = ph_h.size, K.MAX_CONTROLLER_STATES
-    values, slopes, now = np.zeros((m, n)), np.zeros((m, n)), np.zeros(n)
-    if isinstance(ctrl, ObserverFeedback):
-        scale = 1.0 + ctrl.observer_initial_error  # the estimate's history: [phi - twist, phi', theta, theta']
-        values[:, 0], slopes[:, 0] = scale * ph_h - ctrl.twist_offset, scale * phd_h
-        values[:, 1] = scale * phd_h
-        values[:, 2] = init.theta0
-        values[:, 3] = init.theta_dot0
-        now[:] = [scale * init.phi[-1] - ctrl.twist_offset, scale * init.phi_dot0, init.theta0, init.theta_dot0]
-    elif isinstance(ctrl, LinearController):
-        values[:, :ctrl.states] = ctrl.initial_state
-        now[:ctrl.states] = ctrl.initial_state
-    return values, slopes, now
 
 
 def _resample(init: InitialConditions, m: int):

@@ -28,6 +28,10 @@ def velocity_figure(result: SimulationResult, title: str, *, index: int = 0, fig
     zoom : (float, float), optional
         Add a panel of ``u'`` over this time window, so that single axial cycles can be read (over
         the whole run they alias into a band).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     p = result.params[index]
 
@@ -78,7 +82,22 @@ def _zoom_panel(ax, t, u_dot, v0: float, window: tuple[float, float]) -> None:
 
 
 def observer_error_figures(result: SimulationResult, model, *, index: int = 0) -> tuple[Figure, Figure]:
-    """Figs. 11 and 12: observer errors ``xhat - x`` in the surface (theta, theta') and downhole (phi, phi') states."""
+    """Figs. 11 and 12: observer errors ``xhat - x`` in the surface (theta, theta') and downhole (phi, phi') states.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A run with an observer.
+    model : TorsionalDesignModel
+        Its design model (the state ``x`` of (32)).
+    index : int
+        The trajectory of a batch.
+
+    Returns
+    -------
+    (Figure, Figure)
+        Fig. 11 and Fig. 12.
+    """
     phi, phi_dot, theta, theta_dot = (getattr(result, name) if not result.batched else getattr(result, name)[index]
                                       for name in ("phi", "phi_dot", "theta", "theta_dot"))
     xhat = result.xhat if not result.batched else result.xhat[index]

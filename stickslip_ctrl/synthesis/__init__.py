@@ -16,17 +16,16 @@ from .design import (
     DEFAULT_ROBUST_STARTS,
     DEFAULT_STARTS,
     certified_ranges,
-    design_output_feedback,
     design_state_feedback,
     paper_gains,
-    placed_observer_gain,
-    state_and_error_loop,
-    tradeoff,
 )
 from .lmi import LineSearch, LMIInfeasibleError, LMITrial, RazumikhinCertificate
+from .methods import DesignMethod, design_method, design_methods, register_design_method, unregister_design_method
+from .observer_design import design_output_feedback, placed_observer_gain, state_and_error_loop
 from .results import OutputFeedbackDesign, StateFeedbackDesign
 from .robust import RobustReport
 from .spectral import NoStabilizingGainError, SpectralDesign
+from .tradeoff import tradeoff
 
 __all__ = [
     "StateFeedbackDesign",
@@ -50,6 +49,11 @@ __all__ = [
     "DEFAULT_STARTS",
     "DEFAULT_ROBUST_STARTS",
     "tradeoff",
+    "DesignMethod",
+    "design_method",
+    "design_methods",
+    "register_design_method",
+    "unregister_design_method",
 ]
 
 

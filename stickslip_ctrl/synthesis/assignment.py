@@ -61,7 +61,17 @@ _FIBRE_STARTS = tuple((u, v) for u in (-3.0, -1.0, 1.0, 3.0) for v in (-5.0, 0.0
 
 @dataclass(frozen=True)
 class TorsionalObserverStructure:
-    """``c``, ``k = 1/rho`` and ``tau`` of a design model with the structure of (34), (38)."""
+    """``c``, ``k = 1/rho`` and ``tau`` of a design model with the structure of (34), (38).
+
+    Attributes
+    ----------
+    c : float
+        The coefficient of the delayed term.
+    k : float
+        ``1/rho``.
+    tau : float
+        The delay.
+    """
 
     c: float
     k: float
@@ -69,7 +79,21 @@ class TorsionalObserverStructure:
 
 
 def torsional_observer_structure(sys: LinearDDE) -> TorsionalObserverStructure | None:
-    """The structure of (34), (38) read from ``sys``, or None when ``sys`` does not have it."""
+    """The structure of (34), (38) read from ``sys``, or None when ``sys`` does not have it.
+
+    Parameters
+    ----------
+    sys : LinearDDE
+
+    Returns
+    -------
+    TorsionalObserverStructure or None
+
+    Raises
+    ------
+    ArgumentTypeError
+        ``sys`` is not a ``LinearDDE``.
+    """
     if not isinstance(sys, LinearDDE):
         raise ArgumentTypeError(f"sys must be a LinearDDE, got {type(sys).__name__}")
     if sys.dimension != 4 or len(sys.delays) != 1 or sys.C is None or sys.C.shape != (2, 4):
@@ -166,6 +190,24 @@ def least_norm_observer_gain(sys: LinearDDE, sigma: float, spacing=DEFAULT_SPACI
 
     ``sys`` must have the structure of the torsional design model (34), (38) (module docstring);
     whether the placed roots are the rightmost ones is not checked here.
+
+    Parameters
+    ----------
+    sys : LinearDDE
+        A design model with the structure of (34), (38).
+    sigma : float
+        The real part of the assigned roots.
+    spacing : sequence of float
+        Their imaginary parts.
+
+    Returns
+    -------
+    ndarray, shape (4, 2)
+
+    Raises
+    ------
+    ArgumentError
+        ``sys`` lacks the structure.
     """
     structure = _structure_or_error(sys)
     roots = check_real("sigma", sigma) + 1j * _checked_spacing(spacing)
@@ -179,7 +221,14 @@ def least_norm_observer_gain(sys: LinearDDE, sigma: float, spacing=DEFAULT_SPACI
 class AssignedObserver:
     """The least-norm gain whose four assigned roots, the rightmost ones, reach furthest left within
     the gain limit: ``sigma`` their real part, ``gain_norm`` ``||gain||_F``, ``abscissa`` the
-    spectral abscissa of (45) at ``gain`` (``sigma`` to 1e-6 relative)."""
+    spectral abscissa of (45) at ``gain`` (``sigma`` to 1e-6 relative).
+
+    Attributes
+    ----------
+    gain : ndarray, shape (4, 2)
+    sigma, gain_norm, abscissa : float
+        As above.
+    """
 
     gain: np.ndarray
     sigma: float
@@ -195,6 +244,26 @@ def assigned_observer_gain(sys: LinearDDE, gain_limit: float, spacing=DEFAULT_SP
     ``sigma`` is lowered from 0 in steps of 1, then bisected to 1e-4, while the least-norm gain
     stays within the limit and the assigned roots stay the rightmost ones. Returns None when
     ``sys`` lacks the structure of (34), (38) or ``sigma = 0`` is already out of reach.
+
+    Parameters
+    ----------
+    sys : LinearDDE
+        The design model.
+    gain_limit : float
+        The bound on ``||G||_F``.
+    spacing : sequence of float
+        The assigned roots' imaginary parts.
+    sigma_min : float
+        The lowest real part tried.
+
+    Returns
+    -------
+    AssignedObserver or None
+
+    Raises
+    ------
+    ArgumentError
+        ``sigma_min >= 0``.
     """
     structure = torsional_observer_structure(sys)
     gain_limit = check_real("gain_limit", gain_limit, positive=True)

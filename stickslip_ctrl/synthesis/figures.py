@@ -10,6 +10,18 @@ def tradeoff_figure(front, marks: dict | None = None, *, ax=None):
 
     ``marks``: label -> (gain norm, abscissa) of other gains to place on the same axes (the LMI
     gain, the paper's printed gain). Draws on ``ax`` if given; returns the figure.
+
+    Parameters
+    ----------
+    front : pandas.DataFrame
+        From :func:`~stickslip_ctrl.synthesis.tradeoff`.
+    marks : dict, optional
+        Label -> ``(gain norm, abscissa)``.
+    ax : matplotlib Axes, optional
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     from .._figures import axes_for
 

@@ -66,6 +66,15 @@ class LineSearch:
     ``bracket``: an interval of ``alpha`` holding the line search's minimiser; ``converged``: the
     search closed to ``alpha_tol`` (relative) around a minimum inside the grid; ``message``: how
     it ended; ``seconds``: its wall time.
+
+    Attributes
+    ----------
+    trials : tuple of LMITrial
+    seconds, best_alpha : float
+    bracket : (float, float)
+    converged : bool
+    message : str
+        As above.
     """
 
     trials: tuple[LMITrial, ...]
@@ -92,7 +101,22 @@ class LineSearch:
 
 
 def razumikhin_matrix(A0, A1, B, S, X, alpha) -> np.ndarray:
-    """The matrix of (37), computed with numpy from the data."""
+    """The matrix of (37), computed with numpy from the data.
+
+    Parameters
+    ----------
+    A0, A1, B : ndarray
+        The design model.
+    S, X : ndarray
+        The LMI's variables.
+    alpha : float
+        The Razumikhin rate.
+
+    Returns
+    -------
+    ndarray
+        The symmetric matrix that (37) requires negative definite.
+    """
     top_left = A0 @ S + S @ A0.T + B @ X + X.T @ B.T + alpha * S
     return np.block([[top_left, A1 @ S], [S @ A1.T, -alpha * S]])
 
@@ -103,6 +127,23 @@ class RazumikhinCertificate:
 
     ``max_eigenvalue`` is the largest eigenvalue of the (37) matrix recomputed with numpy
     (negative for a valid certificate); ``min_eigenvalue_S`` that of ``S`` (positive).
+
+    Attributes
+    ----------
+    S, X : ndarray
+        The solution.
+    alpha : float
+        Its rate.
+    F : ndarray, shape (1, 4)
+        The gain ``X S^-1``.
+    objective : float
+        The bound on ``||F||_2`` (or the domain objective).
+    max_eigenvalue, min_eigenvalue_S : float
+        The checks above.
+    A0, A1, B : ndarray
+        The model it certifies.
+    vertices : tuple
+        Further models it certifies.
     """
 
     S: np.ndarray
@@ -188,6 +229,26 @@ def solve_razumikhin_lmi(sys: LinearDDE, alpha: float, *, input_scale: float = 1
     set ``x^T S^-1 x <= b^2 / (d^T S d)`` (the largest sublevel set clear of ``d^T x = -b``) does not
     change when ``S`` is scaled, and with ``S >= I`` its inscribed ball has radius at least
     ``b / sqrt(d^T S d)``: the objective maximises that bound.
+
+    Parameters
+    ----------
+    sys : LinearDDE
+        A single-delay design model with ``B``.
+    alpha : float
+        The Razumikhin rate (> 0).
+    input_scale : float
+        ``k`` above.
+    vertices : sequence of LinearDDE
+        Further systems.
+    domain_direction : array_like, optional
+        ``d`` above.
+    gain_bound : float, optional
+        The bound with ``domain_direction``.
+
+    Returns
+    -------
+    (RazumikhinCertificate or None, str)
+        The certificate and the solver's status.
     """
     import cvxpy as cp
 
@@ -259,6 +320,30 @@ def razumikhin_state_feedback(sys: LinearDDE, *, alpha_range=(1e-3, 20.0), grid:
     named row, the wall time, the final bracket and ``converged``: the search closed to
     ``alpha_tol`` around a minimum that lies inside the grid (a minimum at the grid's edge may lie
     outside ``alpha_range``).
+
+    Parameters
+    ----------
+    sys : LinearDDE
+        A single-delay design model with ``B``.
+    alpha_range : (float, float)
+        The grid's range.
+    grid : int
+        Log-spaced grid points.
+    golden_iterations : int
+        The refinement's budget.
+    alpha_tol : float
+        Its relative tolerance.
+    vertices, domain_direction, gain_bound
+        As above.
+
+    Returns
+    -------
+    (RazumikhinCertificate, LineSearch)
+
+    Raises
+    ------
+    LMIInfeasibleError
+        No ``alpha`` of the grid is feasible (the record is attached).
     """
     if (domain_direction is None) != (gain_bound is None):
         raise ArgumentError("the domain objective needs both domain_direction and gain_bound")

@@ -18,6 +18,7 @@ import numpy as np
 from ..dde import LinearDDE
 from ..errors import ArgumentError
 from ..params import DrillingParameters, PhysicalDrillingSystem
+from ..simulate.controllers import RIG_SPEED_GAIN, observer_feedback, state_feedback
 from .lmi import LineSearch, RazumikhinCertificate
 from .robust import RobustReport
 from .spectral import SpectralDesign
@@ -109,6 +110,24 @@ class StateFeedbackDesign:
     parameters: DrillingParameters | None = None
     physical: PhysicalDrillingSystem | None = None
 
+    def law(self, model, *, switch_on: float = 0.0, baseline_speed_gain: float = RIG_SPEED_GAIN):
+        """The simulator law of this gain on ``model``: ``R - R0 = R_ff + F x`` (44) from ``switch_on``.
+
+        Parameters
+        ----------
+        model : TorsionalDesignModel
+            The design model whose feedforward (35) and twist offset the law uses.
+        switch_on : float
+            When the feedback takes over from the rig's speed loop.
+        baseline_speed_gain : float
+            That speed loop's gain ``k`` (``R_ff - k theta'`` before the switch-on).
+
+        Returns
+        -------
+        StateFeedback
+        """
+        return state_feedback(model, self.F, switch_on=switch_on, baseline_speed_gain=baseline_speed_gain)
+
     @property
     def F_si(self):
         """``F`` in SI units (:class:`~stickslip_ctrl.units.SIGain`: torque [N m] per rad and per
@@ -196,6 +215,25 @@ class OutputFeedbackDesign:
     robustness: RobustReport | None = field(default=None)
     parameters: DrillingParameters | None = None
     physical: PhysicalDrillingSystem | None = None
+
+    def law(self, model, *, switch_on: float = 0.0, baseline_speed_gain: float = RIG_SPEED_GAIN):
+        """The simulator law of this design on ``model``: the observer (42) on ``model``'s design
+        model, ``R_fb = F xhat`` from ``switch_on``.
+
+        Parameters
+        ----------
+        model : TorsionalDesignModel
+            The design model the observer runs on (its feedforward and twist offset too).
+        switch_on : float
+            When the feedback takes over from the rig's speed loop.
+        baseline_speed_gain : float
+            That speed loop's gain ``k``.
+
+        Returns
+        -------
+        ObserverFeedback
+        """
+        return observer_feedback(model, self.F, self.G, switch_on=switch_on, baseline_speed_gain=baseline_speed_gain)
 
     @property
     def F_si(self):

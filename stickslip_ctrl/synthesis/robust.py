@@ -50,7 +50,16 @@ _FIELDS = tuple(f.name for f in dataclasses.fields(DrillingParameters))
 
 @dataclass(frozen=True)
 class Uncertainty:
-    """An uncertainty set: a box ``{field: (low, high)}`` around ``nominal``, or explicit scenarios."""
+    """An uncertainty set: a box ``{field: (low, high)}`` around ``nominal``, or explicit scenarios.
+
+    Attributes
+    ----------
+    nominal : DrillingParameters
+    box : dict or None
+        ``{field: (low, high)}``, or None for explicit scenarios.
+    scenarios : tuple of DrillingParameters
+        The explicit scenarios.
+    """
 
     nominal: DrillingParameters
     box: dict | None = None
@@ -86,6 +95,22 @@ def as_uncertainty(nominal: DrillingParameters, uncertainty) -> Uncertainty:
 
     A dict ``{field: (low, high)}`` over :class:`DrillingParameters` fields (``low <= high``, both
     values valid for the field), or a non-empty sequence of :class:`DrillingParameters`.
+
+    Parameters
+    ----------
+    nominal : DrillingParameters
+    uncertainty : dict or sequence of DrillingParameters
+
+    Returns
+    -------
+    Uncertainty
+
+    Raises
+    ------
+    ArgumentError
+        An unknown field, an empty or reversed interval, a value the field refuses, or an empty sequence.
+    ArgumentTypeError
+        Neither a dict nor a sequence of parameter sets.
     """
     if not isinstance(nominal, DrillingParameters):
         raise ArgumentTypeError("uncertainty needs the nominal point as DrillingParameters (the scenarios' design "
@@ -180,6 +205,21 @@ def coupled_observer_abscissa(plant: LinearDDE, observer: LinearDDE, F, G, *, to
     ``G`` enters the loop's ``A0`` as ``-[0; G (Ch - C), G Ch]`` (rows of the error ``e``), so with
     the rightmost root's right and left null vectors ``v = [vx; ve]``, ``w = [wx; we]``:
     ``ds = -we^H dG ((Ch - C) vx + Ch ve) / (w^H Delta'(s) v)``.
+
+    Parameters
+    ----------
+    plant, observer : LinearDDE
+    F : array_like, shape (1, 4)
+    G : array_like, shape (4, 2)
+    tol : float
+        The roots' relative residual.
+    complete : bool
+        Certify the abscissa by the argument principle.
+
+    Returns
+    -------
+    AbscissaGradient-like
+        ``abscissa`` and ``gradient`` in ``G``.
     """
     loop = observer_based_loop(plant, observer, F, G)
     result = characteristic_roots(loop, count=2, tol=tol, complete=complete)
@@ -243,7 +283,36 @@ def worst_case_state_feedback(uncertainty: Uncertainty, starts, *, gain_limit: f
                               max_evaluations: int | None = None, check_points: int = DEFAULT_CHECK_POINTS,
                               check_tol: float = DEFAULT_CHECK_TOL, max_rounds: int = DEFAULT_MAX_ROUNDS,
                               **options) -> tuple[SpectralDesign, RobustReport]:
-    """``F`` minimising ``max_i alpha_i(F)`` over the scenarios under ``||F|| <= gain_limit`` (module docstring)."""
+    """``F`` minimising ``max_i alpha_i(F)`` over the scenarios under ``||F|| <= gain_limit`` (module docstring).
+
+    Parameters
+    ----------
+    uncertainty : Uncertainty
+    starts : sequence of array_like
+        Starting gains.
+    gain_limit : float
+        The bound on ``||F||``.
+    seed : int
+        Seeds the gradient sampling.
+    tol : float
+        The roots' relative residual.
+    time_limit : float, optional
+        A wall-clock budget (seconds).
+    max_evaluations : int, optional
+        A budget of abscissa evaluations.
+    check_points : int
+        Points per field of the check grid.
+    check_tol : float
+        The check grid's tolerance on the objective.
+    max_rounds : int
+        Rounds of adding the check grid's worst point.
+    **options
+        Passed to the nonsmooth minimiser.
+
+    Returns
+    -------
+    (SpectralDesign, RobustReport)
+    """
     model_of = _Models()
 
     def design_round(scenarios, start):
@@ -266,7 +335,38 @@ def worst_case_observer(uncertainty: Uncertainty, F, starts, *, gain_limit: floa
                         check_points: int = DEFAULT_CHECK_POINTS,
                         check_tol: float = DEFAULT_CHECK_TOL, max_rounds: int = DEFAULT_MAX_ROUNDS,
                         **options) -> tuple[SpectralDesign, RobustReport]:
-    """``G`` minimising the worst abscissa of the coupled loops (nominal observer, each scenario's plant)."""
+    """``G`` minimising the worst abscissa of the coupled loops (nominal observer, each scenario's plant).
+
+    Parameters
+    ----------
+    uncertainty : Uncertainty
+    F : array_like, shape (1, 4)
+        The state feedback.
+    starts : sequence of array_like
+        Starting observer gains.
+    gain_limit : float
+        The bound on ``||G||_F``.
+    seed : int
+        Seeds the gradient sampling.
+    tol : float
+        The roots' relative residual.
+    time_limit : float, optional
+        A wall-clock budget (seconds).
+    max_evaluations : int, optional
+        A budget of abscissa evaluations.
+    check_points : int
+        Points per field of the check grid.
+    check_tol : float
+        The check grid's tolerance on the objective.
+    max_rounds : int
+        Rounds of adding the check grid's worst point.
+    **options
+        Passed to the nonsmooth minimiser.
+
+    Returns
+    -------
+    (SpectralDesign, RobustReport)
+    """
     model_of = _Models()
     nominal = model_of(uncertainty.nominal)
 
@@ -297,6 +397,16 @@ def coefficient_polytope(uncertainty: Uncertainty, check_points: int = DEFAULT_C
     and its extremes are at corners; fields that change ``A`` are sampled on the grid). Returns the
     vertex systems (at the nominal delay: the Razumikhin certificate holds for any bounded delay)
     and the ranges.
+
+    Parameters
+    ----------
+    uncertainty : Uncertainty
+    check_points : int
+        Points per field of the grid.
+
+    Returns
+    -------
+    (list of LinearDDE, dict)
     """
     from ..analysis.torsional import design_model_from_coefficients, torsional_design_model
 
@@ -311,7 +421,19 @@ def coefficient_polytope(uncertainty: Uncertainty, check_points: int = DEFAULT_C
 
 
 def check_over(uncertainty: Uncertainty, F, check_points: int = DEFAULT_CHECK_POINTS) -> tuple[float, dict, float]:
-    """(worst alpha of (44) over the check grid, where, alpha at the nominal point) for a gain ``F``."""
+    """(worst alpha of (44) over the check grid, where, alpha at the nominal point) for a gain ``F``.
+
+    Parameters
+    ----------
+    uncertainty : Uncertainty
+    F : array_like, shape (1, 4)
+    check_points : int
+        Points per field.
+
+    Returns
+    -------
+    (float, dict, float)
+    """
     model_of = _Models()
     grid = uncertainty.check_grid(check_points)
     values = [spectral_abscissa(model_of(p).with_state_feedback(F)) for p in grid]

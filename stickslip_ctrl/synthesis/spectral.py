@@ -69,6 +69,22 @@ class SpectralDesign:
     ``converged``, ``stationarity`` (relative, see the module docstring), ``message``: those of the
     polishing run that gave ``gain``. ``evaluations``: abscissa evaluations of the whole search.
     ``runs``: the BFGS run from each start, then the polishing runs, in that order.
+
+    Attributes
+    ----------
+    gain : ndarray
+    abscissa : float
+    converged : bool
+    stationarity : float
+    evaluations : int
+    message : str
+    gain_limit : float
+        The bound the search held.
+    runs : tuple of NonsmoothResult
+    starts : ndarray
+        The starting gains.
+    seconds : float
+        Wall time.
     """
 
     gain: np.ndarray
@@ -190,6 +206,29 @@ def minimize_feedback_abscissa(sys: LinearDDE, *, starts=None, n_starts: int = 3
     ``starts``: the starting gains (default ``n_starts`` seeded :func:`random_starts`). Without a
     bound the search drifts along flat directions to gains of 1e8 and more, where the closed loop is
     far too fast for the averaged model (Remark 2) and its spectrum is costly to certify.
+
+    Parameters
+    ----------
+    sys : LinearDDE
+        A system with ``B``.
+    starts : sequence of array_like, optional
+    n_starts : int
+    seed : int
+    tol : float
+    max_evaluations : int, optional
+    time_limit : float, optional
+    gain_limit : float
+    **options
+        Passed to :func:`~stickslip_ctrl.optimize.minimize_nonsmooth`.
+
+    Returns
+    -------
+    SpectralDesign
+
+    Raises
+    ------
+    ArgumentError
+        ``sys`` has no input matrix.
     """
     if sys.B is None:
         raise ArgumentError("the design model needs an input matrix B")
@@ -204,7 +243,31 @@ def minimize_feedback_abscissa(sys: LinearDDE, *, starts=None, n_starts: int = 3
 def minimize_observer_abscissa(sys: LinearDDE, *, starts=None, n_starts: int = 3, seed: int = 0, tol: float = 1e-10,
                                max_evaluations: int | None = None, time_limit: float | None = None,
                                gain_limit: float = 1e4, **options) -> SpectralDesign:
-    """Minimise ``beta(G)`` of (47) over ``G`` (shape ``(d, p)``) with ``||G||_F <= gain_limit``; (49)."""
+    """Minimise ``beta(G)`` of (47) over ``G`` (shape ``(d, p)``) with ``||G||_F <= gain_limit``; (49).
+
+    Parameters
+    ----------
+    sys : LinearDDE
+        A system with ``C``.
+    starts : sequence of array_like, optional
+    n_starts : int
+    seed : int
+    tol : float
+    max_evaluations : int, optional
+    time_limit : float, optional
+    gain_limit : float
+    **options
+        Passed to :func:`~stickslip_ctrl.optimize.minimize_nonsmooth`.
+
+    Returns
+    -------
+    SpectralDesign
+
+    Raises
+    ------
+    ArgumentError
+        ``sys`` has no output matrix.
+    """
     if sys.C is None:
         raise ArgumentError("the design model needs an output matrix C")
     shape = (sys.dimension, sys.C.shape[0])
@@ -223,5 +286,14 @@ _SET_PER_RUN = frozenset({"seed", "radii", "stationarity_tol", "relative_station
 def search_options(search=minimize_feedback_abscissa) -> frozenset[str]:
     """The keyword options ``search`` (:func:`minimize_feedback_abscissa` or
     :func:`minimize_observer_abscissa`) accepts: its own, the multi-start descent's, and those it
-    passes through to :func:`~stickslip_ctrl.optimize.minimize_nonsmooth` (read from the signatures)."""
+    passes through to :func:`~stickslip_ctrl.optimize.minimize_nonsmooth` (read from the signatures).
+
+    Parameters
+    ----------
+    search : callable
+
+    Returns
+    -------
+    frozenset of str
+    """
     return keyword_parameters(search, _minimize) | (keyword_parameters(minimize_nonsmooth) - _SET_PER_RUN)
