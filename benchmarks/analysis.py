@@ -27,19 +27,25 @@ def main():
         averaged_coefficients(params)
     warm_ms = (time.perf_counter() - start) / repeats * 1e3
     model = torsional_design_model(params)
-    print(f"averaged_coefficients, cold: {cold:.2f} s [<= 30 s]   "
-          f"A = {coefficients.A:.5f}, taub_crit = {coefficients.tau_bar_crit:.5f}, "
-          f"fit zero = {coefficients.fit_zero:.5f} ({len(coefficients.delays)} limit cycles)")
+    print(
+        f"averaged_coefficients, cold: {cold:.2f} s [<= 30 s]   "
+        f"A = {coefficients.A:.5f}, taub_crit = {coefficients.tau_bar_crit:.5f}, "
+        f"fit zero = {coefficients.fit_zero:.5f} ({len(coefficients.delays)} limit cycles)"
+    )
     print(f"averaged_coefficients, cached: {warm_ms:.4f} ms [<= 1 ms]")
-    print(f"design model: c = {model.c:.5f} (the reconstruction's target: -2.625), "
-          f"alpha(F = 0) = {spectral_abscissa(model.system):.5f} (paper 0.2814)")
+    print(
+        f"design model: c = {model.c:.5f} (the reconstruction's target: -2.625), "
+        f"alpha(F = 0) = {spectral_abscissa(model.system):.5f} (paper 0.2814)"
+    )
 
     new_pairs(params)
 
     start = time.perf_counter()
     cycle = axial_limit_cycle(0.1, 0.05, 10.0)
-    print(f"axial limit cycle (Fig. 5): period {cycle.period:.6f} (paper 11.95), "
-          f"{cycle.cycles} cycles simulated, {time.perf_counter() - start:.2f} s")
+    print(
+        f"axial limit cycle (Fig. 5): period {cycle.period:.6f} (paper 11.95), "
+        f"{cycle.cycles} cycles simulated, {time.perf_counter() - start:.2f} s"
+    )
 
     start = time.perf_counter()
     fig4_stability_chart()
@@ -71,11 +77,15 @@ def new_pairs(params, count: int = 40):
             repeats.append((time.perf_counter() - start) * 1e3)
         best.append(min(repeats))
     slowest = sorted(range(count), key=times.__getitem__)[-3:][::-1]
-    print(f"averaging, new (gamma_bar, eta_bar) pair, {count} pairs (+-20 % on psi, eta, gamma), first call: median "
-          f"{statistics.median(times):.1f} ms, max {max(times):.1f} ms [<= 50 ms]; slowest: "
-          + ", ".join(f"#{i} {times[i]:.1f} ms (best of 3 repeats {best[i]:.1f} ms)" for i in slowest))
-    print(f"  the same pairs, best of 3 repeats of the limit cycles (noise on a shared machine only adds): median "
-          f"{statistics.median(best):.1f} ms, max {max(best):.1f} ms [<= 50 ms]")
+    print(
+        f"averaging, new (gamma_bar, eta_bar) pair, {count} pairs (+-20 % on psi, eta, gamma), first call: median "
+        f"{statistics.median(times):.1f} ms, max {max(times):.1f} ms [<= 50 ms]; slowest: "
+        + ", ".join(f"#{i} {times[i]:.1f} ms (best of 3 repeats {best[i]:.1f} ms)" for i in slowest)
+    )
+    print(
+        f"  the same pairs, best of 3 repeats of the limit cycles (noise on a shared machine only adds): median "
+        f"{statistics.median(best):.1f} ms, max {max(best):.1f} ms [<= 50 ms]"
+    )
     sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
     from reference_axial import reference_limit_cycle
 
@@ -86,8 +96,10 @@ def new_pairs(params, count: int = 40):
         reference = np.polyfit(delays, [reference_limit_cycle(e * e, g, tau, step=0.02)[1] for tau in delays], 1)[0]
         worst = max(worst, abs(fast_time_averaged_coefficients(g, e).A / reference - 1.0))
     per_pair = (time.perf_counter() - start) / 3
-    print(f"  the earlier pure-Python analysis on 3 of them: {per_pair:.2f} s per pair; largest relative "
-          f"difference in A {worst:.1e} [<= 1e-4]")
+    print(
+        f"  the earlier pure-Python analysis on 3 of them: {per_pair:.2f} s per pair; largest relative "
+        f"difference in A {worst:.1e} [<= 1e-4]"
+    )
 
 
 if __name__ == "__main__":

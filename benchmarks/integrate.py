@@ -27,7 +27,7 @@ T_OUT = np.linspace(0.0, T_END, 1001)
 def past_points(sys, scale=1.0):
     """33 history points on [-tau, 0] with slopes: a smooth curve whose slope at 0 is the equation's,
     so that the solution is C1 at 0 (jitcdde needs that, or a discontinuity treatment)."""
-    (A1, tau), = sys.delays
+    ((A1, tau),) = sys.delays
     s = np.linspace(-tau, 0.0, 33)
     values = scale * np.array([[0.5 * math.cos(v), -0.5 * math.sin(v), 0.2, 0.0] for v in s])
     slopes = scale * np.array([[-0.5 * math.sin(v), -0.5 * math.cos(v), 0.0, 0.0] for v in s])
@@ -46,7 +46,7 @@ def jitcdde_model(sys):
     """The closed loop's right-hand side for jitcdde, compiled once."""
     from jitcdde import t, y
 
-    (A1, tau), = sys.delays
+    ((A1, tau),) = sys.delays
     n = sys.dimension
     f = [sum(sys.A0[i, j] * y(j) + A1[i, j] * y(j, t - tau) for j in range(n)) for i in range(n)]
     return CompiledJitcdde(f, max_delay=tau)
@@ -79,14 +79,18 @@ def main():
         # the batch, one trajectory and jitcdde's trajectory, timed in turn (jitcdde's integration alone)
         jit_times = []
         batch_wall, single, _ = interleaved_best(
-            5, lambda: solve_linear_dde(sys, T_END, histories, step=tau / n),
+            5,
+            lambda: solve_linear_dde(sys, T_END, histories, step=tau / n),
             lambda: solve_linear_dde(sys, T_END, history, step=tau / n),
-            lambda: jit_times.append(theirs_model.run(past, T_OUT, rtol=1e-9)[1]))
+            lambda: jit_times.append(theirs_model.run(past, T_OUT, rtol=1e-9)[1]),
+        )
     jit_wall = min(jit_times)
     ours_per = batch_wall / batch
-    print(f"4-state closed loop, t in [0, {T_END:g}]: error ours {ours_error:.1e} (step tau/{n}), jitcdde (rtol 1e-9) "
-          f"{jit_error:.1e}; jitcdde {jit_wall * 1e3:.1f} ms per trajectory, ours {ours_per * 1e3:.2f} ms per "
-          f"trajectory in a batch of {batch} ({single * 1e3:.0f} ms alone): {jit_wall / ours_per:.1f}x [>= 5x]")
+    print(
+        f"4-state closed loop, t in [0, {T_END:g}]: error ours {ours_error:.1e} (step tau/{n}), jitcdde (rtol 1e-9) "
+        f"{jit_error:.1e}; jitcdde {jit_wall * 1e3:.1f} ms per trajectory, ours {ours_per * 1e3:.2f} ms per "
+        f"trajectory in a batch of {batch} ({single * 1e3:.0f} ms alone): {jit_wall / ours_per:.1f}x [>= 5x]"
+    )
 
 
 if __name__ == "__main__":

@@ -12,8 +12,11 @@ import time
 def run(args):
     with tempfile.TemporaryDirectory() as out:
         start = time.perf_counter()
-        result = subprocess.run([sys.executable, "-m", "stickslip_ctrl.jobs.cli", "reproduce", "--out", out, *args],
-                                capture_output=True, text=True)
+        result = subprocess.run(
+            [sys.executable, "-m", "stickslip_ctrl.jobs.cli", "reproduce", "--out", out, *args],
+            capture_output=True,
+            text=True,
+        )
         wall = time.perf_counter() - start
     if result.returncode != 0:
         raise SystemExit(f"reproduce {' '.join(args)} failed:\n{result.stderr}")

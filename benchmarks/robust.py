@@ -29,15 +29,18 @@ def timed(label, function):
     report = design.robustness
     extra = ""
     if report is not None:
-        extra = (f"; nominal {report.nominal_abscissa:.4f}, worst over its {report.check_points}-point check grid "
-                 f"{report.check_worst_abscissa:.4f} at {report.check_worst_point}, {report.rounds} round(s), "
-                 f"converged {report.converged} ({report.message})")
+        extra = (
+            f"; nominal {report.nominal_abscissa:.4f}, worst over its {report.check_points}-point check grid "
+            f"{report.check_worst_abscissa:.4f} at {report.check_worst_point}, {report.rounds} round(s), "
+            f"converged {report.converged} ({report.message})"
+        )
     certificate = getattr(design, "certificate", None)
     if certificate is not None:
-        extra += (f"; certificate verified {certificate.verify()}, gain bound {certificate.objective:.0f}, "
-                  f"certified c in [{design.certified_c[0]:.4f}, {design.certified_c[1]:.4f}]")
-    print(f"{label}: {seconds:.1f} s, ||gain|| {np.linalg.norm(getattr(design, 'G', design.F)):.0f}{extra}",
-          flush=True)
+        extra += (
+            f"; certificate verified {certificate.verify()}, gain bound {certificate.objective:.0f}, "
+            f"certified c in [{design.certified_c[0]:.4f}, {design.certified_c[1]:.4f}]"
+        )
+    print(f"{label}: {seconds:.1f} s, ||gain|| {np.linalg.norm(getattr(design, 'G', design.F)):.0f}{extra}", flush=True)
     return design
 
 
@@ -51,23 +54,29 @@ def main():
 
     designs = {
         "nominal spectral F": timed("nominal spectral F", lambda: design_state_feedback(params, "spectral")),
-        "robust F (||F|| <= 3418)": timed("robust F, default bound", lambda: design_state_feedback(
-            params, "spectral", uncertainty=box)),
-        "robust F (||F|| <= 1e4)": timed("robust F, bound 1e4", lambda: design_state_feedback(
-            params, "spectral", uncertainty=box, gain_limit=1e4)),
+        "robust F (||F|| <= 3418)": timed(
+            "robust F, default bound", lambda: design_state_feedback(params, "spectral", uncertainty=box)
+        ),
+        "robust F (||F|| <= 1e4)": timed(
+            "robust F, bound 1e4", lambda: design_state_feedback(params, "spectral", uncertainty=box, gain_limit=1e4)
+        ),
     }
     designs["nominal LMI (c +-1 %)"] = timed("nominal LMI", lambda: design_state_feedback(params, "lmi"))
-    designs["polytopic LMI"] = timed("polytopic LMI over the box's (c, rho)", lambda: design_state_feedback(
-        params, "lmi", uncertainty=box))
-    designs["nominal output"] = timed("nominal output feedback", lambda: design_output_feedback(
-        params, state_feedback=designs["nominal spectral F"]))
+    designs["polytopic LMI"] = timed(
+        "polytopic LMI over the box's (c, rho)", lambda: design_state_feedback(params, "lmi", uncertainty=box)
+    )
+    designs["nominal output"] = timed(
+        "nominal output feedback", lambda: design_output_feedback(params, state_feedback=designs["nominal spectral F"])
+    )
     robust_F = designs["robust F (||F|| <= 1e4)"]
-    designs["robust output (||G|| <= 352)"] = timed("robust output feedback (that F, default G bound)",
-                                                    lambda: design_output_feedback(params, state_feedback=robust_F,
-                                                                                   uncertainty=box))
-    designs["robust output (||G|| <= 2000)"] = timed("robust output feedback (that F, G bound 2000)",
-                                                     lambda: design_output_feedback(params, state_feedback=robust_F,
-                                                                                    uncertainty=box, gain_limit=2000.0))
+    designs["robust output (||G|| <= 352)"] = timed(
+        "robust output feedback (that F, default G bound)",
+        lambda: design_output_feedback(params, state_feedback=robust_F, uncertainty=box),
+    )
+    designs["robust output (||G|| <= 2000)"] = timed(
+        "robust output feedback (that F, G bound 2000)",
+        lambda: design_output_feedback(params, state_feedback=robust_F, uncertainty=box, gain_limit=2000.0),
+    )
 
     # at the default observer bound the coupled loops are barely stable (transient 5/|alpha| > 100):
     # its verdict window would need t_end >= 150, so it is reported above and not swept
@@ -76,17 +85,21 @@ def main():
     grid = {"omega0": np.linspace(3.0, 9.0, args.points), "v0": np.linspace(0.5, 1.5, args.points) * params.v0}
     start = time.perf_counter()
     result = sweep(designs, params=params, grid=grid, workers=args.workers, progress=False)
-    print(f"acceptance grid {args.points} x {args.points}: swept in {time.perf_counter() - start:.0f} s "
-          f"(verdict window {result.window})")
+    print(
+        f"acceptance grid {args.points} x {args.points}: swept in {time.perf_counter() - start:.0f} s "
+        f"(verdict window {result.window})"
+    )
     table = result.table
     for name in designs:
         rows = table[table.design == name]
         worst = rows.loc[rows.linear_abscissa.idxmax()]
         stable = float(np.mean(rows.linear_abscissa < 0)) * 100
         eliminated = float(np.mean(rows.stick_slip_eliminated.astype(bool))) * 100
-        print(f"  {name:26s} linearly stable {stable:5.1f} %, worst abscissa {worst.linear_abscissa:+.4f} at "
-              f"(omega0 {worst.omega0:.2f}, v0 {worst.v0 / params.v0:.2f} x); "
-              f"stick-slip eliminated {eliminated:5.1f} %")
+        print(
+            f"  {name:26s} linearly stable {stable:5.1f} %, worst abscissa {worst.linear_abscissa:+.4f} at "
+            f"(omega0 {worst.omega0:.2f}, v0 {worst.v0 / params.v0:.2f} x); "
+            f"stick-slip eliminated {eliminated:5.1f} %"
+        )
 
 
 if __name__ == "__main__":

@@ -41,19 +41,24 @@ def monte_carlo(params, count, dask=True):
     start = time.perf_counter()
     result = sweep(designs, params=params, samples=count, bounds=bounds, seed=7, t_end=60.0, progress=False)
     wall = time.perf_counter() - start
-    print(f"Monte Carlo: {count} samples over {len(CONTINUOUS)} continuous parameters (+-20 %), designs "
-          f"{list(designs)} ({design_time:.1f} s to design): {wall:.1f} s wall [<= 180 s], "
-          f"{len(result.table)} rows (linear and full-model verdicts)")
+    print(
+        f"Monte Carlo: {count} samples over {len(CONTINUOUS)} continuous parameters (+-20 %), designs "
+        f"{list(designs)} ({design_time:.1f} s to design): {wall:.1f} s wall [<= 180 s], "
+        f"{len(result.table)} rows (linear and full-model verdicts)"
+    )
     print(result.robustness().to_string())
     if dask:
         start = time.perf_counter()
-        again = sweep(designs, params=params, samples=count, bounds=bounds, seed=7, t_end=60.0, progress=False,
-                      backend="dask")
+        again = sweep(
+            designs, params=params, samples=count, bounds=bounds, seed=7, t_end=60.0, progress=False, backend="dask"
+        )
         key = ["sample", "design"]
         a, b = (t.sort_values(key).reset_index(drop=True) for t in (result.table, again.table))
         same = a.equals(b)
-        print(f"  the same sweep on a Dask LocalCluster: {time.perf_counter() - start:.1f} s; same table: {same}"
-              + ("" if same else f" (columns differing: {[c for c in a if not a[c].equals(b[c])]})"))
+        print(
+            f"  the same sweep on a Dask LocalCluster: {time.perf_counter() - start:.1f} s; same table: {same}"
+            + ("" if same else f" (columns differing: {[c for c in a if not a[c].equals(b[c])]})")
+        )
 
 
 def grid_sweep(params, size):
@@ -66,8 +71,10 @@ def grid_sweep(params, size):
     start = time.perf_counter()
     result = sweep(designs, params=params, grid=grid, t_end=60.0, progress=False)
     wall = time.perf_counter() - start
-    print(f"designs: {design_time:.1f} s; sweep of {size}x{size} operating points x {len(designs)} designs "
-          f"({len(result.table)} full-model runs, t_end = 60): {wall:.1f} s [<= 900 s]")
+    print(
+        f"designs: {design_time:.1f} s; sweep of {size}x{size} operating points x {len(designs)} designs "
+        f"({len(result.table)} full-model runs, t_end = 60): {wall:.1f} s [<= 900 s]"
+    )
     print(result.robustness().to_string())
 
 

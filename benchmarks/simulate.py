@@ -40,8 +40,9 @@ VARIED = ("psi", "eta", "gamma", "lam", "beta", "rho", "omega0", "v0")
 
 def varied_parameters(base, count, spread=0.2, seed=1):
     rng = np.random.default_rng(seed)
-    return [base.replace(**{f: getattr(base, f) * (1 + spread * rng.uniform(-1, 1)) for f in VARIED})
-            for _ in range(count)]
+    return [
+        base.replace(**{f: getattr(base, f) * (1 + spread * rng.uniform(-1, 1)) for f in VARIED}) for _ in range(count)
+    ]
 
 
 #: the bit-speed perturbation of the smooth averaged-model start, for our solver and jitcdde alike
@@ -51,8 +52,15 @@ SMOOTH_SPEED = -0.2
 def smooth_initial(params, offset, speed=SMOOTH_SPEED):
     """A history at constant bit-speed perturbation (no derivative jump at t = 0)."""
     t = np.linspace(-4 * params.tau_n0, 0.0, 65)
-    return InitialConditions(history_t=t, u=np.zeros_like(t), u_dot=np.zeros_like(t), phi=offset + speed * t,
-                             phi_dot=np.full_like(t, speed), u_dot0=0.0, phi_dot0=speed)
+    return InitialConditions(
+        history_t=t,
+        u=np.zeros_like(t),
+        u_dot=np.zeros_like(t),
+        phi=offset + speed * t,
+        phi_dot=np.full_like(t, speed),
+        u_dot0=0.0,
+        phi_dot0=speed,
+    )
 
 
 class CompiledJitcdde:
@@ -114,14 +122,22 @@ def averaged_jitcdde(params, model):
     from jitcdde import t, y
 
     p = params
-    bit = (-p.n * p.v0 * p.beta * model.A * (p.tau_n0 - model.tau_crit)
-           + p.n * p.v0 / p.omega0 * (p.beta * model.A - 1.0) * (y(0) - y(0, t - y(4))))
-    f = [y(1), -(y(0) - y(2)) - bit, y(3), ((y(0) - y(2)) + model.feedforward) / p.rho,
-         1 - (p.omega0 + y(1)) / (p.omega0 + y(1, t - y(4)))]
+    bit = -p.n * p.v0 * p.beta * model.A * (p.tau_n0 - model.tau_crit) + p.n * p.v0 / p.omega0 * (
+        p.beta * model.A - 1.0
+    ) * (y(0) - y(0, t - y(4)))
+    f = [
+        y(1),
+        -(y(0) - y(2)) - bit,
+        y(3),
+        ((y(0) - y(2)) + model.feedforward) / p.rho,
+        1 - (p.omega0 + y(1)) / (p.omega0 + y(1, t - y(4))),
+    ]
     speed = SMOOTH_SPEED
     tau0 = 2 * math.pi / (p.n * (p.omega0 + speed))
-    past = [(s, [model.twist_offset + speed * s, speed, 0.0, 0.0, tau0], [speed, 0.0, 0.0, 0.0, 0.0])
-            for s in np.linspace(-1.0, 0.0, 33)]
+    past = [
+        (s, [model.twist_offset + speed * s, speed, 0.0, 0.0, tau0], [speed, 0.0, 0.0, 0.0, 0.0])
+        for s in np.linspace(-1.0, 0.0, 33)
+    ]
     return f, past
 
 
@@ -136,10 +152,12 @@ def main(quick=False):
         r = simulate(params, t_end=100.0)
         walls.append(time.perf_counter() - start)
     ev = r.events
-    print(f"(a) Fig. 3 open loop (R_ff and the rig's speed loop k = {RIG_SPEED_GAIN:g}), tau in [0, 100]: "
-          f"{min(walls):.3f} s, best of 5 (median {sorted(walls)[2]:.3f} s) [<= 0.05 s]; {int(r.steps)} RK4 steps, "
-          f"{len(ev.axial_stick)} axial and {len(ev.torsional_stick)} torsional stick phases, "
-          f"max bit speed {np.nanmax(r.phi_dot) + params.omega0:.3f} (nominal {params.omega0})")
+    print(
+        f"(a) Fig. 3 open loop (R_ff and the rig's speed loop k = {RIG_SPEED_GAIN:g}), tau in [0, 100]: "
+        f"{min(walls):.3f} s, best of 5 (median {sorted(walls)[2]:.3f} s) [<= 0.05 s]; {int(r.steps)} RK4 steps, "
+        f"{len(ev.axial_stick)} axial and {len(ev.torsional_stick)} torsional stick phases, "
+        f"max bit speed {np.nanmax(r.phi_dot) + params.omega0:.3f} (nominal {params.omega0})"
+    )
 
     init = fig3_initial_conditions(params, model)
     for tol in (1e-13, 1e-10):
@@ -149,54 +167,73 @@ def main(quick=False):
         speed = (run.phi_dot + params.omega0)[run.t > 60.0]
         cycles = int(np.sum((speed[:-1] < params.omega0) & (speed[1:] >= params.omega0)))
         events = 2 * (len(ev.axial_stick) + len(ev.torsional_stick) + len(ev.lift))
-        print(f"(e) event_tol {tol:g}, tau in [0, 300]: {events} events, {len(late)} torsional stick phases in "
-              f"{cycles} cycles after tau = 60 [at most one per cycle], cycle period "
-              f"{np.mean(np.diff(late[:, 0])):.5f}, peak bit speed {np.max(speed):.4f}")
-    print("    the open loop's limit cycle against the speed-loop gain k (tau in [120, 240]; k = 0 is a "
-          "constant torque R_ff):")
+        print(
+            f"(e) event_tol {tol:g}, tau in [0, 300]: {events} events, {len(late)} torsional stick phases in "
+            f"{cycles} cycles after tau = 60 [at most one per cycle], cycle period "
+            f"{np.mean(np.diff(late[:, 0])):.5f}, peak bit speed {np.max(speed):.4f}"
+        )
+    print(
+        "    the open loop's limit cycle against the speed-loop gain k (tau in [120, 240]; k = 0 is a "
+        "constant torque R_ff):"
+    )
     for k in (0.0, 50.0, RIG_SPEED_GAIN, 1000.0, 5000.0):
         run = simulate(params, t_end=240.0, controller=open_loop(model, speed_gain=k), initial=init)
         late = run.t >= 120.0
         speed = run.phi_dot[late] + params.omega0
-        print(f"    k = {k:6g}: peak bit speed {np.max(speed):7.3f}, mean {np.mean(speed):6.3f}, "
-              f"torsional stick fraction {run.torsional_stick_fraction((120.0, 240.0)):.3f}")
+        print(
+            f"    k = {k:6g}: peak bit speed {np.max(speed):7.3f}, mean {np.mean(speed):6.3f}, "
+            f"torsional stick fraction {run.torsional_stick_fraction((120.0, 240.0)):.3f}"
+        )
 
     # (d) what the default step costs: the axial limit cycle (constant delay, Fig. 5) against the
     # independent integrator of analysis.axial, and the open-loop torsional cycle against a 4x finer step
     from stickslip_ctrl.analysis import axial_limit_cycle
     from stickslip_ctrl.simulate.core import DEFAULT_FAST_STEP
 
-    reference = axial_limit_cycle(params.eta_bar ** 2, params.gamma_bar, params.tau_n0_bar, step=0.005).period
-    axial_init = InitialConditions.constant(u=0.0, phi=0.0, u_dot0=-0.5 * params.v0, phi_dot0=0.0,
-                                            length=2 * params.tau_n0)
+    reference = axial_limit_cycle(params.eta_bar**2, params.gamma_bar, params.tau_n0_bar, step=0.005).period
+    axial_init = InitialConditions.constant(
+        u=0.0, phi=0.0, u_dot0=-0.5 * params.v0, phi_dot0=0.0, length=2 * params.tau_n0
+    )
     cycles = {}
     for fast_step in (DEFAULT_FAST_STEP, DEFAULT_FAST_STEP / 4):
-        axial = simulate(params, t_end=60.0, controller=OpenLoop(0.0), initial=axial_init, dynamics="axial",
-                         step=fast_step / params.sqrt_npsi)
+        axial = simulate(
+            params,
+            t_end=60.0,
+            controller=OpenLoop(0.0),
+            initial=axial_init,
+            dynamics="axial",
+            step=fast_step / params.sqrt_npsi,
+        )
         period = np.mean(np.diff(axial.events.axial_stick[:, 0])[-10:]) * params.sqrt_npsi
         run = simulate(params, t_end=240.0, initial=init, step=fast_step / params.sqrt_npsi)
         sticks = np.array([(a, b) for a, b in run.events.torsional_stick if b - a > params.tau_n0])
         late = sticks[sticks[:, 0] > 120.0]
         cycles[fast_step] = (period, np.mean(np.diff(late[:, 0])), np.max(run.phi_dot[run.t > 120.0]) + params.omega0)
     (pa, ta, va), (pb, tb, vb) = cycles[DEFAULT_FAST_STEP], cycles[DEFAULT_FAST_STEP / 4]
-    print(f"(d) default fast-time step {DEFAULT_FAST_STEP}: axial period {pa:.8f} (error {abs(pa - reference):.1e}; "
-          f"step / 4: {abs(pb - reference):.1e}; relative to step / 4 {abs(pa / pb - 1):.1e} [<= 1e-6]); open-loop "
-          f"torsional cycle period {ta:.5f} vs {tb:.5f} ({abs(ta / tb - 1):.1e} [<= 1e-3]), peak bit speed "
-          f"{va:.4f} vs {vb:.4f} ({abs(va / vb - 1):.1e} [<= 1e-3]) at step / 4")
+    print(
+        f"(d) default fast-time step {DEFAULT_FAST_STEP}: axial period {pa:.8f} (error {abs(pa - reference):.1e}; "
+        f"step / 4: {abs(pb - reference):.1e}; relative to step / 4 {abs(pa / pb - 1):.1e} [<= 1e-6]); open-loop "
+        f"torsional cycle period {ta:.5f} vs {tb:.5f} ({abs(ta / tb - 1):.1e} [<= 1e-3]), peak bit speed "
+        f"{va:.4f} vs {vb:.4f} ({abs(va / vb - 1):.1e} [<= 1e-3]) at step / 4"
+    )
 
     count = 100 if quick else 1000
     batch = varied_parameters(params, count)
-    for label, ctrl in (("the default open loop", open_loop(model)),
-                        ("the constant torque R_ff", OpenLoop(model.feedforward))):
+    for label, ctrl in (
+        ("the default open loop", open_loop(model)),
+        ("the constant torque R_ff", OpenLoop(model.feedforward)),
+    ):
         start = time.perf_counter()
         rb = simulate(batch, t_end=100.0, controller=ctrl, initial=init, output_step=0.05)
         wall = time.perf_counter() - start
         statuses = {s: rb.status.count(s) for s in set(rb.status)}
         torsional = sum(len(ev.torsional_stick) for ev in rb.events)
         events = 2 * sum(len(ev.torsional_stick) + len(ev.axial_stick) + len(ev.lift) for ev in rb.events)
-        print(f"(b) {count} trajectories, parameters +-20 %, tau in [0, 100], {label}: {wall:.2f} s wall "
-              f"[<= 15 s for 1000 on 2 cores]; per trajectory {events / count:.0f} events, "
-              f"{torsional / count:.1f} torsional stick phases; statuses {statuses}")
+        print(
+            f"(b) {count} trajectories, parameters +-20 %, tau in [0, 100], {label}: {wall:.2f} s wall "
+            f"[<= 15 s for 1000 on 2 cores]; per trajectory {events / count:.0f} events, "
+            f"{torsional / count:.1f} torsional stick phases; statuses {statuses}"
+        )
 
     try:
         import jitcdde  # noqa: F401
@@ -207,41 +244,64 @@ def main(quick=False):
     t_out = np.linspace(0.0, t_end, 161)
     ctrl = OpenLoop(model.feedforward)  # the averaged model (30)-(31) at the constant torque R_ff
     init = smooth_initial(params, model.twist_offset)
-    reference = simulate(params, t_end=t_end, controller=ctrl, initial=init, dynamics="averaged",
-                         step=0.05 / params.sqrt_npsi, output_step=0.05)
+    reference = simulate(
+        params,
+        t_end=t_end,
+        controller=ctrl,
+        initial=init,
+        dynamics="averaged",
+        step=0.05 / params.sqrt_npsi,
+        output_step=0.05,
+    )
     f, past = averaged_jitcdde(params, model)
     with CompiledJitcdde(f, max_delay=1.0) as theirs_model:
         theirs, _ = theirs_model.run(past, t_out, rtol=1e-9)
         jit_error = np.max(np.abs(theirs[:, 1] - reference.phi_dot))
         # our largest step (fast time) whose error is no larger than jitcdde's: the same accuracy
         for fast_step in (1.6, 1.2, 1.0, 0.8, 0.6, 0.4):
-            ours = simulate(params, t_end=t_end, controller=ctrl, initial=init, dynamics="averaged",
-                            step=fast_step / params.sqrt_npsi, output_step=0.05)
+            ours = simulate(
+                params,
+                t_end=t_end,
+                controller=ctrl,
+                initial=init,
+                dynamics="averaged",
+                step=fast_step / params.sqrt_npsi,
+                output_step=0.05,
+            )
             ours_error = np.max(np.abs(ours.phi_dot - reference.phi_dot))
             if ours_error <= jit_error:
                 break
         default = simulate(params, t_end=t_end, controller=ctrl, initial=init, dynamics="averaged", output_step=0.05)
         default_error = np.max(np.abs(default.phi_dot - reference.phi_dot))
         n_batch = 64 if quick else 256
-        options = dict(t_end=t_end, controller=ctrl, initial=init, dynamics="averaged",
-                       step=fast_step / params.sqrt_npsi, output_step=0.05)
+        options = dict(
+            t_end=t_end,
+            controller=ctrl,
+            initial=init,
+            dynamics="averaged",
+            step=fast_step / params.sqrt_npsi,
+            output_step=0.05,
+        )
         # our single trajectory and then our batch, each timed in turn with jitcdde's (its integration
         # alone); jitcdde's best over all its runs is the one both ratios use
         jit_times = []
 
         def jitcdde_trajectory():
             jit_times.append(theirs_model.run(past, t_out, rtol=1e-9)[1])
+
         single_wall, _ = interleaved_best(15, lambda: simulate(params, **options), jitcdde_trajectory)
         batch_wall, _ = interleaved_best(9, lambda: simulate([params] * n_batch, **options), jitcdde_trajectory)
     jit_wall = min(jit_times)
     ours_rate, jit_rate = n_batch / batch_wall, 1.0 / jit_wall
-    print(f"(c) averaged model, tau in [0, {t_end}]: error in phi' against a fine run: ours {ours_error:.1e} "
-          f"(fast-time step {fast_step}), jitcdde (rtol 1e-9) {jit_error:.1e}; the best of 15 (single) and 9 "
-          f"(batch) runs, each in turn with jitcdde's: "
-          f"one trajectory ours {single_wall * 1e3:.2f} ms, jitcdde {jit_wall * 1e3:.2f} ms: ratio "
-          f"{jit_wall / single_wall:.1f}x [>= 2x]; throughput ours {ours_rate:.1f} traj/s (batch of {n_batch}), "
-          f"jitcdde {jit_rate:.1f} traj/s: ratio {ours_rate / jit_rate:.1f}x [>= 10x]; the averaged model's own "
-          f"default step (tau_n0/10, fast-time {default.step_size * params.sqrt_npsi:.2f}): error {default_error:.1e}")
+    print(
+        f"(c) averaged model, tau in [0, {t_end}]: error in phi' against a fine run: ours {ours_error:.1e} "
+        f"(fast-time step {fast_step}), jitcdde (rtol 1e-9) {jit_error:.1e}; the best of 15 (single) and 9 "
+        f"(batch) runs, each in turn with jitcdde's: "
+        f"one trajectory ours {single_wall * 1e3:.2f} ms, jitcdde {jit_wall * 1e3:.2f} ms: ratio "
+        f"{jit_wall / single_wall:.1f}x [>= 2x]; throughput ours {ours_rate:.1f} traj/s (batch of {n_batch}), "
+        f"jitcdde {jit_rate:.1f} traj/s: ratio {ours_rate / jit_rate:.1f}x [>= 10x]; the averaged model's own "
+        f"default step (tau_n0/10, fast-time {default.step_size * params.sqrt_npsi:.2f}): error {default_error:.1e}"
+    )
 
 
 if __name__ == "__main__":

@@ -64,8 +64,9 @@ def region_edge(sys, most=100):
 
 def relative_sigma_min(sys, s):
     M = s * np.eye(sys.dimension) - sys.A0 - sum(Ak * np.exp(-s * tau) for Ak, tau in sys.delays)
-    scale = abs(s) + np.linalg.norm(sys.A0) + sum(np.linalg.norm(Ak) * math.exp(-s.real * tau)
-                                                  for Ak, tau in sys.delays)
+    scale = (
+        abs(s) + np.linalg.norm(sys.A0) + sum(np.linalg.norm(Ak) * math.exp(-s.real * tau) for Ak, tau in sys.delays)
+    )
     return np.linalg.svd(M, compute_uv=False)[-1] / scale
 
 
@@ -96,8 +97,18 @@ def random_systems(n_systems, seed):
             result = characteristic_roots(sys, real_min=edge)
             seconds.append(time.perf_counter() - start)
         worst = max((relative_sigma_min(sys, s) for s in result.roots), default=0.0)
-        rows.append(SystemRow(sys.dimension, len(sys.delays), edge, counted, int(result.multiplicities.sum()),
-                              result.frequency_windows, worst, statistics.median(seconds) * 1e3))
+        rows.append(
+            SystemRow(
+                sys.dimension,
+                len(sys.delays),
+                edge,
+                counted,
+                int(result.multiplicities.sum()),
+                result.frequency_windows,
+                worst,
+                statistics.median(seconds) * 1e3,
+            )
+        )
     return rows
 
 
@@ -114,35 +125,47 @@ def main():
         if row.real_min is None:
             print(f"  {row.dimension:3d} {row.delays:2d}  (more than 100 roots right of -0.5: skipped)")
             continue
-        print(f"  {row.dimension:3d} {row.delays:2d}  {row.real_min:8.1f}  {row.counted:7d}  {row.found:5d}  "
-              f"{row.windows:7d}  {row.worst_sigma:18.1e}  {row.ms:7.1f}")
+        print(
+            f"  {row.dimension:3d} {row.delays:2d}  {row.real_min:8.1f}  {row.counted:7d}  {row.found:5d}  "
+            f"{row.windows:7d}  {row.worst_sigma:18.1e}  {row.ms:7.1f}"
+        )
     done = [row for row in rows if row.real_min is not None]
     small = [row.ms for row in done if row.dimension <= 5]
     large = [row.ms for row in done if row.dimension > 5]
-    print(f"  every system found its counted roots: {all(row.counted == row.found for row in done)}; "
-          f"largest relative sigma_min {max(row.worst_sigma for row in done):.1e}")
-    print(f"  up to 5 states: max {max(small):.1f} ms, median {statistics.median(small):.1f} ms per call "
-          f"(target <= 50 ms); 6-10 states: max {max(large):.1f} ms")
+    print(
+        f"  every system found its counted roots: {all(row.counted == row.found for row in done)}; "
+        f"largest relative sigma_min {max(row.worst_sigma for row in done):.1e}"
+    )
+    print(
+        f"  up to 5 states: max {max(small):.1f} ms, median {statistics.median(small):.1f} ms per call "
+        f"(target <= 50 ms); 6-10 states: max {max(large):.1f} ms"
+    )
 
     model = design_model_from_coefficients(-2.625, 10.0, 2 * math.pi / 24)
     paper_gain = paper_gains()["F_spectral"]  # -F_opt of (50), the package's convention R_fb = +F x
     print("(b) the 4-state design model (c = -2.625, the reconstruction)")
     for name, sys in (("open loop (F = 0)", model), ("F = -F_opt of (50)", model.with_state_feedback(paper_gain))):
         roots = characteristic_roots(sys, count=1)
-        print(f"  spectral_abscissa, {name:20s} alpha = {roots.abscissa:+.10f}  N = {roots.nodes:3d}  "
-              f"certified: {roots.count_certificate.count} roots right of {roots.count_certificate.real_min:.4f}  "
-              f"median {median_ms(lambda sys=sys: spectral_abscissa(sys), inner=200):.3f} ms/call "
-              "(target <= 0.35 ms)")
+        print(
+            f"  spectral_abscissa, {name:20s} alpha = {roots.abscissa:+.10f}  N = {roots.nodes:3d}  "
+            f"certified: {roots.count_certificate.count} roots right of {roots.count_certificate.real_min:.4f}  "
+            f"median {median_ms(lambda sys=sys: spectral_abscissa(sys), inner=200):.3f} ms/call "
+            "(target <= 0.35 ms)"
+        )
     left = characteristic_roots(model, real_min=-25.0)
-    print(f"  all roots with Re s >= -25: {left.roots.size} roots, N = {left.nodes}, "
-          f"median {median_ms(lambda: characteristic_roots(model, real_min=-25.0)):.2f} ms/call (target <= 5 ms)")
+    print(
+        f"  all roots with Re s >= -25: {left.roots.size} roots, N = {left.nodes}, "
+        f"median {median_ms(lambda: characteristic_roots(model, real_min=-25.0)):.2f} ms/call (target <= 5 ms)"
+    )
 
     averaged = torsional_design_model(besselink2016()).system
     clustered_gain = np.array([[-1407.04128116, -2952.88385564, -962.48334066, -161.82986131]])
     clustered = averaged.with_state_feedback(clustered_gain)
     print("(c) a clustered optimum (two nearly coincident rightmost pairs) and the optimisers' path")
-    print(f"  spectral_abscissa, clustered optimum          median "
-          f"{median_ms(lambda: spectral_abscissa(clustered), inner=200):.3f} ms/call")
+    print(
+        f"  spectral_abscissa, clustered optimum          median "
+        f"{median_ms(lambda: spectral_abscissa(clustered), inner=200):.3f} ms/call"
+    )
     for name, sys, gain in (("F = -F_opt", model, paper_gain), ("the clustered optimum", averaged, clustered_gain)):
         ms = median_ms(lambda sys=sys, gain=gain: state_feedback_abscissa(sys, gain, complete=False), inner=200)
         print(f"  abscissa + gradient, {name:24s} median {ms:.3f} ms/call (complete=False)")

@@ -11,8 +11,9 @@ from .errors import ArgumentError, ArgumentTypeError
 __all__ = ["check_real", "check_count", "keyword_parameters", "check_options"]
 
 
-def check_real(name: str, value, *, positive: bool = False, nonnegative: bool = False,
-               allow_inf: bool = False) -> float:
+def check_real(
+    name: str, value, *, positive: bool = False, nonnegative: bool = False, allow_inf: bool = False
+) -> float:
     """Return ``value`` as a float; raise :class:`ArgumentTypeError` (a ``TypeError``) for a non-number
     and :class:`ArgumentError` (a ``ValueError``) outside the range, naming ``name`` and the range."""
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
@@ -43,9 +44,12 @@ def check_count(name: str, value, *, minimum: int = 1) -> int:
 def keyword_parameters(*functions) -> frozenset[str]:
     """The names of the keyword-only parameters of ``functions``: what an options dictionary
     forwarded to them may hold."""
-    return frozenset(name for function in functions
-                     for name, parameter in inspect.signature(function).parameters.items()
-                     if parameter.kind is parameter.KEYWORD_ONLY)
+    return frozenset(
+        name
+        for function in functions
+        for name, parameter in inspect.signature(function).parameters.items()
+        if parameter.kind is parameter.KEYWORD_ONLY
+    )
 
 
 def check_options(options: dict, accepted, where: str) -> None:

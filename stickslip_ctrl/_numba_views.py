@@ -23,12 +23,15 @@ __all__ = ["borrowed", "keep_alive", "without_refcounts"]
 @intrinsic
 def borrowed(typingctx, array):
     """A view of ``array`` without its reference count (a null meminfo); it must not outlive the owner."""
+
     def codegen(context, builder, signature, args):
         source = context.make_array(signature.args[0])(context, builder, value=args[0])
         view = context.make_array(signature.return_type)(context, builder)
-        context.populate_array(view, data=source.data, shape=source.shape, strides=source.strides,
-                               itemsize=source.itemsize, meminfo=None)
+        context.populate_array(
+            view, data=source.data, shape=source.shape, strides=source.strides, itemsize=source.itemsize, meminfo=None
+        )
         return view._getvalue()
+
     return array(array), codegen
 
 

@@ -61,8 +61,19 @@ from .errors import NumericalError
 from .optimize import minimize_nonsmooth
 from .simulate.controllers import RIG_SPEED_GAIN, LinearController, open_loop
 
-__all__ = ["Baseline", "LumpedEquivalents", "lumped_equivalents", "stiff_speed_loop", "softspeed_pi",
-           "soft_torque", "z_torque", "best_pi", "pi_speed_loop", "industrial_baselines", "BASELINES"]
+__all__ = [
+    "Baseline",
+    "LumpedEquivalents",
+    "lumped_equivalents",
+    "stiff_speed_loop",
+    "softspeed_pi",
+    "soft_torque",
+    "z_torque",
+    "best_pi",
+    "pi_speed_loop",
+    "industrial_baselines",
+    "BASELINES",
+]
 
 #: the high-pass corner of the soft-torque filter, as a fraction of the stick-slip frequency
 SOFT_TORQUE_CORNER = 0.25
@@ -113,8 +124,7 @@ class Baseline:
     rule: str
     gains: dict
 
-    def law(self, model: TorsionalDesignModel, *, switch_on: float = 0.0,
-            baseline_speed_gain: float = RIG_SPEED_GAIN):
+    def law(self, model: TorsionalDesignModel, *, switch_on: float = 0.0, baseline_speed_gain: float = RIG_SPEED_GAIN):
         """The baseline's law with its tuned gains and ``model``'s feedforward (35).
 
         Parameters
@@ -171,12 +181,18 @@ def stiff_speed_loop(model: TorsionalDesignModel, *, speed_gain: float = RIG_SPE
     -------
     Baseline
     """
-    return Baseline("stiff speed loop", open_loop(model, speed_gain=speed_gain),
-                    "conventional top-drive speed control", f"k_p = {speed_gain:g} (stiff)", {"k_p": speed_gain})
+    return Baseline(
+        "stiff speed loop",
+        open_loop(model, speed_gain=speed_gain),
+        "conventional top-drive speed control",
+        f"k_p = {speed_gain:g} (stiff)",
+        {"k_p": speed_gain},
+    )
 
 
-def pi_speed_loop(model: TorsionalDesignModel, kp: float, ki: float, *,
-                  name: str = "PI speed loop") -> LinearController:
+def pi_speed_loop(
+    model: TorsionalDesignModel, kp: float, ki: float, *, name: str = "PI speed loop"
+) -> LinearController:
     """The PI speed loop ``R_fb = -k_p theta' - k_i x_i``, ``x_i' = theta'`` with back-calculation
     anti-windup (``T_t = k_p/k_i``), as a :class:`~stickslip_ctrl.simulate.LinearController`.
 
@@ -202,8 +218,15 @@ def pi_speed_loop(model: TorsionalDesignModel, kp: float, ki: float, *,
     """
     kp = check_real("kp", kp, positive=True)
     ki = check_real("ki", ki, nonnegative=True)
-    return LinearController(A=[[0.0]], B=[[0.0, 1.0, 0.0]], C=[[-ki]], D=[[0.0, -kp, 0.0]],
-                            antiwindup=[-1.0 / kp], feedforward=model.feedforward, name=name)
+    return LinearController(
+        A=[[0.0]],
+        B=[[0.0, 1.0, 0.0]],
+        C=[[-ki]],
+        D=[[0.0, -kp, 0.0]],
+        antiwindup=[-1.0 / kp],
+        feedforward=model.feedforward,
+        name=name,
+    )
 
 
 def softspeed_pi(model: TorsionalDesignModel) -> Baseline:
@@ -222,10 +245,14 @@ def softspeed_pi(model: TorsionalDesignModel) -> Baseline:
     Baseline
     """
     eq = lumped_equivalents(model)
-    kp, ki = eq.impedance, eq.top_drive_inertia * eq.stick_slip_frequency ** 2
-    return Baseline("SoftSpeed PI", pi_speed_loop(model, kp, ki, name="SoftSpeed PI"),
-                    "Kyllingstad and Nessjoen, SPE/IADC 119660 (2009)", "k_i = J omega_s^2, k_p = zeta",
-                    {"k_p": kp, "k_i": ki})
+    kp, ki = eq.impedance, eq.top_drive_inertia * eq.stick_slip_frequency**2
+    return Baseline(
+        "SoftSpeed PI",
+        pi_speed_loop(model, kp, ki, name="SoftSpeed PI"),
+        "Kyllingstad and Nessjoen, SPE/IADC 119660 (2009)",
+        "k_i = J omega_s^2, k_p = zeta",
+        {"k_p": kp, "k_i": ki},
+    )
 
 
 def soft_torque(model: TorsionalDesignModel, *, speed_gain: float = RIG_SPEED_GAIN) -> Baseline:
@@ -247,11 +274,21 @@ def soft_torque(model: TorsionalDesignModel, *, speed_gain: float = RIG_SPEED_GA
     """
     eq = lumped_equivalents(model)
     k, h, wc = speed_gain, 1.0 / eq.impedance, SOFT_TORQUE_CORNER * eq.stick_slip_frequency
-    law = LinearController(A=[[-wc]], B=[[0.0, 0.0, wc]], C=[[k * h]], D=[[0.0, -k, -k * h]],
-                           feedforward=model.feedforward, name="soft torque")
-    return Baseline("soft torque", law, "Javanmardi and Gaspard (1992); Dwars, SPE/IADC 173037 (2015)",
-                    "theta'_set = -HP(T)/zeta, corner omega_s/4, stiff speed loop",
-                    {"k_p": k, "h": h, "corner": wc})
+    law = LinearController(
+        A=[[-wc]],
+        B=[[0.0, 0.0, wc]],
+        C=[[k * h]],
+        D=[[0.0, -k, -k * h]],
+        feedforward=model.feedforward,
+        name="soft torque",
+    )
+    return Baseline(
+        "soft torque",
+        law,
+        "Javanmardi and Gaspard (1992); Dwars, SPE/IADC 173037 (2015)",
+        "theta'_set = -HP(T)/zeta, corner omega_s/4, stiff speed loop",
+        {"k_p": k, "h": h, "corner": wc},
+    )
 
 
 def z_torque(model: TorsionalDesignModel, *, speed_gain: float = RIG_SPEED_GAIN) -> Baseline:
@@ -275,20 +312,33 @@ def z_torque(model: TorsionalDesignModel, *, speed_gain: float = RIG_SPEED_GAIN)
     eq = lumped_equivalents(model)
     k, h = speed_gain, 1.0 / eq.impedance
     tm = Z_TORQUE_MEAN_PERIODS * 2.0 * math.pi / eq.stick_slip_frequency
-    law = LinearController(A=[[0.0]], B=[[0.0, 1.0, 0.0]], C=[[-k / tm]], D=[[0.0, -k, -k * h]],
-                           antiwindup=[-1.0 / k], feedforward=model.feedforward, name="Z-Torque")
-    return Baseline("Z-Torque", law, "Dwars, SPE/IADC 173037 (2015)",
-                    "theta'_set = -T/zeta - x_m/T_m, T_m = 10 stick-slip periods, stiff speed loop",
-                    {"k_p": k, "h": h, "T_m": tm})
+    law = LinearController(
+        A=[[0.0]],
+        B=[[0.0, 1.0, 0.0]],
+        C=[[-k / tm]],
+        D=[[0.0, -k, -k * h]],
+        antiwindup=[-1.0 / k],
+        feedforward=model.feedforward,
+        name="Z-Torque",
+    )
+    return Baseline(
+        "Z-Torque",
+        law,
+        "Dwars, SPE/IADC 173037 (2015)",
+        "theta'_set = -T/zeta - x_m/T_m, T_m = 10 stick-slip periods, stiff speed loop",
+        {"k_p": k, "h": h, "T_m": tm},
+    )
 
 
 def _pi_abscissa(model: TorsionalDesignModel):
     """``(kp, ki) -> (abscissa, gradient)`` of the design model under ``F = [0, 0, -ki, -kp]``
     (the PI speed loop: the integrated speed error is the top-drive angle ``x3``)."""
+
     def objective(z):
         kp, ki = z
         result = state_feedback_abscissa(model.system, [[0.0, 0.0, -ki, -kp]], complete=False)
         return result.abscissa, np.array([-result.gradient[0, 3], -result.gradient[0, 2]])
+
     return objective
 
 
@@ -320,17 +370,27 @@ def best_pi(model: TorsionalDesignModel, *, seed: int = 0) -> Baseline:
     objective = _pi_abscissa(model)
     grid = np.logspace(-2, 3, 13)
     start = min(((kp, ki) for kp in grid for ki in grid), key=lambda z: objective(z)[0])
-    result = minimize_nonsmooth(objective, np.array(start), seed=seed, relative_stationarity=True,
-                                max_evaluations=400)
+    result = minimize_nonsmooth(objective, np.array(start), seed=seed, relative_stationarity=True, max_evaluations=400)
     kp, ki = (float(v) for v in result.x)
     if not (kp > 0.0 and ki >= 0.0):
-        raise NumericalError(f"the least-abscissa PI search left the PI gains (k_p > 0, k_i >= 0): k_p = {kp:.4g}, "
-                             f"k_i = {ki:.4g}, abscissa {result.value:.4g} ({result.message})")
+        raise NumericalError(
+            f"the least-abscissa PI search left the PI gains (k_p > 0, k_i >= 0): k_p = {kp:.4g}, "
+            f"k_i = {ki:.4g}, abscissa {result.value:.4g} ({result.message})"
+        )
     law = pi_speed_loop(model, kp, ki, name="best PI")
-    return Baseline("best PI", law, "this package: least abscissa of the design model over (k_p, k_i)",
-                    "argmin alpha(F = [0, 0, -k_i, -k_p])",
-                    {"k_p": kp, "k_i": ki, "abscissa": float(result.value), "converged": bool(result.converged),
-                     "evaluations": int(result.evaluations)})
+    return Baseline(
+        "best PI",
+        law,
+        "this package: least abscissa of the design model over (k_p, k_i)",
+        "argmin alpha(F = [0, 0, -k_i, -k_p])",
+        {
+            "k_p": kp,
+            "k_i": ki,
+            "abscissa": float(result.value),
+            "converged": bool(result.converged),
+            "evaluations": int(result.evaluations),
+        },
+    )
 
 
 #: the builders of :func:`industrial_baselines`, in table order

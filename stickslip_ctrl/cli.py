@@ -5,8 +5,11 @@ import warnings as _warnings
 from .jobs.cli import *  # noqa: F403
 from .jobs.cli import __all__  # noqa: F401
 
-_warnings.warn("stickslip_ctrl.cli moved to stickslip_ctrl.jobs.cli; the old path goes in the next "
-               "release", DeprecationWarning, stacklevel=2)
+_warnings.warn(
+    "stickslip_ctrl.cli moved to stickslip_ctrl.jobs.cli; the old path goes in the next release",
+    DeprecationWarning,
+    stacklevel=2,
+)
 
 if __name__ == "__main__":
     from .jobs.cli import main

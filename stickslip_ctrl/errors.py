@@ -11,8 +11,15 @@
 
 from __future__ import annotations
 
-__all__ = ["StickSlipError", "ArgumentError", "ArgumentTypeError", "NumericalError", "BitBounceError",
-           "ConvergenceError", "NoAxialLimitCycleError"]
+__all__ = [
+    "StickSlipError",
+    "ArgumentError",
+    "ArgumentTypeError",
+    "NumericalError",
+    "BitBounceError",
+    "ConvergenceError",
+    "NoAxialLimitCycleError",
+]
 
 
 class StickSlipError(Exception):

@@ -43,8 +43,9 @@ class _Validated:
             if f.name in self._COUNTS:
                 checked = check_count(label, value)
             else:
-                checked = check_real(label, value, positive=f.name in self._POSITIVE,
-                                     nonnegative=f.name in self._NONNEGATIVE)
+                checked = check_real(
+                    label, value, positive=f.name in self._POSITIVE, nonnegative=f.name in self._NONNEGATIVE
+                )
             object.__setattr__(self, f.name, checked)
 
     def replace(self, **changes):
@@ -53,8 +54,8 @@ class _Validated:
         unknown = sorted(set(changes) - names)
         if unknown:
             raise ArgumentTypeError(
-                f"{type(self).__name__}.replace() got unknown field(s) {unknown}; "
-                f"valid fields are {sorted(names)}")
+                f"{type(self).__name__}.replace() got unknown field(s) {unknown}; valid fields are {sorted(names)}"
+            )
         return dataclasses.replace(self, **changes)
 
     def as_dict(self) -> dict:
@@ -174,9 +175,23 @@ class PhysicalDrillingSystem(_Validated):
     _POSITIVE = ("M", "K", "C", "I1", "I2", "a", "eps", "zeta", "sigma", "l", "V0", "Omega0")
     _NONNEGATIVE = ("D", "mu", "xi")
     _COUNTS = ("n",)
-    _UNITS = {"M": "kg", "D": "N s/m", "K": "N/m", "C": "N m/rad", "I1": "kg m^2", "I2": "kg m^2", "a": "m",
-              "eps": "Pa", "zeta": "-", "sigma": "Pa", "l": "m", "mu": "-", "xi": "-", "V0": "m/s",
-              "Omega0": "rad/s"}
+    _UNITS = {
+        "M": "kg",
+        "D": "N s/m",
+        "K": "N/m",
+        "C": "N m/rad",
+        "I1": "kg m^2",
+        "I2": "kg m^2",
+        "a": "m",
+        "eps": "Pa",
+        "zeta": "-",
+        "sigma": "Pa",
+        "l": "m",
+        "mu": "-",
+        "xi": "-",
+        "V0": "m/s",
+        "Omega0": "rad/s",
+    }
 
     @property
     def time_scale(self) -> float:
@@ -186,7 +201,7 @@ class PhysicalDrillingSystem(_Validated):
     @property
     def length_scale(self) -> float:
         """``L* = 2 C/(eps a^2)`` [m]."""
-        return 2.0 * self.C / (self.eps * self.a ** 2)
+        return 2.0 * self.C / (self.eps * self.a**2)
 
     @property
     def nominal_delay(self) -> float:
@@ -201,7 +216,7 @@ class PhysicalDrillingSystem(_Validated):
     @property
     def nominal_torque(self) -> float:
         """``R0 = n a^2 eps d0/2 + n a^2 xi mu l sigma/2`` [N m], from (8)."""
-        half_na2 = 0.5 * self.n * self.a ** 2
+        half_na2 = 0.5 * self.n * self.a**2
         return half_na2 * self.eps * self.nominal_depth_of_cut + half_na2 * self.xi * self.mu * self.l * self.sigma
 
     def scaled(self) -> DrillingParameters:
@@ -212,7 +227,7 @@ class PhysicalDrillingSystem(_Validated):
             psi=self.zeta * self.eps * self.a * self.I1 / (self.M * self.C),
             eta=math.sqrt(self.K * self.I1 / (self.M * self.C)),
             gamma=self.D / self.M * t_star,
-            lam=self.a ** 2 * self.l * self.sigma / (2.0 * self.zeta * self.C),
+            lam=self.a**2 * self.l * self.sigma / (2.0 * self.zeta * self.C),
             beta=self.zeta * self.mu * self.xi,
             rho=self.I2 / self.I1,
             omega0=self.Omega0 * t_star,
@@ -261,12 +276,12 @@ def besselink2016() -> DrillingParameters:
     """
     n, omega0 = 4, 6.0
     tau_n0 = 2.0 * math.pi / (n * omega0)
-    n_psi = (10.0 / tau_n0) ** 2          # tau_n0_bar = tau_n0 sqrt(n psi) = 10
+    n_psi = (10.0 / tau_n0) ** 2  # tau_n0_bar = tau_n0 sqrt(n psi) = 10
     return DrillingParameters(
         n=n,
-        psi=n_psi / n,                    # 364.756...
-        eta=math.sqrt(0.1 * n_psi),       # 12.079...
-        gamma=0.05 * math.sqrt(n_psi),    # 1.9099...
+        psi=n_psi / n,  # 364.756...
+        eta=math.sqrt(0.1 * n_psi),  # 12.079...
+        gamma=0.05 * math.sqrt(n_psi),  # 1.9099...
         lam=7.0,
         beta=0.6,
         rho=10.0,

@@ -64,12 +64,15 @@ class Rig:
 def _table(data: dict, source: str) -> tuple[str, dict]:
     extra = sorted(set(data) - set(TABLES) - {"name"})
     if extra:
-        raise RigFileError(f"{source}: unknown key(s) {extra}; a rig file holds 'name' and one table, "
-                           f"[physical] (SI) or [scaled]")
+        raise RigFileError(
+            f"{source}: unknown key(s) {extra}; a rig file holds 'name' and one table, [physical] (SI) or [scaled]"
+        )
     tables = [t for t in TABLES if t in data]
     if len(tables) != 1:
-        raise RigFileError(f"{source}: a rig file holds exactly one table, [physical] (SI) or [scaled]; "
-                           f"found {['[' + t + ']' for t in tables] or 'none'}")
+        raise RigFileError(
+            f"{source}: a rig file holds exactly one table, [physical] (SI) or [scaled]; "
+            f"found {['[' + t + ']' for t in tables] or 'none'}"
+        )
     table = data[tables[0]]
     if not isinstance(table, dict):
         raise RigFileError(f"{source}: '{tables[0]}' must be a table ([{tables[0]}]), got {type(table).__name__}")
@@ -83,10 +86,18 @@ def _build(kind: str, table: dict, source: str):
     if unknown or missing:
         units = getattr(cls, "_UNITS", {})
         named = [f"{f} [{units[f]}]" if f in units else f for f in missing]
-        raise RigFileError(f"{source}: [{kind}] " + "; ".join(
-            part for part in (f"unknown key(s) {unknown}" if unknown else "",
-                              f"missing key(s) {named}" if missing else "") if part)
-                           + f"; the keys of [{kind}] are {fields}")
+        raise RigFileError(
+            f"{source}: [{kind}] "
+            + "; ".join(
+                part
+                for part in (
+                    f"unknown key(s) {unknown}" if unknown else "",
+                    f"missing key(s) {named}" if missing else "",
+                )
+                if part
+            )
+            + f"; the keys of [{kind}] are {fields}"
+        )
     try:
         return cls(**table)
     except StickSlipError as exc:  # the field's own check, with its unit

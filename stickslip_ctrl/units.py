@@ -27,14 +27,23 @@ import numpy as np
 from .errors import ArgumentError, ArgumentTypeError
 from .params import PhysicalDrillingSystem
 
-__all__ = ["SIGain", "SIObserverGain", "state_feedback_in_si", "observer_gain_in_si", "state_to_si",
-           "state_from_si", "RAD_PER_S_TO_RPM"]
+__all__ = [
+    "SIGain",
+    "SIObserverGain",
+    "state_feedback_in_si",
+    "observer_gain_in_si",
+    "state_to_si",
+    "state_from_si",
+    "RAD_PER_S_TO_RPM",
+]
 
 #: the design state of (32) in SI, in order
-STATE_NAMES = ("bit angle relative to the nominal rotation, less the feedforward twist (35)",
-               "bit speed relative to the nominal speed Omega0",
-               "top-drive angle relative to the nominal rotation",
-               "top-drive speed relative to the nominal speed Omega0")
+STATE_NAMES = (
+    "bit angle relative to the nominal rotation, less the feedforward twist (35)",
+    "bit speed relative to the nominal speed Omega0",
+    "top-drive angle relative to the nominal rotation",
+    "top-drive speed relative to the nominal speed Omega0",
+)
 STATE_UNITS = ("rad", "rad/s", "rad", "rad/s")
 GAIN_UNITS = ("N m/rad", "N m s/rad", "N m/rad", "N m s/rad")
 #: the measured outputs of (38)
@@ -96,21 +105,29 @@ class SIGain:
 
     def rows(self) -> list[dict]:
         """One row per state: its meaning, SI unit, scaled gain and SI gain with unit (for a table)."""
-        return [{"state": name, "state_unit": unit, "scaled_gain": float(f), "si_gain": float(k), "si_unit": gu}
-                for name, unit, f, k, gu in zip(STATE_NAMES, STATE_UNITS, self.scaled[0], self.si[0], GAIN_UNITS,
-                                                strict=True)]
+        return [
+            {"state": name, "state_unit": unit, "scaled_gain": float(f), "si_gain": float(k), "si_unit": gu}
+            for name, unit, f, k, gu in zip(
+                STATE_NAMES, STATE_UNITS, self.scaled[0], self.si[0], GAIN_UNITS, strict=True
+            )
+        ]
 
     @staticmethod
     def markdown_cells(row: dict, precision: int = 6) -> str:
         """One row of :meth:`rows` as Markdown table cells: the state with its unit, the scaled gain,
         the SI gain with its unit."""
-        return (f"{row['state']} [{row['state_unit']}] | {row['scaled_gain']:.{precision}g} | "
-                f"{row['si_gain']:.{precision}g} {row['si_unit']}")
+        return (
+            f"{row['state']} [{row['state_unit']}] | {row['scaled_gain']:.{precision}g} | "
+            f"{row['si_gain']:.{precision}g} {row['si_unit']}"
+        )
 
     def __str__(self) -> str:
         lines = [f"{'state':<78} {'scaled':>10} {'SI':>12}  unit"]
-        lines += [f"{r['state'] + ' [' + r['state_unit'] + ']':<78} {r['scaled_gain']:>10.5g} {r['si_gain']:>12.5g}  "
-                  f"{r['si_unit']}" for r in self.rows()]
+        lines += [
+            f"{r['state'] + ' [' + r['state_unit'] + ']':<78} {r['scaled_gain']:>10.5g} {r['si_gain']:>12.5g}  "
+            f"{r['si_unit']}"
+            for r in self.rows()
+        ]
         return "\n".join(lines)
 
 

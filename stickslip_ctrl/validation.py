@@ -116,15 +116,18 @@ class ValidationResult:
         times [s], bit speeds [rpm], the axial velocity range [m/s] and torques [N m]."""
         system = self.physical
         if system is None:
-            raise ArgumentError("this validation ran on scaled parameters; pass a PhysicalDrillingSystem to "
-                                "validate() for metrics in SI units")
+            raise ArgumentError(
+                "this validation ran on scaled parameters; pass a PhysicalDrillingSystem to "
+                "validate() for metrics in SI units"
+            )
         t_star, rpm = system.time_scale, RAD_PER_S_TO_RPM / system.time_scale
 
         def seconds(value):
             return None if value is None else float(value) * t_star
 
         return {
-            "t_end_s": seconds(self.t_end), "final_window_s": [seconds(v) for v in self.final_window],
+            "t_end_s": seconds(self.t_end),
+            "final_window_s": [seconds(v) for v in self.final_window],
             "first_torsional_stick_s": seconds(self.first_torsional_stick),
             "nominal_speed_rpm": system.Omega0 * RAD_PER_S_TO_RPM,
             "bit_speed_range_rpm": self.bit_speed_range * rpm,
@@ -139,7 +142,9 @@ class ValidationResult:
     def as_dict(self) -> dict:
         """JSON-ready metrics."""
         return {
-            "status": self.status, "t_end": self.t_end, "final_window": list(self.final_window),
+            "status": self.status,
+            "t_end": self.t_end,
+            "final_window": list(self.final_window),
             "torsional_stick_fraction": self.torsional_stick_fraction,
             "bit_speed_range": self.bit_speed_range,
             "bit_speed_range_after_first_stick": self.bit_speed_range_after_first_stick,
@@ -147,10 +152,12 @@ class ValidationResult:
             "axial_amplitude": self.axial_amplitude,
             "peak_controller_torque": self.peak_controller_torque,
             "time_scale_ratio": self.time_scale_ratio,
-            "observer_error_envelope": (None if self.observer_error_envelope is None
-                                        else [float(v) for v in self.observer_error_envelope]),
+            "observer_error_envelope": (
+                None if self.observer_error_envelope is None else [float(v) for v in self.observer_error_envelope]
+            ),
             "bit_bounce": self.bit_bounce,
-            "history_level": self.history_level, "certified_level": self.certified_level,
+            "history_level": self.history_level,
+            "certified_level": self.certified_level,
             "inside_certified_domain": self.inside_certified_domain,
             "stick_slip_eliminated": self.stick_slip_eliminated,
             "loop_abscissa": self.loop_abscissa,
@@ -163,9 +170,17 @@ def _axial_period(eta_bar2: float, gamma_bar: float, tau_bar_n: float) -> float:
     return axial_limit_cycle(eta_bar2, gamma_bar, tau_bar_n).period
 
 
-def validate(params: DrillingParameters, design=None, scenario: Scenario | str = "fig8", *, t_end: float | None = None,
-             switch_on: float | None = None, output_step: float = 0.01, baseline: str = "speed_loop",
-             speed_gain: float = RIG_SPEED_GAIN) -> ValidationResult:
+def validate(
+    params: DrillingParameters,
+    design=None,
+    scenario: Scenario | str = "fig8",
+    *,
+    t_end: float | None = None,
+    switch_on: float | None = None,
+    output_step: float = 0.01,
+    baseline: str = "speed_loop",
+    speed_gain: float = RIG_SPEED_GAIN,
+) -> ValidationResult:
     """Run ``design`` (``None`` for the open loop) in ``scenario`` on the full model and measure it.
 
     Parameters
@@ -231,8 +246,9 @@ def validate(params: DrillingParameters, design=None, scenario: Scenario | str =
     on = 0.0 if design is None else scenario.switch_on
     t_end = _horizon(t_end, scenario, on)
     alpha = controller_abscissa(model, law).abscissa
-    window = verdict_window(t_end, period=torsional_period(model, speed_gain),
-                            transient=transient_end(alpha, on)).bounds
+    window = verdict_window(
+        t_end, period=torsional_period(model, speed_gain), transient=transient_end(alpha, on)
+    ).bounds
     run = scenario.simulate(params, law, model=model, t_end=t_end, output_step=output_step)
     metrics = _run_metrics(run, params, window)
     feedback_torque = np.abs(run.torque - law.feedforward)[run.t >= on]  # the design's R_fb
@@ -243,12 +259,22 @@ def validate(params: DrillingParameters, design=None, scenario: Scenario | str =
         inside = (run.t >= window[0]) & (run.t <= window[1])
         envelope = np.nanmax(np.abs(run.xhat - x)[:, inside], axis=1)
     return ValidationResult(
-        scenario=scenario.name, status=run.status, t_end=float(t_end), final_window=window, **metrics,
-        peak_controller_torque=peak, time_scale_ratio=_time_scale_ratio(params, alpha) if design is not None else None,
+        scenario=scenario.name,
+        status=run.status,
+        t_end=float(t_end),
+        final_window=window,
+        **metrics,
+        peak_controller_torque=peak,
+        time_scale_ratio=_time_scale_ratio(params, alpha) if design is not None else None,
         observer_error_envelope=envelope,
-        stick_slip_eliminated=stick_slip_eliminated(run.status, metrics["torsional_stick_fraction"],
-                                                    metrics["bit_bounce"]),
-        loop_abscissa=float(alpha), simulation=run, physical=physical, **_certified_domain(design, model, run, on))
+        stick_slip_eliminated=stick_slip_eliminated(
+            run.status, metrics["torsional_stick_fraction"], metrics["bit_bounce"]
+        ),
+        loop_abscissa=float(alpha),
+        simulation=run,
+        physical=physical,
+        **_certified_domain(design, model, run, on),
+    )
 
 
 #: the horizon of :func:`validate` when neither the call nor the scenario gives one
@@ -269,17 +295,19 @@ def _run_metrics(run, params: DrillingParameters, window) -> dict:
     speed = run.phi_dot + params.omega0
     inside = (run.t >= window[0]) & (run.t <= window[1])
     after = run.t >= (first_stick if first_stick is not None else window[0])
-    return {"torsional_stick_fraction": float(run.torsional_stick_fraction(window)),
-            "bit_speed_range": float(run.bit_speed_range(window)),
-            "bit_speed_range_after_first_stick": float(np.nanmax(speed[after]) - np.nanmin(speed[after])),
-            "first_torsional_stick": first_stick,
-            "axial_amplitude": float(np.nanmax(run.u_dot[inside]) - np.nanmin(run.u_dot[inside])),
-            "bit_bounce": events.bit_bounce}
+    return {
+        "torsional_stick_fraction": float(run.torsional_stick_fraction(window)),
+        "bit_speed_range": float(run.bit_speed_range(window)),
+        "bit_speed_range_after_first_stick": float(np.nanmax(speed[after]) - np.nanmin(speed[after])),
+        "first_torsional_stick": first_stick,
+        "axial_amplitude": float(np.nanmax(run.u_dot[inside]) - np.nanmin(run.u_dot[inside])),
+        "bit_bounce": events.bit_bounce,
+    }
 
 
 def _time_scale_ratio(params: DrillingParameters, alpha: float) -> float | None:
     """The axial limit cycle's frequency over the loop's decay rate ``-alpha`` (None for a loop that does not decay)."""
-    period = _axial_period(params.eta_bar ** 2, params.gamma_bar, params.tau_n0_bar)
+    period = _axial_period(params.eta_bar**2, params.gamma_bar, params.tau_n0_bar)
     axial_frequency = 2.0 * math.pi / (period / params.sqrt_npsi)
     return axial_frequency / -alpha if alpha < 0 else None
 

@@ -49,9 +49,20 @@ from .errors import ArgumentError, ArgumentTypeError, NumericalError
 from .simulate.controllers import RIG_SPEED_GAIN
 from .simulate.laws import TorqueLaw
 
-__all__ = ["LOOP_KINDS", "VerdictWindow", "LoopAbscissa", "loop_system", "loop_abscissa", "controller_loop",
-           "controller_abscissa", "torsional_period", "transient_end", "verdict_window", "minimum_t_end",
-           "stick_slip_eliminated"]
+__all__ = [
+    "LOOP_KINDS",
+    "VerdictWindow",
+    "LoopAbscissa",
+    "loop_system",
+    "loop_abscissa",
+    "controller_loop",
+    "controller_abscissa",
+    "torsional_period",
+    "transient_end",
+    "verdict_window",
+    "minimum_t_end",
+    "stick_slip_eliminated",
+]
 
 #: the loops :func:`loop_system` builds: the rig's open loop, state feedback, observer-based feedback
 LOOP_KINDS = ("open", "state", "output")
@@ -82,8 +93,15 @@ def stick_slip_eliminated(status: str, stick_fraction: float, bit_bounce: float 
     return bool(status == "ok" and stick_fraction == 0.0 and bit_bounce is None)
 
 
-def loop_system(model: TorsionalDesignModel, kind: str, *, F=None, G=None, speed_gain: float = RIG_SPEED_GAIN,
-                observer_model: TorsionalDesignModel | None = None) -> LinearDDE:
+def loop_system(
+    model: TorsionalDesignModel,
+    kind: str,
+    *,
+    F=None,
+    G=None,
+    speed_gain: float = RIG_SPEED_GAIN,
+    observer_model: TorsionalDesignModel | None = None,
+) -> LinearDDE:
     """The linear model (a ``LinearDDE``) of the loop the simulator runs on the plant ``model``.
 
     Parameters
@@ -117,8 +135,15 @@ def loop_system(model: TorsionalDesignModel, kind: str, *, F=None, G=None, speed
     return observer_based_loop(model.system, observer, F, G)
 
 
-def loop_abscissa(model: TorsionalDesignModel, kind: str, *, F=None, G=None, speed_gain: float = RIG_SPEED_GAIN,
-                  observer_model: TorsionalDesignModel | None = None) -> float:
+def loop_abscissa(
+    model: TorsionalDesignModel,
+    kind: str,
+    *,
+    F=None,
+    G=None,
+    speed_gain: float = RIG_SPEED_GAIN,
+    observer_model: TorsionalDesignModel | None = None,
+) -> float:
     """The spectral abscissa of :func:`loop_system` (same arguments).
 
     For ``"output"`` with the observer built on the plant's own model, the separation principle
@@ -143,8 +168,7 @@ def loop_abscissa(model: TorsionalDesignModel, kind: str, *, F=None, G=None, spe
         if F is None or G is None:
             raise ArgumentError("kind 'output' needs F and G")
         return _separated_abscissa(model.system, F, G)
-    return spectral_abscissa(loop_system(model, kind, F=F, G=G, speed_gain=speed_gain,
-                                         observer_model=observer_model))
+    return spectral_abscissa(loop_system(model, kind, F=F, G=G, speed_gain=speed_gain, observer_model=observer_model))
 
 
 @dataclass(frozen=True)
@@ -195,8 +219,9 @@ def controller_loop(model: TorsionalDesignModel, controller: TorqueLaw) -> Linea
 
 def _law(controller) -> TorqueLaw:
     if not isinstance(controller, TorqueLaw):
-        raise ArgumentTypeError(f"controller must be one of the simulator's laws (a TorqueLaw), got "
-                                f"{type(controller).__name__}")
+        raise ArgumentTypeError(
+            f"controller must be one of the simulator's laws (a TorqueLaw), got {type(controller).__name__}"
+        )
     return controller
 
 
@@ -243,8 +268,10 @@ def controller_abscissa(model: TorsionalDesignModel, controller: TorqueLaw) -> L
     if at_zero.size:
         return LoopAbscissa(float(np.delete(roots, at_zero[0])[0].real), True)
     if roots[-1].real < -tol:
-        raise NumericalError(f"the loop is rotation-neutral, but its rightmost roots {roots} pass s = 0 without "
-                             "the root there: the spectrum cannot be trusted")
+        raise NumericalError(
+            f"the loop is rotation-neutral, but its rightmost roots {roots} pass s = 0 without "
+            "the root there: the spectrum cannot be trusted"
+        )
     return LoopAbscissa(float(roots[0].real), True)  # the neutral root lies left of all of these
 
 
@@ -252,8 +279,6 @@ def _separated_abscissa(system: LinearDDE, F, G) -> float:
     """``max(alpha(F), beta(G))`` of (44)-(45): the observer-based loop's abscissa when the observer is
     the plant's own model (the separation principle)."""
     return max(spectral_abscissa(system.with_state_feedback(F)), spectral_abscissa(system.observer_error(G)))
-
-
 
 
 def torsional_period(model: TorsionalDesignModel, speed_gain: float = RIG_SPEED_GAIN) -> float:
@@ -279,8 +304,10 @@ def torsional_period(model: TorsionalDesignModel, speed_gain: float = RIG_SPEED_
     roots = characteristic_roots(loop_system(model, "open", speed_gain=speed_gain), count=6).roots
     oscillatory = roots[roots.imag > 1e-8 * max(1.0, float(np.max(np.abs(roots))))]
     if oscillatory.size == 0:
-        raise ArgumentError("the open-loop design model has no oscillatory root among its six rightmost: "
-                         "no torsional period to judge stick-slip on")
+        raise ArgumentError(
+            "the open-loop design model has no oscillatory root among its six rightmost: "
+            "no torsional period to judge stick-slip on"
+        )
     return float(2.0 * math.pi / oscillatory[0].imag)
 
 
@@ -305,8 +332,10 @@ def transient_end(abscissa: float, switch_on: float = 0.0) -> float:
     """
     abscissa = check_real("abscissa", abscissa)
     if abs(abscissa) < 1e-6:
-        raise ArgumentError(f"the loop's spectral abscissa {abscissa:.3g} is about 0: its transient never ends, so no "
-                         "finite horizon shows its steady state")
+        raise ArgumentError(
+            f"the loop's spectral abscissa {abscissa:.3g} is about 0: its transient never ends, so no "
+            "finite horizon shows its steady state"
+        )
     return float(switch_on) + TRANSIENT_TIME_CONSTANTS / abs(abscissa)
 
 
@@ -377,7 +406,9 @@ def verdict_window(t_end: float, *, period: float, transient: float) -> VerdictW
     width = max(WINDOW_PERIODS * period, WINDOW_FRACTION * t_end)
     needed = minimum_t_end(period, transient)
     if t_end - width < transient - 1e-12 * max(1.0, t_end):
-        raise ArgumentError(f"t_end = {t_end:g} is too short for a stick-slip verdict: the final window of "
-                         f"max(3 T, t_end/4) (T = {period:.3g}, the torsional period) must begin after the "
-                         f"transient ends at {transient:.3g}; use t_end >= {math.ceil(needed * 10) / 10:g}")
+        raise ArgumentError(
+            f"t_end = {t_end:g} is too short for a stick-slip verdict: the final window of "
+            f"max(3 T, t_end/4) (T = {period:.3g}, the torsional period) must begin after the "
+            f"transient ends at {transient:.3g}; use t_end >= {math.ceil(needed * 10) / 10:g}"
+        )
     return VerdictWindow(start=t_end - width, end=t_end, torsional_period=period, transient_end=transient)

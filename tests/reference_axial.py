@@ -96,8 +96,9 @@ def _simulate_axial(eta_bar2, gamma_bar, tau, L, step, t_end, u0, w0, on_stick=N
                 t, u = t1, u1
             else:
                 bound = 0.0 if c1 < 0.0 else L
-                te = brentq(lambda s, u=u, t=t, bound=bound: sim.contact(s, u - (s - t)) - bound, t, t1, xtol=1e-14,
-                            rtol=1e-15)
+                te = brentq(
+                    lambda s, u=u, t=t, bound=bound: sim.contact(s, u - (s - t)) - bound, t, t1, xtol=1e-14, rtol=1e-15
+                )
                 u, t = u - (te - t), te
                 new_mode = SLIP if bound == 0.0 else SLIP_UP
             w = -1.0
@@ -130,8 +131,11 @@ def _simulate_axial(eta_bar2, gamma_bar, tau, L, step, t_end, u0, w0, on_stick=N
         sim.w_hist.append(t, w, a)
         depth = tau + u - sim.delayed(t)
         if depth < 0.0:
-            raise BitBounceError(f"bit bounce in the axial model (19): depth of cut taub_n + delta = "
-                                 f"{depth:.3g} < 0 at taub = {t:.6g}", time=t, state={"u": u, "u_dot": w})
+            raise BitBounceError(
+                f"bit bounce in the axial model (19): depth of cut taub_n + delta = {depth:.3g} < 0 at taub = {t:.6g}",
+                time=t,
+                state={"u": u, "u_dot": w},
+            )
     return sim, switches
 
 
@@ -154,8 +158,17 @@ def _mean_contact(sim, modes, eta_bar2, gamma_bar, L, period):
     return total / period
 
 
-def reference_limit_cycle(eta_bar2, gamma_bar, tau_bar_n, *, lam_over_v0_bar=math.inf, step=0.01, max_cycles=400,
-                          period_tol=1e-9, initial_velocity=-0.5):
+def reference_limit_cycle(
+    eta_bar2,
+    gamma_bar,
+    tau_bar_n,
+    *,
+    lam_over_v0_bar=math.inf,
+    step=0.01,
+    max_cycles=400,
+    period_tol=1e-9,
+    initial_velocity=-0.5,
+):
     """(period, mean contact, cycles) of the axial limit cycle, the earlier Python way."""
     onsets = []
 
@@ -167,8 +180,9 @@ def reference_limit_cycle(eta_bar2, gamma_bar, tau_bar_n, *, lam_over_v0_bar=mat
         return False
 
     t_cap = max_cycles * (tau_bar_n + 2.0 * math.pi / math.sqrt(eta_bar2 + 1.0))
-    sim, switches = _simulate_axial(eta_bar2, gamma_bar, tau_bar_n, lam_over_v0_bar, step, t_cap, 0.0,
-                                    initial_velocity, on_stick=on_stick)
+    sim, switches = _simulate_axial(
+        eta_bar2, gamma_bar, tau_bar_n, lam_over_v0_bar, step, t_cap, 0.0, initial_velocity, on_stick=on_stick
+    )
     t_end, period = onsets[-1], onsets[-1] - onsets[-2]
     modes = _mode_intervals(switches, t_end - period, t_end)
     return period, _mean_contact(sim, modes, eta_bar2, gamma_bar, lam_over_v0_bar, period), len(onsets) - 1

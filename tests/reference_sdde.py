@@ -37,6 +37,7 @@ class MethodOfSteps:
 
         def residual(tau):
             return p.omega0 * tau + phi_now - self.phi(t - tau) - target
+
         # below t - start the delayed time would fall in the interval being computed
         return brentq(residual, max(t - self.start, 0.0), 5.0 * p.tau_n0, xtol=1e-15, rtol=1e-15)
 
@@ -45,8 +46,9 @@ class MethodOfSteps:
         phi, phi_dot, theta, theta_dot = z
         tau = self.delay(t, phi) if current is None else current(t, phi)
         delayed = self.phi(t - tau)
-        bit = (-p.n * p.v0 * p.beta * self.A * (p.tau_n0 - self.tau_crit)
-               + p.n * p.v0 / p.omega0 * (p.beta * self.A - 1.0) * (phi - delayed))
+        bit = -p.n * p.v0 * p.beta * self.A * (p.tau_n0 - self.tau_crit) + p.n * p.v0 / p.omega0 * (
+            p.beta * self.A - 1.0
+        ) * (phi - delayed)
         return [phi_dot, -(phi - theta) - bit, theta_dot, ((phi - theta) + self.R) / p.rho]
 
     def run(self, t_end, step=0.1):
@@ -54,8 +56,15 @@ class MethodOfSteps:
         while t < t_end - 1e-14:
             t1 = min(t + step, t_end)
             self.start = t
-            sol = solve_ivp(lambda s, y: self.rhs(s, y, None), (t, t1), z, method="DOP853", rtol=1e-12,
-                            atol=1e-12, dense_output=True)
+            sol = solve_ivp(
+                lambda s, y: self.rhs(s, y, None),
+                (t, t1),
+                z,
+                method="DOP853",
+                rtol=1e-12,
+                atol=1e-12,
+                dense_output=True,
+            )
             if not sol.success:
                 raise RuntimeError(sol.message)
             self.segments.append((t, t1, sol.sol))

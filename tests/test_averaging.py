@@ -63,8 +63,9 @@ def test_the_feedforward_holds_the_averaged_equilibrium(model, params):
     from stickslip_ctrl.simulate import InitialConditions, OpenLoop, simulate
 
     init = InitialConditions.constant(u=0.0, phi=model.twist_offset, u_dot0=0.0, phi_dot0=0.0)
-    run = simulate(params, t_end=5.0, controller=OpenLoop(model.feedforward, speed_gain=0.0), initial=init,
-                   dynamics="averaged")
+    run = simulate(
+        params, t_end=5.0, controller=OpenLoop(model.feedforward, speed_gain=0.0), initial=init, dynamics="averaged"
+    )
     assert run.success
     assert np.max(np.abs(run.phi_dot)) < 1e-9 and np.max(np.abs(run.theta_dot)) < 1e-9
     x = model.state(run.phi, run.phi_dot, run.theta, run.theta_dot)
@@ -100,7 +101,7 @@ def test_total_torque_is_velocity_weakening(params):
     # (29): d total/d phi' = 2 pi v0 (beta A - 1)/omega0^2 < 0.
     slope = (torques.total[2] - torques.total[0]) / (0.02 * params.omega0)
     A = averaged_coefficients(params).A
-    assert slope == pytest.approx(2 * math.pi * params.v0 * (params.beta * A - 1) / params.omega0 ** 2, rel=1e-3)
+    assert slope == pytest.approx(2 * math.pi * params.v0 * (params.beta * A - 1) / params.omega0**2, rel=1e-3)
 
 
 def test_stopped_bit_is_rejected(params):
@@ -127,7 +128,7 @@ def test_the_compiled_averaging_agrees_with_the_python_analysis(gamma_bar, eta_b
 
     fast = fast_time_averaged_coefficients(gamma_bar, eta_bar)
     delays = default_fit_delays(gamma_bar, eta_bar)
-    reference = [reference_limit_cycle(eta_bar ** 2, gamma_bar, tau, step=0.02) for tau in delays]
+    reference = [reference_limit_cycle(eta_bar**2, gamma_bar, tau, step=0.02) for tau in delays]
     A = np.polyfit(delays, [mean for _, mean, _ in reference], 1)[0]
     assert fast.A == pytest.approx(A, rel=1e-4)
     # the fast path extrapolates the cycle-to-cycle approach (Aitken) where the reference integrated
@@ -140,8 +141,9 @@ def test_the_compiled_averaging_agrees_with_the_python_analysis(gamma_bar, eta_b
 
 def _long_runs(gamma_bar, eta_bar, delays):
     """Periods and mean contacts of the compiled runs without extrapolation, settled to 1e-13."""
-    periods, means, status, _ = _limit_cycle_runs(eta_bar ** 2, gamma_bar, delays, 0.02, period_tol=1e-13,
-                                                  extrapolation_tol=0.0)
+    periods, means, status, _ = _limit_cycle_runs(
+        eta_bar**2, gamma_bar, delays, 0.02, period_tol=1e-13, extrapolation_tol=0.0
+    )
     assert np.all(status == SETTLED)
     return periods, means
 
@@ -149,11 +151,11 @@ def _long_runs(gamma_bar, eta_bar, delays):
 def test_aitken_limit_of_a_geometric_sequence_and_refusal_of_an_oscillating_one():
     from stickslip_ctrl.analysis._axial_kernel import _aitken
 
-    x = [3.0 + 2.0 * 0.8 ** k for k in (5, 6, 7)]  # closed form: the limit 3 and the ratio 0.8
+    x = [3.0 + 2.0 * 0.8**k for k in (5, 6, 7)]  # closed form: the limit 3 and the ratio 0.8
     limit, ratio = _aitken(*x)
     assert limit == pytest.approx(3.0, rel=1e-14) and ratio == pytest.approx(0.8, rel=1e-12)
     assert all(math.isnan(v) for v in _aitken(*[3.0 + 2.0 * (-0.8) ** k for k in (5, 6, 7)]))
-    assert all(math.isnan(v) for v in _aitken(*[3.0 + 2.0 * 1.1 ** k for k in (5, 6, 7)]))  # diverging
+    assert all(math.isnan(v) for v in _aitken(*[3.0 + 2.0 * 1.1**k for k in (5, 6, 7)]))  # diverging
 
 
 def test_the_averaging_stops_on_the_extrapolated_limit_in_fewer_cycles():
@@ -162,8 +164,10 @@ def test_the_averaging_stops_on_the_extrapolated_limit_in_fewer_cycles():
     from stickslip_ctrl.analysis.axial import EXTRAPOLATION_TOL
 
     gamma_bar, eta_bar, taus = 0.05, 0.3162, np.array([8.0, 16.0])
-    runs = {tol: _limit_cycle_runs(eta_bar ** 2, gamma_bar, taus, 0.02, period_tol=1e-9, extrapolation_tol=tol)
-            for tol in (0.0, EXTRAPOLATION_TOL)}
+    runs = {
+        tol: _limit_cycle_runs(eta_bar**2, gamma_bar, taus, 0.02, period_tol=1e-9, extrapolation_tol=tol)
+        for tol in (0.0, EXTRAPOLATION_TOL)
+    }
     periods, means, status, cycles = runs[EXTRAPOLATION_TOL]
     assert np.all(runs[0.0][2] == SETTLED) and np.all(status == EXTRAPOLATED)
     assert np.all(cycles < 0.7 * runs[0.0][3])
@@ -180,8 +184,10 @@ def test_without_a_geometric_approach_the_run_goes_on_to_the_period_tolerance():
 
     gamma_bar, eta_bar = 0.05, 0.8
     taus = default_fit_delays(gamma_bar, eta_bar)[:2]
-    runs = [_limit_cycle_runs(eta_bar ** 2, gamma_bar, taus, 0.02, period_tol=1e-9, extrapolation_tol=tol)
-            for tol in (0.0, EXTRAPOLATION_TOL)]
+    runs = [
+        _limit_cycle_runs(eta_bar**2, gamma_bar, taus, 0.02, period_tol=1e-9, extrapolation_tol=tol)
+        for tol in (0.0, EXTRAPOLATION_TOL)
+    ]
     assert np.all(runs[1][2] == SETTLED)
     for plain, extrapolating in zip(runs[0], runs[1], strict=True):
         assert np.array_equal(plain, extrapolating)
@@ -194,8 +200,19 @@ def test_an_unsettled_or_failed_cycle_is_reported_not_averaged():
 
     # a run stopped long before it settles: its status says so and its mean is NaN
     taus = np.array([12.0, 14.0])
-    period, mean, status, _ = batch_mean_contact(1.1, 0.05, taus, math.inf, 0.02, np.array([50.0, 50.0]), -0.5,
-                                                 1e-9, np.array([80.0, 80.0]), np.array([20000, 20000]), 64)
+    period, mean, status, _ = batch_mean_contact(
+        1.1,
+        0.05,
+        taus,
+        math.inf,
+        0.02,
+        np.array([50.0, 50.0]),
+        -0.5,
+        1e-9,
+        np.array([80.0, 80.0]),
+        np.array([20000, 20000]),
+        64,
+    )
     assert list(status) == [NOT_SETTLED] * 2 and np.all(np.isnan(mean)) and np.all(np.isnan(period))
     with pytest.raises(ConvergenceError, match="no periodic axial limit cycle") as info:
         axial_limit_cycle(0.1, 0.05, 12.0, max_cycles=4)
@@ -209,8 +226,14 @@ def test_a_batch_computes_each_pair_once(params):
 
     first = params.replace(psi=params.psi * 1.0123)  # psi moves gamma_bar and eta_bar
     second = params.replace(eta=params.eta * 0.9871)
-    batch = [first, first.replace(omega0=5.0), first.replace(v0=5.0), second, second.replace(rho=9.0),
-             second.replace(omega0=7.0)]
+    batch = [
+        first,
+        first.replace(omega0=5.0),
+        first.replace(v0=5.0),
+        second,
+        second.replace(rho=9.0),
+        second.replace(omega0=7.0),
+    ]
     before = averaging._coefficients.cache_info().misses
     simulate(batch, t_end=1.0)
     assert averaging._coefficients.cache_info().misses - before == 2

@@ -5,12 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from stickslip_ctrl.analysis import (
-    axial_critical_delay,
-    axial_crossings,
-    axial_limit_cycle,
-    axial_stability_chart,
-)
+from stickslip_ctrl.analysis import axial_critical_delay, axial_crossings, axial_limit_cycle, axial_stability_chart
 from stickslip_ctrl.dde import LinearDDE, spectral_abscissa
 from stickslip_ctrl.errors import BitBounceError, ConvergenceError
 
@@ -108,14 +103,17 @@ def test_g_needs_finite_bound(paper_cycle):
         _ = paper_cycle.g
 
 
-@pytest.mark.parametrize("kwargs, message", [
-    (dict(eta_bar2=0.1, gamma_bar=0.05, tau_bar_n=1.0), "critical delay"),
-    (dict(eta_bar2=-0.1, gamma_bar=0.05, tau_bar_n=10.0), "eta_bar2"),
-    (dict(eta_bar2=0.1, gamma_bar=-0.05, tau_bar_n=10.0), "gamma_bar"),
-    (dict(eta_bar2=0.1, gamma_bar=0.05, tau_bar_n=float("nan")), "tau_bar_n"),
-    (dict(eta_bar2=0.1, gamma_bar=0.05, tau_bar_n=10.0, step=5.0), "step"),
-    (dict(eta_bar2=0.1, gamma_bar=0.05, tau_bar_n=10.0, lam_over_v0_bar=0.0), "lam_over_v0_bar"),
-])
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        (dict(eta_bar2=0.1, gamma_bar=0.05, tau_bar_n=1.0), "critical delay"),
+        (dict(eta_bar2=-0.1, gamma_bar=0.05, tau_bar_n=10.0), "eta_bar2"),
+        (dict(eta_bar2=0.1, gamma_bar=-0.05, tau_bar_n=10.0), "gamma_bar"),
+        (dict(eta_bar2=0.1, gamma_bar=0.05, tau_bar_n=float("nan")), "tau_bar_n"),
+        (dict(eta_bar2=0.1, gamma_bar=0.05, tau_bar_n=10.0, step=5.0), "step"),
+        (dict(eta_bar2=0.1, gamma_bar=0.05, tau_bar_n=10.0, lam_over_v0_bar=0.0), "lam_over_v0_bar"),
+    ],
+)
 def test_limit_cycle_bad_input(kwargs, message):
     with pytest.raises(ValueError, match=message):
         axial_limit_cycle(**kwargs)

@@ -30,7 +30,7 @@ def _transfer_residual(model, law, s):
     """``1 - K(s) P(s)``, relative: the loop's characteristic function from the two transfer functions."""
     A1, tau = model.system.delays[0]
     plant = s * np.eye(4) - model.system.A0 - A1 * np.exp(-s * tau)
-    P = MEASUREMENT_OUTPUTS @ np.linalg.solve(plant, model.system.B)          # m / u, 3 x 1
+    P = MEASUREMENT_OUTPUTS @ np.linalg.solve(plant, model.system.B)  # m / u, 3 x 1
     K = law.D + law.C @ np.linalg.solve(s * np.eye(law.states) - law.A, law.B)  # u / m, 1 x 3
     KP = (K @ P).item()
     return abs(1.0 - KP) / (1.0 + abs(KP))
@@ -52,13 +52,21 @@ def test_no_pi_stabilises_the_default_design_model(model, baselines):
     # a finer grid than best_pi's start (31 x 31 over the same decades) finds nothing lower than its optimum
     best = baselines["best PI"].gains
     grid = np.logspace(-2, 3, 31)
-    lowest = min(spectral_abscissa(model.system.with_state_feedback([[0.0, 0.0, -ki, -kp]]), complete=False)
-                 for kp in grid for ki in grid)
+    lowest = min(
+        spectral_abscissa(model.system.with_state_feedback([[0.0, 0.0, -ki, -kp]]), complete=False)
+        for kp in grid
+        for ki in grid
+    )
     assert best["abscissa"] <= lowest + 1e-9
     assert best["abscissa"] > 0.0  # the best PI still leaves the torsional mode unstable
-    local = [spectral_abscissa(model.system.with_state_feedback(
-        [[0.0, 0.0, -best["k_i"] * (1 + b), -best["k_p"] * (1 + a)]]), complete=False)
-        for a in np.linspace(-0.02, 0.02, 5) for b in np.linspace(-0.02, 0.02, 5)]
+    local = [
+        spectral_abscissa(
+            model.system.with_state_feedback([[0.0, 0.0, -best["k_i"] * (1 + b), -best["k_p"] * (1 + a)]]),
+            complete=False,
+        )
+        for a in np.linspace(-0.02, 0.02, 5)
+        for b in np.linspace(-0.02, 0.02, 5)
+    ]
     assert min(local) >= best["abscissa"] - 1e-7
 
 

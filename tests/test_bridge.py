@@ -102,14 +102,18 @@ def test_each_margin_is_confirmed_by_a_closed_loop_spectrum(design_model):
     # ... with stability on the design's side of it and instability beyond
     assert spectral_abscissa(design_model.with_state_feedback(1.01 * margins.gain_lower * F)) < 0
     assert spectral_abscissa(design_model.with_state_feedback(0.99 * margins.gain_lower * F)) > 0
+
     # an input delay equal to the delay margin puts a root at j * delay_frequency
     def delayed(theta):
         return LinearDDE(design_model.A0, [*design_model.delays, (design_model.B @ F, theta)])
 
     roots = characteristic_roots(delayed(margins.delay_margin), count=2).roots
     assert abs(roots[0].real) < 1e-9 and abs(abs(roots[0].imag) - margins.delay_frequency) < 1e-7
-    assert spectral_abscissa(delayed(0.99 * margins.delay_margin)) < 0 < spectral_abscissa(
-        delayed(1.01 * margins.delay_margin))
+    assert (
+        spectral_abscissa(delayed(0.99 * margins.delay_margin))
+        < 0
+        < spectral_abscissa(delayed(1.01 * margins.delay_margin))
+    )
     # no upper gain margin found: larger gains stay stable here
     assert margins.gain_upper == np.inf
     assert spectral_abscissa(design_model.with_state_feedback(20.0 * F)) < 0

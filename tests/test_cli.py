@@ -33,8 +33,14 @@ def test_reproduce_quick_writes_everything_and_matches_the_api(tmp_path, model):
     out = tmp_path / "results"
     assert main(["reproduce", "--quick", "--out", str(out)]) == 0
     summary = json.loads((out / "summary.json").read_text())
-    for key, paper in (("alpha_open_loop", 0.2814), ("alpha_state_feedback_spectral", -1.3029),
-                       ("beta_observer", -3.2955), ("axial_period", 11.95), ("A", None), ("tau_n_crit", None)):
+    for key, paper in (
+        ("alpha_open_loop", 0.2814),
+        ("alpha_state_feedback_spectral", -1.3029),
+        ("beta_observer", -3.2955),
+        ("axial_period", 11.95),
+        ("A", None),
+        ("tau_n_crit", None),
+    ):
         assert set(summary[key]) == {"computed", "paper"} and summary[key]["paper"] == paper
     # the numbers are those the package computes: re-derive some through the API
     assert summary["alpha_open_loop"]["computed"] == pytest.approx(spectral_abscissa(model.system), abs=1e-12)
@@ -43,18 +49,29 @@ def test_reproduce_quick_writes_everything_and_matches_the_api(tmp_path, model):
     F = np.array(designs["lmi"]["F"])
     assert designs["lmi"]["alpha"] == pytest.approx(spectral_abscissa(model.system.with_state_feedback(F)), abs=1e-9)
     G = np.array(designs["output_feedback"]["G"])
-    assert summary["beta_observer"]["computed"] == pytest.approx(spectral_abscissa(model.system.observer_error(G)),
-                                                                 abs=1e-9)
-    assert set(designs["scenarios"]) == {"fig3", "fig8_lmi", "fig8_spectral", "fig8_robust", "fig9", "fig10",
-                                         "fig3_constant_torque", "fig3_nominal_torque", "fig8_paper_F_opt",
-                                         "fig8_paper_theorem1"}
+    assert summary["beta_observer"]["computed"] == pytest.approx(
+        spectral_abscissa(model.system.observer_error(G)), abs=1e-9
+    )
+    assert set(designs["scenarios"]) == {
+        "fig3",
+        "fig8_lmi",
+        "fig8_spectral",
+        "fig8_robust",
+        "fig9",
+        "fig10",
+        "fig3_constant_torque",
+        "fig3_nominal_torque",
+        "fig8_paper_F_opt",
+        "fig8_paper_theorem1",
+    }
     # a row for every design, the paper's printed gains on this model included (recomputed here)
     from stickslip_ctrl.synthesis import paper_gains
 
     rows = {row["design"]: row for row in summary["design_table"]}
     paper_F = paper_gains()["F_spectral"]
     assert rows["the paper's -F_opt of (50)"]["alpha"] == pytest.approx(
-        spectral_abscissa(model.system.with_state_feedback(paper_F)), abs=1e-9)
+        spectral_abscissa(model.system.with_state_feedback(paper_F)), abs=1e-9
+    )
     assert rows["the paper's -F_opt of (50)"]["F_norm"] == pytest.approx(np.linalg.norm(paper_F))
     assert len(rows) == 7 and "the paper's -F_opt of (50)" in (tmp_path / "results" / "report.md").read_text()
     assert designs["scenarios"]["fig8_lmi"]["stick_slip_eliminated"] is True
@@ -67,11 +84,13 @@ def test_reproduce_quick_writes_everything_and_matches_the_api(tmp_path, model):
 
     robust = designs["robust_state_feedback"]
     F_robust = np.array(robust["F"])
-    assert robust["alpha_nominal"] == pytest.approx(spectral_abscissa(model.system.with_state_feedback(F_robust)),
-                                                    abs=1e-9)
+    assert robust["alpha_nominal"] == pytest.approx(
+        spectral_abscissa(model.system.with_state_feedback(F_robust)), abs=1e-9
+    )
     worst = torsional_design_model(dataclasses.replace(model.params, **robust["worst_point"]))
     assert robust["alpha_worst_on_check_grid"] == pytest.approx(
-        spectral_abscissa(worst.system.with_state_feedback(F_robust)), abs=1e-9)
+        spectral_abscissa(worst.system.with_state_feedback(F_robust)), abs=1e-9
+    )
     assert summary["convergence"]["lmi"]["converged"] is True
     assert summary["convergence"]["spectral_state_feedback"]["converged"] is False
     front = summary["tradeoff"]
@@ -91,8 +110,9 @@ def test_reproduce_quick_writes_everything_and_matches_the_api(tmp_path, model):
     # the designs' own rows with the alpha the summary reports for them
     comparison = {(row["controller"], row["torque_range"]): row for row in summary["comparison"]}
     assert len(comparison) == 2 * 9 and len(pd.read_csv(out / "compare.csv")) == 2 * 9
-    assert comparison[("Theorem 1 (LMI)", "none")]["linear_abscissa"] == pytest.approx(designs["lmi"]["alpha"],
-                                                                                        abs=1e-9)
+    assert comparison[("Theorem 1 (LMI)", "none")]["linear_abscissa"] == pytest.approx(
+        designs["lmi"]["alpha"], abs=1e-9
+    )
     assert "| Z-Torque | 0 <= R <= 2 R0 |" in report
 
 
@@ -110,8 +130,23 @@ def test_console_script_entry_point_runs():
 
 def test_sweep_command_writes_its_tables(tmp_path):
     out = tmp_path / "sweep"
-    code = main(["sweep", "--design", "open", "--grid", "omega0=5:7:2", "--grid", "v0=5.408", "--out", str(out),
-                 "--t-end", "40", "--workers", "1"])
+    code = main(
+        [
+            "sweep",
+            "--design",
+            "open",
+            "--grid",
+            "omega0=5:7:2",
+            "--grid",
+            "v0=5.408",
+            "--out",
+            str(out),
+            "--t-end",
+            "40",
+            "--workers",
+            "1",
+        ]
+    )
     assert code == 0
     assert (out / "table.csv").exists() and (out / "robustness.csv").exists() and (out / "map.png").exists()
     assert len(list(out.glob("chunks/chunk-*.parquet"))) >= 1
@@ -120,8 +155,23 @@ def test_sweep_command_writes_its_tables(tmp_path):
 def test_sweep_command_draws_seeded_monte_carlo_samples(tmp_path):
     import pandas as pd
 
-    argv = ["sweep", "--design", "open", "--samples", "3", "--bounds", "omega0=5:7", "--bounds", "eta=11:13",
-            "--seed", "4", "--t-end", "40", "--workers", "1"]
+    argv = [
+        "sweep",
+        "--design",
+        "open",
+        "--samples",
+        "3",
+        "--bounds",
+        "omega0=5:7",
+        "--bounds",
+        "eta=11:13",
+        "--seed",
+        "4",
+        "--t-end",
+        "40",
+        "--workers",
+        "1",
+    ]
     tables = []
     for name in ("a", "b"):
         assert main([*argv, "--out", str(tmp_path / name)]) == 0
@@ -132,12 +182,15 @@ def test_sweep_command_draws_seeded_monte_carlo_samples(tmp_path):
     assert first[["omega0", "eta"]].equals(second[["omega0", "eta"]])  # the same seed, the same samples
 
 
-@pytest.mark.parametrize("argv, message", [
-    (["--samples", "3"], "needs at least one --bounds"),
-    (["--samples", "3", "--bounds", "omega0=5:7", "--grid", "omega0=5:7:2"], "not both"),
-    (["--bounds", "omega0=5:7"], "not neither"),
-    (["--samples", "0", "--bounds", "omega0=5:7"], "argument --samples"),
-])
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["--samples", "3"], "needs at least one --bounds"),
+        (["--samples", "3", "--bounds", "omega0=5:7", "--grid", "omega0=5:7:2"], "not both"),
+        (["--bounds", "omega0=5:7"], "not neither"),
+        (["--samples", "0", "--bounds", "omega0=5:7"], "argument --samples"),
+    ],
+)
 def test_sweep_command_rejects_bad_monte_carlo_options(tmp_path, capsys, argv, message):
     with pytest.raises(SystemExit):
         main(["sweep", "--design", "open", "--out", str(tmp_path / "s"), *argv])
@@ -150,14 +203,25 @@ def test_sweep_command_rejects_a_bad_grid_before_designing(tmp_path, capsys):
     assert "unknown or fixed parameter field 'omega'" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("argv, message", [
-    (["--t-end", "10"], "t_end >= 36.9"),
-    (["--workers", "-1"], "argument --workers"),
-])
+@pytest.mark.parametrize(
+    "argv, message", [(["--t-end", "10"], "t_end >= 36.9"), (["--workers", "-1"], "argument --workers")]
+)
 def test_sweep_command_rejects_bad_options_before_designing(tmp_path, capsys, argv, message):
     try:
-        code = main(["sweep", "--design", "open", "--design", "lmi", "--grid", "omega0=5:7:2", "--out",
-                     str(tmp_path / "s"), *argv])
+        code = main(
+            [
+                "sweep",
+                "--design",
+                "open",
+                "--design",
+                "lmi",
+                "--grid",
+                "omega0=5:7:2",
+                "--out",
+                str(tmp_path / "s"),
+                *argv,
+            ]
+        )
     except SystemExit as stop:  # argparse's own errors
         code = stop.code
     captured = capsys.readouterr()
@@ -196,10 +260,30 @@ def test_sweep_interrupted_or_killed_leaves_no_workers_and_resumes(tmp_path, sig
     import time
 
     out = tmp_path / "s"
-    argv = [sys.executable, "-m", "stickslip_ctrl.jobs.cli", "sweep", "--design", "open", "--grid", "omega0=3:9:24",
-            "--grid", "v0=3:8:20", "--out", str(out), "--workers", "2"]
-    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
-                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    argv = [
+        sys.executable,
+        "-m",
+        "stickslip_ctrl.jobs.cli",
+        "sweep",
+        "--design",
+        "open",
+        "--grid",
+        "omega0=3:9:24",
+        "--grid",
+        "v0=3:8:20",
+        "--out",
+        str(out),
+        "--workers",
+        "2",
+    ]
+    proc = subprocess.Popen(
+        argv,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
     deadline = time.monotonic() + 120
     while not list(out.glob("chunks/chunk-*.parquet")) and time.monotonic() < deadline and proc.poll() is None:
         time.sleep(0.2)
@@ -224,14 +308,28 @@ def test_sweep_interrupted_or_killed_leaves_no_workers_and_resumes(tmp_path, sig
     assert len(list(out.glob("chunks/chunk-*.parquet"))) == 10
 
 
-@pytest.mark.parametrize("bounds, message", [
-    ("omega0=9:3", "bounds need finite low <= high, got 'omega0=9:3'"),
-    ("omega0=3", "bounds are field=low:high, got 'omega0=3'"),
-    ("depth=1:2", "'depth' is not an uncertain DrillingParameters field"),
-])
+@pytest.mark.parametrize(
+    "bounds, message",
+    [
+        ("omega0=9:3", "bounds need finite low <= high, got 'omega0=9:3'"),
+        ("omega0=3", "bounds are field=low:high, got 'omega0=3'"),
+        ("depth=1:2", "'depth' is not an uncertain DrillingParameters field"),
+    ],
+)
 def test_sweep_robust_bounds_are_checked_before_any_design(tmp_path, capsys, bounds, message):
-    code = main(["sweep", "--design", "robust", "--robust-bounds", bounds, "--grid", "omega0=3:9:2",
-                 "--out", str(tmp_path / "s")])
+    code = main(
+        [
+            "sweep",
+            "--design",
+            "robust",
+            "--robust-bounds",
+            bounds,
+            "--grid",
+            "omega0=3:9:2",
+            "--out",
+            str(tmp_path / "s"),
+        ]
+    )
     assert code == 1
     assert message in capsys.readouterr().err
 

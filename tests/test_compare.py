@@ -27,8 +27,9 @@ def test_one_row_recomputed_from_its_trajectory(baselines_only, params, model):
     k = int(np.flatnonzero((result.table.controller == "SoftSpeed PI") & (result.table.torque_range != "none"))[0])
     row, run, R0 = result.table.iloc[k], result.runs, params.nominal_torque
     law = result.controllers["SoftSpeed PI"]
-    window = verdict_window(result.t_end, period=torsional_period(model),
-                            transient=transient_end(controller_abscissa(model, law).abscissa))
+    window = verdict_window(
+        result.t_end, period=torsional_period(model), transient=transient_end(controller_abscissa(model, law).abscissa)
+    )
     a, b = window.bounds
     stuck = run.events[k].torsional_stick
     stuck_time = sum(max(0.0, min(e, b) - max(s, a)) for s, e in stuck)
@@ -42,7 +43,8 @@ def test_one_row_recomputed_from_its_trajectory(baselines_only, params, model):
     assert row.mean_bit_speed == pytest.approx(speed.mean(), rel=1e-12)
     assert row.peak_torque_over_R0 == pytest.approx(np.max(np.abs(R0 + run.torque[k])) / R0, rel=1e-12)
     assert row.rms_torque_over_R0 == pytest.approx(
-        np.sqrt(np.mean((run.torque[k, inside] - law.feedforward) ** 2)) / R0, rel=1e-12)
+        np.sqrt(np.mean((run.torque[k, inside] - law.feedforward) ** 2)) / R0, rel=1e-12
+    )
     assert row.saturated_time == pytest.approx(float(np.sum(saturated[:, 1] - saturated[:, 0])), rel=1e-9)
     assert row.saturated_time > 0.0
 

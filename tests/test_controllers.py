@@ -28,8 +28,11 @@ FIELDS = ("u", "phi", "phi_dot", "theta", "theta_dot", "torque")
 
 def _reference_controllers(model):
     F, G = paper_gains()["F_spectral"], paper_gains()["G_spectral"]
-    return {"speed_loop": open_loop(model), "state_feedback": state_feedback(model, F),
-            "observer": observer_feedback(model, F, G)}
+    return {
+        "speed_loop": open_loop(model),
+        "state_feedback": state_feedback(model, F),
+        "observer": observer_feedback(model, F, G),
+    }
 
 
 @pytest.mark.parametrize("name", ["speed_loop", "state_feedback", "observer"])
@@ -39,8 +42,13 @@ def test_the_old_controllers_are_reproduced_as_instances(name, params, model):
     # speed loop and the observer (42) now run as LinearController instances (laws on from t = 0;
     # a later switch-on is handled differently now, test_the_switch_on_step_uses_one_law)
     ref = np.load(REFERENCE)
-    run = simulate(params, t_end=60.0, controller=_reference_controllers(model)[name],
-                   initial=fig3_initial_conditions(params, model), output_step=0.5)
+    run = simulate(
+        params,
+        t_end=60.0,
+        controller=_reference_controllers(model)[name],
+        initial=fig3_initial_conditions(params, model),
+        output_step=0.5,
+    )
     assert run.status == str(ref[f"{name}/status"])
     for kind in ("stick", "axial_stick"):  # the same events ...
         got, want = getattr(run.events, "torsional_stick" if kind == "stick" else kind), ref[f"{name}/{kind}"]
@@ -48,10 +56,12 @@ def test_the_old_controllers_are_reproduced_as_instances(name, params, model):
         np.testing.assert_allclose(got, want, rtol=0, atol=1e-9 * max(1.0, np.abs(want).max(initial=0.0)))
     for field in FIELDS:  # ... and the same states to 1e-9 of each field's size
         want = ref[f"{name}/{field}"]
-        np.testing.assert_allclose(getattr(run, field), want, rtol=0, atol=1e-9 * max(1.0, np.abs(want).max()),
-                                   err_msg=field)
-    np.testing.assert_allclose(run.xhat, ref[f"{name}/xhat"], rtol=0,
-                               atol=1e-9 * max(1.0, np.abs(ref[f"{name}/xhat"]).max()))
+        np.testing.assert_allclose(
+            getattr(run, field), want, rtol=0, atol=1e-9 * max(1.0, np.abs(want).max()), err_msg=field
+        )
+    np.testing.assert_allclose(
+        run.xhat, ref[f"{name}/xhat"], rtol=0, atol=1e-9 * max(1.0, np.abs(ref[f"{name}/xhat"]).max())
+    )
 
 
 @pytest.fixture(scope="module")
@@ -60,8 +70,15 @@ def limited_runs(params, model):
     and without anti-windup."""
     R0 = params.nominal_torque
     rng = (0.8 * R0, 1.2 * R0)
-    pi = LinearController(A=[[0.0]], B=[[0.0, 1.0, 0.0]], C=[[-10.0]], D=[[0.0, -1.0, 0.0]], antiwindup=[-1.0],
-                          feedforward=model.feedforward, torque_range=rng)
+    pi = LinearController(
+        A=[[0.0]],
+        B=[[0.0, 1.0, 0.0]],
+        C=[[-10.0]],
+        D=[[0.0, -1.0, 0.0]],
+        antiwindup=[-1.0],
+        feedforward=model.feedforward,
+        torque_range=rng,
+    )
     laws = [open_loop(model, torque_range=rng), pi, dataclasses.replace(pi, antiwindup=[0.0])]
     return simulate([params] * 3, t_end=60.0, controller=laws, initial=fig3_initial_conditions(params, model)), rng
 
@@ -94,8 +111,12 @@ def test_anti_windup_keeps_the_integrator_near_the_bound(limited_runs):
 
 def test_a_range_never_reached_changes_nothing(params, model):
     law = open_loop(model)
-    runs = simulate([params] * 2, t_end=30.0, controller=[law, with_torque_range(law, (-1e9, 1e9))],
-                    initial=fig3_initial_conditions(params, model))
+    runs = simulate(
+        [params] * 2,
+        t_end=30.0,
+        controller=[law, with_torque_range(law, (-1e9, 1e9))],
+        initial=fig3_initial_conditions(params, model),
+    )
     np.testing.assert_array_equal(runs.phi_dot[0], runs.phi_dot[1])
     assert runs.saturated_time[1] == 0.0
 
@@ -119,19 +140,21 @@ def test_the_speed_loop_leaves_out_only_the_neutral_rotation(model):
 
 
 def test_static_feedback_loop_is_output_feedback():
-    plant = LinearDDE([[0.0, 1.0], [-1.0, 0.0]], [([[0.0, 0.0], [-0.5, 0.0]], 1.0)], B=[[0.0], [1.0]],
-                      C=[[1.0, 0.0]])
+    plant = LinearDDE([[0.0, 1.0], [-1.0, 0.0]], [([[0.0, 0.0], [-0.5, 0.0]], 1.0)], B=[[0.0], [1.0]], C=[[1.0, 0.0]])
     loop = dynamic_feedback_loop(plant, np.zeros((0, 0)), None, None, [[-0.3]])
     np.testing.assert_array_equal(loop.A0, [[0.0, 1.0], [-1.3, 0.0]])
 
 
-@pytest.mark.parametrize("kwargs, error", [
-    ({"A": np.zeros((5, 5)), "B": np.zeros((5, 3)), "C": np.zeros((1, 5))}, ArgumentError),
-    ({"A": [[0.0]], "B": [[0.0, 1.0]], "C": [[1.0]]}, ArgumentError),
-    ({"A": [[0.0]], "B": [[0.0, 1.0, 0.0]], "C": [[1.0]], "A_delayed": [[1.0]]}, ArgumentError),
-    ({"A": [[0.0]], "B": [[0.0, 1.0, 0.0]], "C": [[1.0]], "torque_range": (2.0, 1.0)}, ArgumentError),
-    ({"A": [[0.0]], "B": [[0.0, 1.0, 0.0]], "C": [[1.0]], "torque_range": 5.0}, ArgumentTypeError),
-])
+@pytest.mark.parametrize(
+    "kwargs, error",
+    [
+        ({"A": np.zeros((5, 5)), "B": np.zeros((5, 3)), "C": np.zeros((1, 5))}, ArgumentError),
+        ({"A": [[0.0]], "B": [[0.0, 1.0]], "C": [[1.0]]}, ArgumentError),
+        ({"A": [[0.0]], "B": [[0.0, 1.0, 0.0]], "C": [[1.0]], "A_delayed": [[1.0]]}, ArgumentError),
+        ({"A": [[0.0]], "B": [[0.0, 1.0, 0.0]], "C": [[1.0]], "torque_range": (2.0, 1.0)}, ArgumentError),
+        ({"A": [[0.0]], "B": [[0.0, 1.0, 0.0]], "C": [[1.0]], "torque_range": 5.0}, ArgumentTypeError),
+    ],
+)
 def test_bad_linear_controllers_are_refused(kwargs, error):
     with pytest.raises(error):
         LinearController(D=[[0.0, 0.0, 0.0]], feedforward=0.0, **kwargs)
@@ -141,9 +164,13 @@ def test_bad_linear_controllers_are_refused(kwargs, error):
 def rate_limited(params, model):
     """The rig's speed loop with |dR/dt| <= 5 (its stick-slip asks for about 9), and with a limit it never reaches."""
     law = open_loop(model)
-    runs = simulate([params] * 3, t_end=60.0, initial=fig3_initial_conditions(params, model), output_step=1e-3,
-                    controller=[law, with_torque_range(law, None, rate_limit=5.0),
-                                with_torque_range(law, None, rate_limit=1e3)])
+    runs = simulate(
+        [params] * 3,
+        t_end=60.0,
+        initial=fig3_initial_conditions(params, model),
+        output_step=1e-3,
+        controller=[law, with_torque_range(law, None, rate_limit=5.0), with_torque_range(law, None, rate_limit=1e3)],
+    )
     return runs
 
 
@@ -154,8 +181,9 @@ def test_the_rate_limit_holds_on_the_recorded_torque(rate_limited):
     assert limited <= 5.0 * (1 + 1e-9)
     intervals = rate_limited.events[1].rate_limited
     assert rate_limited.rate_limited_time[1] > 1.0
-    assert rate_limited.rate_limited_time[1] == pytest.approx(float(np.sum(intervals[:, 1] - intervals[:, 0])),
-                                                               rel=1e-9)
+    assert rate_limited.rate_limited_time[1] == pytest.approx(
+        float(np.sum(intervals[:, 1] - intervals[:, 0])), rel=1e-9
+    )
 
 
 def test_a_rate_limit_never_reached_changes_nothing(rate_limited):
@@ -167,8 +195,7 @@ def test_a_switch_on_jump_is_ramped(params, model):
     # the state feedback's command jumps at the switch-on; with a rate limit the torque ramps there
     F = paper_gains()["F_spectral"]
     law = with_torque_range(state_feedback(model, F, switch_on=20.0), None, rate_limit=100.0)
-    run = simulate(params, t_end=21.0, controller=law, initial=fig3_initial_conditions(params, model),
-                   output_step=1e-3)
+    run = simulate(params, t_end=21.0, controller=law, initial=fig3_initial_conditions(params, model), output_step=1e-3)
     assert run.events.rate_limited.shape[0] >= 1 and run.events.rate_limited[0, 0] == pytest.approx(20.0, abs=1e-9)
     assert np.max(np.abs(np.diff(run.torque) / 1e-3)) <= 100.0 * (1 + 1e-9)
 
@@ -179,7 +206,11 @@ def test_the_switch_on_step_uses_one_law(params, model):
     # new law: an error of 0.3 in theta'(20) at the default step, O(h))
     F = paper_gains()["F_spectral"]
     law = state_feedback(model, F, switch_on=20.0)
-    runs = [simulate(params, t_end=20.0, controller=law, initial=fig3_initial_conditions(params, model),
-                     output_step=0.5, step=h) for h in (None, 1e-4)]
+    runs = [
+        simulate(
+            params, t_end=20.0, controller=law, initial=fig3_initial_conditions(params, model), output_step=0.5, step=h
+        )
+        for h in (None, 1e-4)
+    ]
     assert runs[0].step_size > 2e-3
     assert abs(runs[0].theta_dot[-1] - runs[1].theta_dot[-1]) < 1e-6

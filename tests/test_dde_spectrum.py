@@ -28,13 +28,16 @@ def lambert_roots(a, b, tau, real_min):
     return s[s.real >= real_min]
 
 
-@pytest.mark.parametrize("a, b, tau, real_min", [
-    (0.0, -1.0, 1.0, -3.0),     # a = 0
-    (0.0, 2.0, 0.5, -4.0),      # a = 0, an unstable real root
-    (-1.0, 0.5, 2.0, -2.5),
-    (0.5, -2.0, 0.7, -4.0),
-    (1.0, -3.0, 0.1, -30.0),    # short delay, roots far out
-])
+@pytest.mark.parametrize(
+    "a, b, tau, real_min",
+    [
+        (0.0, -1.0, 1.0, -3.0),  # a = 0
+        (0.0, 2.0, 0.5, -4.0),  # a = 0, an unstable real root
+        (-1.0, 0.5, 2.0, -2.5),
+        (0.5, -2.0, 0.7, -4.0),
+        (1.0, -3.0, 0.1, -30.0),  # short delay, roots far out
+    ],
+)
 def test_scalar_roots_match_lambert_w(a, b, tau, real_min):
     result = characteristic_roots(LinearDDE([[a]], [([[b]], tau)]), real_min=real_min)
     expected = lambert_roots(a, b, tau, real_min)
@@ -58,8 +61,14 @@ def test_a_quadruple_root_on_the_counting_path_is_no_crash(model):
     # exactly singular at a point the argument-principle count samples: the elimination divided
     # by a zero pivot there (ZeroDivisionError). The abscissa is the quadruple root, split by the
     # gain's rounding into a ring of radius about 5e-4.
-    G = np.array([[59.533845437512845, 16.099105603905187], [41.80018165198436, 11.81245144661499],
-                  [19.19905952580698, -71.97875678553915], [1.7357435082168917, -0.23765324757384576]])
+    G = np.array(
+        [
+            [59.533845437512845, 16.099105603905187],
+            [41.80018165198436, 11.81245144661499],
+            [19.19905952580698, -71.97875678553915],
+            [1.7357435082168917, -0.23765324757384576],
+        ]
+    )
     assert spectral_abscissa(model.system.observer_error(G)) == pytest.approx(-4.5, abs=2e-3)
 
 
@@ -85,7 +94,7 @@ def test_constant_torque_drift_root_and_its_removal_by_a_speed_loop(design_model
 
     def f(s, k):
         q = c * (1.0 - np.exp(-s * tau))
-        return rho * s ** 3 + k * s ** 2 + (1 + rho) * s + k + q * (rho * s ** 2 + k * s + 1) / s
+        return rho * s**3 + k * s**2 + (1 + rho) * s + k + q * (rho * s**2 + k * s + 1) / s
 
     drift = brentq(lambda s: f(s, 0.0), 1e-6, 0.2, xtol=1e-14)
     assert drift == pytest.approx(-c * tau / (1 + rho), rel=0.05)
@@ -171,15 +180,15 @@ def test_several_delays_and_full_rank_history():
     # x' = -x(t - 1) - x(t - 2) has the root pairs of 1 + s = ... ; check against Newton-free
     # evaluation: every returned root makes det Delta vanish, and the set agrees with the
     # two-delay system written as an equivalent block system of twice the size.
-    sys = LinearDDE([[0.0, 1.0], [-1.0, -0.2]], [([[0.0, 0.0], [0.3, 0.0]], 1.0),
-                                                  ([[0.1, 0.0], [0.0, 0.2]], 0.5)])
+    sys = LinearDDE([[0.0, 1.0], [-1.0, -0.2]], [([[0.0, 0.0], [0.3, 0.0]], 1.0), ([[0.1, 0.0], [0.0, 0.2]], 0.5)])
     result = characteristic_roots(sys, real_min=-1.5)
     for s in result.roots:
         assert abs(np.linalg.det(sys.characteristic_matrix(s))) <= 1e-9 * (1 + abs(s)) ** 2
     # The same equation with the delays shifted into a 2-block diagonal copy has each root twice.
     Z = np.zeros((2, 2))
-    big = LinearDDE(np.block([[sys.A0, Z], [Z, sys.A0]]),
-                    [(np.block([[Ak, Z], [Z, Ak]]), tau) for Ak, tau in sys.delays])
+    big = LinearDDE(
+        np.block([[sys.A0, Z], [Z, sys.A0]]), [(np.block([[Ak, Z], [Z, Ak]]), tau) for Ak, tau in sys.delays]
+    )
     doubled = characteristic_roots(big, real_min=-1.5)
     assert np.allclose(doubled.roots, result.roots, atol=1e-8)
     assert np.all(doubled.multiplicities == 2 * result.multiplicities)
@@ -190,8 +199,7 @@ def _rightmost(sys, k=4):
 
 
 @settings(max_examples=25, deadline=None, derandomize=True)
-@given(st.lists(st.floats(-2.0, 2.0), min_size=4, max_size=4),
-       st.lists(st.floats(-1.0, 1.0), min_size=4, max_size=4))
+@given(st.lists(st.floats(-2.0, 2.0), min_size=4, max_size=4), st.lists(st.floats(-1.0, 1.0), min_size=4, max_size=4))
 def test_similarity_transform_leaves_roots_unchanged(design_entries, transform_entries):
     A0 = np.array(design_entries).reshape(2, 2)
     A1 = np.array([[0.5, -0.3], [0.2, 0.1]])
@@ -223,15 +231,18 @@ def test_convergence_failure_reports_partial_result():
     assert info.value.partial.roots.size > 0
 
 
-@pytest.mark.parametrize("kwargs, field", [
-    ({"count": 0}, "count"),
-    ({"count": 1.5}, "count"),
-    ({"real_min": float("nan")}, "real_min"),
-    ({"tol": 0.0}, "tol"),
-    ({"tol": 2.0}, "tol"),
-    ({"max_nodes": 2}, "max_nodes"),
-    ({"initial_nodes": 1}, "initial_nodes"),
-])
+@pytest.mark.parametrize(
+    "kwargs, field",
+    [
+        ({"count": 0}, "count"),
+        ({"count": 1.5}, "count"),
+        ({"real_min": float("nan")}, "real_min"),
+        ({"tol": 0.0}, "tol"),
+        ({"tol": 2.0}, "tol"),
+        ({"max_nodes": 2}, "max_nodes"),
+        ({"initial_nodes": 1}, "initial_nodes"),
+    ],
+)
 def test_bad_options_name_the_option(design_model, kwargs, field):
     with pytest.raises(ValueError, match=field):
         characteristic_roots(design_model, **kwargs)
@@ -245,8 +256,14 @@ def test_characteristic_roots_rejects_non_system():
 #: An observer gain from a spectral design (seed 3) whose error system (45) has a near-double
 #: rightmost root: -6.85908 +- 4e-5 i. Newton resolves its members only to about sqrt(tol), so they
 #: move from one collocation degree to the next; their mean does not.
-NEAR_DOUBLE_G = np.array([[178.0953869571008, -26.82692391270919], [275.09701819396645, 62.49671947436313],
-                          [-27.387977596640233, -86.51725187219127], [21.328831814660404, 57.26265237579208]])
+NEAR_DOUBLE_G = np.array(
+    [
+        [178.0953869571008, -26.82692391270919],
+        [275.09701819396645, 62.49671947436313],
+        [-27.387977596640233, -86.51725187219127],
+        [21.328831814660404, 57.26265237579208],
+    ]
+)
 
 
 def test_a_near_double_root_converges_as_a_cluster(model):
@@ -267,8 +284,9 @@ def test_a_near_double_root_converges_as_a_cluster(model):
 def _two_delay_system(seed):
     """A 4-state system with two weak delayed terms (delays 1.4 and 1.6): about 20 roots right of -3.5."""
     rng = np.random.default_rng(seed)
-    return LinearDDE(rng.normal(size=(4, 4)), [(0.02 * rng.normal(size=(4, 4)), 1.4),
-                                               (0.02 * rng.normal(size=(4, 4)), 1.6)])
+    return LinearDDE(
+        rng.normal(size=(4, 4)), [(0.02 * rng.normal(size=(4, 4)), 1.4), (0.02 * rng.normal(size=(4, 4)), 1.6)]
+    )
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
@@ -331,8 +349,9 @@ def _many_root_system():
     """2 states, 3 delays (0.52, 1.54, 1.54): 203 roots right of -3.5, up to |Im s| = 289."""
     rng = np.random.default_rng(7)
     A0 = rng.normal(size=(2, 2))
-    return LinearDDE(A0, [(rng.normal(size=(2, 2)), 1.54), (rng.normal(size=(2, 2)), 1.539),
-                          (rng.normal(size=(2, 2)), 0.518)])
+    return LinearDDE(
+        A0, [(rng.normal(size=(2, 2)), 1.54), (rng.normal(size=(2, 2)), 1.539), (rng.normal(size=(2, 2)), 0.518)]
+    )
 
 
 def test_frequency_windows_agree_with_one_large_plain_collocation():
@@ -398,10 +417,12 @@ def test_a_close_real_pair_found_by_stalled_newton_is_resolved_from_its_moments(
     # (an earlier version paired them as conjugates and returned the centre twice).
     from reference_roots import refine_root
 
-    A0 = [[0.0, 1.0, -2.027175954738475, -1.5334246119677217],
-          [1.6236143706449737, 0.0, 7.37888660077822, -4.00100913511938],
-          [0.0, 0.0, 1.4855086021144583, 3.4591038196566632],
-          [0.1, 0.0, -2.9458980118605744, -4.526326593710621]]
+    A0 = [
+        [0.0, 1.0, -2.027175954738475, -1.5334246119677217],
+        [1.6236143706449737, 0.0, 7.37888660077822, -4.00100913511938],
+        [0.0, 0.0, 1.4855086021144583, 3.4591038196566632],
+        [0.1, 0.0, -2.9458980118605744, -4.526326593710621],
+    ]
     A1 = np.zeros((4, 4))
     A1[1, 0] = -2.6236143706449737
     sys = LinearDDE(A0, [(A1, 0.2617993877991494)])

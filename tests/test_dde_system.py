@@ -6,19 +6,22 @@ import pytest
 from stickslip_ctrl.dde import LinearDDE
 
 
-@pytest.mark.parametrize("kwargs, message", [
-    ({"A0": np.ones((2, 3))}, "A0"),
-    ({"A0": [[np.nan, 0], [0, 1]]}, "A0"),
-    ({"A0": [1.0, 2.0]}, "A0"),
-    ({"A0": np.eye(2), "delays": [(np.eye(3), 1.0)]}, r"delays\[0\] matrix"),
-    ({"A0": np.eye(2), "delays": [(np.eye(2), -1.0)]}, r"delays\[0\] delay"),
-    ({"A0": np.eye(2), "delays": [(np.eye(2), float("inf"))]}, r"delays\[0\] delay"),
-    ({"A0": np.eye(2), "delays": [(np.eye(2), 1.0), np.eye(2)]}, r"delays\[1\]"),
-    ({"A0": np.eye(2), "delays": [(np.full((2, 2), np.inf), 1.0)]}, r"delays\[0\] matrix"),
-    ({"A0": np.eye(2), "B": np.ones((3, 1))}, "B"),
-    ({"A0": np.eye(2), "C": np.ones((1, 3))}, "C"),
-    ({"A0": np.eye(2), "C": [[1.0, np.nan]]}, "C"),
-])
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        ({"A0": np.ones((2, 3))}, "A0"),
+        ({"A0": [[np.nan, 0], [0, 1]]}, "A0"),
+        ({"A0": [1.0, 2.0]}, "A0"),
+        ({"A0": np.eye(2), "delays": [(np.eye(3), 1.0)]}, r"delays\[0\] matrix"),
+        ({"A0": np.eye(2), "delays": [(np.eye(2), -1.0)]}, r"delays\[0\] delay"),
+        ({"A0": np.eye(2), "delays": [(np.eye(2), float("inf"))]}, r"delays\[0\] delay"),
+        ({"A0": np.eye(2), "delays": [(np.eye(2), 1.0), np.eye(2)]}, r"delays\[1\]"),
+        ({"A0": np.eye(2), "delays": [(np.full((2, 2), np.inf), 1.0)]}, r"delays\[0\] matrix"),
+        ({"A0": np.eye(2), "B": np.ones((3, 1))}, "B"),
+        ({"A0": np.eye(2), "C": np.ones((1, 3))}, "C"),
+        ({"A0": np.eye(2), "C": [[1.0, np.nan]]}, "C"),
+    ],
+)
 def test_construction_errors_name_the_argument(kwargs, message):
     with pytest.raises(ValueError, match=message):
         LinearDDE(**kwargs)

@@ -37,8 +37,9 @@ PUBLIC = _public()
 
 
 def _sections(obj) -> set[str]:
-    return set(re.findall(r"^\s*(Parameters|Attributes|Returns|Yields|Raises)\n\s*-{3,}$", inspect.getdoc(obj) or "",
-                          re.M))
+    return set(
+        re.findall(r"^\s*(Parameters|Attributes|Returns|Yields|Raises)\n\s*-{3,}$", inspect.getdoc(obj) or "", re.M)
+    )
 
 
 def _needed(obj) -> list[set[str]]:
@@ -97,8 +98,10 @@ def test_a_public_callable_has_its_numpydoc_sections(name):
 
 
 #: what a measurement or history reads like in prose (timings, speed-ups, earlier behaviour)
-NARRATIVE = re.compile(r"\b\d+(\.\d+)? ?(ms|us)\b|\d(\.\d+)?x (faster|slower)|% (faster|slower)|\bformerly\b"
-                       r"|[Tt]he earlier (rule|version|kernel)")
+NARRATIVE = re.compile(
+    r"\b\d+(\.\d+)? ?(ms|us)\b|\d(\.\d+)?x (faster|slower)|% (faster|slower)|\bformerly\b"
+    r"|[Tt]he earlier (rule|version|kernel)"
+)
 
 
 def test_docstrings_and_comments_carry_no_timings_or_history():

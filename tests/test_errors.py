@@ -17,12 +17,22 @@ from stickslip_ctrl.errors import (
 from stickslip_ctrl.synthesis import LMIInfeasibleError, NoStabilizingGainError
 
 
-@pytest.mark.parametrize("error, builtin", [
-    (ArgumentError, ValueError), (ArgumentTypeError, TypeError), (NumericalError, RuntimeError),
-    (SpectrumConvergenceError, RuntimeError), (RootCountError, RuntimeError), (LMIInfeasibleError, RuntimeError),
-    (NoStabilizingGainError, RuntimeError), (BitBounceError, RuntimeError), (ConvergenceError, RuntimeError),
-    (NoAxialLimitCycleError, ValueError), (ComplexCoefficientError, TypeError),
-])
+@pytest.mark.parametrize(
+    "error, builtin",
+    [
+        (ArgumentError, ValueError),
+        (ArgumentTypeError, TypeError),
+        (NumericalError, RuntimeError),
+        (SpectrumConvergenceError, RuntimeError),
+        (RootCountError, RuntimeError),
+        (LMIInfeasibleError, RuntimeError),
+        (NoStabilizingGainError, RuntimeError),
+        (BitBounceError, RuntimeError),
+        (ConvergenceError, RuntimeError),
+        (NoAxialLimitCycleError, ValueError),
+        (ComplexCoefficientError, TypeError),
+    ],
+)
 def test_every_error_is_a_stick_slip_error_and_its_builtin(error, builtin):
     assert issubclass(error, StickSlipError) and issubclass(error, builtin)
     assert not issubclass(StickSlipError, RuntimeError)  # the base itself is a plain Exception

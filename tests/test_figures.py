@@ -19,16 +19,27 @@ from stickslip_ctrl.synthesis.figures import tradeoff_figure
 
 
 def _front():
-    return pd.DataFrame({"gain_limit": [10.0, 100.0], "abscissa": [0.1, -0.5], "gain_norm": [10.0, 100.0],
-                         "converged": [True, True], "stabilizing": [False, True]})
+    return pd.DataFrame(
+        {
+            "gain_limit": [10.0, 100.0],
+            "abscissa": [0.1, -0.5],
+            "gain_norm": [10.0, 100.0],
+            "converged": [True, True],
+            "stabilizing": [False, True],
+        }
+    )
 
 
-@pytest.mark.parametrize("draw", [
-    lambda ax, params: fig4_stability_chart((0.0,), points=10, ax=ax),
-    lambda ax, params: fig6_averaged_contact(gamma_bars=(0.05,), ax=ax),
-    lambda ax, params: fig7_averaged_torques(params, ax=ax),
-    lambda ax, params: tradeoff_figure(_front(), ax=ax),
-], ids=["fig4", "fig6", "fig7", "tradeoff"])
+@pytest.mark.parametrize(
+    "draw",
+    [
+        lambda ax, params: fig4_stability_chart((0.0,), points=10, ax=ax),
+        lambda ax, params: fig6_averaged_contact(gamma_bars=(0.05,), ax=ax),
+        lambda ax, params: fig7_averaged_torques(params, ax=ax),
+        lambda ax, params: tradeoff_figure(_front(), ax=ax),
+    ],
+    ids=["fig4", "fig6", "fig7", "tradeoff"],
+)
 def test_a_one_panel_figure_draws_on_the_axes_it_is_given(draw, params):
     host = Figure()
     left, right = host.subplots(1, 2)
@@ -38,11 +49,15 @@ def test_a_one_panel_figure_draws_on_the_axes_it_is_given(draw, params):
     assert not left.lines and not left.collections  # ... and only there
 
 
-@pytest.mark.parametrize("draw", [
-    lambda fig, params, model: fig5_axial_limit_cycle(params, fig=fig),
-    lambda fig, params, model: velocity_figure(simulate(params, t_end=2.0), "run", fig=fig),
-    lambda fig, params, model: margins_figure(model.system, paper_gains()["F_spectral"], fig=fig),
-], ids=["fig5", "velocity", "margins"])
+@pytest.mark.parametrize(
+    "draw",
+    [
+        lambda fig, params, model: fig5_axial_limit_cycle(params, fig=fig),
+        lambda fig, params, model: velocity_figure(simulate(params, t_end=2.0), "run", fig=fig),
+        lambda fig, params, model: margins_figure(model.system, paper_gains()["F_spectral"], fig=fig),
+    ],
+    ids=["fig5", "velocity", "margins"],
+)
 def test_a_several_panel_figure_draws_into_the_figure_it_is_given(draw, params, model):
     host = Figure()
     assert draw(host, params, model) is host

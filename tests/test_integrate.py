@@ -7,7 +7,7 @@ from stickslip_ctrl.integrate import HermiteHistory, hermite_interpolate
 
 
 def cubic(t):
-    return 2 * t ** 3 - t ** 2 + 0.5 * t - 3, 6 * t ** 2 - 2 * t + 0.5
+    return 2 * t**3 - t**2 + 0.5 * t - 3, 6 * t**2 - 2 * t + 0.5
 
 
 def test_vectorised_interpolant_is_exact_on_a_cubic():
@@ -37,6 +37,7 @@ def test_scalar_history_matches_and_guards_its_range():
 # solve_linear_dde: generic RK4 for a LinearDDE
 # ---------------------------------------------------------------------------------------------
 
+
 def _scalar_delay():
     from stickslip_ctrl.dde import LinearDDE
 
@@ -50,8 +51,9 @@ def test_method_of_steps_from_a_constant_history_is_reproduced_exactly():
 
     sol = solve_linear_dde(_scalar_delay(), 3.0, [1.0], step=0.05)
     t = sol.t
-    exact = np.where(t <= 1, 1 - t, np.where(t <= 2, 1 - t + (t - 1) ** 2 / 2,
-                                              1 - t + (t - 1) ** 2 / 2 - (t - 2) ** 3 / 6))
+    exact = np.where(
+        t <= 1, 1 - t, np.where(t <= 2, 1 - t + (t - 1) ** 2 / 2, 1 - t + (t - 1) ** 2 / 2 - (t - 2) ** 3 / 6)
+    )
     assert np.max(np.abs(sol.x[:, 0] - exact)) < 1e-13
 
 
@@ -60,8 +62,9 @@ def test_fourth_order_against_the_method_of_steps_for_a_smooth_history():
     from stickslip_ctrl.integrate import solve_linear_dde
 
     def exact(t):
-        return np.where(t <= 1, np.cos(t - 1) - np.cos(1),
-                        1 - np.cos(1) - np.sin(t - 2) - np.sin(1) + np.cos(1) * (t - 1))
+        return np.where(
+            t <= 1, np.cos(t - 1) - np.cos(1), 1 - np.cos(1) - np.sin(t - 2) - np.sin(1) + np.cos(1) * (t - 1)
+        )
 
     errors = []
     for h in (0.1, 0.05, 0.025):
@@ -85,8 +88,9 @@ def test_several_delays_converge_at_fourth_order_on_a_common_grid_and_second_ord
     def orders(tau2, counts):
         sys = LinearDDE(A0, [(A1, 0.7), (A2, tau2)])
         reference = solve_linear_dde(sys, 4.0, history, step=0.7 / 6400)
-        errors = [np.max(np.abs(solve_linear_dde(sys, 4.0, history, step=0.7 / n)(3.5) - reference(3.5)))
-                  for n in counts]
+        errors = [
+            np.max(np.abs(solve_linear_dde(sys, 4.0, history, step=0.7 / n)(3.5) - reference(3.5))) for n in counts
+        ]
         return np.log2(np.array(errors[:-1]) / np.array(errors[1:])) / np.log2(counts[1] / counts[0]), sys
 
     # 1.4 = 2 x 0.7: every kink on the grid
@@ -129,20 +133,23 @@ def test_a_batch_equals_its_single_runs_and_decays_at_the_spectral_abscissa(desi
     assert batch.x.shape == (2, batch.t.size, 4) and batch(np.array([1.0, 2.0])).shape == (2, 2, 4)
     # the envelope decays like exp(alpha t): compare the logarithmic slope of the norm late on
     norm = np.linalg.norm(batch.x[0], axis=1)
-    late = (batch.t > 10.0)
+    late = batch.t > 10.0
     peaks = [np.max(norm[late & (batch.t >= a) & (batch.t < a + 2.5)]) for a in (10.0, 17.5)]
     rate = np.log(peaks[1] / peaks[0]) / 7.5
     assert rate == pytest.approx(spectral_abscissa(closed), abs=0.1)
 
 
-@pytest.mark.parametrize("kwargs, error, message", [
-    (dict(t_end=0.0), ValueError, "t_end"),
-    (dict(history=[1.0, 2.0]), ValueError, "history"),
-    (dict(step=2.0), ValueError, "shortest delay"),
-    (dict(u=lambda t: np.ones(1)), ValueError, "input matrix B"),
-    (dict(u=3.0), TypeError, "callable"),
-    (dict(history=lambda t: np.array([np.nan])), ValueError, "finite"),
-])
+@pytest.mark.parametrize(
+    "kwargs, error, message",
+    [
+        (dict(t_end=0.0), ValueError, "t_end"),
+        (dict(history=[1.0, 2.0]), ValueError, "history"),
+        (dict(step=2.0), ValueError, "shortest delay"),
+        (dict(u=lambda t: np.ones(1)), ValueError, "input matrix B"),
+        (dict(u=3.0), TypeError, "callable"),
+        (dict(history=lambda t: np.array([np.nan])), ValueError, "finite"),
+    ],
+)
 def test_solve_linear_dde_rejects_bad_input(kwargs, error, message):
     from stickslip_ctrl.integrate import solve_linear_dde
 
@@ -169,8 +176,10 @@ def test_the_compiled_history_reproduces_cubics_and_derivative_jumps():
     )
 
     times = np.array([0.0, 0.3, 0.45, 1.0, 1.2, 1.9, 2.5])
-    signals = [(lambda t: 1 - 2 * t + 0.5 * t ** 2 - t ** 3, lambda t, side=0: -2 + t - 3 * t ** 2),
-               (lambda t: abs(t - 1) + t ** 3, lambda t, side=0: np.sign(t - 1 if t != 1 else side) + 3 * t ** 2)]
+    signals = [
+        (lambda t: 1 - 2 * t + 0.5 * t**2 - t**3, lambda t, side=0: -2 + t - 3 * t**2),
+        (lambda t: abs(t - 1) + t**3, lambda t, side=0: np.sign(t - 1 if t != 1 else side) + 3 * t**2),
+    ]
     H = new_history(10, len(signals))
     for i, t in enumerate(times):
         H[i, TIME] = t
@@ -211,14 +220,14 @@ def test_the_compiled_history_second_derivative_and_its_bound():
     times = np.array([-1.0, -0.2, 0.1, 0.7, 1.6])
     H = new_history(8, 1)
     H[:5, TIME] = times
-    H[:5, value_column(0)] = 2 + 0.5 * times ** 2 - times ** 3
-    H[:5, left_slope_column(0)] = H[:5, right_slope_column(0)] = times - 3 * times ** 2
+    H[:5, value_column(0)] = 2 + 0.5 * times**2 - times**3
+    H[:5, left_slope_column(0)] = H[:5, right_slope_column(0)] = times - 3 * times**2
     for s in np.random.default_rng(9).uniform(-1.0, 1.6, 100):
         i = locate(H, 5, s, 0)
         value, slope, curvature = hermite_jet(H, i, 0, s)
-        assert value == pytest.approx(2 + 0.5 * s ** 2 - s ** 3, abs=1e-12)
-        assert slope == pytest.approx(s - 3 * s ** 2, abs=1e-11)
+        assert value == pytest.approx(2 + 0.5 * s**2 - s**3, abs=1e-12)
+        assert slope == pytest.approx(s - 3 * s**2, abs=1e-11)
         assert curvature == pytest.approx(1 - 6 * s, abs=1e-10)
     for i in range(4):
-        ends = np.abs(1 - 6 * times[i:i + 2])
+        ends = np.abs(1 - 6 * times[i : i + 2])
         assert hermite_curvature_bound(H, i, 0) == pytest.approx(ends.max(), rel=1e-12)

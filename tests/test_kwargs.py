@@ -45,32 +45,47 @@ def _calls(params, model):
     box = as_uncertainty(params, {"omega0": (4.0, 6.0)})
     start_F, start_G = [np.zeros((1, 4))], [np.zeros((4, 2))]
     return {
-        "stickslip_ctrl.analysis.torsional.torsional_design_model": lambda **kw: (
-            torsional.torsional_design_model(params, **kw)),
-        "stickslip_ctrl.analysis.torsional.averaged_torques": lambda **kw: (
-            torsional.averaged_torques(params, 1.0, **kw)),
+        "stickslip_ctrl.analysis.torsional.torsional_design_model": lambda **kw: torsional.torsional_design_model(
+            params, **kw
+        ),
+        "stickslip_ctrl.analysis.torsional.averaged_torques": lambda **kw: torsional.averaged_torques(
+            params, 1.0, **kw
+        ),
         "stickslip_ctrl.analysis.torsional.linearised_torsional_poles": lambda **kw: (
-            torsional.linearised_torsional_poles(params, **kw)),
-        "stickslip_ctrl.synthesis.design.design_state_feedback": lambda **kw: (
-            stickslip_ctrl.design_state_feedback(params, "spectral", max_evaluations=1, **kw)),
+            torsional.linearised_torsional_poles(params, **kw)
+        ),
+        "stickslip_ctrl.synthesis.design.design_state_feedback": lambda **kw: stickslip_ctrl.design_state_feedback(
+            params, "spectral", max_evaluations=1, **kw
+        ),
         "stickslip_ctrl.synthesis.observer_design.design_output_feedback": lambda **kw: (
-            stickslip_ctrl.design_output_feedback(params, max_evaluations=1, **kw)),
-        "stickslip_ctrl.synthesis.tradeoff.tradeoff": lambda **kw: (
-            stickslip_ctrl.synthesis.tradeoff(params, [10.0], max_evaluations=1, **kw)),
+            stickslip_ctrl.design_output_feedback(params, max_evaluations=1, **kw)
+        ),
+        "stickslip_ctrl.synthesis.tradeoff.tradeoff": lambda **kw: stickslip_ctrl.synthesis.tradeoff(
+            params, [10.0], max_evaluations=1, **kw
+        ),
         "stickslip_ctrl.synthesis.robust.worst_case_state_feedback": lambda **kw: (
-            stickslip_ctrl.synthesis.robust.worst_case_state_feedback(box, start_F, gain_limit=10.0,
-                                                                     max_evaluations=1, **kw)),
+            stickslip_ctrl.synthesis.robust.worst_case_state_feedback(
+                box, start_F, gain_limit=10.0, max_evaluations=1, **kw
+            )
+        ),
         "stickslip_ctrl.synthesis.robust.worst_case_observer": lambda **kw: (
-            stickslip_ctrl.synthesis.robust.worst_case_observer(box, np.zeros((1, 4)), start_G, gain_limit=10.0,
-                                                               max_evaluations=1, **kw)),
+            stickslip_ctrl.synthesis.robust.worst_case_observer(
+                box, np.zeros((1, 4)), start_G, gain_limit=10.0, max_evaluations=1, **kw
+            )
+        ),
         "stickslip_ctrl.synthesis.spectral.minimize_feedback_abscissa": lambda **kw: (
-            stickslip_ctrl.synthesis.spectral.minimize_feedback_abscissa(model.system, n_starts=1,
-                                                                         max_evaluations=1, **kw)),
-        "stickslip_ctrl.simulate.scenario.Scenario.simulate": lambda **kw: (
-            SCENARIOS["fig3"].simulate(params, open_loop(model), t_end=1.0, **kw)),
+            stickslip_ctrl.synthesis.spectral.minimize_feedback_abscissa(
+                model.system, n_starts=1, max_evaluations=1, **kw
+            )
+        ),
+        "stickslip_ctrl.simulate.scenario.Scenario.simulate": lambda **kw: SCENARIOS["fig3"].simulate(
+            params, open_loop(model), t_end=1.0, **kw
+        ),
         "stickslip_ctrl.synthesis.spectral.minimize_observer_abscissa": lambda **kw: (
-            stickslip_ctrl.synthesis.spectral.minimize_observer_abscissa(model.system, n_starts=1,
-                                                                         max_evaluations=1, **kw)),
+            stickslip_ctrl.synthesis.spectral.minimize_observer_abscissa(
+                model.system, n_starts=1, max_evaluations=1, **kw
+            )
+        ),
     }
 
 
@@ -87,8 +102,9 @@ def test_an_unknown_keyword_is_a_type_error_naming_it(name, params, model):
 
 def test_the_design_methods_accept_every_option_of_their_solvers(params):
     # the options are read from the solvers' signatures: one from each layer is accepted
-    design = stickslip_ctrl.design_state_feedback(params, "spectral", n_starts=1, max_evaluations=20,
-                                                  polish=1, bfgs_max_iter=5, sampling_max_iter=2, tol=1e-8)
+    design = stickslip_ctrl.design_state_feedback(
+        params, "spectral", n_starts=1, max_evaluations=20, polish=1, bfgs_max_iter=5, sampling_max_iter=2, tol=1e-8
+    )
     assert design.evaluations <= 20 + 2  # the budget held (each run may finish its line search step)
 
 

@@ -41,7 +41,7 @@ def test_the_least_norm_gain_places_the_four_roots(model, which):
 
 
 def _det_conditions(sys, sigma):
-    (A1, tau), = sys.delays
+    ((A1, tau),) = sys.delays
 
     def conditions(g):
         G = g.reshape(4, 2)
@@ -51,6 +51,7 @@ def _det_conditions(sys, sigma):
             value = np.linalg.det(s * np.eye(4) - sys.A0 + G @ sys.C - A1 * np.exp(-s * tau)) / abs(s) ** 4
             out += [value.real, value.imag]
         return np.array(out)
+
     return conditions
 
 
@@ -66,9 +67,14 @@ def test_no_gain_placing_the_roots_has_a_smaller_norm(model, which):
     rng = np.random.default_rng(3)
     for _ in range(4):
         g0 = G.ravel() * (1.0 + 0.05 * rng.normal(size=8))
-        result = minimize(lambda g: g @ g, g0, jac=lambda g: 2 * g, method="SLSQP",
-                          constraints=[{"type": "eq", "fun": lambda g: conditions(g) / scale}],
-                          options={"maxiter": 500, "ftol": 1e-14})
+        result = minimize(
+            lambda g: g @ g,
+            g0,
+            jac=lambda g: 2 * g,
+            method="SLSQP",
+            constraints=[{"type": "eq", "fun": lambda g: conditions(g) / scale}],
+            options={"maxiter": 500, "ftol": 1e-14},
+        )
         assert np.max(np.abs(conditions(result.x))) < 1e-8
         assert np.linalg.norm(result.x) >= np.linalg.norm(G) * (1 - 1e-6)
 
@@ -79,8 +85,9 @@ def test_the_assignment_reaches_the_bound_with_its_roots_rightmost(model):
     assert found.gain_norm == pytest.approx(np.linalg.norm(found.gain), rel=1e-12)
     error = model.system.observer_error(found.gain)
     assert spectral_abscissa(error) == pytest.approx(found.sigma, abs=1e-6)
-    np.testing.assert_allclose(_by_imaginary_part(characteristic_roots(error, count=4).roots), _assigned(found.sigma),
-                               atol=1e-7)
+    np.testing.assert_allclose(
+        _by_imaginary_part(characteristic_roots(error, count=4).roots), _assigned(found.sigma), atol=1e-7
+    )
     # a 10 % smaller limit cannot reach as far
     assert assigned_observer_gain(model.system, 0.9 * DEFAULT_G_LIMIT).sigma > found.sigma + 0.1
 
@@ -102,11 +109,13 @@ def test_a_model_without_the_structure_gets_none_or_a_clear_error(model):
 
 
 def test_one_start_is_the_assignment(params, model):
-    design = design_output_feedback(params, state_feedback=_cheap_state_feedback(params), n_starts=1,
-                                    max_evaluations=100)
+    design = design_output_feedback(
+        params, state_feedback=_cheap_state_feedback(params), n_starts=1, max_evaluations=100
+    )
     assert len(design.optimizer.starts) == 1
-    np.testing.assert_array_equal(design.optimizer.starts[0], assigned_observer_gain(model.system,
-                                                                                     DEFAULT_G_LIMIT).gain)
+    np.testing.assert_array_equal(
+        design.optimizer.starts[0], assigned_observer_gain(model.system, DEFAULT_G_LIMIT).gain
+    )
 
 
 def _cheap_state_feedback(params):
@@ -119,8 +128,9 @@ def test_a_converged_observer_is_locally_optimal(output_design, model):
     # as for the state feedback: random feasible perturbations of relative size 1e-3 do not lower beta
     assert output_design.converged
     base = spectral_abscissa(model.system.observer_error(output_design.G))
-    lowest = lowest_abscissa_nearby(lambda G: spectral_abscissa(model.system.observer_error(G)), output_design.G,
-                                    DEFAULT_G_LIMIT, seed=11)
+    lowest = lowest_abscissa_nearby(
+        lambda G: spectral_abscissa(model.system.observer_error(G)), output_design.G, DEFAULT_G_LIMIT, seed=11
+    )
     assert lowest >= base - 1e-6
 
 
@@ -132,4 +142,3 @@ def test_seeds_agree_on_the_observer_optimum(params, output_design):
     betas = [design_output_feedback(params, state_feedback=sf, seed=seed).beta for seed in range(10)]
     assert max(betas) <= -3.5
     assert max(betas) - min(betas) <= 0.02, betas
-

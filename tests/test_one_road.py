@@ -35,16 +35,24 @@ class TorqueProportional(MeasurementLaw):
     baseline_speed_gain: float = 0.0
 
     def as_linear(self):
-        return LinearController(A=np.zeros((0, 0)), B=None, C=None, D=[[0.0, 0.0, -self.gain]],
-                                feedforward=self.feedforward, switch_on=self.switch_on,
-                                baseline_speed_gain=self.baseline_speed_gain, torque_range=self.torque_range,
-                                torque_rate_limit=self.torque_rate_limit)
+        return LinearController(
+            A=np.zeros((0, 0)),
+            B=None,
+            C=None,
+            D=[[0.0, 0.0, -self.gain]],
+            feedforward=self.feedforward,
+            switch_on=self.switch_on,
+            baseline_speed_gain=self.baseline_speed_gain,
+            torque_range=self.torque_range,
+            torque_rate_limit=self.torque_rate_limit,
+        )
 
 
 def _custom_start(params, model):
     """A start of this file's own: the averaged twist with the bit slowed to half speed, the top drive at rest."""
-    return InitialConditions.constant(u=0.0, phi=model.twist_offset, u_dot0=0.0, phi_dot0=-0.5 * params.omega0,
-                                      length=4.0 * params.tau_n0)
+    return InitialConditions.constant(
+        u=0.0, phi=model.twist_offset, u_dot0=0.0, phi_dot0=-0.5 * params.omega0, length=4.0 * params.tau_n0
+    )
 
 
 def test_a_law_written_against_the_protocol_is_a_torque_law(model):
@@ -104,12 +112,14 @@ def test_a_custom_scenario_runs_through_validate_compare_and_sweep(params, model
     from stickslip_ctrl.validation import validate
 
     capacity = 3.0 * params.nominal_torque
-    scenario = Scenario("half speed, late", initial=_custom_start, switch_on=5.0, t_end=60.0,
-                        top_drive=TopDrive((0.0, capacity)))
+    scenario = Scenario(
+        "half speed, late", initial=_custom_start, switch_on=5.0, t_end=60.0, top_drive=TopDrive((0.0, capacity))
+    )
     checked = validate(params, lmi_design, scenario)
     law = state_feedback(model, lmi_design.F, switch_on=5.0)
-    by_hand = simulate(params, t_end=60.0, controller=with_torque_range(law, (0.0, capacity)),
-                       initial=_custom_start(params, model))
+    by_hand = simulate(
+        params, t_end=60.0, controller=with_torque_range(law, (0.0, capacity)), initial=_custom_start(params, model)
+    )
     assert checked.scenario == "half speed, late" and checked.t_end == 60.0
     assert np.array_equal(checked.simulation.data, by_hand.data, equal_nan=True)
     applied = params.nominal_torque + checked.simulation.torque
@@ -118,10 +128,10 @@ def test_a_custom_scenario_runs_through_validate_compare_and_sweep(params, model
     table = compare(params, designs={"lmi": lmi_design}, scenario=scenario).table
     row = table[(table.controller == "lmi") & (table.torque_range == "none")].iloc[0]
     assert row.peak_torque_over_R0 <= 3.0 + 1e-9  # the scenario's top drive holds the "unlimited" column too
-    result = sweep({"lmi": lmi_design}, grid={"omega0": [params.omega0]}, scenario=scenario, workers=1,
-                   progress=False)
+    result = sweep({"lmi": lmi_design}, grid={"omega0": [params.omega0]}, scenario=scenario, workers=1, progress=False)
     assert result.table.iloc[0].torsional_stick_fraction == pytest.approx(
-        checked.simulation.torsional_stick_fraction(result.window), abs=1e-12)
+        checked.simulation.torsional_stick_fraction(result.window), abs=1e-12
+    )
 
 
 def test_a_top_drive_holds_any_law_with_the_law_own_range(params, model, lmi_design):
@@ -148,8 +158,7 @@ def test_a_top_drive_in_si_units_scales_by_the_rig(params):
     system = rig.physical
     drive = TopDrive.from_si(system, torque_range=(0.0, 40e3), rate_limit=100e3)
     # in units of the nominal torque on bit, scaled and SI agree
-    assert drive.torque_range[1] / rig.params.nominal_torque == pytest.approx(40e3 / system.nominal_torque,
-                                                                               rel=1e-9)
+    assert drive.torque_range[1] / rig.params.nominal_torque == pytest.approx(40e3 / system.nominal_torque, rel=1e-9)
     # |dR/dt| in N m/s: scaled torque C, scaled time sqrt(I1/C)
     assert drive.rate_limit * system.C / system.time_scale == pytest.approx(100e3, rel=1e-12)
     with pytest.raises(ValueError, match="N m"):

@@ -31,7 +31,7 @@ def companion_abscissa(x):
 
 def test_max_of_smooth_functions():
     result = minimize_nonsmooth(max_of_quadratics, [3.0, 2.0], seed=1)
-    assert result.value == pytest.approx(1.075 ** 2, abs=1e-8)
+    assert result.value == pytest.approx(1.075**2, abs=1e-8)
     assert np.allclose(result.x, [-0.075, 0.0], atol=1e-5)
     assert result.converged and result.stationarity <= 1e-6
 

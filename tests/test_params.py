@@ -9,8 +9,24 @@ from stickslip_ctrl import DrillingParameters, PhysicalDrillingSystem, besselink
 VALID = dict(n=4, psi=364.76, eta=12.0, gamma=1.9, lam=7.0, beta=0.6, rho=10.0, omega0=6.0, v0=5.4)
 
 # A physical system of plausible magnitudes (SI units); only used to check the scaling.
-PHYSICAL = dict(M=3.0e4, D=2.0e4, K=7.0e5, C=900.0, I1=150.0, I2=2000.0, n=4, a=0.108, eps=5.0e7,
-                zeta=0.6, sigma=6.0e7, l=1.2e-3, mu=0.6, xi=1.0, V0=0.01, Omega0=10.47)
+PHYSICAL = dict(
+    M=3.0e4,
+    D=2.0e4,
+    K=7.0e5,
+    C=900.0,
+    I1=150.0,
+    I2=2000.0,
+    n=4,
+    a=0.108,
+    eps=5.0e7,
+    zeta=0.6,
+    sigma=6.0e7,
+    l=1.2e-3,
+    mu=0.6,
+    xi=1.0,
+    V0=0.01,
+    Omega0=10.47,
+)
 
 
 @pytest.mark.parametrize("field", ["psi", "eta", "lam", "rho", "omega0", "v0"])
@@ -34,8 +50,9 @@ def test_every_field_must_be_finite(field, value):
         DrillingParameters(**{**VALID, field: value})
 
 
-@pytest.mark.parametrize("value, error", [(0, ValueError), (-2, ValueError), (2.5, ValueError),
-                                          ("4", TypeError), (True, TypeError)])
+@pytest.mark.parametrize(
+    "value, error", [(0, ValueError), (-2, ValueError), (2.5, ValueError), ("4", TypeError), (True, TypeError)]
+)
 def test_blade_count_is_a_positive_integer(value, error):
     # a number out of range is a ValueError, a non-number (a string, a bool) a TypeError
     with pytest.raises(error, match=r"DrillingParameters\.n must be an integer >= 1"):
@@ -85,7 +102,7 @@ def test_default_set_matches_table1_reconstruction():
     assert p.beta < 1.0  # a drag bit
     # the reconstruction (besselink2016): tau_n0_bar = 10, eta_bar^2 = 0.1, gamma_bar = 0.05 (Figs. 5-6), psi ~ 364.76.
     assert p.tau_n0_bar == pytest.approx(10.0, rel=1e-12)
-    assert p.eta_bar ** 2 == pytest.approx(0.1, rel=1e-12)
+    assert p.eta_bar**2 == pytest.approx(0.1, rel=1e-12)
     assert p.gamma_bar == pytest.approx(0.05, rel=1e-12)
     assert p.psi == pytest.approx(364.76, abs=5e-3)
     assert p.eta == pytest.approx(12.079, abs=5e-4)
@@ -102,13 +119,14 @@ def test_physical_system_scaling():
     # The scaled depth of cut v0 tau_n0 is d0 in units of L* (8), (9).
     assert p.v0 * p.tau_n0 == pytest.approx(sys.nominal_depth_of_cut / sys.length_scale)
     # (8): the nominal torque balances cutting and contact torque at depth d0.
-    half_na2 = 0.5 * 4 * 0.108 ** 2
+    half_na2 = 0.5 * 4 * 0.108**2
     assert (sys.nominal_torque - half_na2 * 1.0 * 0.6 * 1.2e-3 * 6.0e7) / (half_na2 * 5.0e7) == pytest.approx(
-        sys.nominal_depth_of_cut)
+        sys.nominal_depth_of_cut
+    )
     assert p.rho == pytest.approx(2000.0 / 150.0)
     assert p.beta == pytest.approx(0.6 * 0.6 * 1.0)
     # eta^2/psi = K/(zeta eps a): the ratio of string to bit-rock axial stiffness (16).
-    assert p.eta ** 2 / p.psi == pytest.approx(7.0e5 / (0.6 * 5.0e7 * 0.108))
+    assert p.eta**2 / p.psi == pytest.approx(7.0e5 / (0.6 * 5.0e7 * 0.108))
 
 
 @pytest.mark.parametrize("changes", [{"V0": -0.01}, {"Omega0": -10.47}, {"V0": -1.0, "Omega0": -10.0}])
@@ -120,9 +138,21 @@ def test_physical_system_rejects_negative_speeds_on_construction(changes):
         PhysicalDrillingSystem(**{**PHYSICAL, **changes})
 
 
-@pytest.mark.parametrize("field, unit", [("M", "kg"), ("K", "N/m"), ("C", "N m/rad"), ("I1", "kg m\\^2"),
-                                         ("I2", "kg m\\^2"), ("a", "m"), ("eps", "Pa"), ("zeta", "-"),
-                                         ("sigma", "Pa"), ("l", "m")])
+@pytest.mark.parametrize(
+    "field, unit",
+    [
+        ("M", "kg"),
+        ("K", "N/m"),
+        ("C", "N m/rad"),
+        ("I1", "kg m\\^2"),
+        ("I2", "kg m\\^2"),
+        ("a", "m"),
+        ("eps", "Pa"),
+        ("zeta", "-"),
+        ("sigma", "Pa"),
+        ("l", "m"),
+    ],
+)
 def test_physical_positive_fields(field, unit):
     with pytest.raises(ValueError, match=rf"PhysicalDrillingSystem\.{field} \[{unit}\] must be > 0"):
         PhysicalDrillingSystem(**{**PHYSICAL, field: 0.0})

@@ -27,18 +27,18 @@ def lmi(rig):
 
 def _example_table() -> str:
     text = example_rig_path().read_text()
-    return text[text.index("[physical]"):]
+    return text[text.index("[physical]") :]
 
 
 # --- the example rig ------------------------------------------------------------------------------
+
 
 def test_the_example_rig_follows_from_its_handbook_data(rig):
     # the file derives M, K, C and I1 from pipe and collar dimensions; recompute them here from
     # steel's handbook values (E = 206 GPa, G = 79.3 GPa, 7850 kg/m^3) and the stated geometry
     E, G, density = 206e9, 79.3e9, 7850.0
-    pipe_area, pipe_polar = math.pi / 4 * (0.127 ** 2 - 0.1086 ** 2), math.pi / 32 * (0.127 ** 4 - 0.1086 ** 4)
-    collar_area, collar_polar = (math.pi / 4 * (0.2032 ** 2 - 0.0714 ** 2),
-                                 math.pi / 32 * (0.2032 ** 4 - 0.0714 ** 4))
+    pipe_area, pipe_polar = math.pi / 4 * (0.127**2 - 0.1086**2), math.pi / 32 * (0.127**4 - 0.1086**4)
+    collar_area, collar_polar = (math.pi / 4 * (0.2032**2 - 0.0714**2), math.pi / 32 * (0.2032**4 - 0.0714**4))
     string, collars = 3000.0, 150.0
     s = rig.physical
     assert s.C == pytest.approx(G * pipe_polar / string, rel=5e-3)
@@ -59,6 +59,7 @@ def test_the_example_rigs_design_model_is_the_defaults(rig):
 
 # --- reading rig files ----------------------------------------------------------------------------
 
+
 def test_a_scaled_rig_file_is_read_as_parameters():
     p = besselink2016()
     text = "name = 'paper'\n[scaled]\n" + "\n".join(f"{k} = {v!r}" for k, v in p.as_dict().items())
@@ -66,13 +67,16 @@ def test_a_scaled_rig_file_is_read_as_parameters():
     assert rig.params == p and rig.physical is None and rig.design_target == p and rig.name == "paper"
 
 
-@pytest.mark.parametrize("text, words", [
-    ("[physical]\nM = 1.0\n", ["missing key(s)", "V0 [m/s]", "Omega0 [rad/s]"]),
-    ("[scaled]\nn = 4\n[physical]\nM = 1.0\n", ["exactly one table", "[scaled]", "[physical]"]),
-    ("name = 'x'\n", ["exactly one table", "none"]),
-    ("table = 1\n", ["unknown key(s) ['table']"]),
-    ("[physical\nM = 1", ["not a valid TOML file"]),
-])
+@pytest.mark.parametrize(
+    "text, words",
+    [
+        ("[physical]\nM = 1.0\n", ["missing key(s)", "V0 [m/s]", "Omega0 [rad/s]"]),
+        ("[scaled]\nn = 4\n[physical]\nM = 1.0\n", ["exactly one table", "[scaled]", "[physical]"]),
+        ("name = 'x'\n", ["exactly one table", "none"]),
+        ("table = 1\n", ["unknown key(s) ['table']"]),
+        ("[physical\nM = 1", ["not a valid TOML file"]),
+    ],
+)
 def test_a_malformed_rig_file_is_refused_with_its_words(text, words):
     with pytest.raises(RigFileError) as info:
         read_rig(text, source="my_rig.toml")
@@ -94,6 +98,7 @@ def test_a_bad_value_is_named_with_its_unit():
 
 
 # --- SI units -------------------------------------------------------------------------------------
+
 
 def test_si_torque_recomputed_from_si_states_is_the_scaled_torque_times_C(rig, lmi):
     rng = np.random.default_rng(7)
@@ -154,6 +159,7 @@ def test_a_bare_state_feedback_checks_its_size():
 
 # --- the command line -----------------------------------------------------------------------------
 
+
 def test_design_cli_on_the_example_rig(tmp_path, capsys):
     assert main(["design", "--rig", str(example_rig_path()), "--method", "lmi", "--out", str(tmp_path)]) == 0
     design = StateFeedbackDesign.from_json((tmp_path / "design.json").read_text())
@@ -175,10 +181,27 @@ def test_sweep_cli_with_a_rig_a_saved_design_and_a_bare_gain(tmp_path, capsys):
     rig_file = str(example_rig_path())
     assert main(["design", "--rig", rig_file, "--method", "lmi", "--out", str(tmp_path / "d")]) == 0
     bare = tmp_path / "gain.json"
-    bare.write_text(json.dumps(StateFeedbackDesign.from_json((tmp_path / "d" / "design.json").read_text())
-                               .F.ravel().tolist()))
-    assert main(["sweep", "--rig", rig_file, "--gain", str(tmp_path / "d" / "design.json"), "--gain", str(bare),
-                 "--grid", "omega0=5.5:6.5:2", "--out", str(tmp_path / "s")]) == 0
+    bare.write_text(
+        json.dumps(StateFeedbackDesign.from_json((tmp_path / "d" / "design.json").read_text()).F.ravel().tolist())
+    )
+    assert (
+        main(
+            [
+                "sweep",
+                "--rig",
+                rig_file,
+                "--gain",
+                str(tmp_path / "d" / "design.json"),
+                "--gain",
+                str(bare),
+                "--grid",
+                "omega0=5.5:6.5:2",
+                "--out",
+                str(tmp_path / "s"),
+            ]
+        )
+        == 0
+    )
     import pandas as pd
 
     table = pd.read_csv(tmp_path / "s" / "table.csv")

@@ -15,8 +15,11 @@ from stickslip_ctrl.synthesis.robust import as_uncertainty, coupled_observer_abs
 @pytest.fixture(scope="module")
 def scenarios(params):
     """Three operating points of the benchmark box: its corners (3, 1.5 x) and (9, 0.5 x) and the nominal."""
-    return [dataclasses.replace(params, omega0=3.0, v0=1.5 * params.v0),
-            dataclasses.replace(params, omega0=9.0, v0=0.5 * params.v0), params]
+    return [
+        dataclasses.replace(params, omega0=3.0, v0=1.5 * params.v0),
+        dataclasses.replace(params, omega0=9.0, v0=0.5 * params.v0),
+        params,
+    ]
 
 
 @pytest.fixture(scope="module")
@@ -26,8 +29,7 @@ def robust(params, scenarios):
 
 def test_the_worst_case_objective_is_the_max_of_the_scenarios_abscissae(robust, scenarios):
     # each scenario's abscissa one by one, from its own design model, by the certified root search
-    one_by_one = [spectral_abscissa(torsional_design_model(p).system.with_state_feedback(robust.F))
-                  for p in scenarios]
+    one_by_one = [spectral_abscissa(torsional_design_model(p).system.with_state_feedback(robust.F)) for p in scenarios]
     report = robust.robustness
     assert report.objective == pytest.approx(max(one_by_one), abs=1e-9)
     assert report.check_worst_abscissa == pytest.approx(max(one_by_one), abs=1e-9)  # explicit scenarios: the grid
@@ -37,8 +39,9 @@ def test_the_worst_case_objective_is_the_max_of_the_scenarios_abscissae(robust, 
 
 def test_the_robust_gain_beats_the_nominal_gain_in_the_worst_case(robust, output_design, scenarios):
     nominal_F = output_design.F
-    worst_nominal = max(spectral_abscissa(torsional_design_model(p).system.with_state_feedback(nominal_F))
-                        for p in scenarios)
+    worst_nominal = max(
+        spectral_abscissa(torsional_design_model(p).system.with_state_feedback(nominal_F)) for p in scenarios
+    )
     assert robust.robustness.objective < worst_nominal - 0.1
 
 
@@ -46,8 +49,9 @@ def test_the_coupled_loop_gradient_matches_central_differences(model, scenarios,
     plant = torsional_design_model(scenarios[0]).system
     F, G = output_design.F, output_design.G
     result = coupled_observer_abscissa(plant, model.system, F, G)
-    assert result.abscissa == pytest.approx(spectral_abscissa(observer_based_loop(plant, model.system, F, G)),
-                                            abs=1e-10)
+    assert result.abscissa == pytest.approx(
+        spectral_abscissa(observer_based_loop(plant, model.system, F, G)), abs=1e-10
+    )
     h = 1e-5
     for i, j in [(0, 0), (1, 1), (3, 0)]:
         step = np.zeros_like(G)
@@ -59,11 +63,14 @@ def test_the_coupled_loop_gradient_matches_central_differences(model, scenarios,
 
 def test_the_robust_observer_is_judged_on_the_coupled_loops(params, scenarios, robust):
     # the observer bound of the benchmark (2000): at the default 352 the coupled loops are barely stable
-    design = design_output_feedback(params, state_feedback=robust, uncertainty=scenarios, n_starts=1,
-                                    max_evaluations=800, gain_limit=2000.0)
+    design = design_output_feedback(
+        params, state_feedback=robust, uncertainty=scenarios, n_starts=1, max_evaluations=800, gain_limit=2000.0
+    )
     nominal = torsional_design_model(params).system
-    loops = [spectral_abscissa(observer_based_loop(torsional_design_model(p).system, nominal, robust.F, design.G))
-             for p in scenarios]
+    loops = [
+        spectral_abscissa(observer_based_loop(torsional_design_model(p).system, nominal, robust.F, design.G))
+        for p in scenarios
+    ]
     assert design.robustness.check_worst_abscissa == pytest.approx(max(loops), abs=1e-9)
     assert max(loops) < 0
 
@@ -86,16 +93,21 @@ def test_uncertainty_is_checked_by_name(params):
 def test_a_box_starts_from_its_corners_and_centre_and_checks_a_finer_grid(params):
     box = as_uncertainty(params, {"omega0": (3.0, 9.0), "v0": (0.5 * params.v0, 1.5 * params.v0)})
     initial = {(p.omega0, p.v0) for p in box.initial()}
-    assert initial == {(3.0, 0.5 * params.v0), (3.0, 1.5 * params.v0), (9.0, 0.5 * params.v0),
-                       (9.0, 1.5 * params.v0), (6.0, params.v0)}
+    assert initial == {
+        (3.0, 0.5 * params.v0),
+        (3.0, 1.5 * params.v0),
+        (9.0, 0.5 * params.v0),
+        (9.0, 1.5 * params.v0),
+        (6.0, params.v0),
+    }
     assert len(box.check_grid(7)) == 49
 
 
 @pytest.fixture(scope="module")
 def polytopic(params):
-    return design_state_feedback(params, "lmi", uncertainty={"omega0": (3.0, 9.0), "v0": (0.5 * params.v0,
-                                                                                          1.5 * params.v0)},
-                                 check_points=3)
+    return design_state_feedback(
+        params, "lmi", uncertainty={"omega0": (3.0, 9.0), "v0": (0.5 * params.v0, 1.5 * params.v0)}, check_points=3
+    )
 
 
 def test_the_polytopic_certificate_holds_at_every_vertex_and_inside(polytopic, params):
@@ -111,8 +123,11 @@ def test_the_polytopic_certificate_holds_at_every_vertex_and_inside(polytopic, p
         sys = design_model_from_coefficients(c, params.rho, 1.0)
         assert cert.max_eigenvalue_at(sys.A0, sys.delays[0][0], sys.B) < 0
     # the segment covers every scenario of the check grid: each one's c lies inside it
-    for p in [dataclasses.replace(params, omega0=w, v0=v) for w in (3.0, 6.0, 9.0)
-              for v in (0.5 * params.v0, params.v0, 1.5 * params.v0)]:
+    for p in [
+        dataclasses.replace(params, omega0=w, v0=v)
+        for w in (3.0, 6.0, 9.0)
+        for v in (0.5 * params.v0, params.v0, 1.5 * params.v0)
+    ]:
         assert c_lo <= torsional_design_model(p).c <= c_hi
     # and the spectral check agrees: every point of the check grid is stable with this gain
     assert polytopic.robustness.check_worst_abscissa < 0
@@ -129,6 +144,7 @@ def test_the_nominal_certificate_holds_over_one_percent_in_c(lmi_design, model):
     cert, c = lmi_design.certificate, model.c
     low, high = lmi_design.certified_c
     assert low <= c * 1.01 and high >= c * 0.99  # c < 0: 1.01 c is the lower end
+
     # the interval against numpy eigenvalues of (37) on models built afresh from c
     def worst(value):
         sys = design_model_from_coefficients(value, model.params.rho, model.tau_n0)
@@ -146,7 +162,7 @@ def test_validate_says_whether_the_start_lies_in_the_certified_domain(params, lm
     run = validate(params, lmi_design, "fig8", t_end=60.0)
     # the Fig. 8 history is the averaged equilibrium (x = 0) with phi'(0) = -2.5: the supremum of
     # x^T S^-1 x over it is the value at x(0) = (0, -2.5, 0, 0)
-    expected = 2.5 ** 2 * np.linalg.inv(lmi_design.certificate.S)[1, 1]
+    expected = 2.5**2 * np.linalg.inv(lmi_design.certificate.S)[1, 1]
     assert run.history_level == pytest.approx(expected, rel=1e-9)
     assert run.certified_level == lmi_design.domain_level
     assert run.inside_certified_domain == (expected <= lmi_design.domain_level)
@@ -162,7 +178,7 @@ def test_the_domain_objective_enlarges_the_certified_domain_under_its_gain_bound
     assert np.linalg.norm(wide.F, 2) <= bound * (1 + 1e-6)
     # the domain level recomputed from S (the largest x^T S^-1 x level clear of phi' = -omega0)
     e2 = np.array([0.0, 1.0, 0.0, 0.0])
-    assert wide.domain_level == pytest.approx(params.omega0 ** 2 / (e2 @ wide.certificate.S @ e2), rel=1e-12)
+    assert wide.domain_level == pytest.approx(params.omega0**2 / (e2 @ wide.certificate.S @ e2), rel=1e-12)
     assert wide.domain_level > 2.0 * lmi_design.domain_level
     # and with it the Fig. 8 start, outside the gain-optimal certificate's domain, lies inside
     assert validate(params, wide, "fig8", t_end=60.0).inside_certified_domain

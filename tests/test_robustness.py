@@ -83,8 +83,9 @@ def test_output_rows_judge_the_coupled_loop_of_the_sample(params, model, output_
     # the old verdict, max(alpha, beta) of the sample's own model, describes another system
     from stickslip_ctrl.dde import spectral_abscissa
 
-    separated_here = max(spectral_abscissa(plant.system.with_state_feedback(F)),
-                         spectral_abscissa(plant.system.observer_error(G)))
+    separated_here = max(
+        spectral_abscissa(plant.system.with_state_feedback(F)), spectral_abscissa(plant.system.observer_error(G))
+    )
     assert abs(abscissa - separated_here) > 1e-3
 
 
@@ -130,8 +131,9 @@ def test_a_horizon_too_short_for_the_verdict_is_refused_before_any_work(lmi_desi
 def test_samples_that_cannot_be_evaluated_do_not_stop_the_sweep():
     # gamma = 100: no axial limit cycle, so no averaged model and no linear verdict, while the full
     # model still runs; omega0 = 0.5: the nominal initial history is shorter than that sample's delay.
-    result = sweep({"open": None}, grid={"gamma": [100.0], "omega0": [6.0, 0.5]}, t_end=T_END, workers=1,
-                   progress=False)
+    result = sweep(
+        {"open": None}, grid={"gamma": [100.0], "omega0": [6.0, 0.5]}, t_end=T_END, workers=1, progress=False
+    )
     rows = result.table.set_index("omega0")
     damped = rows.loc[6.0]
     assert damped.linear_status == "no axial limit cycle" and math.isnan(damped.linear_abscissa)
@@ -156,8 +158,15 @@ def test_foreign_or_broken_chunks_are_computed_again(tmp_path, reference, lmi_de
     designs = {"open": None, "lmi": lmi_design}
     mine, other = tmp_path / "mine", tmp_path / "other"
     sweep(designs, grid=GRID, t_end=T_END, chunk_size=2, workers=1, out=mine, progress=False)
-    sweep(designs, grid={"omega0": [4.0, 4.5], "v0": [5.0]}, t_end=T_END, chunk_size=2, workers=1, out=other,
-          progress=False)
+    sweep(
+        designs,
+        grid={"omega0": [4.0, 4.5], "v0": [5.0]},
+        t_end=T_END,
+        chunk_size=2,
+        workers=1,
+        out=other,
+        progress=False,
+    )
     chunk = mine / "chunks" / "chunk-00001.parquet"
     chunk.write_bytes((other / "chunks" / "chunk-00000.parquet").read_bytes())
     (mine / "chunks" / "chunk-00002.parquet").write_bytes(b"not parquet")
@@ -186,16 +195,19 @@ def test_random_samples_are_seeded():
     assert np.all((a.values[:, 0] >= 4) & (a.values[:, 0] <= 8))
 
 
-@pytest.mark.parametrize("kwargs, message", [
-    (dict(grid={"omega": [1.0]}), "unknown or fixed parameter field 'omega'"),
-    (dict(grid={"n": [3.0]}), "unknown or fixed parameter field 'n'"),
-    (dict(grid={"omega0": []}), "empty range"),
-    (dict(grid={"omega0": [1.0, np.inf]}), "non-finite"),
-    (dict(samples=4, bounds={"v0": (1.0, np.nan)}), "finite"),
-    (dict(samples=4, bounds={"v0": (2.0, 1.0)}), "empty range"),
-    (dict(grid={"v0": [1.0]}, samples=3), "either grid"),
-    (dict(grid={"omega0": [-1.0]}), "omega0"),
-])
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        (dict(grid={"omega": [1.0]}), "unknown or fixed parameter field 'omega'"),
+        (dict(grid={"n": [3.0]}), "unknown or fixed parameter field 'n'"),
+        (dict(grid={"omega0": []}), "empty range"),
+        (dict(grid={"omega0": [1.0, np.inf]}), "non-finite"),
+        (dict(samples=4, bounds={"v0": (1.0, np.nan)}), "finite"),
+        (dict(samples=4, bounds={"v0": (2.0, 1.0)}), "empty range"),
+        (dict(grid={"v0": [1.0]}, samples=3), "either grid"),
+        (dict(grid={"omega0": [-1.0]}), "omega0"),
+    ],
+)
 def test_bad_specifications_fail_before_any_work(kwargs, message):
     with pytest.raises(ValueError, match=message):
         sweep({"open": None}, progress=False, **kwargs)

@@ -26,8 +26,8 @@ def test_open_loop_shows_axial_and_torsional_stick(fig3, params):
     # The default open loop: R_ff and the rig's top-drive speed loop (simulate.controllers).
     assert fig3.status == "ok"
     ev = fig3.events
-    assert len(ev.axial_stick) > 10          # axial stick-slip, the fast limit cycle
-    assert len(ev.torsional_stick) >= 1      # the bit stops turning
+    assert len(ev.axial_stick) > 10  # axial stick-slip, the fast limit cycle
+    assert len(ev.torsional_stick) >= 1  # the bit stops turning
     # lam is large enough that the axial stick never saturates the contact multiplier (no lift-off)
     assert len(ev.lift) == 0 and np.nanmax(fig3.g) < 1.0
     assert np.nanmin(fig3.phi_dot) == pytest.approx(-params.omega0, abs=1e-9)
@@ -97,7 +97,7 @@ def test_stick_phases_obey_their_constraints(fig3, params):
         if b < t[-1] - 0.1:
             k = np.searchsorted(t, b)  # first output after the release
             assert rolling[k - 1] - twist[k - 1] < 0.05  # they met (to the output spacing)
-            assert np.all(np.diff(fig3.phi_dot[k:k + 5]) > 0)  # and the bit accelerates
+            assert np.all(np.diff(fig3.phi_dot[k : k + 5]) > 0)  # and the bit accelerates
     for a, b in ev.axial_stick[:40]:
         inside = (t > a + 1e-9) & (t < b - 1e-9)
         assert np.allclose(fig3.u_dot[inside], -params.v0, atol=1e-9)
@@ -149,8 +149,9 @@ def test_stick_metrics_do_not_depend_on_the_log_or_the_batch(params, model):
         resolution = (2 * phases + 2) * 0.002 / (window[1] - window[0])
         for run in (batch, tiny):
             assert run.torsional_stick_fraction(window)[b] == pytest.approx(reference, abs=resolution)
-        assert alone.torsional_stick_fraction(window) == pytest.approx(batch.torsional_stick_fraction(window)[b],
-                                                                       abs=1e-12)
+        assert alone.torsional_stick_fraction(window) == pytest.approx(
+            batch.torsional_stick_fraction(window)[b], abs=1e-12
+        )
         # the kernel's own accumulated stick time agrees with the event log
         total = np.sum(np.diff(batch.events[b].torsional_stick, axis=1))
         assert batch.stick_time[b] == pytest.approx(total, abs=1e-9)
@@ -194,12 +195,18 @@ def test_a_batch_with_repeated_trajectories_equals_single_runs(params, model):
     other = params.replace(v0=params.v0 * 1.1)
     speed_loop, constant = open_loop(model), open_loop(model, speed_gain=0.0)
     init = fig3_initial_conditions(params, model)
-    still = InitialConditions.constant(u=init.u[-1], phi=init.phi[-1], u_dot0=0.0, phi_dot0=0.0,
-                                       length=init.history_t[-1] - init.history_t[0])
-    runs = [(params, speed_loop, init), (other, speed_loop, init), (params, speed_loop, init),
-            (params, constant, init), (params, speed_loop, still), (other, speed_loop, init)]
-    batch = simulate([r[0] for r in runs], t_end=5.0, controller=[r[1] for r in runs],
-                     initial=[r[2] for r in runs])
+    still = InitialConditions.constant(
+        u=init.u[-1], phi=init.phi[-1], u_dot0=0.0, phi_dot0=0.0, length=init.history_t[-1] - init.history_t[0]
+    )
+    runs = [
+        (params, speed_loop, init),
+        (other, speed_loop, init),
+        (params, speed_loop, init),
+        (params, constant, init),
+        (params, speed_loop, still),
+        (other, speed_loop, init),
+    ]
+    batch = simulate([r[0] for r in runs], t_end=5.0, controller=[r[1] for r in runs], initial=[r[2] for r in runs])
     for b, (p, ctrl, start) in enumerate(runs):
         single = simulate(p, t_end=5.0, controller=ctrl, initial=start)
         assert np.array_equal(batch.data[b], single.data[0]), b
@@ -237,7 +244,7 @@ def test_step_convergence_before_the_first_stick(params, model):
     init = fig3_initial_conditions(params, model)
     ctrl = OpenLoop(model.feedforward)
     h0 = 0.08 / params.sqrt_npsi
-    runs = [simulate(params, t_end=3.0, controller=ctrl, initial=init, step=h0 / 2 ** k) for k in range(3)]
+    runs = [simulate(params, t_end=3.0, controller=ctrl, initial=init, step=h0 / 2**k) for k in range(3)]
     e1 = np.max(np.abs(runs[0].phi_dot - runs[2].phi_dot))
     e2 = np.max(np.abs(runs[1].phi_dot - runs[2].phi_dot))
     assert e2 < 1e-5
@@ -263,8 +270,9 @@ def test_rig_speed_loop_runs_before_the_switch_on(params, model):
     assert np.allclose(r.torque[before], model.feedforward - 30.0 * r.theta_dot[before], atol=1e-12)
     x = np.stack([r.phi - model.twist_offset, r.phi_dot, r.theta, r.theta_dot])
     assert np.allclose(r.torque[after], model.feedforward + (F @ x)[0][after], atol=1e-12)
-    loop = simulate(params, t_end=1.0, controller=open_loop(model, speed_gain=30.0),
-                    initial=fig3_initial_conditions(params, model))
+    loop = simulate(
+        params, t_end=1.0, controller=open_loop(model, speed_gain=30.0), initial=fig3_initial_conditions(params, model)
+    )
     assert np.allclose(loop.torque, model.feedforward - 30.0 * loop.theta_dot, atol=1e-12)
     with pytest.raises(ValueError, match="speed_gain"):
         OpenLoop(model.feedforward, speed_gain=-1.0)
@@ -272,17 +280,21 @@ def test_rig_speed_loop_runs_before_the_switch_on(params, model):
         state_feedback(model, F, baseline_speed_gain=float("nan"))
 
 
-@pytest.mark.parametrize("kwargs, message", [
-    (dict(t_end=0.0), "t_end"),
-    (dict(t_end=-1.0), "t_end"),
-    (dict(t_end=float("nan")), "t_end"),
-    (dict(t_end=1.0, step=1.0), "step"),
-    (dict(t_end=1.0, output_step=2.0), "output_step"),
-])
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        (dict(t_end=0.0), "t_end"),
+        (dict(t_end=-1.0), "t_end"),
+        (dict(t_end=float("nan")), "t_end"),
+        (dict(t_end=1.0, step=1.0), "step"),
+        (dict(t_end=1.0, output_step=2.0), "output_step"),
+    ],
+)
 def test_bad_arguments(params, model, kwargs, message):
     with pytest.raises(ValueError, match=message):
-        simulate(params, controller=OpenLoop(model.feedforward), initial=fig3_initial_conditions(params, model),
-                 **kwargs)
+        simulate(
+            params, controller=OpenLoop(model.feedforward), initial=fig3_initial_conditions(params, model), **kwargs
+        )
 
 
 def test_bad_gains_and_shapes(model):
@@ -295,27 +307,31 @@ def test_bad_gains_and_shapes(model):
 
 
 def test_history_shorter_than_the_delay_is_rejected(params, model):
-    short = InitialConditions.constant(u=0.0, phi=model.twist_offset, u_dot0=0.0, phi_dot0=0.0,
-                                       length=0.5 * params.tau_n0)
+    short = InitialConditions.constant(
+        u=0.0, phi=model.twist_offset, u_dot0=0.0, phi_dot0=0.0, length=0.5 * params.tau_n0
+    )
     with pytest.raises(ValueError, match="shorter than the delay"):
         simulate(params, t_end=1.0, controller=OpenLoop(model.feedforward), initial=short)
 
 
 def test_batch_argument_lengths_must_match(params, model):
     with pytest.raises(ValueError, match="one per parameter set"):
-        simulate([params, params], t_end=1.0, controller=[OpenLoop(0.0)] * 3,
-                 initial=fig3_initial_conditions(params, model))
+        simulate(
+            [params, params], t_end=1.0, controller=[OpenLoop(0.0)] * 3, initial=fig3_initial_conditions(params, model)
+        )
     with pytest.raises(TypeError, match="DrillingParameters"):
         simulate([params, "p"], t_end=1.0)
 
 
 def test_initial_conditions_validation():
     with pytest.raises(ValueError, match="history_t"):
-        InitialConditions(history_t=[0.0, -1.0], u=[0, 0], u_dot=[0, 0], phi=[0, 0], phi_dot=[0, 0],
-                          u_dot0=0.0, phi_dot0=0.0)
+        InitialConditions(
+            history_t=[0.0, -1.0], u=[0, 0], u_dot=[0, 0], phi=[0, 0], phi_dot=[0, 0], u_dot0=0.0, phi_dot0=0.0
+        )
     with pytest.raises(ValueError, match="phi must be a finite array"):
-        InitialConditions(history_t=[-1.0, 0.0], u=[0, 0], u_dot=[0, 0], phi=[0, np.nan], phi_dot=[0, 0],
-                          u_dot0=0.0, phi_dot0=0.0)
+        InitialConditions(
+            history_t=[-1.0, 0.0], u=[0, 0], u_dot=[0, 0], phi=[0, np.nan], phi_dot=[0, 0], u_dot0=0.0, phi_dot0=0.0
+        )
 
 
 def test_averaged_model_matches_method_of_steps_reference(params, model):
@@ -325,13 +341,21 @@ def test_averaged_model_matches_method_of_steps_reference(params, model):
 
     offset = model.twist_offset
     init = InitialConditions.constant(u=0.0, phi=offset, u_dot0=0.0, phi_dot0=-0.2, length=4 * params.tau_n0)
-    ours = simulate(params, t_end=8.0, controller=OpenLoop(model.feedforward), initial=init, dynamics="averaged",
-                    step=0.2 / params.sqrt_npsi, output_step=0.05)
+    ours = simulate(
+        params,
+        t_end=8.0,
+        controller=OpenLoop(model.feedforward),
+        initial=init,
+        dynamics="averaged",
+        step=0.2 / params.sqrt_npsi,
+        output_step=0.05,
+    )
     assert ours.status == "ok"
     # the bit speed stays positive, so no stick phase is involved
     assert np.min(ours.phi_dot) > -params.omega0 + 1.0
-    reference = MethodOfSteps(params, model.A, model.tau_crit, lambda s: offset, 0.0, 0.0, -0.2,
-                              model.feedforward).run(8.0, step=0.15)
+    reference = MethodOfSteps(params, model.A, model.tau_crit, lambda s: offset, 0.0, 0.0, -0.2, model.feedforward).run(
+        8.0, step=0.15
+    )
     ref = reference(ours.t)
     assert np.max(np.abs(ours.phi - ref[:, 0])) < 1e-6
     assert np.max(np.abs(ours.phi_dot - ref[:, 1])) < 1e-6
@@ -345,12 +369,14 @@ def test_the_averaged_models_default_step_matches_the_method_of_steps(params, mo
 
     offset = model.twist_offset
     init = InitialConditions.constant(u=0.0, phi=offset, u_dot0=0.0, phi_dot0=-0.2, length=4 * params.tau_n0)
-    ours = simulate(params, t_end=8.0, controller=OpenLoop(model.feedforward), initial=init, dynamics="averaged",
-                    output_step=0.05)
+    ours = simulate(
+        params, t_end=8.0, controller=OpenLoop(model.feedforward), initial=init, dynamics="averaged", output_step=0.05
+    )
     full_default = simulate(params, t_end=0.1, controller=OpenLoop(model.feedforward), initial=init)
     assert ours.status == "ok" and ours.step_size > 5 * full_default.step_size
-    reference = MethodOfSteps(params, model.A, model.tau_crit, lambda s: offset, 0.0, 0.0, -0.2,
-                              model.feedforward).run(8.0, step=0.15)(ours.t)
+    reference = MethodOfSteps(params, model.A, model.tau_crit, lambda s: offset, 0.0, 0.0, -0.2, model.feedforward).run(
+        8.0, step=0.15
+    )(ours.t)
     assert np.max(np.abs(ours.phi - reference[:, 0])) < 1e-6
     assert np.max(np.abs(ours.phi_dot - reference[:, 1])) < 1e-6
 
@@ -365,8 +391,14 @@ def test_axial_model_limit_cycle_period_and_convergence(params):
     init = InitialConditions.constant(u=0.0, phi=0.0, u_dot0=-0.5 * params.v0, phi_dot0=0.0, length=2 * params.tau_n0)
     errors = []
     for fast_step in (0.16, 0.08, 0.04):
-        run = simulate(params, t_end=60.0, controller=OpenLoop(0.0), initial=init, dynamics="axial",
-                       step=fast_step / params.sqrt_npsi)
+        run = simulate(
+            params,
+            t_end=60.0,
+            controller=OpenLoop(0.0),
+            initial=init,
+            dynamics="axial",
+            step=fast_step / params.sqrt_npsi,
+        )
         onsets = run.events.axial_stick[:, 0]
         periods = np.diff(onsets)[-10:] * params.sqrt_npsi  # in fast time
         assert np.ptp(periods) < 1e-9  # converged onto the limit cycle
@@ -383,8 +415,9 @@ def test_bit_bounce_stops_one_trajectory_and_its_metrics_say_so(params, model):
     # the other of the batch carries on, and the bounced run's final-window range is NaN, not a warning.
     import warnings
 
-    thrown = InitialConditions.constant(u=0.0, phi=model.twist_offset, u_dot0=-600.0, phi_dot0=0.0,
-                                        length=2 * params.tau_n0)
+    thrown = InitialConditions.constant(
+        u=0.0, phi=model.twist_offset, u_dot0=-600.0, phi_dot0=0.0, length=2 * params.tau_n0
+    )
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         run = simulate([params, params], t_end=4.0, initial=[thrown, fig3_initial_conditions(params, model)])
@@ -414,8 +447,9 @@ def test_a_history_that_outgrows_its_storage_is_reproduced():
     assert result.stick_time == pytest.approx(float(ref["stick_time"]), rel=0, abs=1e-12)
     for field in FIELDS:
         want = ref[field]
-        np.testing.assert_allclose(getattr(result, field), want, rtol=0, atol=1e-12 * max(1.0, np.abs(want).max()),
-                                   err_msg=field)
+        np.testing.assert_allclose(
+            getattr(result, field), want, rtol=0, atol=1e-12 * max(1.0, np.abs(want).max()), err_msg=field
+        )
 
 
 def _intervals_by_state_machine(times, codes, starts, ends, t_stop):
@@ -437,11 +471,13 @@ def test_events_from_a_log_agree_with_a_state_machine():
     from stickslip_ctrl.simulate import Events
     from stickslip_ctrl.simulate import _kernel as K
 
-    kinds = {"axial_stick": (K.EV_AXIAL_STICK_START, K.EV_AXIAL_STICK_END),
-             "lift": (K.EV_LIFT_START, K.EV_LIFT_END),
-             "torsional_stick": (K.EV_TORSIONAL_STICK_START, K.EV_TORSIONAL_STICK_END),
-             "saturated": (K.EV_SATURATION_START, K.EV_SATURATION_END),
-             "rate_limited": (K.EV_RATE_LIMIT_START, K.EV_RATE_LIMIT_END)}
+    kinds = {
+        "axial_stick": (K.EV_AXIAL_STICK_START, K.EV_AXIAL_STICK_END),
+        "lift": (K.EV_LIFT_START, K.EV_LIFT_END),
+        "torsional_stick": (K.EV_TORSIONAL_STICK_START, K.EV_TORSIONAL_STICK_END),
+        "saturated": (K.EV_SATURATION_START, K.EV_SATURATION_END),
+        "rate_limited": (K.EV_RATE_LIMIT_START, K.EV_RATE_LIMIT_END),
+    }
     rng = np.random.default_rng(7)
     for size in [0, 1, 2, 3, *rng.integers(4, 60, size=200)]:
         codes = rng.integers(K.EV_AXIAL_STICK_START, K.EV_RATE_LIMIT_END + 1, size=size)
@@ -482,8 +518,9 @@ def test_the_delay_solve_ends_within_rounding_from_any_start():
         exact, *_ = K._solve_delay(0.0, phi_now, H, 101, cursor, 0.26, omega0, target)
         for offset in (1e-10, 1e-8, -1e-6, 1e-4, -1e-2):
             cursor[:] = 0
-            tau, ok, phi_delayed, i, slope, curvature = K._solve_delay(0.0, phi_now, H, 101, cursor,
-                                                                        exact * (1 + offset), omega0, target)
+            tau, ok, phi_delayed, i, slope, curvature = K._solve_delay(
+                0.0, phi_now, H, 101, cursor, exact * (1 + offset), omega0, target
+            )
             j = locate(H, 101, -tau, 0)
             on_interpolant = hermite_value(H, j, K.H_PHI, -tau)
             assert ok

@@ -27,8 +27,9 @@ def test_a_converged_design_is_locally_optimal(spectral, model):
     # 10-1e5 in these units, would lose 1e-2 and more along some of 40 random directions.
     assert spectral.converged and spectral.stationarity <= 1e-3
     base = spectral_abscissa(model.system.with_state_feedback(spectral.F))
-    lowest = lowest_abscissa_nearby(lambda F: spectral_abscissa(model.system.with_state_feedback(F)), spectral.F,
-                                    DEFAULT_F_LIMIT, seed=7)
+    lowest = lowest_abscissa_nearby(
+        lambda F: spectral_abscissa(model.system.with_state_feedback(F)), spectral.F, DEFAULT_F_LIMIT, seed=7
+    )
     assert lowest >= base - 1e-6
 
 
@@ -56,8 +57,9 @@ def test_seeds_agree_on_the_state_feedback_optimum(params):
 
 def test_an_unstabilisable_model_raises_with_its_evidence():
     # B = 0: no gain moves the unstable root s = 1 of A0 (one delay on a stable state)
-    sys = LinearDDE(np.diag([1.0, -1.0, -2.0, -3.0]), [(np.diag([0.0, 0.1, 0.0, 0.0]), 0.3)], B=np.zeros((4, 1)),
-                    C=np.eye(4)[2:])
+    sys = LinearDDE(
+        np.diag([1.0, -1.0, -2.0, -3.0]), [(np.diag([0.0, 0.1, 0.0, 0.0]), 0.3)], B=np.zeros((4, 1)), C=np.eye(4)[2:]
+    )
     with pytest.raises(NoStabilizingGainError, match="stabilises") as info:
         design_state_feedback(sys, "spectral", n_starts=1, start_from_lmi=False, max_evaluations=50)
     assert info.value.abscissa == pytest.approx(1.0, abs=1e-9)  # the root that no F can move

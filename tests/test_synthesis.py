@@ -59,13 +59,15 @@ def test_lmi_line_search_record(lmi):
     # a local minimum in alpha, probed by direct solves at the tolerance's distance on either side
     best = lmi.certificate
     scale = next(t.input_scale for t in trials if t.alpha == best.alpha)
+
     def system(A0, A1, B):  # (37) does not involve the delay (Lemma 1)
         return LinearDDE(A0, [(A1, 1.0)], B=B)
 
     vertices = [system(*v) for v in best.vertices]
     for factor in (1 - 2e-2, 1 + 2e-2):
-        probe, status = solve_razumikhin_lmi(system(best.A0, best.A1, best.B), best.alpha * factor,
-                                             input_scale=scale, vertices=vertices)
+        probe, status = solve_razumikhin_lmi(
+            system(best.A0, best.A1, best.B), best.alpha * factor, input_scale=scale, vertices=vertices
+        )
         assert status == "optimal" and probe.objective >= best.objective * (1 - 1e-6)
 
 
@@ -116,8 +118,7 @@ def test_spectral_targets_and_separation(output_feedback, model):
     F, G = output_feedback.F, output_feedback.G
     joint = characteristic_roots(state_and_error_loop(model.system, F, G), count=4).roots
     parts = (model.system.with_state_feedback(F), model.system.observer_error(G))
-    union = np.array([(refine_root(part, s), s) for part in parts
-                      for s in characteristic_roots(part, count=4).roots])
+    union = np.array([(refine_root(part, s), s) for part in parts for s in characteristic_roots(part, count=4).roots])
     union = union[np.lexsort((-union[:, 1].imag, -union[:, 1].real))][:4, 0]
     for s in union:
         assert np.min(np.abs(joint - s)) <= 1e-7 * (1 + abs(s))
@@ -173,8 +174,10 @@ def test_designs_round_trip_through_json(params, lmi, output_feedback):
     assert back.certified_c == lmi.certified_c and back.certificate.verify()  # the certificate checks again
     assert np.array_equal(back.certificate.S, lmi.certificate.S)
     # a loaded design runs like the original
-    assert (validate(params, back, "fig8", t_end=60.0).torsional_stick_fraction
-            == validate(params, lmi, "fig8", t_end=60.0).torsional_stick_fraction)
+    assert (
+        validate(params, back, "fig8", t_end=60.0).torsional_stick_fraction
+        == validate(params, lmi, "fig8", t_end=60.0).torsional_stick_fraction
+    )
     again = OutputFeedbackDesign.from_json(output_feedback.to_json())
     assert np.array_equal(again.G, output_feedback.G) and again.beta == output_feedback.beta
     assert np.array_equal(again.roots, output_feedback.roots)

@@ -62,8 +62,9 @@ def test_observer_errors_settle_into_the_band_of_the_unmodelled_torque(params, m
     final = run.t >= v.final_window[0]
     A = model.system.A0 - output_design.G @ model.system.C
     omegas = np.linspace(0.0, 300.0, 6001)
-    gains = np.array([np.abs(np.linalg.solve(1j * w * np.eye(4) - A - A1 * np.exp(-1j * w * tau), [0, 1, 0, 0.0]))
-                      for w in omegas]).max(axis=0)
+    gains = np.array(
+        [np.abs(np.linalg.solve(1j * w * np.eye(4) - A - A1 * np.exp(-1j * w * tau), [0, 1, 0, 0.0])) for w in omegas]
+    ).max(axis=0)
     band = gains * np.max(np.abs(d[final]))
     assert np.all(v.observer_error_envelope <= band)
     # and from below: the axial vibrations keep exciting the error. For any signal the coefficient
@@ -79,8 +80,9 @@ def test_observer_errors_settle_into_the_band_of_the_unmodelled_torque(params, m
 
 def test_observer_errors_vanish_without_axial_vibrations(params, model, output_design):
     # On the averaged model (30)-(31), with no axial vibrations, the error tends to zero at rate |beta|.
-    init = InitialConditions.constant(u=0.0, phi=model.twist_offset, u_dot0=0.0, phi_dot0=-1.0,
-                                      length=4 * params.tau_n0)
+    init = InitialConditions.constant(
+        u=0.0, phi=model.twist_offset, u_dot0=0.0, phi_dot0=-1.0, length=4 * params.tau_n0
+    )
     ctrl = observer_feedback(model, output_design.F, output_design.G)
     run = simulate(params, t_end=20.0, controller=ctrl, initial=init, dynamics="averaged")
     assert run.status == "ok"

@@ -27,10 +27,23 @@ from .torsional import (
 )
 
 __all__ = [
-    "axial_crossings", "axial_critical_delay", "AxialStabilityChart", "axial_stability_chart",
-    "AxialLimitCycle", "axial_limit_cycle",
-    "AveragedCoefficients", "averaged_contact", "averaged_coefficients", "fast_time_averaged_coefficients",
+    "axial_crossings",
+    "axial_critical_delay",
+    "AxialStabilityChart",
+    "axial_stability_chart",
+    "AxialLimitCycle",
+    "axial_limit_cycle",
+    "AveragedCoefficients",
+    "averaged_contact",
+    "averaged_coefficients",
+    "fast_time_averaged_coefficients",
     "default_fit_delays",
-    "SURFACE_OUTPUTS", "design_model_from_coefficients", "TorsionalDesignModel", "torsional_design_model",
-    "first_order_delay", "AveragedTorques", "averaged_torques", "linearised_torsional_poles",
+    "SURFACE_OUTPUTS",
+    "design_model_from_coefficients",
+    "TorsionalDesignModel",
+    "torsional_design_model",
+    "first_order_delay",
+    "AveragedTorques",
+    "averaged_torques",
+    "linearised_torsional_poles",
 ]

@@ -153,33 +153,61 @@ def averaged_contact(eta_bar2: float, gamma_bar: float, delays, *, step: float =
     return means, periods
 
 
-def _limit_cycle_runs(eta_bar2: float, gamma_bar: float, delays: np.ndarray, step: float, *,
-                      period_tol: float = PERIOD_TOL, extrapolation_tol: float = EXTRAPOLATION_TOL):
+def _limit_cycle_runs(
+    eta_bar2: float,
+    gamma_bar: float,
+    delays: np.ndarray,
+    step: float,
+    *,
+    period_tol: float = PERIOD_TOL,
+    extrapolation_tol: float = EXTRAPOLATION_TOL,
+):
     """The compiled runs of :func:`averaged_contact` (arrays sized by ``_capacities``, the history
     keeping the cycles the extrapolation reads): ``(periods, means, statuses, cycles)`` per delay.
     ``extrapolation_tol = 0`` runs to ``period_tol`` alone."""
     sizes = [_capacities(float(tau), eta_bar2, step, MAX_CYCLES, EXTRAPOLATION_PERIODS) for tau in delays]
     t_end, keep, size, log = (np.array(column) for column in zip(*sizes, strict=True))
-    return batch_mean_contact(eta_bar2 + 1.0, gamma_bar, np.asarray(delays, dtype=float), math.inf, step, t_end,
-                              KICK, period_tol, keep, size.astype(np.int64), int(log[0]), extrapolation_tol)
+    return batch_mean_contact(
+        eta_bar2 + 1.0,
+        gamma_bar,
+        np.asarray(delays, dtype=float),
+        math.inf,
+        step,
+        t_end,
+        KICK,
+        period_tol,
+        keep,
+        size.astype(np.int64),
+        int(log[0]),
+        extrapolation_tol,
+    )
 
 
 @lru_cache(maxsize=64)
 def _coefficients(gamma_bar: float, eta_bar: float, delays: tuple[float, ...], step: float) -> AveragedCoefficients:
     critical = axial_critical_delay(gamma_bar, eta_bar)
     x = np.array(delays)
-    means, periods = averaged_contact(eta_bar ** 2, gamma_bar, x, step=step)
+    means, periods = averaged_contact(eta_bar**2, gamma_bar, x, step=step)
     slope, intercept = np.polyfit(x, means, 1)
     rms = float(np.sqrt(np.mean((means - (slope * x + intercept)) ** 2)))
     for arr in (x, means, periods):
         arr.setflags(write=False)
-    return AveragedCoefficients(gamma_bar=gamma_bar, eta_bar=eta_bar, A=float(slope), tau_bar_crit=critical,
-                                fit_zero=float(-intercept / slope), fit_rms=rms, delays=x,
-                                mean_contact=means, periods=periods)
+    return AveragedCoefficients(
+        gamma_bar=gamma_bar,
+        eta_bar=eta_bar,
+        A=float(slope),
+        tau_bar_crit=critical,
+        fit_zero=float(-intercept / slope),
+        fit_rms=rms,
+        delays=x,
+        mean_contact=means,
+        periods=periods,
+    )
 
 
-def fast_time_averaged_coefficients(gamma_bar: float, eta_bar: float, *, delays=None,
-                                    step: float = 0.02) -> AveragedCoefficients:
+def fast_time_averaged_coefficients(
+    gamma_bar: float, eta_bar: float, *, delays=None, step: float = 0.02
+) -> AveragedCoefficients:
     """``A`` and the critical delay of (24) from the fast-time ``gammab >= 0``, ``etab > 0`` (cached).
 
     The slope ``A`` is the least-squares line through the limit-cycle averages at ``delays``
@@ -214,7 +242,10 @@ def fast_time_averaged_coefficients(gamma_bar: float, eta_bar: float, *, delays=
                 f"no axial stick-slip limit cycle at gamma_bar = {gamma_bar:.4g}, eta_bar = {eta_bar:.4g}: the axial "
                 "equilibrium (22) is stable at every delay (the axial damping is too strong for the bit to vibrate "
                 "axially at any rotation speed), so the averaging of Section III has nothing to average and the "
-                "design model (32)-(35) is undefined here", gamma_bar=gamma_bar, eta_bar=eta_bar)
+                "design model (32)-(35) is undefined here",
+                gamma_bar=gamma_bar,
+                eta_bar=eta_bar,
+            )
         delays = _fit_delays(float(gamma_bar), float(eta_bar))
     else:
         delays = tuple(float(d) for d in np.atleast_1d(np.asarray(delays, dtype=float)))

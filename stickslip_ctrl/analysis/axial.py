@@ -44,6 +44,7 @@ __all__ = [
 # Linear stability of the axial equilibrium: (22) by tau-decomposition
 # ---------------------------------------------------------------------------------------------
 
+
 def axial_crossings(gamma_bar: float, eta_bar2: float) -> DelayCrossings:
     """Imaginary-axis crossings of ``P(s) = s^2 + gammab s + etab^2 + 1 - exp(-s taub_n)`` (22).
 
@@ -79,13 +80,14 @@ def axial_critical_delay(gamma_bar: float, eta_bar: float) -> float:
     float
         The critical fast-time delay (0 or inf as above).
     """
-    return _critical_delay(check_real("gamma_bar", gamma_bar, nonnegative=True),
-                           check_real("eta_bar", eta_bar, positive=True))
+    return _critical_delay(
+        check_real("gamma_bar", gamma_bar, nonnegative=True), check_real("eta_bar", eta_bar, positive=True)
+    )
 
 
 @lru_cache(maxsize=1024)
 def _critical_delay(gamma_bar: float, eta_bar: float) -> float:
-    crossings = axial_crossings(gamma_bar, eta_bar ** 2)
+    crossings = axial_crossings(gamma_bar, eta_bar**2)
     if crossings.unstable_at_zero:
         return 0.0
     first = crossings.first_crossing()
@@ -125,8 +127,9 @@ class AxialStabilityChart:
         return axial_crossings(self.gamma_bar, eta_bar2).unstable_count(tau_bar_n) == 0
 
 
-def axial_stability_chart(gamma_bar: float, *, tau_max: float = 40.0, eta_bar2_max: float = 2.0,
-                          points: int = 400) -> AxialStabilityChart:
+def axial_stability_chart(
+    gamma_bar: float, *, tau_max: float = 40.0, eta_bar2_max: float = 2.0, points: int = 400
+) -> AxialStabilityChart:
     """The stability chart of Fig. 4 for one damping ``gamma_bar``, by tau-decomposition.
 
     Parameters
@@ -153,14 +156,19 @@ def axial_stability_chart(gamma_bar: float, *, tau_max: float = 40.0, eta_bar2_m
         crossings = axial_crossings(gamma_bar, e2)
         intervals.append(tuple(crossings.stable_intervals(tau_max)))
         boundary.extend((c.tau, e2) for c in crossings.crossings(tau_max))
-    return AxialStabilityChart(gamma_bar=float(gamma_bar), tau_max=tau_max, eta_bar2=grid,
-                               stable_intervals=tuple(intervals),
-                               boundary=np.array(boundary).reshape(-1, 2))
+    return AxialStabilityChart(
+        gamma_bar=float(gamma_bar),
+        tau_max=tau_max,
+        eta_bar2=grid,
+        stable_intervals=tuple(intervals),
+        boundary=np.array(boundary).reshape(-1, 2),
+    )
 
 
 # ---------------------------------------------------------------------------------------------
 # The axial stick-slip limit cycle: (19)-(21) with the Filippov stick phase
 # ---------------------------------------------------------------------------------------------
+
 
 @dataclass(frozen=True)
 class AxialLimitCycle:
@@ -208,8 +216,9 @@ class AxialLimitCycle:
     def g(self) -> np.ndarray:
         """The contact nonlinearity ``g`` in [0, 1] (needs a finite ``lam_over_v0_bar``)."""
         if not math.isfinite(self.lam_over_v0_bar):
-            raise ArgumentError("g needs a finite lam_over_v0_bar; with the default (inf) only "
-                             "contact = (lambda/v0b) g is defined")
+            raise ArgumentError(
+                "g needs a finite lam_over_v0_bar; with the default (inf) only contact = (lambda/v0b) g is defined"
+            )
         return self.contact / self.lam_over_v0_bar
 
     @property
@@ -227,8 +236,9 @@ MAX_CYCLES, PERIOD_TOL, KICK = 2000, 1e-9, -0.5
 EXTRAPOLATION_TOL, EXTRAPOLATION_PERIODS = 1e-8, 4
 
 
-def _capacities(tau_bar_n: float, eta_bar2: float, step: float, max_cycles: int,
-                periods_read: int = 1) -> tuple[float, float, int, int]:
+def _capacities(
+    tau_bar_n: float, eta_bar2: float, step: float, max_cycles: int, periods_read: int = 1
+) -> tuple[float, float, int, int]:
     """End time, history kept, history capacity and switch-log capacity of a limit-cycle run.
 
     The history keeps ``(periods_read + 2) (taub_n + 2 pi / sqrt(etab^2 + 1))`` of the past, more
@@ -247,8 +257,24 @@ def _run_to_limit_cycle(eta_bar2, gamma_bar, tau_bar_n, L, step, max_cycles, per
     par = np.array([eta_bar2 + 1.0, gamma_bar, tau_bar_n, L, 0.0])
     T, U, W, ACC = (np.empty(size) for _ in range(4))
     SW_T, SW_M, ONSETS, info = np.empty(log), np.empty(log, np.int64), np.empty(log), np.zeros(_ak.N_INFO)
-    _ak.integrate_to_limit_cycle(par, step, t_cap, initial_velocity, period_tol, keep, T, U, W, ACC, SW_T, SW_M,
-                                 ONSETS, info, 0.0, np.empty(_ak.N_EX))
+    _ak.integrate_to_limit_cycle(
+        par,
+        step,
+        t_cap,
+        initial_velocity,
+        period_tol,
+        keep,
+        T,
+        U,
+        W,
+        ACC,
+        SW_T,
+        SW_M,
+        ONSETS,
+        info,
+        0.0,
+        np.empty(_ak.N_EX),
+    )
     status, count, n_sw, n_on = (int(v) for v in info[:4])
     onsets = ONSETS[:n_on].copy()
     _raise_for(status, info, onsets, eta_bar2, gamma_bar, tau_bar_n, max_cycles, t_cap)
@@ -259,18 +285,26 @@ def _raise_for(status, info, onsets, eta_bar2, gamma_bar, tau_bar_n, max_cycles,
     where = f"etab^2 = {eta_bar2}, gammab = {gamma_bar}, taub_n = {tau_bar_n}"
     t = float(info[_ak.I_TIME])
     if status == _ak.BOUNCE:
-        raise BitBounceError(f"bit bounce in the axial model (19): the depth of cut taub_n + delta fell below 0 at "
-                             f"taub = {t:.6g} ({where})", time=t,
-                             state={"u": float(info[_ak.I_U]), "u_dot": float(info[_ak.I_W])})
+        raise BitBounceError(
+            f"bit bounce in the axial model (19): the depth of cut taub_n + delta fell below 0 at "
+            f"taub = {t:.6g} ({where})",
+            time=t,
+            state={"u": float(info[_ak.I_U]), "u_dot": float(info[_ak.I_W])},
+        )
     if status in (_ak.HISTORY_FULL, _ak.LOG_FULL):
-        raise ConvergenceError(f"the axial run outgrew its arrays at taub = {t:.6g} ({where}): more switches per "
-                               "cycle than a stick-slip cycle has", partial={"stick_onsets": list(onsets)})
+        raise ConvergenceError(
+            f"the axial run outgrew its arrays at taub = {t:.6g} ({where}): more switches per "
+            "cycle than a stick-slip cycle has",
+            partial={"stick_onsets": list(onsets)},
+        )
     if status == _ak.NOT_SETTLED:
         periods = np.diff(onsets[-5:]) if len(onsets) >= 2 else np.array([])
         raise ConvergenceError(
             f"no periodic axial limit cycle within {max_cycles} cycles (taub = {t_cap:.4g}) for {where}; last "
             f"stick-to-stick times: {np.array2string(periods, precision=6)} (a long transient, or a cycle with "
-            "several stick phases per period)", partial={"stick_onsets": list(onsets)})
+            "several stick phases per period)",
+            partial={"stick_onsets": list(onsets)},
+        )
 
 
 def _check_cycle_arguments(eta_bar2, gamma_bar, tau_bar_n, lam_over_v0_bar, step, max_cycles):
@@ -284,15 +318,25 @@ def _check_cycle_arguments(eta_bar2, gamma_bar, tau_bar_n, lam_over_v0_bar, step
     max_cycles = check_count("max_cycles", max_cycles, minimum=4)
     critical = axial_critical_delay(gamma_bar, math.sqrt(eta_bar2))
     if tau_bar_n <= critical:
-        raise ArgumentError(f"tau_bar_n = {tau_bar_n!r} is not above the critical delay {critical:.6g} of (22): "
-                         "the axial equilibrium is stable and has no stick-slip limit cycle to find")
+        raise ArgumentError(
+            f"tau_bar_n = {tau_bar_n!r} is not above the critical delay {critical:.6g} of (22): "
+            "the axial equilibrium is stable and has no stick-slip limit cycle to find"
+        )
     return eta_bar2, gamma_bar, tau_bar_n, L, step, max_cycles
 
 
-def axial_limit_cycle(eta_bar2: float, gamma_bar: float, tau_bar_n: float, *,
-                      lam_over_v0_bar: float = math.inf, step: float = 0.01, max_cycles: int = MAX_CYCLES,
-                      period_tol: float = PERIOD_TOL, samples: int = 1200,
-                      initial_velocity: float = KICK) -> AxialLimitCycle:
+def axial_limit_cycle(
+    eta_bar2: float,
+    gamma_bar: float,
+    tau_bar_n: float,
+    *,
+    lam_over_v0_bar: float = math.inf,
+    step: float = 0.01,
+    max_cycles: int = MAX_CYCLES,
+    period_tol: float = PERIOD_TOL,
+    samples: int = 1200,
+    initial_velocity: float = KICK,
+) -> AxialLimitCycle:
     """The stable axial stick-slip limit cycle of (19)-(21) for a constant delay (Fig. 5).
 
     Integrates from the equilibrium history with the kick ``u~'(0) = initial_velocity`` until
@@ -320,9 +364,11 @@ def axial_limit_cycle(eta_bar2: float, gamma_bar: float, tau_bar_n: float, *,
         A step too large, or a delay at which the equilibrium is stable (no cycle).
     """
     eta_bar2, gamma_bar, tau_bar_n, L, step, max_cycles = _check_cycle_arguments(
-        eta_bar2, gamma_bar, tau_bar_n, lam_over_v0_bar, step, max_cycles)
-    par, T, U, W, ACC, sw_t, sw_m, onsets = _run_to_limit_cycle(eta_bar2, gamma_bar, tau_bar_n, L, step, max_cycles,
-                                                                period_tol, initial_velocity)
+        eta_bar2, gamma_bar, tau_bar_n, lam_over_v0_bar, step, max_cycles
+    )
+    par, T, U, W, ACC, sw_t, sw_m, onsets = _run_to_limit_cycle(
+        eta_bar2, gamma_bar, tau_bar_n, L, step, max_cycles, period_tol, initial_velocity
+    )
     u_of, w_of = CubicHermiteSpline(T, U, W), CubicHermiteSpline(T, W, ACC)
     t_end = onsets[-1]
     period = onsets[-1] - onsets[-2]
@@ -338,22 +384,33 @@ def axial_limit_cycle(eta_bar2: float, gamma_bar: float, tau_bar_n: float, *,
     # contact value, by mode: stick intervals of the last period from the switch log
     modes = _mode_intervals(list(zip(sw_t, sw_m, strict=True)), t0, t_end)
     contact = np.zeros_like(ts)
-    for (a, b, mode) in modes:
+    for a, b, mode in modes:
         inside = (ts >= a) & (ts <= b)
         if mode == STICK:
             contact[inside] = np.clip((eta_bar2 + 1.0) * u[inside] - (u[inside] - delta[inside]) - gamma_bar, 0.0, L)
         elif mode == SLIP_UP:
             contact[inside] = L
-    mean_contact = _ak.mean_contact(par, step, T, U, W, T.size, sw_t, sw_m, sw_t.size, t0,
-                                    t_end)
+    mean_contact = _ak.mean_contact(par, step, T, U, W, T.size, sw_t, sw_m, sw_t.size, t0, t_end)
     stick_time = sum(b - a for a, b, m in modes if m == STICK)
     if min(tau_bar_n + delta.min(), 0.0) < 0.0:
         raise BitBounceError("bit bounce on the limit cycle", time=float(ts[np.argmin(delta)]), state={})
-    return AxialLimitCycle(eta_bar2=eta_bar2, gamma_bar=gamma_bar, tau_bar_n=tau_bar_n, lam_over_v0_bar=L,
-                           period=float(period), mean_contact=float(mean_contact),
-                           stick_fraction=float(stick_time / period), periodicity_error=periodicity_error,
-                           cycles=len(onsets) - 1, step=step, t=ts - t0, u=u, u_dot=w, delta=delta,
-                           contact=contact)
+    return AxialLimitCycle(
+        eta_bar2=eta_bar2,
+        gamma_bar=gamma_bar,
+        tau_bar_n=tau_bar_n,
+        lam_over_v0_bar=L,
+        period=float(period),
+        mean_contact=float(mean_contact),
+        stick_fraction=float(stick_time / period),
+        periodicity_error=periodicity_error,
+        cycles=len(onsets) - 1,
+        step=step,
+        t=ts - t0,
+        u=u,
+        u_dot=w,
+        delta=delta,
+        contact=contact,
+    )
 
 
 def _mode_intervals(switches, t0, t1):

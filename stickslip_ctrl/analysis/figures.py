@@ -23,7 +23,6 @@ from .torsional import averaged_torques
 __all__ = ["fig4_stability_chart", "fig5_axial_limit_cycle", "fig6_averaged_contact", "fig7_averaged_torques"]
 
 
-
 def stability_mask(chart, taus: np.ndarray) -> np.ndarray:
     """``mask[i, j]`` is True where ``(taus[j], chart.eta_bar2[i])`` is stable."""
     mask = np.zeros((chart.eta_bar2.size, taus.size), bool)
@@ -33,8 +32,9 @@ def stability_mask(chart, taus: np.ndarray) -> np.ndarray:
     return mask
 
 
-def fig4_stability_chart(gamma_bars=(0.0, 0.2, 0.4, 0.6), *, tau_max: float = 40.0, eta_bar2_max: float = 2.0,
-                         points: int = 300, ax=None) -> Figure:
+def fig4_stability_chart(
+    gamma_bars=(0.0, 0.2, 0.4, 0.6), *, tau_max: float = 40.0, eta_bar2_max: float = 2.0, points: int = 300, ax=None
+) -> Figure:
     """Fig. 4: stability of the axial equilibrium (22) in the ``(taub_n, etab^2)`` plane.
 
     Parameters
@@ -60,7 +60,7 @@ def fig4_stability_chart(gamma_bars=(0.0, 0.2, 0.4, 0.6), *, tau_max: float = 40
         if k == 0:
             ax.contourf(taus, chart.eta_bar2, mask.astype(float), levels=[0.5, 1.5], colors=["0.8"])
         ax.contour(taus, chart.eta_bar2, mask.astype(float), levels=[0.5], colors=[f"C{k}"], linewidths=1.2)
-        ax.plot([], [], color=f"C{k}", label=fr"$\bar\gamma = {gamma_bar:g}$")
+        ax.plot([], [], color=f"C{k}", label=rf"$\bar\gamma = {gamma_bar:g}$")
     ax.set_xlabel(r"delay $\bar\tau_n$")
     ax.set_ylabel(r"stiffness $\bar\eta^2$")
     ax.set_title("Fig. 4: axial stability (grey: stable for the first damping)")
@@ -68,8 +68,14 @@ def fig4_stability_chart(gamma_bars=(0.0, 0.2, 0.4, 0.6), *, tau_max: float = 40
     return fig
 
 
-def fig5_axial_limit_cycle(params: DrillingParameters | None = None, *, eta_bar2: float = 0.1,
-                           gamma_bar: float = 0.05, tau_bar_n: float = 10.0, fig=None) -> Figure:
+def fig5_axial_limit_cycle(
+    params: DrillingParameters | None = None,
+    *,
+    eta_bar2: float = 0.1,
+    gamma_bar: float = 0.05,
+    tau_bar_n: float = 10.0,
+    fig=None,
+) -> Figure:
     """Fig. 5: one period of the axial stick-slip limit cycle: ``u~``, ``delta`` and ``g``.
 
     Parameters
@@ -122,14 +128,20 @@ def fig6_averaged_contact(eta_bar2: float = 0.1, gamma_bars=(0.05, 0.2, 0.4), *,
     for k, gamma_bar in enumerate(gamma_bars):
         coefficients = fast_time_averaged_coefficients(gamma_bar, eta_bar, delays=delays)
         x = np.asarray(coefficients.delays)
-        ax.plot(x, coefficients.mean_contact, "o", color=f"C{k}", label=fr"$\bar\gamma = {gamma_bar:g}$, "
-                                                                         fr"$A = {coefficients.A:.4f}$")
+        ax.plot(
+            x,
+            coefficients.mean_contact,
+            "o",
+            color=f"C{k}",
+            label=rf"$\bar\gamma = {gamma_bar:g}$, "
+            rf"$A = {coefficients.A:.4f}$",
+        )
         line = np.linspace(coefficients.tau_bar_crit, x.max(), 50)
         ax.plot(line, coefficients.A * (line - coefficients.fit_zero), "-", color=f"C{k}", linewidth=0.8)
         ax.axvline(coefficients.tau_bar_crit, color=f"C{k}", linestyle=":", linewidth=0.8)
     ax.set_xlabel(r"delay $\bar\tau_n$")
     ax.set_ylabel(r"$\langle(\lambda/\bar v_0)\, g\rangle_a$")
-    ax.set_title(fr"Fig. 6: averaged contact, $\bar\eta^2 = {eta_bar2:g}$ (dotted: critical delay)")
+    ax.set_title(rf"Fig. 6: averaged contact, $\bar\eta^2 = {eta_bar2:g}$ (dotted: critical delay)")
     ax.legend()
     return fig
 

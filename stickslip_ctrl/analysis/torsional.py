@@ -25,8 +25,7 @@ __all__ = [
 ]
 
 #: ``C`` of (38): the surface angle ``theta`` and speed ``theta'`` are measured.
-SURFACE_OUTPUTS = np.array([[0.0, 0.0, 1.0, 0.0],
-                            [0.0, 0.0, 0.0, 1.0]])
+SURFACE_OUTPUTS = np.array([[0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
 
 
 def design_model_from_coefficients(c: float, rho: float, tau_n0: float) -> LinearDDE:
@@ -53,10 +52,9 @@ def design_model_from_coefficients(c: float, rho: float, tau_n0: float) -> Linea
     c = check_real("c", c)
     rho = check_real("rho", rho, positive=True)
     tau_n0 = check_real("tau_n0", tau_n0, positive=True)
-    A0 = np.array([[0.0, 1.0, 0.0, 0.0],
-                   [-(1.0 + c), 0.0, 1.0, 0.0],
-                   [0.0, 0.0, 0.0, 1.0],
-                   [1.0 / rho, 0.0, -1.0 / rho, 0.0]])
+    A0 = np.array(
+        [[0.0, 1.0, 0.0, 0.0], [-(1.0 + c), 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0], [1.0 / rho, 0.0, -1.0 / rho, 0.0]]
+    )
     A1 = np.zeros((4, 4))
     A1[1, 0] = c
     B = np.array([[0.0], [0.0], [0.0], [1.0 / rho]])
@@ -66,6 +64,7 @@ def design_model_from_coefficients(c: float, rho: float, tau_n0: float) -> Linea
 # ---------------------------------------------------------------------------------------------
 # The averaged torsional dynamics of a parameter set, (27)-(35)
 # ---------------------------------------------------------------------------------------------
+
 
 @dataclass(frozen=True)
 class TorsionalDesignModel:
@@ -134,9 +133,16 @@ def torsional_design_model(params: DrillingParameters, **averaging_options) -> T
     n, v0, beta = params.n, params.v0, params.beta
     c = n * v0 * (beta * A - 1.0) / params.omega0
     offset = n * v0 * beta * A * (params.tau_n0 - tau_crit)
-    return TorsionalDesignModel(system=design_model_from_coefficients(c, params.rho, params.tau_n0), c=c, A=A,
-                                tau_crit=tau_crit, tau_n0=params.tau_n0, twist_offset=offset,
-                                feedforward=-offset, params=params)
+    return TorsionalDesignModel(
+        system=design_model_from_coefficients(c, params.rho, params.tau_n0),
+        c=c,
+        A=A,
+        tau_crit=tau_crit,
+        tau_n0=params.tau_n0,
+        twist_offset=offset,
+        feedforward=-offset,
+        params=params,
+    )
 
 
 def first_order_delay(params: DrillingParameters, bit_speed_perturbation) -> np.ndarray:
@@ -160,8 +166,10 @@ def first_order_delay(params: DrillingParameters, bit_speed_perturbation) -> np.
     """
     phi_dot = np.asarray(bit_speed_perturbation, dtype=float)
     if np.any(~np.isfinite(phi_dot)) or np.any(phi_dot <= -params.omega0):
-        raise ArgumentError(f"bit_speed_perturbation must be finite and > -omega0 = {-params.omega0} "
-                         "(a stopped bit has no finite delay)")
+        raise ArgumentError(
+            f"bit_speed_perturbation must be finite and > -omega0 = {-params.omega0} "
+            "(a stopped bit has no finite delay)"
+        )
     return 2.0 * math.pi / (params.n * (params.omega0 + phi_dot))
 
 
@@ -177,9 +185,9 @@ class AveragedTorques:
         The averaged cutting and contact torques and their sum at each speed.
     """
 
-    bit_speed: np.ndarray      # omega0 + phi', the absolute scaled bit speed
-    cutting: np.ndarray        # n v0 (tau_n - tau_n0)
-    contact: np.ndarray        # -n beta v0 A (tau_n - tau_crit)
+    bit_speed: np.ndarray  # omega0 + phi', the absolute scaled bit speed
+    cutting: np.ndarray  # n v0 (tau_n - tau_n0)
+    contact: np.ndarray  # -n beta v0 A (tau_n - tau_crit)
     total: np.ndarray
 
 
@@ -224,7 +232,7 @@ def linearised_torsional_poles(params: DrillingParameters, **averaging_options) 
         The two poles of (29).
     """
     A = averaged_coefficients(params, **averaging_options).A
-    k = 2.0 * math.pi * params.v0 * (params.beta * A - 1.0) / params.omega0 ** 2
+    k = 2.0 * math.pi * params.v0 * (params.beta * A - 1.0) / params.omega0**2
     rho = params.rho
     M = np.array([[0.0, 1.0, 0.0, 0.0], [-1.0, -k, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0], [1.0 / rho, 0.0, -1.0 / rho, 0.0]])
     poles = np.linalg.eigvals(M)

@@ -69,7 +69,7 @@ def _conjugate_symmetric(roots: np.ndarray) -> np.ndarray:
     n = roots.size
     order = np.argsort(np.abs(roots.imag))
     real = order[: n % 2] if n % 2 else order[:0]
-    rest = order[n % 2:]
+    rest = order[n % 2 :]
     # among the rest, a pair whose imaginary parts are both rounding-small is a real pair
     tiny = 1e-10 * (1.0 + np.abs(roots[rest]))
     real = np.concatenate([real, rest[np.abs(roots[rest].imag) <= tiny]])
@@ -137,13 +137,21 @@ def _replace_roots(prep: _Prepared, result: CharacteristicRoots, roots: list, mu
     order = np.lexsort((-s.imag, -s.real))
     residuals, v, w = prep.vectors(s[order])
     resolved = np.ones(s.size, bool)
-    return dataclasses.replace(result, roots=s[order], residuals=residuals, multiplicities=np.array(m)[order],
-                               right_vectors=v, left_vectors=w, collocation_errors=np.array(error)[order],
-                               resolved=resolved)
+    return dataclasses.replace(
+        result,
+        roots=s[order],
+        residuals=residuals,
+        multiplicities=np.array(m)[order],
+        right_vectors=v,
+        left_vectors=w,
+        collocation_errors=np.array(error)[order],
+        resolved=resolved,
+    )
 
 
-def _refine_clusters(prep: _Prepared, eigs: np.ndarray, s: np.ndarray, status: np.ndarray,
-                     collocation: np.ndarray) -> np.ndarray:
+def _refine_clusters(
+    prep: _Prepared, eigs: np.ndarray, s: np.ndarray, status: np.ndarray, collocation: np.ndarray
+) -> np.ndarray:
     """Replace the Newton values of roots that converged only linearly by their cluster's moment roots.
 
     ``eigs`` are the refined collocation eigenvalues (closed under conjugation, conjugates exact),
@@ -171,8 +179,11 @@ def _refine_clusters(prep: _Prepared, eigs: np.ndarray, s: np.ndarray, status: n
         center = complex(np.mean(eigs[members]))
         if np.all(_among(eigs[members].conj(), eigs[members])):
             center = complex(center.real, 0.0)  # closed under conjugation: on the real axis exactly
-        spread = max(float(np.max(np.abs(eigs[members] - center))), float(np.max(np.abs(s[members] - center))),
-                     1e-12 * (1.0 + abs(center)))
+        spread = max(
+            float(np.max(np.abs(eigs[members] - center))),
+            float(np.max(np.abs(s[members] - center))),
+            1e-12 * (1.0 + abs(center)),
+        )
         outside = np.abs(collocation - center)
         outside = outside[outside > reach * 2.0]
         distance = float(outside.min()) if outside.size else 1.0 + abs(center)
@@ -195,8 +206,9 @@ def _refine_clusters(prep: _Prepared, eigs: np.ndarray, s: np.ndarray, status: n
     return np.flatnonzero(replaced)
 
 
-def _confirmed(prep: _Prepared, eigs: np.ndarray, tol: float, N: int,
-               collocation: np.ndarray | None = None) -> CharacteristicRoots:
+def _confirmed(
+    prep: _Prepared, eigs: np.ndarray, tol: float, N: int, collocation: np.ndarray | None = None
+) -> CharacteristicRoots:
     """Refine collocation eigenvalues, keep those that reach the residual, merge duplicates.
 
     The system is real, so its roots and the collocation eigenvalues come in conjugate pairs:
@@ -208,8 +220,11 @@ def _confirmed(prep: _Prepared, eigs: np.ndarray, tol: float, N: int,
     s, res, v, w, status = prep.refine(upper)
     mirror = upper.imag > 0.0
     eigs = np.concatenate([upper, upper[mirror].conj()])
-    s, res, status = np.concatenate([s, s[mirror].conj()]), np.concatenate([res, res[mirror]]), \
-        np.concatenate([status, status[mirror]])
+    s, res, status = (
+        np.concatenate([s, s[mirror].conj()]),
+        np.concatenate([res, res[mirror]]),
+        np.concatenate([status, status[mirror]]),
+    )
     v, w = np.concatenate([v, v[mirror].conj()]), np.concatenate([w, w[mirror].conj()])
     replaced = _refine_clusters(prep, eigs, s, status, eigs if collocation is None else collocation)
     resolved = status == _newton.CONVERGED
@@ -241,9 +256,17 @@ def _confirmed(prep: _Prepared, eigs: np.ndarray, tol: float, N: int,
             mult.append(1)
             error.append(moved[i])
     idx = np.array(keep, dtype=int)
-    merged = CharacteristicRoots(roots=s[idx], residuals=res[idx], multiplicities=np.array(mult, dtype=int),
-                                 nodes=N, discarded=discarded, right_vectors=v[idx], left_vectors=w[idx],
-                                 collocation_errors=np.array(error, dtype=float), resolved=resolved[idx])
+    merged = CharacteristicRoots(
+        roots=s[idx],
+        residuals=res[idx],
+        multiplicities=np.array(mult, dtype=int),
+        nodes=N,
+        discarded=discarded,
+        right_vectors=v[idx],
+        left_vectors=w[idx],
+        collocation_errors=np.array(error, dtype=float),
+        resolved=resolved[idx],
+    )
     return _checked_multiples(prep, merged)
 
 
@@ -264,8 +287,7 @@ def _cluster_means(roots: np.ndarray, multiplicities: np.ndarray) -> list[tuple[
     return out
 
 
-def _with_cluster_mates(confirmed: CharacteristicRoots, selected: CharacteristicRoots,
-                        ) -> tuple[np.ndarray, np.ndarray]:
+def _with_cluster_mates(confirmed: CharacteristicRoots, selected: CharacteristicRoots) -> tuple[np.ndarray, np.ndarray]:
     """(roots, multiplicities) of the confirmed roots that are selected or share a cluster with one.
 
     A selection by count can cut a cluster (a near-double root) in two; the cluster test needs it whole.

@@ -131,8 +131,10 @@ class _Prepared:
         """
         scaling = _newton.balancing_scaling(np.abs(self.A0) + self.part.magnitude)
         T, Tinv = scaling[None, :], 1.0 / scaling[:, None]
-        return (float(np.linalg.norm(Tinv * self.A0 * T)),
-                np.array([np.linalg.norm(Tinv * Ak * T) for Ak, _ in self.terms]))
+        return (
+            float(np.linalg.norm(Tinv * self.A0 * T)),
+            np.array([np.linalg.norm(Tinv * Ak * T) for Ak, _ in self.terms]),
+        )
 
     # ---- collocation -------------------------------------------------------------------
     def generator(self, N: int) -> np.ndarray:
@@ -183,8 +185,8 @@ class _Prepared:
         """
         starts = np.ascontiguousarray(s0, dtype=complex)
         s, status, smallest, v, w = _newton.refine(
-            starts, self.A0, self.mats, self.taus, _NEWTON_MAX_ITER, _LINEAR_RATE, _STAGNATION_STEP,
-            _NEWTON_REACH)
+            starts, self.A0, self.mats, self.taus, _NEWTON_MAX_ITER, _LINEAR_RATE, _STAGNATION_STEP, _NEWTON_REACH
+        )
         residual = self._relative(s, smallest)
         residual[status == _newton.DIVERGED] = np.inf
         return s, residual, v, w, status

@@ -21,7 +21,7 @@ import numpy as np
 # Status of each refined root.
 CONVERGED = 0  # step at rounding level
 STAGNATED = 1  # linear convergence stalled below the stagnation step: a cluster member
-DIVERGED = 2   # left its ball, or the bordered system was singular
+DIVERGED = 2  # left its ball, or the bordered system was singular
 UNFINISHED = 3  # iteration cap reached
 
 _EXPONENT_CAP = 600.0  # far-left trial points give huge but finite entries
@@ -209,8 +209,7 @@ def refine(starts, A0, mats, taus, max_iter, linear_rate, stagnation_step, reach
     roots = np.empty(m, np.complex128)
     status = np.empty(m, np.int64)
     for i in range(m):
-        roots[i], status[i] = _refine_one(starts[i], A0, mats, taus, max_iter, linear_rate, stagnation_step,
-                                          reach)
+        roots[i], status[i] = _refine_one(starts[i], A0, mats, taus, max_iter, linear_rate, stagnation_step, reach)
     smallest, right, left = null_vectors(roots, A0, mats, taus)
     for i in range(m):
         if not np.isfinite(smallest[i]):
@@ -269,9 +268,9 @@ def phase_change(path, initial, A0, mats, taus, max_phase_step, agreement, min_s
     d = A0.shape[0]
     Delta = np.empty((d, d), np.complex128)
     dDelta = np.empty((d, d), np.complex128)
-    stack_s = np.empty((2, 256), np.complex128)   # (start, end) of pending steps
-    stack_f = np.empty((2, 256), np.complex128)   # det at both ends
-    stack_g = np.empty((2, 256), np.complex128)   # log-derivative at both ends
+    stack_s = np.empty((2, 256), np.complex128)  # (start, end) of pending steps
+    stack_f = np.empty((2, 256), np.complex128)  # det at both ends
+    stack_g = np.empty((2, 256), np.complex128)  # log-derivative at both ends
     total, evaluations = 0.0, 0
     a = path[0]
     fa, ga = det_and_log_derivative(a, A0, mats, taus, Delta, dDelta)
@@ -292,8 +291,11 @@ def phase_change(path, initial, A0, mats, taus, max_phase_step, agreement, min_s
                 s0, s1 = stack_s[0, top], stack_s[1, top]
                 f0, f1 = stack_f[0, top], stack_f[1, top]
                 g0, g1 = stack_g[0, top], stack_g[1, top]
-                if not (np.isfinite(f0) and np.isfinite(f1) and np.isfinite(g0) and np.isfinite(g1)) \
-                        or f0 == 0.0 or f1 == 0.0:
+                if (
+                    not (np.isfinite(f0) and np.isfinite(f1) and np.isfinite(g0) and np.isfinite(g1))
+                    or f0 == 0.0
+                    or f1 == 0.0
+                ):
                     return total, evaluations, False
                 increment = np.angle(f1 / f0)
                 predicted = (0.5 * (s1 - s0) * (g0 + g1)).imag

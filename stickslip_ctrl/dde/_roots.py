@@ -76,8 +76,15 @@ class CharacteristicRoots:
 
 
 #: the fields of :class:`CharacteristicRoots` with one entry per root
-_ROOT_FIELDS = ("roots", "residuals", "multiplicities", "right_vectors", "left_vectors", "collocation_errors",
-                "resolved")
+_ROOT_FIELDS = (
+    "roots",
+    "residuals",
+    "multiplicities",
+    "right_vectors",
+    "left_vectors",
+    "collocation_errors",
+    "resolved",
+)
 
 
 @dataclass(frozen=True)
@@ -121,8 +128,11 @@ def _united(a: CharacteristicRoots, b: CharacteristicRoots) -> CharacteristicRoo
     new = np.array([not np.any(np.abs(a.roots - s) <= _MERGE_TOL * (1.0 + abs(s))) for s in b.roots], bool)
     joined = {name: np.concatenate([getattr(a, name), getattr(b, name)[new]]) for name in _ROOT_FIELDS}
     order = np.lexsort((-joined["roots"].imag, -joined["roots"].real))
-    return dataclasses.replace(a, discarded=np.concatenate([a.discarded, b.discarded]),
-                               **{name: value[order] for name, value in joined.items()})
+    return dataclasses.replace(
+        a,
+        discarded=np.concatenate([a.discarded, b.discarded]),
+        **{name: value[order] for name, value in joined.items()},
+    )
 
 
 def _found(result: CharacteristicRoots, region: counting.RootCount) -> int:

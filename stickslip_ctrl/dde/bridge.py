@@ -22,8 +22,15 @@ from .._checks import check_count
 from ..errors import ArgumentError, ArgumentTypeError
 from .system import LinearDDE, as_real_matrix
 
-__all__ = ["to_statespace", "from_statespace", "frequency_response", "loop_frequency_response", "StabilityMargins",
-           "stability_margins", "margins_figure"]
+__all__ = [
+    "to_statespace",
+    "from_statespace",
+    "frequency_response",
+    "loop_frequency_response",
+    "StabilityMargins",
+    "stability_margins",
+    "margins_figure",
+]
 
 
 def _pade_blocks(tau: float, order: int):
@@ -34,8 +41,7 @@ def _pade_blocks(tau: float, order: int):
         return np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), np.ones((1, 1))
     num, den = control.pade(tau, order)
     siso = control.tf2ss(control.tf(num, den))
-    return (np.asarray(siso.A, float), np.asarray(siso.B, float), np.asarray(siso.C, float),
-            np.asarray(siso.D, float))
+    return (np.asarray(siso.A, float), np.asarray(siso.B, float), np.asarray(siso.C, float), np.asarray(siso.D, float))
 
 
 def to_statespace(sys: LinearDDE, pade_order: int):
@@ -92,9 +98,9 @@ def to_statespace(sys: LinearDDE, pade_order: int):
     start = d
     for Az, Bz, Cz in blocks:
         size = Az.shape[0]
-        A[start:start + size, start:start + size] = Az
-        A[start:start + size, :d] = Bz
-        A[:d, start:start + size] = Cz
+        A[start : start + size, start : start + size] = Az
+        A[start : start + size, :d] = Bz
+        A[:d, start : start + size] = Cz
         start += size
     B = np.zeros((n, 1 if sys.B is None else sys.B.shape[1]))  # python-control needs an input: a zero one
     if sys.B is not None:
@@ -135,8 +141,9 @@ def from_statespace(ss, delays=()) -> LinearDDE:
     if D.size and np.any(D != 0.0):
         raise ArgumentError("ss has a direct feedthrough D != 0, which a LinearDDE (y = C x) cannot hold")
     B = np.asarray(ss.B, float)
-    return LinearDDE(np.asarray(ss.A, float), list(delays), B=B if B.shape[1] and np.any(B) else None,
-                     C=np.asarray(ss.C, float))
+    return LinearDDE(
+        np.asarray(ss.A, float), list(delays), B=B if B.shape[1] and np.any(B) else None, C=np.asarray(ss.C, float)
+    )
 
 
 def _omega(omega) -> np.ndarray:
@@ -303,8 +310,9 @@ def stability_margins(sys: LinearDDE, F, *, omega_max: float | None = None, poin
     def magnitude(w):
         return abs(_loop(sys, F, w)) - 1.0
 
-    phase = [w for w in _crossings(L.imag, omega, lambda a, b: brentq(imag, a, b, xtol=1e-14))
-             if _loop(sys, F, w).real < 0]
+    phase = [
+        w for w in _crossings(L.imag, omega, lambda a, b: brentq(imag, a, b, xtol=1e-14)) if _loop(sys, F, w).real < 0
+    ]
     gains = [-1.0 / _loop(sys, F, w).real for w in phase]
     at_zero = np.linalg.svd(sys.characteristic_matrix(0.0), compute_uv=False)
     singular = at_zero[-1] <= 1e-10 * max(at_zero[0], 1.0)  # an open-loop root at s = 0
@@ -315,10 +323,15 @@ def stability_margins(sys: LinearDDE, F, *, omega_max: float | None = None, poin
     phases = [float(np.angle(-_loop(sys, F, w))) for w in cross]
     delays = [float(np.mod(p, 2 * np.pi)) / w for p, w in zip(phases, cross, strict=True)]
     best = int(np.argmin(delays)) if delays else None
-    return StabilityMargins(gain_upper=min(above, default=np.inf), gain_lower=max(below, default=0.0),
-                            gain_frequencies=tuple(phase), phase_margin=min((abs(p) for p in phases), default=np.inf),
-                            delay_margin=delays[best] if best is not None else np.inf,
-                            delay_frequency=cross[best] if best is not None else np.nan, crossovers=tuple(cross))
+    return StabilityMargins(
+        gain_upper=min(above, default=np.inf),
+        gain_lower=max(below, default=0.0),
+        gain_frequencies=tuple(phase),
+        phase_margin=min((abs(p) for p in phases), default=np.inf),
+        delay_margin=delays[best] if best is not None else np.inf,
+        delay_frequency=cross[best] if best is not None else np.nan,
+        crossovers=tuple(cross),
+    )
 
 
 def margins_figure(sys: LinearDDE, F, *, omega=None, margins: StabilityMargins | None = None, fig=None):
@@ -370,8 +383,11 @@ def margins_figure(sys: LinearDDE, F, *, omega=None, margins: StabilityMargins |
     axes["magnitude"].set_ylabel("|L(jw)|")
     axes["phase"].set_ylabel("arg L(jw) (degrees)")
     axes["phase"].set_xlabel("w (scaled)")
-    axes["magnitude"].set_title(f"phase margin {np.degrees(margins.phase_margin):.1f} deg, delay margin "
-                                f"{margins.delay_margin:.4g} (green: |L| = 1)", fontsize=9)
+    axes["magnitude"].set_title(
+        f"phase margin {np.degrees(margins.phase_margin):.1f} deg, delay margin "
+        f"{margins.delay_margin:.4g} (green: |L| = 1)",
+        fontsize=9,
+    )
     nyq = axes["nyquist"]
     nyq.plot(L.real, L.imag, color="tab:blue")
     nyq.plot(L.real, -L.imag, color="tab:blue", linestyle="--", linewidth=0.7)
@@ -387,6 +403,8 @@ def margins_figure(sys: LinearDDE, F, *, omega=None, margins: StabilityMargins |
     nyq.set_aspect("equal")
     nyq.set_xlabel("Re L")
     nyq.set_ylabel("Im L")
-    nyq.set_title(f"Nyquist (x: -1/k at the gain margins; lower {margins.gain_lower:.3g}, upper "
-                  f"{margins.gain_upper:.3g})", fontsize=9)
+    nyq.set_title(
+        f"Nyquist (x: -1/k at the gain margins; lower {margins.gain_lower:.3g}, upper {margins.gain_upper:.3g})",
+        fontsize=9,
+    )
     return fig

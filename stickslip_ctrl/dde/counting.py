@@ -87,8 +87,16 @@ def _phase_change(prep, path: np.ndarray, initial: int) -> tuple[float, int] | N
     """Change of arg det Delta along the polygon ``path`` (vertices), or None if a root is (nearly) on it."""
     scale = 1.0 + float(np.max(np.abs(path)))
     change, evaluations, ok = _newton.phase_change(
-        np.ascontiguousarray(path, dtype=complex), initial, prep.A0, prep.mats, prep.taus, _MAX_PHASE_STEP,
-        _PHASE_AGREEMENT, _MIN_STEP * scale, _MAX_POINTS)
+        np.ascontiguousarray(path, dtype=complex),
+        initial,
+        prep.A0,
+        prep.mats,
+        prep.taus,
+        _MAX_PHASE_STEP,
+        _PHASE_AGREEMENT,
+        _MIN_STEP * scale,
+        _MAX_POINTS,
+    )
     return (change, evaluations) if ok else None
 
 
@@ -142,5 +150,7 @@ def count_roots_right_of(prep, real_min: float) -> RootCount:
             if abs(turns - round(turns)) <= _INTEGER_TOL * max(1.0, abs(turns)):
                 return RootCount(count=int(round(turns)), real_min=edge, bound=bound, evaluations=evaluations)
         edge -= _SHIFT * (1.0 + abs(edge))
-    raise RootCountError(f"the argument principle could not count the roots right of {real_min:.6g}: "
-                         f"a root lay on the contour at every one of {_SHIFTS} shifts of its left edge")
+    raise RootCountError(
+        f"the argument principle could not count the roots right of {real_min:.6g}: "
+        f"a root lay on the contour at every one of {_SHIFTS} shifts of its left edge"
+    )

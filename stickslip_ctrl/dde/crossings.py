@@ -166,8 +166,7 @@ def delay_crossings(q, p) -> DelayCrossings:
     H = (qq * qq_conj - pp * pp_conj).coeffs.real
     roots = np.roots(H) if np.any(H) else np.array([])
     scale = max(1.0, float(np.max(np.abs(roots)))) if roots.size else 1.0
-    omegas = sorted({round(float(r.real), 12) for r in roots
-                     if abs(r.imag) <= 1e-9 * scale and r.real > 1e-12 * scale})
+    omegas = sorted({round(float(r.real), 12) for r in roots if abs(r.imag) <= 1e-9 * scale and r.real > 1e-12 * scale})
     # polish each frequency with a few Newton steps on H
     dH = np.polyder(H)
     polished = []

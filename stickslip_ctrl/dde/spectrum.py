@@ -113,9 +113,16 @@ def _single_threaded_blas():
     return _blas_controller().limit(limits=1, user_api="blas")
 
 
-def characteristic_roots(sys: LinearDDE, *, real_min: float | None = None, count: int | None = None,
-                         tol: float = 1e-10, max_nodes: int = 600,
-                         initial_nodes: int | None = None, complete: bool = True) -> CharacteristicRoots:
+def characteristic_roots(
+    sys: LinearDDE,
+    *,
+    real_min: float | None = None,
+    count: int | None = None,
+    tol: float = 1e-10,
+    max_nodes: int = 600,
+    initial_nodes: int | None = None,
+    complete: bool = True,
+) -> CharacteristicRoots:
     """Characteristic roots of ``sys``, rightmost first.
 
     Parameters
@@ -188,8 +195,7 @@ def characteristic_roots(sys: LinearDDE, *, real_min: float | None = None, count
     """
     if not isinstance(sys, LinearDDE):
         raise ArgumentTypeError(f"sys must be a LinearDDE, got {type(sys).__name__}")
-    real_min, count, tol, max_nodes, initial_nodes = _check_options(real_min, count, tol, max_nodes,
-                                                                    initial_nodes)
+    real_min, count, tol, max_nodes, initial_nodes = _check_options(real_min, count, tol, max_nodes, initial_nodes)
     if real_min is None and count is None:
         count = sys.dimension
     with _single_threaded_blas():
@@ -224,13 +230,22 @@ def _characteristic_roots(prep: _Prepared, real_min, count, tol, max_nodes, init
                 noisy = [] if np.all(result.resolved) else _unconverged(result, near, previous, size)
                 if found == certificate.count and not noisy:
                     return dataclasses.replace(result, count_certificate=certificate)
-                why = noisy if found == certificate.count else [
-                    f"the argument principle counts {certificate.count} roots with Re s >= {certificate.real_min:.6g}, "
-                    f"the collocation found {found}"]
+                why = (
+                    noisy
+                    if found == certificate.count
+                    else [
+                        f"the argument principle counts {certificate.count} roots with Re s >= "
+                        f"{certificate.real_min:.6g}, the collocation found {found}"
+                    ]
+                )
                 # the roots found grow about linearly with the degree: aim at the count
                 growth = min(_MAX_GROWTH, max(_NODE_GROWTH, 1.1 * certificate.count / max(found, 1)))
-                if (region is not None and found < region.count and not windows_tried
-                        and prep.collocation_size(int(math.ceil(N * growth))) > _PLAIN_SIZE_LIMIT):
+                if (
+                    region is not None
+                    and found < region.count
+                    and not windows_tried
+                    and prep.collocation_size(int(math.ceil(N * growth))) > _PLAIN_SIZE_LIMIT
+                ):
                     windows_tried = True  # once: if they stop short, the plain collocation grows
                     windowed = _completed_by_windows(prep, confirmed, region, tol)
                     if windowed is not None:
@@ -244,12 +259,15 @@ def _characteristic_roots(prep: _Prepared, real_min, count, tol, max_nodes, init
         if next_N > max_nodes:
             raise SpectrumConvergenceError(
                 f"characteristic roots did not converge within max_nodes={max_nodes} "
-                f"(last degree {N}): " + "; ".join(why) + ". The partial result is in .partial.", result)
+                f"(last degree {N}): " + "; ".join(why) + ". The partial result is in .partial.",
+                result,
+            )
         N = next_N
 
 
-def _completed_by_windows(prep: _Prepared, confirmed: CharacteristicRoots, region: counting.RootCount,
-                          tol: float) -> CharacteristicRoots | None:
+def _completed_by_windows(
+    prep: _Prepared, confirmed: CharacteristicRoots, region: counting.RootCount, tol: float
+) -> CharacteristicRoots | None:
     """``confirmed`` completed by frequency windows (see ``_PLAIN_SIZE_LIMIT``) up the imaginary axis
     until it holds the ``region.count`` roots counted right of ``region.real_min``.
 
@@ -273,10 +291,10 @@ def _completed_by_windows(prep: _Prepared, confirmed: CharacteristicRoots, regio
         # an eigenvalue a little left of the edge may belong to a root right of it
         slack = _WINDOW_EDGE_SLACK * (1.0 + np.abs(eigs))
         # neighbouring windows overlap, so that an eigenvalue just outside both still has a window
-        near = eigs[(np.abs(eigs.imag - center) <= _WINDOW_OVERLAP * reach) & (eigs.imag > 0.0)
-                    & (eigs.real >= edge - slack)]
-        window = _confirmed(prep, np.concatenate([near, near.conj()]), tol, nodes,
-                            np.concatenate([eigs, eigs.conj()]))
+        near = eigs[
+            (np.abs(eigs.imag - center) <= _WINDOW_OVERLAP * reach) & (eigs.imag > 0.0) & (eigs.real >= edge - slack)
+        ]
+        window = _confirmed(prep, np.concatenate([near, near.conj()]), tol, nodes, np.concatenate([eigs, eigs.conj()]))
         result, before = _united(result, window), found
         found = _found(result, region)
         empty = 0 if found > before else empty + 1
@@ -341,16 +359,20 @@ def _unconverged(result: CharacteristicRoots, near, previous, size: float) -> li
     # For strongly non-normal problems the collocation eigenvalues carry large rounding errors at
     # any degree; then "stopped moving" is judged on the refined roots instead: the same roots
     # at this degree and at the previous one (for near-multiple roots, the same cluster means).
-    if previous is not None and (_same_roots(previous[0].roots, roots, 1e-8)
-                                 or _same_clusters(previous[1], near, 1e-8)):
+    if previous is not None and (
+        _same_roots(previous[0].roots, roots, 1e-8) or _same_clusters(previous[1], near, 1e-8)
+    ):
         return []
     # Roots that Newton made exact to rounding but that still move between degrees are
     # ill-conditioned: a near-multiple root just outside _CLUSTER_RADIUS (a real double root split
     # into a pair with an imaginary part of 1e-4, found at a spectral optimum), whose refined
     # position wobbles by about 1e-7 whatever the degree. Two degrees agreeing to _MOVE_TOL is then
     # all the convergence there is (without this the degree grows to max_nodes).
-    if (previous is not None and np.all(result.residuals <= _EXACT_RESIDUAL)
-            and _same_roots(previous[0].roots, roots, _MOVE_TOL)):
+    if (
+        previous is not None
+        and np.all(result.residuals <= _EXACT_RESIDUAL)
+        and _same_roots(previous[0].roots, roots, _MOVE_TOL)
+    ):
         return []
     return [f"the collocation still moves the roots by up to {result.collocation_errors.max():.2e}"]
 
@@ -406,8 +428,9 @@ def spectral_abscissa(sys: LinearDDE, *, tol: float = 1e-10, complete: bool = Tr
     return characteristic_roots(sys, count=1, tol=tol, complete=complete).abscissa
 
 
-def _rightmost(sys: LinearDDE, tol: float, complete: bool,
-               ) -> tuple[CharacteristicRoots, complex, np.ndarray, np.ndarray, complex]:
+def _rightmost(
+    sys: LinearDDE, tol: float, complete: bool
+) -> tuple[CharacteristicRoots, complex, np.ndarray, np.ndarray, complex]:
     result = characteristic_roots(sys, count=2, tol=tol, complete=complete)
     s, v, w = result.roots[0], result.right_vectors[0], result.left_vectors[0]
     denominator = w.conj() @ sys.characteristic_matrix_derivative(s) @ v

@@ -14,8 +14,14 @@ import numpy as np
 
 from ..errors import ArgumentError, ArgumentTypeError
 
-__all__ = ["LinearDDE", "ComplexCoefficientError", "as_real_matrix", "observer_based_loop", "dynamic_feedback_loop",
-           "same_system"]
+__all__ = [
+    "LinearDDE",
+    "ComplexCoefficientError",
+    "as_real_matrix",
+    "observer_based_loop",
+    "dynamic_feedback_loop",
+    "same_system",
+]
 
 
 class ComplexCoefficientError(ArgumentTypeError):
@@ -49,8 +55,9 @@ def as_real_matrix(value, name: str, shape: tuple[int | None, int | None] | None
         Complex entries.
     """
     if np.iscomplexobj(value) or (isinstance(value, (list, tuple)) and np.iscomplexobj(np.asarray(value))):
-        raise ComplexCoefficientError(f"{name} must be real, got a complex matrix (cast it with .real if the "
-                                      "imaginary part is only rounding)")
+        raise ComplexCoefficientError(
+            f"{name} must be real, got a complex matrix (cast it with .real if the imaginary part is only rounding)"
+        )
     try:
         arr = np.array(value, dtype=float)
     except TypeError as exc:
@@ -64,7 +71,8 @@ def as_real_matrix(value, name: str, shape: tuple[int | None, int | None] | None
             if want is not None and arr.shape[axis] != want:
                 raise ArgumentError(
                     f"{name} must have shape ({'?' if shape[0] is None else shape[0]}, "
-                    f"{'?' if shape[1] is None else shape[1]}), got {arr.shape}")
+                    f"{'?' if shape[1] is None else shape[1]}), got {arr.shape}"
+                )
     if not np.all(np.isfinite(arr)):
         raise ArgumentError(f"{name} must be finite; it contains NaN or inf")
     arr.setflags(write=False)
@@ -232,8 +240,9 @@ def observer_based_loop(plant: LinearDDE, observer: LinearDDE, F, G) -> LinearDD
             raise ArgumentError(f"{name} must be a LinearDDE with an input matrix B and an output matrix C")
     d = plant.dimension
     if observer.dimension != d or observer.B.shape != plant.B.shape or observer.C.shape != plant.C.shape:
-        raise ArgumentError(f"observer must have the plant's dimensions (d = {d}, B {plant.B.shape}, "
-                            f"C {plant.C.shape})")
+        raise ArgumentError(
+            f"observer must have the plant's dimensions (d = {d}, B {plant.B.shape}, C {plant.C.shape})"
+        )
     F = as_real_matrix(F, "F", (plant.B.shape[1], d))
     G = as_real_matrix(G, "G", (d, plant.C.shape[0]))
     BF = plant.B @ F
@@ -251,8 +260,9 @@ def observer_based_loop(plant: LinearDDE, observer: LinearDDE, F, G) -> LinearDD
     return LinearDDE(A0, [(Ak, tau) for tau, Ak in terms.items()])
 
 
-def dynamic_feedback_loop(plant: LinearDDE, A_c, B_c, C_c, D_c, *, E_c=None, A_c_delayed=None,
-                          controller_delay: float = 0.0) -> LinearDDE:
+def dynamic_feedback_loop(
+    plant: LinearDDE, A_c, B_c, C_c, D_c, *, E_c=None, A_c_delayed=None, controller_delay: float = 0.0
+) -> LinearDDE:
     """The closed loop of ``plant`` under a linear controller with its own states (and delay).
 
     Plant ``x' = A0 x + sum_k A_k x(t - tau_k) + B u``, ``y = C x``; controller
@@ -301,14 +311,14 @@ def dynamic_feedback_loop(plant: LinearDDE, A_c, B_c, C_c, D_c, *, E_c=None, A_c
     E_c = np.zeros((nc, m)) if E_c is None or nc == 0 else as_real_matrix(np.reshape(E_c, (nc, m)), "E_c", (nc, m))
     if nc == 0:
         return LinearDDE(plant.A0 + plant.B @ D_c @ plant.C, plant.delays)
-    A0 = np.block([[plant.A0 + plant.B @ D_c @ plant.C, plant.B @ C_c],
-                   [(B_c + E_c @ D_c) @ plant.C, A_c + E_c @ C_c]])
+    A0 = np.block([[plant.A0 + plant.B @ D_c @ plant.C, plant.B @ C_c], [(B_c + E_c @ D_c) @ plant.C, A_c + E_c @ C_c]])
     terms: dict[float, np.ndarray] = {}
     for Ak, tau in plant.delays:
         terms.setdefault(tau, np.zeros((d + nc, d + nc)))[:d, :d] += Ak
     if A_c_delayed is not None and np.any(np.asarray(A_c_delayed) != 0.0):
         terms.setdefault(float(controller_delay), np.zeros((d + nc, d + nc)))[d:, d:] += as_real_matrix(
-            A_c_delayed, "A_c_delayed", (nc, nc))
+            A_c_delayed, "A_c_delayed", (nc, nc)
+        )
     return LinearDDE(A0, [(Ak, tau) for tau, Ak in terms.items()])
 
 
@@ -323,7 +333,10 @@ def same_system(a: LinearDDE, b: LinearDDE) -> bool:
     -------
     bool
     """
-    return (np.array_equal(a.A0, b.A0) and np.array_equal(a.B, b.B) and np.array_equal(a.C, b.C)
-            and len(a.delays) == len(b.delays)
-            and all(ta == tb and np.array_equal(Aa, Ab)
-                    for (Aa, ta), (Ab, tb) in zip(a.delays, b.delays, strict=True)))
+    return (
+        np.array_equal(a.A0, b.A0)
+        and np.array_equal(a.B, b.B)
+        and np.array_equal(a.C, b.C)
+        and len(a.delays) == len(b.delays)
+        and all(ta == tb and np.array_equal(Aa, Ab) for (Aa, ta), (Ab, tb) in zip(a.delays, b.delays, strict=True))
+    )

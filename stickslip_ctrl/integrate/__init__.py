@@ -7,5 +7,12 @@ serve the simulators.
 from .history import HermiteHistory, hermite_cubic, hermite_interpolate, hermite_weights
 from .linear import LinearDDESolution, default_step, solve_linear_dde
 
-__all__ = ["HermiteHistory", "hermite_interpolate", "hermite_cubic", "hermite_weights", "solve_linear_dde",
-           "LinearDDESolution", "default_step"]
+__all__ = [
+    "HermiteHistory",
+    "hermite_interpolate",
+    "hermite_cubic",
+    "hermite_weights",
+    "solve_linear_dde",
+    "LinearDDESolution",
+    "default_step",
+]

@@ -98,8 +98,12 @@ def hermite_value(H, i, c, s):
     t0 = H[i, TIME]
     h = H[i + 1, TIME] - t0
     w00, w10, w01, w11 = hermite_weights((s - t0) / h, h)
-    return (w00 * H[i, value_column(c)] + w10 * H[i, right_slope_column(c)] + w01 * H[i + 1, value_column(c)]
-            + w11 * H[i + 1, left_slope_column(c)])
+    return (
+        w00 * H[i, value_column(c)]
+        + w10 * H[i, right_slope_column(c)]
+        + w01 * H[i + 1, value_column(c)]
+        + w11 * H[i + 1, left_slope_column(c)]
+    )
 
 
 @nb.njit(cache=True, inline="always")

@@ -60,7 +60,7 @@ def hermite_cubic(r: float, h: float, x0: float, d0: float, x1: float, d1: float
     w00, w10, w01, w11 = hermite_weights(r, h)
     value = w00 * x0 + w10 * d0 + w01 * x1 + w11 * d1
     r2 = r * r
-    slope = ((6 * r2 - 6 * r) * (x0 - x1) / h + (3 * r2 - 4 * r + 1) * d0 + (3 * r2 - 2 * r) * d1)
+    slope = (6 * r2 - 6 * r) * (x0 - x1) / h + (3 * r2 - 4 * r + 1) * d0 + (3 * r2 - 2 * r) * d1
     return value, slope
 
 

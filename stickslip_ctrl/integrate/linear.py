@@ -108,14 +108,17 @@ def default_step(sys: LinearDDE) -> float:
 
 def _histories(history, n: int) -> tuple[list[Callable], bool]:
     """The history as a list of callables and whether it is a batch."""
+
     def as_callable(h, index):
         if callable(h):
             return h
         value = np.asarray(h, dtype=float)
         if value.shape != (n,) or not np.all(np.isfinite(value)):
             where = "history" if index is None else f"history[{index}]"
-            raise ArgumentError(f"{where} must be a callable h(t) or a constant state of shape ({n},) with finite "
-                                f"entries, got shape {value.shape}")
+            raise ArgumentError(
+                f"{where} must be a callable h(t) or a constant state of shape ({n},) with finite "
+                f"entries, got shape {value.shape}"
+            )
         return lambda t, value=value: value
 
     if callable(history):
@@ -145,8 +148,9 @@ def _history_values(hist, times: np.ndarray, n: int) -> np.ndarray:
     return np.array([_evaluate(hist, float(s), n, "history") for s in times]).reshape(times.size, n)
 
 
-def solve_linear_dde(sys: LinearDDE, t_end: float, history, u: Callable | None = None, *,
-                     step: float | None = None) -> LinearDDESolution:
+def solve_linear_dde(
+    sys: LinearDDE, t_end: float, history, u: Callable | None = None, *, step: float | None = None
+) -> LinearDDESolution:
     """Solve ``x' = A0 x + sum_k A_k x(t - tau_k) + B u(t)`` on ``[0, t_end]`` by RK4 (module docstring).
 
     Parameters
@@ -217,8 +221,21 @@ def _march(sys: LinearDDE, histories: list[Callable], u, h: float, steps: int) -
     Bu = _inputs(sys, u, h, steps)
     Bu = np.zeros((len(_STAGES), 1, n)) if Bu is None else Bu
     X, F = np.empty((batch, steps + 1, n)), np.empty((batch, steps + 1, n))  # every entry is written
-    _rk4_march(n)(np.ascontiguousarray(sys.A0), delay_matrices, x0, past, counts, offsets, weights, Bu,
-                  u is not None, h, steps, X, F)
+    _rk4_march(n)(
+        np.ascontiguousarray(sys.A0),
+        delay_matrices,
+        x0,
+        past,
+        counts,
+        offsets,
+        weights,
+        Bu,
+        u is not None,
+        h,
+        steps,
+        X,
+        F,
+    )
     return X, F
 
 
@@ -229,7 +246,7 @@ def _inputs(sys: LinearDDE, u, h: float, steps: int):
         return None
     m = sys.B.shape[1]
     half = np.array([sys.B @ _evaluate(u, k * 0.5 * h, m, "u") for k in range(2 * steps + 3)])
-    return np.stack([half[round(2 * c)::2][:steps + 1] for c in _STAGES])
+    return np.stack([half[round(2 * c) :: 2][: steps + 1] for c in _STAGES])
 
 
 def _delay_tables(sys: LinearDDE, histories: list[Callable], h: float, steps: int):
@@ -253,7 +270,7 @@ def _delay_tables(sys: LinearDDE, histories: list[Callable], h: float, steps: in
         for j, c in enumerate(_STAGES):
             times = np.arange(counts[k, j]) * h + (c * h - tau)
             for b, hist in enumerate(histories):
-                past[b, k, j, :counts[k, j]] = _history_values(hist, times, n)
+                past[b, k, j, : counts[k, j]] = _history_values(hist, times, n)
     return past, counts, offsets, weights
 
 
@@ -304,6 +321,7 @@ def _rk4_march(N: int):
     each dimension is compiled once per process (and
     cached on disk).
     """
+
     @nb.njit(cache=True, parallel=True, fastmath=True)
     def march(A0, Ak, x0, past, counts, offsets, weights, Bu, forced, h, steps, X, F):
         for b in nb.prange(x0.shape[0]):
@@ -331,4 +349,5 @@ def _rk4_march(N: int):
                     d_start[r] = d_end[r]
             _rate(A0, X[b, steps], d_start, Bu, forced, 0, steps, k1, N)
             F[b, steps] = k1
+
     return march

@@ -18,64 +18,121 @@ def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="stickslip-ctrl",
         description="Analysis and control of torsional stick-slip in rotary drilling "
-                    "(after Besselink et al., IEEE TCST 2016).")
+        "(after Besselink et al., IEEE TCST 2016).",
+    )
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND")
-    rep = commands.add_parser("reproduce", help="run the paper's analysis and write results to a folder",
-                              description="Run the paper's analysis on the default parameters and write "
-                                          "summary.json (and what else is available) into --out.")
+    rep = commands.add_parser(
+        "reproduce",
+        help="run the paper's analysis and write results to a folder",
+        description="Run the paper's analysis on the default parameters and write "
+        "summary.json (and what else is available) into --out.",
+    )
     rep.add_argument("--out", required=True, help="output folder (created if missing)")
     rep.add_argument("--quick", action="store_true", help="a smaller, faster run")
-    rep.add_argument("--format", choices=["png", "pdf", "svg"], default="png",
-                     help="figure format (png at 150 dpi; default png)")
-    rep.add_argument("--rig", default=None, metavar="FILE",
-                     help="a rig file (TOML, SI or scaled; see stickslip_ctrl.rig): its numbers instead of the "
-                          "paper's default parameters")
-    des = commands.add_parser("design", help="design a controller for a rig file and check it on the full model",
-                              description="Design one controller for a rig (default: the package's default "
-                                          "parameters) and write design.json and report.md (gains in scaled and "
-                                          "SI units, spectrum, margins, a full-model check) into --out.")
+    rep.add_argument(
+        "--format", choices=["png", "pdf", "svg"], default="png", help="figure format (png at 150 dpi; default png)"
+    )
+    rep.add_argument(
+        "--rig",
+        default=None,
+        metavar="FILE",
+        help="a rig file (TOML, SI or scaled; see stickslip_ctrl.rig): its numbers instead of the "
+        "paper's default parameters",
+    )
+    des = commands.add_parser(
+        "design",
+        help="design a controller for a rig file and check it on the full model",
+        description="Design one controller for a rig (default: the package's default "
+        "parameters) and write design.json and report.md (gains in scaled and "
+        "SI units, spectrum, margins, a full-model check) into --out.",
+    )
     des.add_argument("--rig", default=None, metavar="FILE", help="a rig file (TOML; default: besselink2016())")
     des.add_argument("--method", required=True, choices=list(methods), help=method_help)
     des.add_argument("--out", required=True, help="output folder (created if missing)")
-    cmp = commands.add_parser("compare", help="the paper's designs against industrial baselines, with torque limits",
-                              description="Run every industrial baseline (stiff speed loop, SoftSpeed PI, soft "
-                                          "torque, Z-Torque, best PI) and the paper's designs on the Fig. 3 scenario "
-                                          "with and without the torque range 0 <= R <= 2 R0; writes compare.csv, "
-                                          "compare.md, compare.png and the robustness maps maps.csv, maps.png "
-                                          "into --out.")
+    cmp = commands.add_parser(
+        "compare",
+        help="the paper's designs against industrial baselines, with torque limits",
+        description="Run every industrial baseline (stiff speed loop, SoftSpeed PI, soft "
+        "torque, Z-Torque, best PI) and the paper's designs on the Fig. 3 scenario "
+        "with and without the torque range 0 <= R <= 2 R0; writes compare.csv, "
+        "compare.md, compare.png and the robustness maps maps.csv, maps.png "
+        "into --out.",
+    )
     cmp.add_argument("--out", required=True, help="output folder (created if missing; its maps resume)")
     cmp.add_argument("--rig", default=None, metavar="FILE", help="a rig file (TOML; default: besselink2016())")
     cmp.add_argument("--quick", action="store_true", help="a 4 x 3 robustness grid instead of 7 x 5")
     cmp.add_argument("--no-maps", action="store_true", help="the default-scenario table and figure only")
     cmp.add_argument("--workers", type=int, default=None, help="worker processes of the maps (default: CPU count)")
-    sw = commands.add_parser("sweep", help="robustness of designs across parameters (resumable)",
-                             description="Evaluate designs over a parameter grid or seeded Monte Carlo samples on "
-                                         "the full model; writes "
-                                         "Parquet chunks, table.csv, robustness.csv and map.png into --out.")
-    sw.add_argument("--design", action="append", choices=["open", *methods], default=None,
-                    help="a design to evaluate (repeatable): open: the rig's open loop; " + method_help
-                         + " (an uncertainty box from --robust-bounds)")
-    sw.add_argument("--robust-bounds", action="append", default=None, metavar="FIELD=LOW:HIGH",
-                    help="an uncertain field of the robust design (repeatable; default: the benchmark box "
-                         "omega0=3:9 and v0 in [0.5, 1.5] x nominal)")
-    sw.add_argument("--grid", action="append", default=None, metavar="FIELD=START:STOP:COUNT",
-                    help="a grid axis over a DrillingParameters field (repeatable; or --samples with --bounds)")
-    sw.add_argument("--samples", type=int, default=None, metavar="N",
-                    help="Monte Carlo: N samples drawn uniformly (seeded) from the --bounds box")
-    sw.add_argument("--bounds", action="append", default=None, metavar="FIELD=LOW:HIGH",
-                    help="an interval of a DrillingParameters field for --samples (repeatable)")
+    sw = commands.add_parser(
+        "sweep",
+        help="robustness of designs across parameters (resumable)",
+        description="Evaluate designs over a parameter grid or seeded Monte Carlo samples on "
+        "the full model; writes "
+        "Parquet chunks, table.csv, robustness.csv and map.png into --out.",
+    )
+    sw.add_argument(
+        "--design",
+        action="append",
+        choices=["open", *methods],
+        default=None,
+        help="a design to evaluate (repeatable): open: the rig's open loop; "
+        + method_help
+        + " (an uncertainty box from --robust-bounds)",
+    )
+    sw.add_argument(
+        "--robust-bounds",
+        action="append",
+        default=None,
+        metavar="FIELD=LOW:HIGH",
+        help="an uncertain field of the robust design (repeatable; default: the benchmark box "
+        "omega0=3:9 and v0 in [0.5, 1.5] x nominal)",
+    )
+    sw.add_argument(
+        "--grid",
+        action="append",
+        default=None,
+        metavar="FIELD=START:STOP:COUNT",
+        help="a grid axis over a DrillingParameters field (repeatable; or --samples with --bounds)",
+    )
+    sw.add_argument(
+        "--samples",
+        type=int,
+        default=None,
+        metavar="N",
+        help="Monte Carlo: N samples drawn uniformly (seeded) from the --bounds box",
+    )
+    sw.add_argument(
+        "--bounds",
+        action="append",
+        default=None,
+        metavar="FIELD=LOW:HIGH",
+        help="an interval of a DrillingParameters field for --samples (repeatable)",
+    )
     sw.add_argument("--seed", type=int, default=0, help="seed of the --samples draw (default 0)")
     sw.add_argument("--out", required=True, help="output folder (an existing one resumes its sweep)")
-    sw.add_argument("--rig", default=None, metavar="FILE",
-                    help="a rig file (TOML): the nominal point of the sweep and its designs (the grid and bounds "
-                         "stay in the scaled fields of DrillingParameters)")
-    sw.add_argument("--gain", action="append", default=None, metavar="FILE",
-                    help="a saved design (design.json of 'stickslip-ctrl design') or a bare gain F (a JSON list "
-                         "of four numbers) to evaluate too (repeatable)")
-    sw.add_argument("--t-end", type=float, default=60.0,
-                    help="simulated time per sample (default 60; the verdict window needs at least three torsional "
-                         "periods after each design's transient, and the sweep says the minimum)")
+    sw.add_argument(
+        "--rig",
+        default=None,
+        metavar="FILE",
+        help="a rig file (TOML): the nominal point of the sweep and its designs (the grid and bounds "
+        "stay in the scaled fields of DrillingParameters)",
+    )
+    sw.add_argument(
+        "--gain",
+        action="append",
+        default=None,
+        metavar="FILE",
+        help="a saved design (design.json of 'stickslip-ctrl design') or a bare gain F (a JSON list "
+        "of four numbers) to evaluate too (repeatable)",
+    )
+    sw.add_argument(
+        "--t-end",
+        type=float,
+        default=60.0,
+        help="simulated time per sample (default 60; the verdict window needs at least three torsional "
+        "periods after each design's transient, and the sweep says the minimum)",
+    )
     sw.add_argument("--backend", choices=["embedded", "dask"], default="embedded")
     sw.add_argument("--address", default=None, help="Dask scheduler address (default: a LocalCluster)")
     sw.add_argument("--workers", type=int, default=None, help="worker processes (default: CPU count)")
@@ -105,8 +162,9 @@ def main(argv: list[str] | None = None) -> int:
 
         if not args.out.strip():
             parser.error("argument --out: must name a folder, got an empty path")
-        return _run_job("reproduce", lambda: reproduce(args.out, quick=args.quick, log=_log, format=args.format,
-                                                       rig=_rig(args.rig)))
+        return _run_job(
+            "reproduce", lambda: reproduce(args.out, quick=args.quick, log=_log, format=args.format, rig=_rig(args.rig))
+        )
     if args.command == "design":
         if not args.out.strip():
             parser.error("argument --out: must name a folder, got an empty path")
@@ -120,9 +178,13 @@ def main(argv: list[str] | None = None) -> int:
             parser.error(f"argument --workers: must be a whole number >= 1, got {args.workers}")
         from .compare import write_comparison
 
-        return _run_job("compare", lambda: write_comparison(args.out, rig=_rig(args.rig), quick=args.quick,
-                                                            maps=not args.no_maps, workers=args.workers, log=_log),
-                        interrupted="interrupted; rerun the same command to resume the maps")
+        return _run_job(
+            "compare",
+            lambda: write_comparison(
+                args.out, rig=_rig(args.rig), quick=args.quick, maps=not args.no_maps, workers=args.workers, log=_log
+            ),
+            interrupted="interrupted; rerun the same command to resume the maps",
+        )
     if args.command == "sweep":
         if not args.design and not args.gain:
             parser.error("give at least one --design or --gain to evaluate")
@@ -131,8 +193,10 @@ def main(argv: list[str] | None = None) -> int:
         if args.workers is not None and args.workers < 1:
             parser.error(f"argument --workers: must be a whole number >= 1, got {args.workers}")
         if (args.grid is None) == (args.samples is None):
-            parser.error("give the samples either as --grid axes or as --samples N with --bounds, not "
-                         + ("both" if args.grid else "neither"))
+            parser.error(
+                "give the samples either as --grid axes or as --samples N with --bounds, not "
+                + ("both" if args.grid else "neither")
+            )
         if args.samples is not None and args.samples < 1:
             parser.error(f"argument --samples: must be a whole number >= 1, got {args.samples}")
         if args.samples is not None and not args.bounds:
@@ -216,8 +280,10 @@ def _sweep(args) -> None:
     params = besselink2016() if rig is None else rig.params
     target = params if rig is None else rig.design_target
     names = list(dict.fromkeys(args.design or []))
-    saved = {f"gain:{Path(path).stem}" if len(args.gain) == 1 else f"gain{i}:{Path(path).stem}": _saved_gain(path)
-             for i, path in enumerate(args.gain or [])}
+    saved = {
+        f"gain:{Path(path).stem}" if len(args.gain) == 1 else f"gain{i}:{Path(path).stem}": _saved_gain(path)
+        for i, path in enumerate(args.gain or [])
+    }
     box = dict(parse_bounds(text) for text in args.robust_bounds) if args.robust_bounds else benchmark_box(params)
     if any(name != "open" and design_method(name).takes_uncertainty for name in names):
         as_uncertainty(params, box)  # checked before any design work
@@ -231,8 +297,16 @@ def _sweep(args) -> None:
         else:
             designs[name] = design(target, name, uncertainty=box if design_method(name).takes_uncertainty else None)
     designs.update(saved)
-    result = sweep(designs, params=params, **samples, t_end=args.t_end, out=args.out, backend=args.backend,
-                   address=args.address, workers=args.workers)
+    result = sweep(
+        designs,
+        params=params,
+        **samples,
+        t_end=args.t_end,
+        out=args.out,
+        backend=args.backend,
+        address=args.address,
+        workers=args.workers,
+    )
     out = Path(args.out)
     result.table.to_csv(out / "table.csv", index=False)
     summary = result.robustness()

@@ -46,9 +46,21 @@ from ..verdict import (
     verdict_window,
 )
 
-__all__ = ["compare", "Comparison", "comparison_controllers", "comparison_figure", "comparison_markdown",
-           "robustness_maps", "default_designs", "write_comparison", "default_top_drives", "COMPARE_SCENARIO",
-           "COMPARE_T_END", "TORQUE_RANGE_FACTOR", "COLUMNS"]
+__all__ = [
+    "compare",
+    "Comparison",
+    "comparison_controllers",
+    "comparison_figure",
+    "comparison_markdown",
+    "robustness_maps",
+    "default_designs",
+    "write_comparison",
+    "default_top_drives",
+    "COMPARE_SCENARIO",
+    "COMPARE_T_END",
+    "TORQUE_RANGE_FACTOR",
+    "COLUMNS",
+]
 
 #: the horizon of the comparison scenario
 COMPARE_T_END = 300.0
@@ -57,9 +69,23 @@ TORQUE_RANGE_FACTOR = 2.0
 #: the comparison's scenario: the Fig. 3 initial conditions, every law on from the start, 300 time units
 COMPARE_SCENARIO = Scenario("compare", t_end=COMPARE_T_END)
 #: the columns of :attr:`Comparison.table`, in order
-COLUMNS = ("controller", "kind", "torque_range", "status", "eliminated", "window_start", "stick_fraction",
-           "bit_speed_min", "bit_speed_max", "mean_bit_speed", "peak_torque_over_R0", "rms_torque_over_R0",
-           "saturated_time", "linear_abscissa", "neutral_rotation")
+COLUMNS = (
+    "controller",
+    "kind",
+    "torque_range",
+    "status",
+    "eliminated",
+    "window_start",
+    "stick_fraction",
+    "bit_speed_min",
+    "bit_speed_max",
+    "mean_bit_speed",
+    "peak_torque_over_R0",
+    "rms_torque_over_R0",
+    "saturated_time",
+    "linear_abscissa",
+    "neutral_rotation",
+)
 
 
 @dataclass(frozen=True)
@@ -112,8 +138,9 @@ def default_top_drives(params: DrillingParameters) -> tuple[TopDrive, TopDrive]:
     return (TopDrive(name="none"), TopDrive.with_capacity(params, TORQUE_RANGE_FACTOR))
 
 
-def comparison_controllers(params: DrillingParameters, designs: dict | None = None, *,
-                           scenario: Scenario | str | None = None) -> dict:
+def comparison_controllers(
+    params: DrillingParameters, designs: dict | None = None, *, scenario: Scenario | str | None = None
+) -> dict:
     """Name -> ``(kind, law)``: the baselines (kind ``"baseline"``) and the designs (``"design"``).
 
     Parameters
@@ -161,28 +188,50 @@ def _row(run, k, p, law, window, linear) -> dict:
     """The table row of trajectory ``k`` of ``run`` (module docstring)."""
     R0 = p.nominal_torque
     torque = run.torque[k]
-    row = {"status": run.status[k], "peak_torque_over_R0": float(np.nanmax(np.abs(R0 + torque)) / R0),
-           "saturated_time": float(run.saturated_time[k]), "linear_abscissa": linear.abscissa,
-           "neutral_rotation": linear.neutral_rotation}
+    row = {
+        "status": run.status[k],
+        "peak_torque_over_R0": float(np.nanmax(np.abs(R0 + torque)) / R0),
+        "saturated_time": float(run.saturated_time[k]),
+        "linear_abscissa": linear.abscissa,
+        "neutral_rotation": linear.neutral_rotation,
+    }
     if window is None or run.stop_time[k] < window.end:  # no window, or the run stopped (bounced) before its end
-        return {**row, "eliminated": None if window is None else False, "window_start": math.nan,
-                "stick_fraction": math.nan,
-                "bit_speed_min": math.nan, "bit_speed_max": math.nan, "mean_bit_speed": math.nan,
-                "rms_torque_over_R0": math.nan}
+        return {
+            **row,
+            "eliminated": None if window is None else False,
+            "window_start": math.nan,
+            "stick_fraction": math.nan,
+            "bit_speed_min": math.nan,
+            "bit_speed_max": math.nan,
+            "mean_bit_speed": math.nan,
+            "rms_torque_over_R0": math.nan,
+        }
     a, b = window.bounds
     inside = (run.t >= a) & (run.t <= b)
     speed = p.omega0 + run.phi_dot[k][inside]
     stick = float(run.torsional_stick_fraction(window.bounds)[k])
     work = torque[inside] - law.feedforward
-    return {**row, "eliminated": stick_slip_eliminated(run.status[k], stick, run.events[k].bit_bounce),
-            "window_start": a, "stick_fraction": stick, "bit_speed_min": float(speed.min()),
-            "bit_speed_max": float(speed.max()), "mean_bit_speed": float(speed.mean()),
-            "rms_torque_over_R0": float(np.sqrt(np.mean(work ** 2)) / R0)}
+    return {
+        **row,
+        "eliminated": stick_slip_eliminated(run.status[k], stick, run.events[k].bit_bounce),
+        "window_start": a,
+        "stick_fraction": stick,
+        "bit_speed_min": float(speed.min()),
+        "bit_speed_max": float(speed.max()),
+        "mean_bit_speed": float(speed.mean()),
+        "rms_torque_over_R0": float(np.sqrt(np.mean(work**2)) / R0),
+    }
 
 
-def compare(params: DrillingParameters | None = None, *, designs: dict | None = None,
-            t_end: float | None = None, scenario: Scenario | str | None = None, top_drives=None,
-            log: Callable[[str], None] = lambda message: None) -> Comparison:
+def compare(
+    params: DrillingParameters | None = None,
+    *,
+    designs: dict | None = None,
+    t_end: float | None = None,
+    scenario: Scenario | str | None = None,
+    top_drives=None,
+    log: Callable[[str], None] = lambda message: None,
+) -> Comparison:
     """Every baseline and design in one scenario, under each of several top drives (module docstring).
 
     Parameters
@@ -224,11 +273,24 @@ def compare(params: DrillingParameters | None = None, *, designs: dict | None = 
     rows = []
     for k, (name, kind, law, drive) in enumerate(cases):
         window = _window(period, linear[name].abscissa, law.switch_on, t_end)
-        rows.append({"controller": name, "kind": kind, "torque_range": drive.name,
-                     **_row(run, k, params, law, window, linear[name])})
+        rows.append(
+            {
+                "controller": name,
+                "kind": kind,
+                "torque_range": drive.name,
+                **_row(run, k, params, law, window, linear[name]),
+            }
+        )
     table = pd.DataFrame.from_records(rows, columns=list(COLUMNS))
-    return Comparison(table=table, runs=run, controllers={name: law for name, (_, law) in laws.items()},
-                      params=params, t_end=t_end, scenario=scenario, top_drives=drives)
+    return Comparison(
+        table=table,
+        runs=run,
+        controllers={name: law for name, (_, law) in laws.items()},
+        params=params,
+        t_end=t_end,
+        scenario=scenario,
+        top_drives=drives,
+    )
 
 
 def comparison_figure(result: Comparison):
@@ -264,20 +326,31 @@ def comparison_figure(result: Comparison):
                 if math.isfinite(bound):
                     twin.axhline(bound / R0, color="C3", linestyle="--", linewidth=0.7)
             row = result.table.iloc[k]
-            verdict = (row["status"] if row["status"] != "ok"
-                       else {True: "eliminated", False: "stick-slip", None: "no verdict"}[row["eliminated"]])
-            ax.set_title(f"{row['torque_range']}: {verdict}, peak R/R0 {row['peak_torque_over_R0']:.3g}",
-                         fontsize=8)
+            verdict = (
+                row["status"]
+                if row["status"] != "ok"
+                else {True: "eliminated", False: "stick-slip", None: "no verdict"}[row["eliminated"]]
+            )
+            ax.set_title(f"{row['torque_range']}: {verdict}, peak R/R0 {row['peak_torque_over_R0']:.3g}", fontsize=8)
     for ax in axes[-1]:
         ax.set_xlabel(r"time $\tau$")
-    fig.suptitle("bit speed $\\omega_0 + \\dot\\varphi$ (blue) and top-drive torque $R/R_0$ (green); columns: "
-                 + ", ".join(drive.name for drive in drives))
+    fig.suptitle(
+        "bit speed $\\omega_0 + \\dot\\varphi$ (blue) and top-drive torque $R/R_0$ (green); columns: "
+        + ", ".join(drive.name for drive in drives)
+    )
     fig.tight_layout()
     return fig
 
 
-def robustness_maps(result: Comparison, out, *, omega0_points: int = 7, v0_points: int = 5,
-                    workers: int | None = None, progress: bool = False):
+def robustness_maps(
+    result: Comparison,
+    out,
+    *,
+    omega0_points: int = 7,
+    v0_points: int = 5,
+    workers: int | None = None,
+    progress: bool = False,
+):
     """Every controller of ``result`` (unlimited top drive) over the benchmark grid (a sweep).
 
     The grid is ``omega0`` in [3, 9] by ``v0`` in [0.5, 1.5] x nominal (the benchmark box of
@@ -313,8 +386,17 @@ def robustness_maps(result: Comparison, out, *, omega0_points: int = 7, v0_point
     grid = {"omega0": np.linspace(*box["omega0"], omega0_points), "v0": np.linspace(*box["v0"], v0_points)}
     # several chunks per worker: every worker busy, and an interrupted map resumes from its last chunk
     samples, pool = omega0_points * v0_points, workers or os.cpu_count() or 1
-    return sweep(dict(result.controllers), params=p, grid=grid, t_end=t_end, out=out, workers=workers,
-                 progress=progress, chunk_size=max(1, math.ceil(samples / (4 * pool))), scenario=result.scenario)
+    return sweep(
+        dict(result.controllers),
+        params=p,
+        grid=grid,
+        t_end=t_end,
+        out=out,
+        workers=workers,
+        progress=progress,
+        chunk_size=max(1, math.ceil(samples / (4 * pool))),
+        scenario=result.scenario,
+    )
 
 
 def comparison_markdown(table, si_torque: float | None = None) -> list[str]:
@@ -332,19 +414,24 @@ def comparison_markdown(table, si_torque: float | None = None) -> list[str]:
     -------
     list of str
     """
-    head = ("| controller | torque range | eliminated | stick fraction | bit speed (min - max) | mean bit speed "
-            "| peak R/R0 | RMS feedback /R0 | time saturated | linear abscissa |")
+    head = (
+        "| controller | torque range | eliminated | stick fraction | bit speed (min - max) | mean bit speed "
+        "| peak R/R0 | RMS feedback /R0 | time saturated | linear abscissa |"
+    )
     lines = [head, "|" + "---|" * (head.count("|") - 1)]
     for row in table.itertuples():
         verdict = row.status if row.status != "ok" else {True: "yes", False: "no", None: "no verdict"}[row.eliminated]
-        peak = f"{row.peak_torque_over_R0:.3g}" + (f" ({row.peak_torque_over_R0 * si_torque / 1e3:.3g} kN m)"
-                                                   if si_torque else "")
+        peak = f"{row.peak_torque_over_R0:.3g}" + (
+            f" ({row.peak_torque_over_R0 * si_torque / 1e3:.3g} kN m)" if si_torque else ""
+        )
         neutral = " (rotation mode left out)" if row.neutral_rotation else ""
         low, high = (round(v, 9) + 0.0 for v in (row.bit_speed_min, row.bit_speed_max))  # no -8.9e-16
-        lines.append(f"| {row.controller} | {row.torque_range} | {verdict} | {row.stick_fraction:.3f} "
-                     f"| {low:.3g} - {high:.3g} | {row.mean_bit_speed:.4g} | {peak} "
-                     f"| {row.rms_torque_over_R0:.3g} | {row.saturated_time:.4g} "
-                     f"| {row.linear_abscissa:+.4f}{neutral} |")
+        lines.append(
+            f"| {row.controller} | {row.torque_range} | {verdict} | {row.stick_fraction:.3f} "
+            f"| {low:.3g} - {high:.3g} | {row.mean_bit_speed:.4g} | {peak} "
+            f"| {row.rms_torque_over_R0:.3g} | {row.saturated_time:.4g} "
+            f"| {row.linear_abscissa:+.4f}{neutral} |"
+        )
     return lines
 
 
@@ -371,18 +458,31 @@ def default_designs(target, log: Callable[[str], None] = lambda message: None, *
     from ..synthesis import design_output_feedback, design_state_feedback
 
     params = split_physical(target)[0]
-    log("designing the Theorem 1 (LMI), spectral, observer-based" + (" and robust" if robust else "")
-        + " controllers ...")
+    log(
+        "designing the Theorem 1 (LMI), spectral, observer-based"
+        + (" and robust" if robust else "")
+        + " controllers ..."
+    )
     spectral = design_state_feedback(target, "spectral")
-    designs = {"Theorem 1 (LMI)": design_state_feedback(target, "lmi"), "spectral state feedback": spectral,
-               "observer-based output feedback": design_output_feedback(target, state_feedback=spectral)}
+    designs = {
+        "Theorem 1 (LMI)": design_state_feedback(target, "lmi"),
+        "spectral state feedback": spectral,
+        "observer-based output feedback": design_output_feedback(target, state_feedback=spectral),
+    }
     if robust:
         designs["robust state feedback"] = design_state_feedback(target, "spectral", uncertainty=benchmark_box(params))
     return designs
 
 
-def write_comparison(out, *, rig=None, quick: bool = False, maps: bool = True, workers: int | None = None,
-                     log: Callable[[str], None] = print) -> Comparison:
+def write_comparison(
+    out,
+    *,
+    rig=None,
+    quick: bool = False,
+    maps: bool = True,
+    workers: int | None = None,
+    log: Callable[[str], None] = print,
+) -> Comparison:
     """``stickslip-ctrl compare``: :func:`compare` on the default parameters or ``rig``, written to ``out``.
 
     Writes ``compare.csv`` (the table), ``compare.md`` (the table and the scenario), ``compare.png``
@@ -426,25 +526,38 @@ def write_comparison(out, *, rig=None, quick: bool = False, maps: bool = True, w
     result = compare(params, designs=default_designs(target, log), log=log)
     result.table.to_csv(out / "compare.csv", index=False)
     comparison_figure(result).savefig(out / "compare.png", dpi=110)
-    lines = ["# Stick-slip controllers side by side", "",
-             f"Full model (12)-(15), (18) from the Fig. 3 initial conditions, tau in [0, {result.t_end:g}]; "
-             f"nominal torque R0 = {params.nominal_torque:.4g} (scaled)"
-             + (f" = {si_torque:.4g} N m" if si_torque else "") + ". Each controller runs with an unlimited top "
-             f"drive and with 0 <= R <= {TORQUE_RANGE_FACTOR:g} R0. Window metrics on each controller's verdict "
-             "window (its last quarter here); peak torque and time saturated over the whole run.", "",
-             *comparison_markdown(result.table, si_torque)]
+    lines = [
+        "# Stick-slip controllers side by side",
+        "",
+        f"Full model (12)-(15), (18) from the Fig. 3 initial conditions, tau in [0, {result.t_end:g}]; "
+        f"nominal torque R0 = {params.nominal_torque:.4g} (scaled)"
+        + (f" = {si_torque:.4g} N m" if si_torque else "")
+        + ". Each controller runs with an unlimited top "
+        f"drive and with 0 <= R <= {TORQUE_RANGE_FACTOR:g} R0. Window metrics on each controller's verdict "
+        "window (its last quarter here); peak torque and time saturated over the whole run.",
+        "",
+        *comparison_markdown(result.table, si_torque),
+    ]
     if maps:
         log("robustness maps over omega0 in [3, 9], v0 in [0.5, 1.5] x nominal ...")
-        sweep_result = robustness_maps(result, out / "maps", omega0_points=4 if quick else 7,
-                                       v0_points=3 if quick else 5, workers=workers)
+        sweep_result = robustness_maps(
+            result, out / "maps", omega0_points=4 if quick else 7, v0_points=3 if quick else 5, workers=workers
+        )
         summary = sweep_result.robustness()
         summary.to_csv(out / "maps.csv")
         sweep_result.map_figure("omega0", "v0").savefig(out / "maps.png", dpi=90)
-        lines += ["", f"## Robustness over the benchmark grid ({len(sweep_result.table) // len(result.controllers)} "
-                      f"points, unlimited top drive, verdict window {sweep_result.window})", "",
-                  "| controller | stick-slip eliminated | linearly stable | bit bounce |", "|---|---|---|---|"]
-        lines += [f"| {name} | {row.eliminated:.0%} | {row.linearly_stable:.0%} | {row.bit_bounce:.0%} |"
-                  for name, row in summary.iterrows()]
+        lines += [
+            "",
+            f"## Robustness over the benchmark grid ({len(sweep_result.table) // len(result.controllers)} "
+            f"points, unlimited top drive, verdict window {sweep_result.window})",
+            "",
+            "| controller | stick-slip eliminated | linearly stable | bit bounce |",
+            "|---|---|---|---|",
+        ]
+        lines += [
+            f"| {name} | {row.eliminated:.0%} | {row.linearly_stable:.0%} | {row.bit_bounce:.0%} |"
+            for name, row in summary.iterrows()
+        ]
     (out / "compare.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
     log(f"wrote {out / 'compare.csv'}, compare.md, compare.png" + (", maps.csv, maps.png" if maps else ""))
     return result

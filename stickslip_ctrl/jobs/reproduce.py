@@ -58,8 +58,14 @@ def _pair(computed, paper=None) -> dict:
 FORMATS, DPI = ("png", "pdf", "svg"), 150
 
 
-def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None] = print,
-              format: str = "png", rig: Rig | None = None) -> dict:
+def reproduce(
+    out: str | Path,
+    *,
+    quick: bool = False,
+    log: Callable[[str], None] = print,
+    format: str = "png",
+    rig: Rig | None = None,
+) -> dict:
     """Run what the package can reproduce; write figures, ``summary.json`` and ``report.md`` into ``out``.
 
     ``format``: ``"png"`` (at 150 dpi), ``"pdf"`` or ``"svg"``.
@@ -117,11 +123,11 @@ def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None
         log(f"  wrote {path}")
 
     log("axial analysis (Section III): stability chart, limit cycle, averaging")
-    cycle = axial_limit_cycle(params.eta_bar ** 2, params.gamma_bar, params.tau_n0_bar)
+    cycle = axial_limit_cycle(params.eta_bar**2, params.gamma_bar, params.tau_n0_bar)
     save("fig04", fig4_stability_chart(points=120 if quick else 300), "Fig. 4: axial stability chart (22)")
     save("fig05", fig5_axial_limit_cycle(params), "Fig. 5: axial stick-slip limit cycle")
     gamma_bars = (params.gamma_bar,) if quick else (params.gamma_bar, 0.2, 0.4)
-    save("fig06", fig6_averaged_contact(params.eta_bar ** 2, gamma_bars), "Fig. 6: averaged contact (24)")
+    save("fig06", fig6_averaged_contact(params.eta_bar**2, gamma_bars), "Fig. 6: averaged contact (24)")
 
     log("averaged torsional model (Section IV) and its open-loop spectrum")
     model = torsional_design_model(params)
@@ -132,24 +138,35 @@ def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None
     speed_loop = model.system.with_state_feedback(np.array([[0.0, 0.0, 0.0, -RIG_SPEED_GAIN]]))
     alpha_speed_loop = spectral_abscissa(speed_loop)
     save("fig07", fig7_averaged_torques(params), "Fig. 7: averaged torque-on-bit")
-    log(f"  A = {model.A:.5f}, tau_n^crit = {model.tau_crit:.5f}, c = {model.c:.5f}, "
+    log(
+        f"  A = {model.A:.5f}, tau_n^crit = {model.tau_crit:.5f}, c = {model.c:.5f}, "
         f"alpha(F = 0) = {spectrum.abscissa:.5f} (paper {paper.get('alpha_open_loop', '-')}), "
-        f"constant-torque drift root {drift:.5f}, with the rig's speed loop alpha = {alpha_speed_loop:.5f}")
+        f"constant-torque drift root {drift:.5f}, with the rig's speed loop alpha = {alpha_speed_loop:.5f}"
+    )
 
     log("controller synthesis (Section V): Theorem 1 LMI, spectral state feedback, observer")
     budget = {"max_evaluations": 600} if quick else {}
     lmi = design_state_feedback(target, "lmi")
-    log(f"  LMI: alpha* = {lmi.certificate.alpha:.4f}, alpha(F) = {lmi.alpha:.4f}, "
-        f"certificate max eigenvalue {lmi.certificate.max_eigenvalue:.2e} ({lmi.seconds:.1f} s)")
+    log(
+        f"  LMI: alpha* = {lmi.certificate.alpha:.4f}, alpha(F) = {lmi.alpha:.4f}, "
+        f"certificate max eigenvalue {lmi.certificate.max_eigenvalue:.2e} ({lmi.seconds:.1f} s)"
+    )
     spectral = design_state_feedback(target, "spectral", **budget)
-    log(f"  spectral F: alpha(F) = {spectral.alpha:.4f} (paper {paper.get('alpha_state_feedback_spectral', '-')}) "
-        f"({spectral.seconds:.1f} s)")
+    log(
+        f"  spectral F: alpha(F) = {spectral.alpha:.4f} (paper {paper.get('alpha_state_feedback_spectral', '-')}) "
+        f"({spectral.seconds:.1f} s)"
+    )
     # one spectral F everywhere, as the paper uses one F_opt: the spectral scenario and Figs. 10-12
     output = design_output_feedback(target, state_feedback=spectral, **budget)
-    log(f"  observer G: beta(G) = {output.beta:.4f} (paper {paper.get('beta_observer', '-')}) "
-        f"({output.optimizer.seconds:.1f} s)")
-    convergence = {"lmi": _convergence(lmi), "spectral_state_feedback": _convergence(spectral),
-                   "observer": _convergence(output)}
+    log(
+        f"  observer G: beta(G) = {output.beta:.4f} (paper {paper.get('beta_observer', '-')}) "
+        f"({output.optimizer.seconds:.1f} s)"
+    )
+    convergence = {
+        "lmi": _convergence(lmi),
+        "spectral_state_feedback": _convergence(spectral),
+        "observer": _convergence(output),
+    }
     for name, entry in convergence.items():
         log(f"  {name}: {'converged' if entry['converged'] else 'NOT CONVERGED'} ({entry['message']})")
     gains = paper_gains()
@@ -157,18 +174,22 @@ def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None
     paper_beta = spectral_abscissa(model.system.observer_error(gains["G_spectral"]))
     paper_theorem1_alpha = spectral_abscissa(model.system.with_state_feedback(gains["F_theorem1"]))
 
-    limits = (500.0, 1500.0, DEFAULT_F_LIMIT) if quick else (250.0, 500.0, 1000.0, 2000.0, DEFAULT_F_LIMIT, 6000.0,
-                                                              1e4)
+    limits = (500.0, 1500.0, DEFAULT_F_LIMIT) if quick else (250.0, 500.0, 1000.0, 2000.0, DEFAULT_F_LIMIT, 6000.0, 1e4)
     front = tradeoff(params, limits, **({"max_evaluations": 300, "n_starts": 3} if quick else {}))
     marks = {"Theorem 1 (LMI)": (float(np.linalg.norm(lmi.F)), lmi.alpha)}
     if rig is None:  # the paper's printed gain means something on the paper's rig only
         marks["the paper's -F_opt of (50)"] = (float(np.linalg.norm(gains["F_spectral"])), paper_alpha)
     save("fig13", tradeoff_figure(front, marks), "Fig. 13: decay rate against gain, state feedback")
     margins = stability_margins(model.system, spectral.F)
-    save("fig14", margins_figure(model.system, spectral.F, margins=margins),
-         "Fig. 14: Bode and Nyquist plots of the spectral state feedback's exact loop, margins marked")
-    log(f"  margins of the spectral F: gain down to {margins.gain_lower:.3f}x (up to {margins.gain_upper:.3g}x), "
-        f"phase {np.degrees(margins.phase_margin):.1f} deg, input delay {margins.delay_margin:.4g}")
+    save(
+        "fig14",
+        margins_figure(model.system, spectral.F, margins=margins),
+        "Fig. 14: Bode and Nyquist plots of the spectral state feedback's exact loop, margins marked",
+    )
+    log(
+        f"  margins of the spectral F: gain down to {margins.gain_lower:.3f}x (up to {margins.gain_upper:.3g}x), "
+        f"phase {np.degrees(margins.phase_margin):.1f} deg, input delay {margins.delay_margin:.4g}"
+    )
     log("  trade-off: " + ", ".join(f"||F|| <= {r.gain_limit:.0f}: alpha {r.abscissa:.3f}" for r in front.itertuples()))
 
     box = benchmark_box(params)
@@ -176,9 +197,11 @@ def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None
     robust = design_state_feedback(target, "spectral", uncertainty=box, **robust_budget)
     report = robust.robustness
     convergence["robust_state_feedback"] = _convergence(robust)
-    log(f"  robust F over omega0 in [3, 9], v0 in [0.5, 1.5] x nominal: nominal alpha {robust.alpha:.4f} "
+    log(
+        f"  robust F over omega0 in [3, 9], v0 in [0.5, 1.5] x nominal: nominal alpha {robust.alpha:.4f} "
         f"(nominal design {spectral.alpha:.4f}), worst alpha on its {report.check_points}-point check "
-        f"grid {report.check_worst_abscissa:.4f} at {report.check_worst_point} ({robust.seconds:.1f} s)")
+        f"grid {report.check_worst_abscissa:.4f} at {report.check_worst_point} ({robust.seconds:.1f} s)"
+    )
 
     log("full model (12)-(15), (18): the scenarios of Figs. 3 and 8-12")
     horizon = 50.0 if quick else 100.0
@@ -197,43 +220,69 @@ def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None
         runs["fig8_paper_F_opt"] = validate(target, gains["F_spectral"], "fig8", t_end=horizon)
         runs["fig8_paper_theorem1"] = validate(target, gains["F_theorem1"], "fig8", t_end=horizon)
     for name, v in runs.items():
-        log(f"  {name}: {v.status}, torsional stick fraction (window {v.final_window[0]:.1f}-{v.final_window[1]:.0f}) "
+        log(
+            f"  {name}: {v.status}, torsional stick fraction (window {v.final_window[0]:.1f}-{v.final_window[1]:.0f}) "
             f"{v.torsional_stick_fraction:.3f}, "
-            f"bit-speed range {v.bit_speed_range:.4f}, eliminated: {v.stick_slip_eliminated}")
+            f"bit-speed range {v.bit_speed_range:.4f}, eliminated: {v.stick_slip_eliminated}"
+        )
     fig3_title = f"Fig. 3: open loop (R - R0 = R_ff - {RIG_SPEED_GAIN:g} theta')"
     axial_period = cycle.period / params.sqrt_npsi  # slow time
     zoom = (horizon - 3.0 * axial_period, horizon)
-    save("fig03", velocity_figure(runs["fig3"].simulation, fig3_title, torque=True),
-         "Fig. 3: open loop, full model")
-    save("fig08", velocity_figure(runs["fig8_lmi"].simulation, "Fig. 8: Theorem 1 state feedback", torque=True,
-                                  zoom=zoom),
-         "Fig. 8: state feedback (LMI gain), with the last three axial periods zoomed")
+    save("fig03", velocity_figure(runs["fig3"].simulation, fig3_title, torque=True), "Fig. 3: open loop, full model")
+    save(
+        "fig08",
+        velocity_figure(runs["fig8_lmi"].simulation, "Fig. 8: Theorem 1 state feedback", torque=True, zoom=zoom),
+        "Fig. 8: state feedback (LMI gain), with the last three axial periods zoomed",
+    )
     switch_on = SCENARIOS["fig9"].switch_on
-    save("fig09", velocity_figure(runs["fig9"].simulation, f"Fig. 9: state feedback switched on at {switch_on:g}",
-                                  torque=True, switch_on=switch_on),
-         f"Fig. 9: state feedback switched on at tau = {switch_on:g}")
-    save("fig10", velocity_figure(runs["fig10"].simulation, "Fig. 10: observer-based output feedback",
-                                  torque=True),
-         "Fig. 10: observer-based output feedback")
+    save(
+        "fig09",
+        velocity_figure(
+            runs["fig9"].simulation,
+            f"Fig. 9: state feedback switched on at {switch_on:g}",
+            torque=True,
+            switch_on=switch_on,
+        ),
+        f"Fig. 9: state feedback switched on at tau = {switch_on:g}",
+    )
+    save(
+        "fig10",
+        velocity_figure(runs["fig10"].simulation, "Fig. 10: observer-based output feedback", torque=True),
+        "Fig. 10: observer-based output feedback",
+    )
     fig11, fig12 = observer_error_figures(runs["fig10"].simulation, model)
     save("fig11", fig11, "Fig. 11: observer errors in theta, theta'")
     save("fig12", fig12, "Fig. 12: observer errors in phi, phi'")
 
     log("industrial baselines against the designs, with and without the torque range 0 <= R <= 2 R0")
-    comparison = compare(params, designs={"Theorem 1 (LMI)": lmi, "spectral state feedback": spectral,
-                                          "observer-based output feedback": output,
-                                          "robust state feedback": robust})
+    comparison = compare(
+        params,
+        designs={
+            "Theorem 1 (LMI)": lmi,
+            "spectral state feedback": spectral,
+            "observer-based output feedback": output,
+            "robust state feedback": robust,
+        },
+    )
     (out / "compare.csv").write_text(comparison.table.to_csv(index=False))
-    save("fig15", comparison_figure(comparison),
-         "Fig. 15: industrial baselines and the paper's designs, unlimited and with 0 <= R <= 2 R0")
+    save(
+        "fig15",
+        comparison_figure(comparison),
+        "Fig. 15: industrial baselines and the paper's designs, unlimited and with 0 <= R <= 2 R0",
+    )
     for row in comparison.table.itertuples():
-        log(f"  {row.controller} ({row.torque_range}): {row.status}, eliminated {row.eliminated}, "
-            f"peak R/R0 {row.peak_torque_over_R0:.3g}, linear abscissa {row.linear_abscissa:+.4f}")
+        log(
+            f"  {row.controller} ({row.torque_range}): {row.status}, eliminated {row.eliminated}, "
+            f"peak R/R0 {row.peak_torque_over_R0:.3g}, linear abscissa {row.linear_abscissa:+.4f}"
+        )
 
     summary = {
         "parameters": params.as_dict(),
-        "parameters_note": ("besselink2016(): a reconstruction of the paper's lost Table I" if rig is None
-                            else f"rig file {rig.source}: {rig.name}"),
+        "parameters_note": (
+            "besselink2016(): a reconstruction of the paper's lost Table I"
+            if rig is None
+            else f"rig file {rig.source}: {rig.name}"
+        ),
         "physical": None if rig is None or rig.physical is None else rig.physical.as_dict(),
         "alpha_open_loop": _pair(spectrum.abscissa, paper.get("alpha_open_loop")),
         "axial_period": _pair(cycle.period, paper.get("axial_period")),
@@ -248,33 +297,57 @@ def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None
         "feedforward_torque": model.feedforward,
         "alpha_state_feedback_spectral": _pair(spectral.alpha, paper.get("alpha_state_feedback_spectral")),
         "beta_observer": _pair(output.beta, paper.get("beta_observer")),
-        "paper_gains_on_this_model": ({"alpha(-F_opt)": paper_alpha, "beta(G_opt)": paper_beta} if rig is None
-                                      else None),
+        "paper_gains_on_this_model": (
+            {"alpha(-F_opt)": paper_alpha, "beta(G_opt)": paper_beta} if rig is None else None
+        ),
         "si": None if rig is None or rig.physical is None else _si_summary(lmi, spectral, output, runs),
         "convergence": convergence,
-        "design_table": _design_table(lmi, spectral, output, robust, runs, paper=None if rig is not None else {
-            "F_spectral": (gains["F_spectral"], paper_alpha), "F_theorem1": (gains["F_theorem1"], paper_theorem1_alpha),
-            "G_spectral": (gains["G_spectral"], paper_beta)}),
+        "design_table": _design_table(
+            lmi,
+            spectral,
+            output,
+            robust,
+            runs,
+            paper=None
+            if rig is not None
+            else {
+                "F_spectral": (gains["F_spectral"], paper_alpha),
+                "F_theorem1": (gains["F_theorem1"], paper_theorem1_alpha),
+                "G_spectral": (gains["G_spectral"], paper_beta),
+            },
+        ),
         "tradeoff": front.to_dict(orient="records"),
         "comparison": comparison.table.to_dict(orient="records"),
         "comparison_si_torque": None if rig is None or rig.physical is None else rig.physical.nominal_torque,
         "designs": {
-            "lmi": {"F": lmi.F.tolist(), "alpha": lmi.alpha, "lmi_alpha": lmi.certificate.alpha,
-                    "gain_bound": lmi.certificate.objective,
-                    "certificate_max_eigenvalue": lmi.certificate.max_eigenvalue,
-                    "certificate_verified": lmi.certificate.verify(), "domain_level": lmi.domain_level,
-                    "domain_radius": lmi.domain_radius},
+            "lmi": {
+                "F": lmi.F.tolist(),
+                "alpha": lmi.alpha,
+                "lmi_alpha": lmi.certificate.alpha,
+                "gain_bound": lmi.certificate.objective,
+                "certificate_max_eigenvalue": lmi.certificate.max_eigenvalue,
+                "certificate_verified": lmi.certificate.verify(),
+                "domain_level": lmi.domain_level,
+                "domain_radius": lmi.domain_radius,
+            },
             "spectral_state_feedback": {"F": spectral.F.tolist(), "alpha": spectral.alpha},
-            "output_feedback": {"F": output.F.tolist(), "G": output.G.tolist(), "alpha": output.alpha,
-                                "beta": output.beta},
+            "output_feedback": {
+                "F": output.F.tolist(),
+                "G": output.G.tolist(),
+                "alpha": output.alpha,
+                "beta": output.beta,
+            },
             "robust_state_feedback": {
-                "F": robust.F.tolist(), "uncertainty": {k: list(v) for k, v in box.items()},
+                "F": robust.F.tolist(),
+                "uncertainty": {k: list(v) for k, v in box.items()},
                 "alpha_nominal": robust.alpha,
                 "alpha_nominal_of_the_nominal_design": spectral.alpha,
-                "alpha_worst_on_check_grid": report.check_worst_abscissa, "worst_point": report.check_worst_point,
+                "alpha_worst_on_check_grid": report.check_worst_abscissa,
+                "worst_point": report.check_worst_point,
                 "check_points_per_field": report.check_points,
                 "peak_controller_torque_fig8": runs["fig8_robust"].peak_controller_torque,
-                "peak_controller_torque_fig8_nominal_design": runs["fig8_spectral"].peak_controller_torque},
+                "peak_controller_torque_fig8_nominal_design": runs["fig8_spectral"].peak_controller_torque,
+            },
             "scenarios": {name: v.as_dict() for name, v in runs.items()},
         },
         "quick": bool(quick),
@@ -291,34 +364,54 @@ def reproduce(out: str | Path, *, quick: bool = False, log: Callable[[str], None
 def _design_table(lmi, spectral, output, robust, runs, *, paper) -> list[dict]:
     """One row per design (the paper's printed gains on this model included, on the paper's rig):
     gain norm, abscissae, and the Fig. 8 (state) or Fig. 10 (output) run on the full model."""
-    def row(name, F, alpha, run, G=None, beta=None):
-        return {"design": name, "F_norm": float(np.linalg.norm(F)), "alpha": float(alpha),
-                "G_norm": None if G is None else float(np.linalg.norm(G)),
-                "beta": None if beta is None else float(beta),
-                "scenario": None if run is None else run.scenario,
-                "eliminated": None if run is None else bool(run.stick_slip_eliminated),
-                "peak_feedback_torque": None if run is None else float(run.peak_controller_torque)}
 
-    rows = [row("Theorem 1 (LMI)", lmi.F, lmi.alpha, runs["fig8_lmi"]),
-            row("spectral state feedback", spectral.F, spectral.alpha, runs["fig8_spectral"]),
-            row("robust spectral state feedback", robust.F, robust.alpha, runs["fig8_robust"]),
-            row("observer-based output feedback", output.F, output.alpha, runs["fig10"], output.G, output.beta)]
+    def row(name, F, alpha, run, G=None, beta=None):
+        return {
+            "design": name,
+            "F_norm": float(np.linalg.norm(F)),
+            "alpha": float(alpha),
+            "G_norm": None if G is None else float(np.linalg.norm(G)),
+            "beta": None if beta is None else float(beta),
+            "scenario": None if run is None else run.scenario,
+            "eliminated": None if run is None else bool(run.stick_slip_eliminated),
+            "peak_feedback_torque": None if run is None else float(run.peak_controller_torque),
+        }
+
+    rows = [
+        row("Theorem 1 (LMI)", lmi.F, lmi.alpha, runs["fig8_lmi"]),
+        row("spectral state feedback", spectral.F, spectral.alpha, runs["fig8_spectral"]),
+        row("robust spectral state feedback", robust.F, robust.alpha, runs["fig8_robust"]),
+        row("observer-based output feedback", output.F, output.alpha, runs["fig10"], output.G, output.beta),
+    ]
     if paper is not None:
         F, alpha = paper["F_spectral"]
         rows.append(row("the paper's -F_opt of (50)", F, alpha, runs["fig8_paper_F_opt"]))
         F, alpha = paper["F_theorem1"]
         rows.append(row("the paper's printed Theorem 1 gain", F, alpha, runs["fig8_paper_theorem1"]))
         G, beta = paper["G_spectral"]
-        rows.append(row("the paper's G_opt of (50), with its -F_opt", paper["F_spectral"][0], paper["F_spectral"][1],
-                        None, G, beta))
+        rows.append(
+            row(
+                "the paper's G_opt of (50), with its -F_opt",
+                paper["F_spectral"][0],
+                paper["F_spectral"][1],
+                None,
+                G,
+                beta,
+            )
+        )
     return rows
 
 
 def _si_summary(lmi, spectral, output, runs) -> dict:
     """The designs' gains per state and the scenarios' metrics in SI units (an SI rig)."""
-    return {"gains": {"lmi": lmi.F_si.rows(), "spectral_state_feedback": spectral.F_si.rows(),
-                      "output_feedback_G": output.G_si.si.tolist()},
-            "scenarios": {name: v.si() for name, v in runs.items()}}
+    return {
+        "gains": {
+            "lmi": lmi.F_si.rows(),
+            "spectral_state_feedback": spectral.F_si.rows(),
+            "output_feedback_G": output.G_si.si.tolist(),
+        },
+        "scenarios": {name: v.si() for name, v in runs.items()},
+    }
 
 
 def _si_report(si: dict | None) -> list[str]:
@@ -328,21 +421,31 @@ def _si_report(si: dict | None) -> list[str]:
     for name, rows in si["gains"].items():
         if name != "output_feedback_G":
             lines += [f"| {name} | {SIGain.markdown_cells(r, precision=5)} |" for r in rows]
-    lines += ["", "| scenario | bit-speed range (rpm) | peak feedback torque (N m) | nominal torque R0 (N m) "
-              "| first torsional stick (s) |", "|---|---|---|---|---|"]
+    lines += [
+        "",
+        "| scenario | bit-speed range (rpm) | peak feedback torque (N m) | nominal torque R0 (N m) "
+        "| first torsional stick (s) |",
+        "|---|---|---|---|---|",
+    ]
     for name, m in si["scenarios"].items():
         stick = "" if m["first_torsional_stick_s"] is None else f"{m['first_torsional_stick_s']:.4g}"
-        lines.append(f"| {name} | {m['bit_speed_range_rpm']:.4g} | {m['peak_controller_torque_Nm']:.4g} "
-                     f"| {m['nominal_torque_Nm']:.4g} | {stick} |")
+        lines.append(
+            f"| {name} | {m['bit_speed_range_rpm']:.4g} | {m['peak_controller_torque_Nm']:.4g} "
+            f"| {m['nominal_torque_Nm']:.4g} | {stick} |"
+        )
     return lines + [""]
 
 
 def _convergence(design) -> dict:
     """Whether a design's search converged, with its evidence (JSON-ready)."""
     stationarity = design.stationarity
-    return {"converged": bool(design.converged), "message": design.message, "evaluations": int(design.evaluations),
-            "stationarity": None if stationarity != stationarity else float(stationarity),
-            "active_roots": int(design.active_roots)}
+    return {
+        "converged": bool(design.converged),
+        "message": design.message,
+        "evaluations": int(design.evaluations),
+        "stationarity": None if stationarity != stationarity else float(stationarity),
+        "active_roots": int(design.active_roots),
+    }
 
 
 def _report(summary: dict) -> str:
@@ -350,13 +453,27 @@ def _report(summary: dict) -> str:
 
     note = summary["parameters_note"]
     paper_rig = summary["paper_gains_on_this_model"] is not None
-    lines = ["# stickslip-ctrl reproduce", "",
-             ("Default parameters: `besselink2016()`, a reconstruction of the paper's lost Table I." if paper_rig
-              else f"Parameters of the {note}; the paper's numbers belong to the paper's rig and are left out."), "",
-             "| quantity | computed | paper |" if paper_rig else "| quantity | computed |",
-             "|---|---|---|" if paper_rig else "|---|---|"]
-    for key in ("alpha_open_loop", "alpha_state_feedback_spectral", "beta_observer", "axial_period", "A",
-                "tau_n_crit", "c"):
+    lines = [
+        "# stickslip-ctrl reproduce",
+        "",
+        (
+            "Default parameters: `besselink2016()`, a reconstruction of the paper's lost Table I."
+            if paper_rig
+            else f"Parameters of the {note}; the paper's numbers belong to the paper's rig and are left out."
+        ),
+        "",
+        "| quantity | computed | paper |" if paper_rig else "| quantity | computed |",
+        "|---|---|---|" if paper_rig else "|---|---|",
+    ]
+    for key in (
+        "alpha_open_loop",
+        "alpha_state_feedback_spectral",
+        "beta_observer",
+        "axial_period",
+        "A",
+        "tau_n_crit",
+        "c",
+    ):
         entry = summary[key]
         computed = entry["computed"]
         if isinstance(computed, dict):
@@ -365,38 +482,63 @@ def _report(summary: dict) -> str:
             text = f"{computed:.6g}"
         paper = "" if entry["paper"] is None else entry["paper"]
         lines.append(f"| `{key}` | {text} | {paper} |" if paper_rig else f"| `{key}` | {text} |")
-    lines += ["", "| design | converged | evaluations | stationarity (relative) | active roots | how it stopped |",
-              "|---|---|---|---|---|---|"]
+    lines += [
+        "",
+        "| design | converged | evaluations | stationarity (relative) | active roots | how it stopped |",
+        "|---|---|---|---|---|---|",
+    ]
     for name, entry in summary["convergence"].items():
         flag = "yes" if entry["converged"] else "**NO**"
         stationarity = "" if entry["stationarity"] is None else f"{entry['stationarity']:.2e}"
-        lines.append(f"| {name} | {flag} | {entry['evaluations']} | {stationarity} | {entry['active_roots']} "
-                     f"| {entry['message']} |")
-    lines += ["", "| design | norm of F | alpha (44) | norm of G | beta (45) | full model | eliminated "
-              "| peak feedback torque |", "|---|---|---|---|---|---|---|---|"]
+        lines.append(
+            f"| {name} | {flag} | {entry['evaluations']} | {stationarity} | {entry['active_roots']} "
+            f"| {entry['message']} |"
+        )
+    lines += [
+        "",
+        "| design | norm of F | alpha (44) | norm of G | beta (45) | full model | eliminated | peak feedback torque |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
     for r in summary["design_table"]:
         g = "" if r["G_norm"] is None else f"{r['G_norm']:.4g}"
         b = "" if r["beta"] is None else f"{r['beta']:.4f}"
-        run = (("", "", "") if r["scenario"] is None
-               else (r["scenario"], r["eliminated"], f"{r['peak_feedback_torque']:.4g}"))
-        lines.append(f"| {r['design']} | {r['F_norm']:.4g} | {r['alpha']:.4f} | {g} | {b} | {run[0]} | {run[1]} "
-                     f"| {run[2]} |")
+        run = (
+            ("", "", "")
+            if r["scenario"] is None
+            else (r["scenario"], r["eliminated"], f"{r['peak_feedback_torque']:.4g}")
+        )
+        lines.append(
+            f"| {r['design']} | {r['F_norm']:.4g} | {r['alpha']:.4f} | {g} | {b} | {run[0]} | {run[1]} | {run[2]} |"
+        )
     rob = summary["designs"]["robust_state_feedback"]
-    lines += ["", "Robust state feedback over the benchmark box (omega0 in [3, 9], v0 in [0.5, 1.5] x nominal):",
-              "", "| | nominal alpha | worst alpha (check grid) | peak controller torque, Fig. 8 scenario |",
-              "|---|---|---|---|",
-              f"| robust design | {rob['alpha_nominal']:.4f} | {rob['alpha_worst_on_check_grid']:.4f} at "
-              f"{rob['worst_point']} | {rob['peak_controller_torque_fig8']:.4g} |",
-              f"| nominal spectral design | {rob['alpha_nominal_of_the_nominal_design']:.4f} | | "
-              f"{rob['peak_controller_torque_fig8_nominal_design']:.4g} |"]
-    lines += ["", "| scenario | status | torsional stick fraction (verdict window) | bit-speed range (verdict window) "
-              "| eliminated |", "|---|---|---|---|---|"]
+    lines += [
+        "",
+        "Robust state feedback over the benchmark box (omega0 in [3, 9], v0 in [0.5, 1.5] x nominal):",
+        "",
+        "| | nominal alpha | worst alpha (check grid) | peak controller torque, Fig. 8 scenario |",
+        "|---|---|---|---|",
+        f"| robust design | {rob['alpha_nominal']:.4f} | {rob['alpha_worst_on_check_grid']:.4f} at "
+        f"{rob['worst_point']} | {rob['peak_controller_torque_fig8']:.4g} |",
+        f"| nominal spectral design | {rob['alpha_nominal_of_the_nominal_design']:.4f} | | "
+        f"{rob['peak_controller_torque_fig8_nominal_design']:.4g} |",
+    ]
+    lines += [
+        "",
+        "| scenario | status | torsional stick fraction (verdict window) | bit-speed range (verdict window) "
+        "| eliminated |",
+        "|---|---|---|---|---|",
+    ]
     for name, v in summary["designs"]["scenarios"].items():
-        lines.append(f"| {name} | {v['status']} | {v['torsional_stick_fraction']:.3f} | {v['bit_speed_range']:.4f} "
-                     f"| {v['stick_slip_eliminated']} |")
-    lines += ["", "## Industrial baselines and the paper's designs (`stickslip-ctrl compare` adds robustness maps)", "",
-              *comparison_markdown(pd.DataFrame.from_records(summary["comparison"]),
-                                   summary.get("comparison_si_torque"))]
+        lines.append(
+            f"| {name} | {v['status']} | {v['torsional_stick_fraction']:.3f} | {v['bit_speed_range']:.4f} "
+            f"| {v['stick_slip_eliminated']} |"
+        )
+    lines += [
+        "",
+        "## Industrial baselines and the paper's designs (`stickslip-ctrl compare` adds robustness maps)",
+        "",
+        *comparison_markdown(pd.DataFrame.from_records(summary["comparison"]), summary.get("comparison_si_torque")),
+    ]
     lines.append("")
     lines += _si_report(summary.get("si"))
     suffix = summary.get("figure_format", "png")

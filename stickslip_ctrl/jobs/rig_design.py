@@ -31,7 +31,6 @@ from ..validation import ValidationResult, validate
 __all__ = ["RigDesign", "design_rig"]
 
 
-
 @dataclass(frozen=True)
 class RigDesign:
     """What :func:`design_rig` made: the design, its checks and the files written.
@@ -99,15 +98,21 @@ def design_rig(rig: Rig, method: str, out, *, log: Callable[[str], None] = print
     (out / "design.json").write_text(design.to_json() + "\n", encoding="utf-8")
     (out / "report.md").write_text(_report(rig, method, design, closed, opened), encoding="utf-8")
     files = (out / "design.json", out / "report.md")
-    log(f"  stick-slip eliminated: {closed.stick_slip_eliminated} (open loop: {opened.stick_slip_eliminated}); "
-        f"wrote {', '.join(str(f) for f in files)}")
+    log(
+        f"  stick-slip eliminated: {closed.stick_slip_eliminated} (open loop: {opened.stick_slip_eliminated}); "
+        f"wrote {', '.join(str(f) for f in files)}"
+    )
     return RigDesign(rig=rig, method=method, design=design, closed_loop=closed, open_loop=opened, files=files)
 
 
 def _report(rig: Rig, method: str, design, closed: ValidationResult, opened: ValidationResult) -> str:
-    lines = [f"# Design `{method}` for {rig.name}", "",
-             f"Rig file: `{rig.source}`; stickslip-ctrl {__version__}. The gain acts as `R_fb = +F x` on the "
-             "design state of (32) (the torque added to the feedforward (35)).", ""]
+    lines = [
+        f"# Design `{method}` for {rig.name}",
+        "",
+        f"Rig file: `{rig.source}`; stickslip-ctrl {__version__}. The gain acts as `R_fb = +F x` on the "
+        "design state of (32) (the torque added to the feedforward (35)).",
+        "",
+    ]
     lines += _parameters(rig) + _gains(design) + _spectrum(rig, design) + _checks(rig, closed, opened)
     return "\n".join(lines) + "\n"
 
@@ -116,16 +121,23 @@ def _parameters(rig: Rig) -> list[str]:
     p = rig.params
     lines = ["## Parameters", "", "| scaled (16)-(17) | value |", "|---|---|"]
     lines += [f"| `{k}` | {v:.6g} |" for k, v in p.as_dict().items()]
-    lines += [f"| `tau_n0` (nominal delay) | {p.tau_n0:.6g} |", f"| `sqrt(n psi)` (time-scale separation) | "
-              f"{p.sqrt_npsi:.4g} |", ""]
+    lines += [
+        f"| `tau_n0` (nominal delay) | {p.tau_n0:.6g} |",
+        f"| `sqrt(n psi)` (time-scale separation) | {p.sqrt_npsi:.4g} |",
+        "",
+    ]
     system = rig.physical
     if system is not None:
-        lines += ["| SI | value |", "|---|---|",
-                  f"| nominal speed `Omega0` | {system.Omega0 * RAD_PER_S_TO_RPM:.4g} rpm |",
-                  f"| rate of penetration `V0` | {system.V0 * 3600:.4g} m/h |",
-                  f"| nominal torque `R0` (8) | {system.nominal_torque:.4g} N m |",
-                  f"| time scale `t* = sqrt(I1/C)` | {system.time_scale:.4g} s |",
-                  f"| torque scale `C` | {system.C:.4g} N m/rad |", ""]
+        lines += [
+            "| SI | value |",
+            "|---|---|",
+            f"| nominal speed `Omega0` | {system.Omega0 * RAD_PER_S_TO_RPM:.4g} rpm |",
+            f"| rate of penetration `V0` | {system.V0 * 3600:.4g} m/h |",
+            f"| nominal torque `R0` (8) | {system.nominal_torque:.4g} N m |",
+            f"| time scale `t* = sqrt(I1/C)` | {system.time_scale:.4g} s |",
+            f"| torque scale `C` | {system.C:.4g} N m/rad |",
+            "",
+        ]
     return lines
 
 
@@ -137,11 +149,16 @@ def _gains(design) -> list[str]:
     else:
         lines += [f"F = `{np.array2string(design.F, precision=6, separator=', ')}` (scaled units)"]
     if isinstance(design, OutputFeedbackDesign):
-        lines += ["", f"Observer gain G (scaled, on `y = [theta, theta']`): "
-                      f"`{np.array2string(design.G, precision=6, separator=', ')}`"]
+        lines += [
+            "",
+            f"Observer gain G (scaled, on `y = [theta, theta']`): "
+            f"`{np.array2string(design.G, precision=6, separator=', ')}`",
+        ]
         if design.physical is not None:
-            lines += [f"G in SI (row: d x_i/dt per rad and per rad/s of the measurement): "
-                      f"`{np.array2string(design.G_si.si, precision=6, separator=', ')}`"]
+            lines += [
+                f"G in SI (row: d x_i/dt per rad and per rad/s of the measurement): "
+                f"`{np.array2string(design.G_si.si, precision=6, separator=', ')}`"
+            ]
     return lines + [""]
 
 
@@ -149,34 +166,47 @@ def _spectrum(rig: Rig, design) -> list[str]:
     model = torsional_design_model(rig.params).system
     loop = model.with_state_feedback(design.F)
     roots = characteristic_roots(loop, count=6).roots
-    lines = ["## Spectrum and convergence", "",
-             f"alpha (44) = {design.alpha:.6g}" + (f", beta (45) = {design.beta:.6g}"
-                                                   if isinstance(design, OutputFeedbackDesign) else "")
-             + f"; converged: {design.converged} ({design.message or 'no message'}; {design.evaluations} evaluations)",
-             "", "Rightmost roots of the state-feedback loop (44): "
-             + ", ".join(f"{z.real:.5g}{z.imag:+.5g}i" for z in roots), ""]
+    lines = [
+        "## Spectrum and convergence",
+        "",
+        f"alpha (44) = {design.alpha:.6g}"
+        + (f", beta (45) = {design.beta:.6g}" if isinstance(design, OutputFeedbackDesign) else "")
+        + f"; converged: {design.converged} ({design.message or 'no message'}; {design.evaluations} evaluations)",
+        "",
+        "Rightmost roots of the state-feedback loop (44): " + ", ".join(f"{z.real:.5g}{z.imag:+.5g}i" for z in roots),
+        "",
+    ]
     certificate = getattr(design, "certificate", None)
     if certificate is not None:
-        lines += [f"Theorem 1 certificate: alpha = {certificate.alpha:.6g}, verified: {certificate.verify()}, "
-                  f"domain level {design.domain_level:.4g} (radius along phi' {design.domain_radius:.4g})", ""]
+        lines += [
+            f"Theorem 1 certificate: alpha = {certificate.alpha:.6g}, verified: {certificate.verify()}, "
+            f"domain level {design.domain_level:.4g} (radius along phi' {design.domain_radius:.4g})",
+            "",
+        ]
     if not isinstance(design, OutputFeedbackDesign):
         margins = stability_margins(model, design.F)
         delay = f"{margins.delay_margin:.4g} (scaled time)"
         if rig.physical is not None:
             delay += f" = {margins.delay_margin * rig.physical.time_scale * 1e3:.4g} ms"
-        lines += [f"Margins (exact delay, loop broken at the top-drive torque): gain factor in "
-                  f"({margins.gain_lower:.4g}, {margins.gain_upper:.4g}), phase "
-                  f"{math.degrees(margins.phase_margin):.4g} degrees, input delay {delay}", ""]
+        lines += [
+            f"Margins (exact delay, loop broken at the top-drive torque): gain factor in "
+            f"({margins.gain_lower:.4g}, {margins.gain_upper:.4g}), phase "
+            f"{math.degrees(margins.phase_margin):.4g} degrees, input delay {delay}",
+            "",
+        ]
     return lines
 
 
 def _checks(rig: Rig, closed: ValidationResult, opened: ValidationResult) -> list[str]:
     lines = ["## Check on the full model", ""]
     if rig.physical is None:
-        rows = [("status", "status"), ("stick-slip eliminated", "stick_slip_eliminated"),
-                ("torsional stick fraction (verdict window)", "torsional_stick_fraction"),
-                ("bit-speed range (verdict window)", "bit_speed_range"),
-                ("peak feedback torque (scaled)", "peak_controller_torque")]
+        rows = [
+            ("status", "status"),
+            ("stick-slip eliminated", "stick_slip_eliminated"),
+            ("torsional stick fraction (verdict window)", "torsional_stick_fraction"),
+            ("bit-speed range (verdict window)", "bit_speed_range"),
+            ("peak feedback torque (scaled)", "peak_controller_torque"),
+        ]
         lines += ["| metric | closed loop | open loop |", "|---|---|---|"]
         lines += [f"| {label} | {_text(getattr(closed, key))} | {_text(getattr(opened, key))} |" for label, key in rows]
         return lines + [""]

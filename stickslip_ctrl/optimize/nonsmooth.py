@@ -123,11 +123,20 @@ def _weak_wolfe(f: Objective, x, value, grad, d, c1=1e-4, c2=0.9, max_steps=60):
     return 0.0, x, value, grad, evaluations, False
 
 
-def minimize_nonsmooth(f: Objective, x0, *, seed: int = 0, bfgs_max_iter: int = 300,
-                       radii=(1e-2, 1e-3, 1e-4, 1e-5, 1e-6), samples: int | None = None,
-                       stationarity_tol: float = 1e-6, sampling_max_iter: int = 100,
-                       max_evaluations: int | None = None, time_limit: float | None = None,
-                       relative_stationarity: bool = False) -> NonsmoothResult:
+def minimize_nonsmooth(
+    f: Objective,
+    x0,
+    *,
+    seed: int = 0,
+    bfgs_max_iter: int = 300,
+    radii=(1e-2, 1e-3, 1e-4, 1e-5, 1e-6),
+    samples: int | None = None,
+    stationarity_tol: float = 1e-6,
+    sampling_max_iter: int = 100,
+    max_evaluations: int | None = None,
+    time_limit: float | None = None,
+    relative_stationarity: bool = False,
+) -> NonsmoothResult:
     """Minimise ``f`` from ``x0``: BFGS with weak-Wolfe line search, then gradient sampling.
 
     Parameters
@@ -171,8 +180,9 @@ def minimize_nonsmooth(f: Objective, x0, *, seed: int = 0, bfgs_max_iter: int = 
     history = []
 
     def out_of_time():
-        return ((time_limit is not None and time.perf_counter() - started > time_limit)
-                or (max_evaluations is not None and evaluations >= max_evaluations))
+        return (time_limit is not None and time.perf_counter() - started > time_limit) or (
+            max_evaluations is not None and evaluations >= max_evaluations
+        )
 
     # --- phase 1: BFGS --------------------------------------------------------------------------
     H = np.eye(n) / max(1.0, float(np.linalg.norm(grad)))
@@ -233,7 +243,7 @@ def minimize_nonsmooth(f: Objective, x0, *, seed: int = 0, bfgs_max_iter: int = 
                 trial = x - step * g_min
                 v_trial, g_trial = f(trial)
                 evaluations += 1
-                if math.isfinite(v_trial) and v_trial < value - 1e-6 * step * stationarity ** 2:
+                if math.isfinite(v_trial) and v_trial < value - 1e-6 * step * stationarity**2:
                     accepted = True
                     break
                 step *= 0.5
@@ -251,7 +261,16 @@ def minimize_nonsmooth(f: Objective, x0, *, seed: int = 0, bfgs_max_iter: int = 
         message = "stationary at the smallest sampling radius"
     else:
         message = "no further descent at the smallest sampling radius; stationarity tolerance not met"
-    return NonsmoothResult(x=x, value=float(value), stationarity=stationarity, radius=radius, converged=converged,
-                           message=message, evaluations=evaluations, bfgs_iterations=bfgs_iterations,
-                           sampling_iterations=sampling_iterations, seconds=time.perf_counter() - started,
-                           history=np.array(history, dtype=float).reshape(-1, 4))
+    return NonsmoothResult(
+        x=x,
+        value=float(value),
+        stationarity=stationarity,
+        radius=radius,
+        converged=converged,
+        message=message,
+        evaluations=evaluations,
+        bfgs_iterations=bfgs_iterations,
+        sampling_iterations=sampling_iterations,
+        seconds=time.perf_counter() - started,
+        history=np.array(history, dtype=float).reshape(-1, 4),
+    )

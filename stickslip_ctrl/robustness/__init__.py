@@ -47,8 +47,21 @@ from .store import (
     _write_manifest,
 )
 
-__all__ = ["SweepSpec", "SweepPlan", "SweepResult", "sweep", "plan_sweep", "parse_grid", "parse_bounds",
-           "benchmark_box", "run_chunk", "DEFAULT_T_END", "SWEEP_SCENARIO", "CHUNKS", "MAP_COLUMNS"]
+__all__ = [
+    "SweepSpec",
+    "SweepPlan",
+    "SweepResult",
+    "sweep",
+    "plan_sweep",
+    "parse_grid",
+    "parse_bounds",
+    "benchmark_box",
+    "run_chunk",
+    "DEFAULT_T_END",
+    "SWEEP_SCENARIO",
+    "CHUNKS",
+    "MAP_COLUMNS",
+]
 
 
 #: default simulated time per sample: the verdict window (:mod:`stickslip_ctrl.verdict`) of the
@@ -96,12 +109,18 @@ class SweepResult:
         ``linear_unknown`` counts those that have none (``linear_status``), ``not_simulated`` those
         the full model refused (``message``).
         """
-        t = self.table.assign(linear_unknown=self.table["linear_stable"].isna(),
-                              not_simulated=self.table["status"] == "not simulated")
+        t = self.table.assign(
+            linear_unknown=self.table["linear_stable"].isna(), not_simulated=self.table["status"] == "not simulated"
+        )
         grouped = t.groupby("design", sort=False)
-        return grouped.agg(eliminated=("stick_slip_eliminated", "mean"), linearly_stable=("linear_stable", "mean"),
-                           bit_bounce=("bit_bounce", "mean"), samples=("sample", "count"),
-                           linear_unknown=("linear_unknown", "sum"), not_simulated=("not_simulated", "sum"))
+        return grouped.agg(
+            eliminated=("stick_slip_eliminated", "mean"),
+            linearly_stable=("linear_stable", "mean"),
+            bit_bounce=("bit_bounce", "mean"),
+            samples=("sample", "count"),
+            linear_unknown=("linear_unknown", "sum"),
+            not_simulated=("not_simulated", "sum"),
+        )
 
     def map_figure(self, x: str, y: str):
         """Robustness maps over two swept fields, one panel per design: stable / stick-slip / bit bounce.
@@ -154,8 +173,18 @@ class SweepPlan:
         return verdict_window(self.t_end, period=self.torsional_period, transient=transient)
 
 
-def plan_sweep(*, params: DrillingParameters | None = None, grid=None, samples=None, bounds=None, seed: int = 0,
-               t_end: float = DEFAULT_T_END, out=None, chunk_size: int = 50, open_loop: bool = False) -> SweepPlan:
+def plan_sweep(
+    *,
+    params: DrillingParameters | None = None,
+    grid=None,
+    samples=None,
+    bounds=None,
+    seed: int = 0,
+    t_end: float = DEFAULT_T_END,
+    out=None,
+    chunk_size: int = 50,
+    open_loop: bool = False,
+) -> SweepPlan:
     """Check a sweep's samples, horizon and folder before any design work (what :func:`sweep` checks first).
 
     ``t_end`` must leave room for the verdict window after the transient (:mod:`stickslip_ctrl.verdict`):
@@ -203,23 +232,43 @@ def _plan(params, grid, samples, bounds, seed, t_end, out, chunk_size) -> SweepP
     spec = SweepSpec.build(grid=grid, samples=samples, bounds=bounds, seed=seed)
     for p in spec.parameters(nominal):  # validates every sample before any work starts
         _ = p.tau_n0
-    plan = SweepPlan(spec=spec, nominal=nominal, t_end=t_end,
-                     torsional_period=torsional_period(torsional_design_model(nominal)), chunk_size=chunk_size,
-                     out=Path(out) if out is not None else None)
+    plan = SweepPlan(
+        spec=spec,
+        nominal=nominal,
+        t_end=t_end,
+        torsional_period=torsional_period(torsional_design_model(nominal)),
+        chunk_size=chunk_size,
+        out=Path(out) if out is not None else None,
+    )
     if plan.out is not None:
         if plan.out.exists() and not plan.out.is_dir():
             raise ArgumentError(f"out = {str(plan.out)!r} is a file, not a folder")
         manifest = plan.out / "sweep.json"
         if manifest.exists() and _read_manifest(manifest).get("samples") != _sample_fingerprint(plan):
-            raise ArgumentError(f"{plan.out} holds a different sweep (other samples, horizon, parameters or "
-                             "package version); use another folder to start a new one")
+            raise ArgumentError(
+                f"{plan.out} holds a different sweep (other samples, horizon, parameters or "
+                "package version); use another folder to start a new one"
+            )
     return plan
 
 
-def sweep(designs: dict, *, params: DrillingParameters | None = None, grid=None, samples=None, bounds=None,
-          seed: int = 0, t_end: float | None = None, out=None, chunk_size: int = 50, backend: str = "embedded",
-          address: str | None = None, workers: int | None = None, progress: bool = True,
-          scenario=None) -> SweepResult:
+def sweep(
+    designs: dict,
+    *,
+    params: DrillingParameters | None = None,
+    grid=None,
+    samples=None,
+    bounds=None,
+    seed: int = 0,
+    t_end: float | None = None,
+    out=None,
+    chunk_size: int = 50,
+    backend: str = "embedded",
+    address: str | None = None,
+    workers: int | None = None,
+    progress: bool = True,
+    scenario=None,
+) -> SweepResult:
     """Evaluate ``designs`` (name -> design, ``None`` for the open loop) over parameter variations.
 
     Give ``grid`` (dict field -> values: the full tensor grid) or ``samples`` with ``bounds`` (dict
@@ -301,10 +350,21 @@ def sweep(designs: dict, *, params: DrillingParameters | None = None, grid=None,
     initial = scenario.initial_conditions(plan.nominal, nominal_model)
     tasks = []
     for k, first in enumerate(range(0, len(plan.spec.values), plan.chunk_size)):
-        rows = plan.spec.values[first:first + plan.chunk_size]
-        tasks.append({"index": k, "first": first, "rows": rows, "fields": plan.spec.fields,
-                      "nominal": plan.nominal.as_dict(), "designs": entries, "t_end": plan.t_end,
-                      "window": window, "initial": initial, "top_drive": scenario.top_drive})
+        rows = plan.spec.values[first : first + plan.chunk_size]
+        tasks.append(
+            {
+                "index": k,
+                "first": first,
+                "rows": rows,
+                "fields": plan.spec.fields,
+                "nominal": plan.nominal.as_dict(),
+                "designs": entries,
+                "t_end": plan.t_end,
+                "window": window,
+                "initial": initial,
+                "top_drive": scenario.top_drive,
+            }
+        )
     done: dict[int, pd.DataFrame] = {}
     if plan.out is not None:
         _write_manifest(plan, entries, len(tasks), (initial, scenario.top_drive))
@@ -333,16 +393,24 @@ def sweep(designs: dict, *, params: DrillingParameters | None = None, grid=None,
     table = pd.concat([done[k] for k in sorted(done)], ignore_index=True)
     table = table.sort_values(["sample", "design"], kind="stable", key=_design_order(list(entries)))
     table = table.reset_index(drop=True)
-    return SweepResult(table=table, fields=plan.spec.fields, designs=tuple(entries), out=plan.out,
-                       chunks_run=len(todo), chunks_reused=reused, window=tuple(window))
+    return SweepResult(
+        table=table,
+        fields=plan.spec.fields,
+        designs=tuple(entries),
+        out=plan.out,
+        chunks_run=len(todo),
+        chunks_reused=reused,
+        window=tuple(window),
+    )
 
 
 def _common_window(plan: SweepPlan, laws: dict, model) -> tuple[float, float]:
     """The verdict window, checked against every law's transient at the nominal point."""
     from ..verdict import controller_abscissa, transient_end
 
-    transients = {name: transient_end(controller_abscissa(model, law).abscissa, law.switch_on)
-                  for name, law in laws.items()}
+    transients = {
+        name: transient_end(controller_abscissa(model, law).abscissa, law.switch_on) for name, law in laws.items()
+    }
     slowest = max(transients, key=transients.get)
     try:
         return plan.window(transients[slowest]).bounds
@@ -355,4 +423,5 @@ def _design_order(names):
 
     def key(column):
         return column.map(order) if column.name == "design" else column
+
     return key

@@ -25,8 +25,12 @@ def _execute_pool(todo, store, bar, workers):
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
     # spawn, not fork: the parent may already run numba's threads
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
-                               initializer=_worker_init, initargs=(os.getpid(),))
+    pool = ProcessPoolExecutor(
+        max_workers=workers,
+        mp_context=multiprocessing.get_context("spawn"),
+        initializer=_worker_init,
+        initargs=(os.getpid(),),
+    )
     try:
         futures = {pool.submit(run_chunk, task): task for task in todo}
         for future in as_completed(futures):
@@ -45,8 +49,9 @@ def _execute_dask(todo, store, bar, address, workers):
     try:
         from dask.distributed import Client, LocalCluster, as_completed
     except ImportError as exc:
-        raise ImportError("backend='dask' needs Dask's distributed scheduler: python -m pip install "
-                          "'stickslip-ctrl[dask]'") from exc
+        raise ImportError(
+            "backend='dask' needs Dask's distributed scheduler: python -m pip install 'stickslip-ctrl[dask]'"
+        ) from exc
 
     cluster = None
     if address is None:
@@ -93,11 +98,13 @@ def _progress(total, initial, enabled):
         except ImportError:  # pragma: no cover - tqdm is a dependency
             enabled = False
     if not enabled:
+
         class _Null:
             def update(self, n):
                 pass
 
             def close(self):
                 pass
+
         return _Null()
     return tqdm(total=total, initial=initial, unit="chunk", desc="sweep")

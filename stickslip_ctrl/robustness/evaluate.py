@@ -48,8 +48,7 @@ def _simulate_each(samples, controller, init, t_end, top_drive):
     ones reported by their message (batch = single runs, so the others are unchanged)."""
     from ..simulate import simulate
 
-    kwargs = dict(t_end=t_end, controller=controller, initial=init, output_step=SWEEP_OUTPUT_STEP,
-                  top_drive=top_drive)
+    kwargs = dict(t_end=t_end, controller=controller, initial=init, output_step=SWEEP_OUTPUT_STEP, top_drive=top_drive)
     try:
         run = simulate(samples, **kwargs)
         return [(run, k, "") for k in range(len(samples))]
@@ -88,24 +87,43 @@ def run_chunk(task: dict):
     for name, law in task["designs"].items():
         runs = _simulate_each(samples, law, task["initial"], task["t_end"], task["top_drive"])
         # the window metrics of each distinct run (one batch, or one run per sample after a refusal)
-        metrics = {id(run): (run.torsional_stick_fraction(window), run.bit_speed_range(window))
-                   for run, _, _ in runs if run is not None}
+        metrics = {
+            id(run): (run.torsional_stick_fraction(window), run.bit_speed_range(window))
+            for run, _, _ in runs
+            if run is not None
+        }
         for k, (p, (run, b, refused)) in enumerate(zip(samples, runs, strict=False)):
             linear, linear_status = _linear_verdict(p, law)
-            row = {"sample": first + k, **{f: float(v) for f, v in zip(fields, rows[k], strict=False)}, "design": name,
-                   "linear_abscissa": float(linear), "linear_stable": bool(linear < 0) if linear == linear else None,
-                   "linear_status": linear_status}
+            row = {
+                "sample": first + k,
+                **{f: float(v) for f, v in zip(fields, rows[k], strict=False)},
+                "design": name,
+                "linear_abscissa": float(linear),
+                "linear_stable": bool(linear < 0) if linear == linear else None,
+                "linear_status": linear_status,
+            }
             if run is None:
-                row.update(status="not simulated", message=refused, bit_bounce=False,
-                           torsional_stick_fraction=math.nan, bit_speed_range=math.nan, stick_slip_eliminated=False)
+                row.update(
+                    status="not simulated",
+                    message=refused,
+                    bit_bounce=False,
+                    torsional_stick_fraction=math.nan,
+                    bit_speed_range=math.nan,
+                    stick_slip_eliminated=False,
+                )
             else:
                 ok = run.status[b] == "ok"
                 bounce = run.events[b].bit_bounce
                 stick_fraction, speed_range = metrics[id(run)]
                 stick = float(stick_fraction[b]) if run.stop_time[b] >= window[0] else math.nan
-                row.update(status=run.status[b], message="", bit_bounce=bounce is not None,
-                           torsional_stick_fraction=stick, bit_speed_range=float(speed_range[b]) if ok else math.nan,
-                           stick_slip_eliminated=stick_slip_eliminated(run.status[b], stick, bounce))
+                row.update(
+                    status=run.status[b],
+                    message="",
+                    bit_bounce=bounce is not None,
+                    torsional_stick_fraction=stick,
+                    bit_speed_range=float(speed_range[b]) if ok else math.nan,
+                    stick_slip_eliminated=stick_slip_eliminated(run.status[b], stick, bounce),
+                )
             records.append(row)
     frame = pd.DataFrame.from_records(records)
     frame["linear_stable"] = frame["linear_stable"].astype("boolean")  # NA where no linear verdict exists

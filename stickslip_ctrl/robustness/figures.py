@@ -30,7 +30,7 @@ def map_figure(result, x: str, y: str):
     rows = -(-len(result.designs) // columns)
     fig = Figure(figsize=(4 * columns, 3.6 * rows))
     axes = np.atleast_1d(fig.subplots(rows, columns, sharey=True, squeeze=False)).ravel()
-    for ax in axes[len(result.designs):]:
+    for ax in axes[len(result.designs) :]:
         ax.set_visible(False)
     cmap = ListedColormap(["tab:green", "tab:orange", "tab:red"])
     for ax, name in zip(axes, result.designs, strict=False):

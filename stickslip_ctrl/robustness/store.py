@@ -35,8 +35,10 @@ def _move_old_chunks(out: Path) -> None:
         if not target.exists():
             path.replace(target)
     if old:
-        warnings.warn(f"moved {len(old)} chunk(s) written by an earlier version of the package from {out} into "
-                      f"{out / CHUNKS}", stacklevel=3)
+        warnings.warn(
+            f"moved {len(old)} chunk(s) written by an earlier version of the package from {out} into {out / CHUNKS}",
+            stacklevel=3,
+        )
 
 
 def _reuse_chunk(out: Path, task: dict):
@@ -52,8 +54,10 @@ def _reuse_chunk(out: Path, task: dict):
         warnings.warn(f"{path} cannot be read ({type(exc).__name__}: {exc}); computing it again", stacklevel=3)
         return None
     if not _chunk_matches(frame, task):
-        warnings.warn(f"{path} does not hold the samples this sweep assigns to chunk {task['index']}; "
-                      "computing it again", stacklevel=3)
+        warnings.warn(
+            f"{path} does not hold the samples this sweep assigns to chunk {task['index']}; computing it again",
+            stacklevel=3,
+        )
         return None
     return frame
 
@@ -80,8 +84,7 @@ def _sample_fingerprint(plan: SweepPlan) -> str:
     from .. import __version__
 
     h = hashlib.sha256()
-    h.update(json.dumps([__version__, plan.spec.fields, plan.nominal.as_dict(), plan.t_end,
-                         plan.chunk_size]).encode())
+    h.update(json.dumps([__version__, plan.spec.fields, plan.nominal.as_dict(), plan.t_end, plan.chunk_size]).encode())
     h.update(np.ascontiguousarray(plan.spec.values).tobytes())
     return h.hexdigest()
 
@@ -104,8 +107,9 @@ def _read_manifest(path: Path) -> dict:
     try:
         return json.loads(path.read_text())
     except (OSError, ValueError) as exc:
-        raise ArgumentError(f"{path} cannot be read as a sweep manifest ({exc}); remove it or use another "
-                            "folder") from exc
+        raise ArgumentError(
+            f"{path} cannot be read as a sweep manifest ({exc}); remove it or use another folder"
+        ) from exc
 
 
 def _write_manifest(plan: SweepPlan, entries: dict, chunks: int, start) -> None:
@@ -117,9 +121,22 @@ def _write_manifest(plan: SweepPlan, entries: dict, chunks: int, start) -> None:
     if manifest.exists():
         held = _read_manifest(manifest)
         if held.get("samples") != _sample_fingerprint(plan) or held.get("designs") != designs:
-            raise ArgumentError(f"{plan.out} holds a different sweep (other samples, horizon, designs or package "
-                             "version); use another folder to start a new one")
+            raise ArgumentError(
+                f"{plan.out} holds a different sweep (other samples, horizon, designs or package "
+                "version); use another folder to start a new one"
+            )
         return
-    manifest.write_text(json.dumps({"samples": _sample_fingerprint(plan), "designs": designs,
-                                    "version": __version__, "fields": plan.spec.fields,
-                                    "design_names": list(entries), "t_end": plan.t_end, "chunks": chunks}, indent=2))
+    manifest.write_text(
+        json.dumps(
+            {
+                "samples": _sample_fingerprint(plan),
+                "designs": designs,
+                "version": __version__,
+                "fields": plan.spec.fields,
+                "design_names": list(entries),
+                "t_end": plan.t_end,
+                "chunks": chunks,
+            },
+            indent=2,
+        )
+    )

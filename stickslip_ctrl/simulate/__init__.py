@@ -14,21 +14,34 @@ from .controllers import (
     state_feedback,
     with_torque_range,
 )
-from .core import (
-    STATUS_MESSAGES,
-    Events,
-    InitialConditions,
-    SimulationResult,
-    fig3_initial_conditions,
-    simulate,
-)
+from .core import STATUS_MESSAGES, Events, InitialConditions, SimulationResult, fig3_initial_conditions, simulate
 from .laws import UNLIMITED, MeasurementLaw, TopDrive, TorqueLaw
 from .scenario import SCENARIOS, Scenario, as_scenario
 
 __all__ = [
-    "simulate", "SimulationResult", "Events", "InitialConditions", "fig3_initial_conditions", "STATUS_MESSAGES",
-    "TorqueLaw", "MeasurementLaw", "TopDrive", "UNLIMITED", "Scenario", "SCENARIOS", "as_scenario",
-    "OpenLoop", "StateFeedback", "ObserverFeedback", "open_loop", "state_feedback", "observer_feedback",
-    "RIG_SPEED_GAIN", "LinearController", "with_torque_range", "MEASUREMENTS", "MEASUREMENT_OUTPUTS",
+    "simulate",
+    "SimulationResult",
+    "Events",
+    "InitialConditions",
+    "fig3_initial_conditions",
+    "STATUS_MESSAGES",
+    "TorqueLaw",
+    "MeasurementLaw",
+    "TopDrive",
+    "UNLIMITED",
+    "Scenario",
+    "SCENARIOS",
+    "as_scenario",
+    "OpenLoop",
+    "StateFeedback",
+    "ObserverFeedback",
+    "open_loop",
+    "state_feedback",
+    "observer_feedback",
+    "RIG_SPEED_GAIN",
+    "LinearController",
+    "with_torque_range",
+    "MEASUREMENTS",
+    "MEASUREMENT_OUTPUTS",
     "MAX_CONTROLLER_STATES",
 ]

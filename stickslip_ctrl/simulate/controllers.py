@@ -57,9 +57,21 @@ from ..errors import ArgumentError, ArgumentTypeError
 from . import _kernel as K
 from .laws import Design, MeasurementLaw, TorqueLaw, checked_torque_range
 
-__all__ = ["OpenLoop", "StateFeedback", "ObserverFeedback", "LinearController", "open_loop", "state_feedback",
-           "observer_feedback", "with_torque_range", "as_law", "RIG_SPEED_GAIN", "MEASUREMENTS", "MEASUREMENT_OUTPUTS",
-           "MAX_CONTROLLER_STATES"]
+__all__ = [
+    "OpenLoop",
+    "StateFeedback",
+    "ObserverFeedback",
+    "LinearController",
+    "open_loop",
+    "state_feedback",
+    "observer_feedback",
+    "with_torque_range",
+    "as_law",
+    "RIG_SPEED_GAIN",
+    "MEASUREMENTS",
+    "MEASUREMENT_OUTPUTS",
+    "MAX_CONTROLLER_STATES",
+]
 
 
 #: Default gain ``k`` of the rig's top-drive speed loop ``R_fb = -k theta'`` (scaled torque per
@@ -84,13 +96,15 @@ def _check_torque_range(law) -> None:
     """Validate, in place, ``torque_range`` (None or ``(R_min, R_max)`` with ``R_min < R_max``, inf
     allowed) and ``torque_rate_limit`` (None or > 0)."""
     if law.torque_rate_limit is not None:
-        object.__setattr__(law, "torque_rate_limit", check_real("torque_rate_limit", law.torque_rate_limit,
-                                                                positive=True, allow_inf=True))
+        object.__setattr__(
+            law,
+            "torque_rate_limit",
+            check_real("torque_rate_limit", law.torque_rate_limit, positive=True, allow_inf=True),
+        )
     object.__setattr__(law, "torque_range", checked_torque_range(law.torque_range))
 
 
-def _header(kind: int, law, twist_offset: float = 0.0, switch_on: float = 0.0,
-            speed_gain: float = 0.0) -> np.ndarray:
+def _header(kind: int, law, twist_offset: float = 0.0, switch_on: float = 0.0, speed_gain: float = 0.0) -> np.ndarray:
     """The kernel's controller array with the fields every law shares (layout in ``_kernel``)."""
     ctrl = np.zeros(K.CTRL_SIZE)
     ctrl[K.C_KIND], ctrl[K.C_FEEDFORWARD] = kind, law.feedforward
@@ -111,16 +125,18 @@ def _check_feedback_fields(law) -> None:
 
 def _check_switch(law) -> None:
     object.__setattr__(law, "switch_on", check_real("switch_on", law.switch_on, nonnegative=True))
-    object.__setattr__(law, "baseline_speed_gain",
-                       check_real("baseline_speed_gain", law.baseline_speed_gain, nonnegative=True))
+    object.__setattr__(
+        law, "baseline_speed_gain", check_real("baseline_speed_gain", law.baseline_speed_gain, nonnegative=True)
+    )
     _check_torque_range(law)
 
 
 def _vector(value, name, size):
     if value is None:
         return np.zeros(size)
-    return as_real_matrix(np.reshape(np.asarray(value, dtype=float), (1, -1)) if np.ndim(value) <= 1 else value,
-                          name, (1, size))[0]
+    return as_real_matrix(
+        np.reshape(np.asarray(value, dtype=float), (1, -1)) if np.ndim(value) <= 1 else value, name, (1, size)
+    )[0]
 
 
 @dataclass(frozen=True)
@@ -174,8 +190,9 @@ class LinearController(MeasurementLaw):
         object.__setattr__(self, "B", as_real_matrix(self.B, "B", (nc, K.N_MEASUREMENTS)) if nc else np.zeros((0, 3)))
         object.__setattr__(self, "C", as_real_matrix(self.C, "C", (1, nc)) if nc else np.zeros((1, 0)))
         object.__setattr__(self, "D", as_real_matrix(self.D, "D", (1, K.N_MEASUREMENTS)))
-        delayed = (np.zeros((nc, nc)) if self.A_delayed is None
-                   else as_real_matrix(self.A_delayed, "A_delayed", (nc, nc)))
+        delayed = (
+            np.zeros((nc, nc)) if self.A_delayed is None else as_real_matrix(self.A_delayed, "A_delayed", (nc, nc))
+        )
         object.__setattr__(self, "A_delayed", delayed)
         object.__setattr__(self, "delay", check_real("delay", self.delay, nonnegative=True))
         if np.any(delayed != 0.0) and self.delay == 0.0:
@@ -198,32 +215,38 @@ class LinearController(MeasurementLaw):
         """The constant ``initial_state`` on the whole initial history and at ``t = 0``."""
         m, n = phi_values.size, K.MAX_CONTROLLER_STATES
         values, slopes, now = np.zeros((m, n)), np.zeros((m, n)), np.zeros(n)
-        values[:, :self.states] = self.initial_state
-        now[:self.states] = self.initial_state
+        values[:, : self.states] = self.initial_state
+        now[: self.states] = self.initial_state
         return values, slopes, now
 
     def rate(self, rho: float) -> float:
         """A rate bound for the default step: the largest of the direct loop gain ``|D|/rho``, the
         baseline speed gain over ``rho``, the controller's own dynamics ``|A| + |A_delayed|``, its
         loop through the plant ``sqrt(|C| |B|/rho)`` and through the applied torque ``|C| |E|``."""
+
         def big(a):
             return float(np.max(np.abs(a))) if a.size else 0.0
 
-        return max(big(self.D) / rho, self.baseline_speed_gain / rho, big(self.A) + big(self.A_delayed),
-                   math.sqrt(big(self.C) * big(self.B) / rho), big(self.C) * (big(self.E) + big(self.antiwindup)))
+        return max(
+            big(self.D) / rho,
+            self.baseline_speed_gain / rho,
+            big(self.A) + big(self.A_delayed),
+            math.sqrt(big(self.C) * big(self.B) / rho),
+            big(self.C) * (big(self.E) + big(self.antiwindup)),
+        )
 
     def pack(self) -> np.ndarray:
         ctrl = _header(K.KIND_LINEAR, self, switch_on=self.switch_on, speed_gain=self.baseline_speed_gain)
         nc, n = self.states, K.MAX_CONTROLLER_STATES
         ctrl[K.C_NC], ctrl[K.C_DELAY] = nc, self.delay
         for r in range(nc):
-            ctrl[K.C_AC + n * r:K.C_AC + n * r + nc] = self.A[r]
-            ctrl[K.C_AC1 + n * r:K.C_AC1 + n * r + nc] = self.A_delayed[r]
-            ctrl[K.C_BC + K.N_MEASUREMENTS * r:K.C_BC + K.N_MEASUREMENTS * (r + 1)] = self.B[r]
-        ctrl[K.C_EC:K.C_EC + nc] = self.E
-        ctrl[K.C_WC:K.C_WC + nc] = self.antiwindup
-        ctrl[K.C_CC:K.C_CC + nc] = self.C[0]
-        ctrl[K.C_DC:K.C_DC + K.N_MEASUREMENTS] = self.D[0]
+            ctrl[K.C_AC + n * r : K.C_AC + n * r + nc] = self.A[r]
+            ctrl[K.C_AC1 + n * r : K.C_AC1 + n * r + nc] = self.A_delayed[r]
+            ctrl[K.C_BC + K.N_MEASUREMENTS * r : K.C_BC + K.N_MEASUREMENTS * (r + 1)] = self.B[r]
+        ctrl[K.C_EC : K.C_EC + nc] = self.E
+        ctrl[K.C_WC : K.C_WC + nc] = self.antiwindup
+        ctrl[K.C_CC : K.C_CC + nc] = self.C[0]
+        ctrl[K.C_DC : K.C_DC + K.N_MEASUREMENTS] = self.D[0]
         return ctrl
 
 
@@ -257,10 +280,17 @@ class OpenLoop(MeasurementLaw):
 
     def as_linear(self) -> LinearController:
         """The speed loop as a :class:`LinearController` without states: ``D = [0, -k, 0]``."""
-        return LinearController(A=np.zeros((0, 0)), B=None, C=None, D=[[0.0, -self.speed_gain, 0.0]],
-                                feedforward=self.feedforward, baseline_speed_gain=self.speed_gain,
-                                torque_range=self.torque_range, torque_rate_limit=self.torque_rate_limit,
-                                name="speed loop")
+        return LinearController(
+            A=np.zeros((0, 0)),
+            B=None,
+            C=None,
+            D=[[0.0, -self.speed_gain, 0.0]],
+            feedforward=self.feedforward,
+            baseline_speed_gain=self.speed_gain,
+            torque_range=self.torque_range,
+            torque_rate_limit=self.torque_rate_limit,
+            name="speed loop",
+        )
 
     def rate(self, rho: float) -> float:
         return self.speed_gain / rho
@@ -310,7 +340,7 @@ class StateFeedback(TorqueLaw):
 
     def pack(self) -> np.ndarray:
         ctrl = _header(K.KIND_STATE, self, self.twist_offset, self.switch_on, self.baseline_speed_gain)
-        ctrl[K.C_F:K.C_F + 4] = self.F[0]
+        ctrl[K.C_F : K.C_F + 4] = self.F[0]
         return ctrl
 
     def linear_loop(self, model: TorsionalDesignModel) -> LinearDDE:
@@ -377,19 +407,30 @@ class ObserverFeedback(MeasurementLaw):
             raise ArgumentError("observer must have an input matrix B of shape (4, 1)")
         if self.observer.C is None or not np.array_equal(self.observer.C, SURFACE_OUTPUTS):
             raise ArgumentError("observer must measure the surface outputs C = [[0,0,1,0],[0,0,0,1]] of (38)")
-        object.__setattr__(self, "observer_initial_error",
-                           check_real("observer_initial_error", self.observer_initial_error))
+        object.__setattr__(
+            self, "observer_initial_error", check_real("observer_initial_error", self.observer_initial_error)
+        )
 
     def as_linear(self) -> LinearController:
         """(42) as a :class:`LinearController`: ``x_c = xhat``, ``A = A0 - G C``, ``A_delayed = A1``,
         ``B = G`` on the angle and speed, ``E = B`` (the applied torque), ``C = F``, ``D = 0``."""
         A1, tau = self.observer.delays[0]
         gain_on_m = np.hstack([self.G, np.zeros((4, 1))])
-        return LinearController(A=self.observer.A0 - self.G @ self.observer.C, A_delayed=A1, delay=tau, B=gain_on_m,
-                                E=self.observer.B[:, 0], C=self.F, D=np.zeros((1, 3)), feedforward=self.feedforward,
-                                switch_on=self.switch_on, baseline_speed_gain=self.baseline_speed_gain,
-                                torque_range=self.torque_range, torque_rate_limit=self.torque_rate_limit,
-                                name="observer-based feedback")
+        return LinearController(
+            A=self.observer.A0 - self.G @ self.observer.C,
+            A_delayed=A1,
+            delay=tau,
+            B=gain_on_m,
+            E=self.observer.B[:, 0],
+            C=self.F,
+            D=np.zeros((1, 3)),
+            feedforward=self.feedforward,
+            switch_on=self.switch_on,
+            baseline_speed_gain=self.baseline_speed_gain,
+            torque_range=self.torque_range,
+            torque_rate_limit=self.torque_rate_limit,
+            name="observer-based feedback",
+        )
 
     def rate(self, rho: float) -> float:
         return max(max(float(np.max(np.abs(self.F))), self.baseline_speed_gain) / rho, float(np.max(np.abs(self.G))))
@@ -422,8 +463,10 @@ class ObserverFeedback(MeasurementLaw):
         separation principle; better conditioned than the 8-state loop), else None."""
         if not same_system(self.observer, model.system):
             return None
-        return max(spectral_abscissa(model.system.with_state_feedback(self.F)),
-                   spectral_abscissa(model.system.observer_error(self.G)))
+        return max(
+            spectral_abscissa(model.system.with_state_feedback(self.F)),
+            spectral_abscissa(model.system.observer_error(self.G)),
+        )
 
     def controller_history(self, init, phi_values, phi_slopes):
         """The estimate starts from the true state with the downhole estimates scaled by
@@ -487,8 +530,14 @@ def open_loop(model: TorsionalDesignModel, *, speed_gain: float = RIG_SPEED_GAIN
     return OpenLoop(model.feedforward, speed_gain=speed_gain, torque_range=torque_range)
 
 
-def state_feedback(model: TorsionalDesignModel, F, *, switch_on: float = 0.0,
-                   baseline_speed_gain: float = RIG_SPEED_GAIN, torque_range=None) -> StateFeedback:
+def state_feedback(
+    model: TorsionalDesignModel,
+    F,
+    *,
+    switch_on: float = 0.0,
+    baseline_speed_gain: float = RIG_SPEED_GAIN,
+    torque_range=None,
+) -> StateFeedback:
     """State feedback ``R_fb = F x`` (Theorem 1, (44)) on top of the feedforward of ``model``.
 
     Before ``switch_on`` the rig's open loop (:func:`open_loop` with ``baseline_speed_gain``) runs.
@@ -510,13 +559,26 @@ def state_feedback(model: TorsionalDesignModel, F, *, switch_on: float = 0.0,
     -------
     StateFeedback
     """
-    return StateFeedback(F=F, feedforward=model.feedforward, twist_offset=model.twist_offset, switch_on=switch_on,
-                         baseline_speed_gain=baseline_speed_gain, torque_range=torque_range)
+    return StateFeedback(
+        F=F,
+        feedforward=model.feedforward,
+        twist_offset=model.twist_offset,
+        switch_on=switch_on,
+        baseline_speed_gain=baseline_speed_gain,
+        torque_range=torque_range,
+    )
 
 
-def observer_feedback(model: TorsionalDesignModel, F, G, *, switch_on: float = 0.0,
-                      observer_initial_error: float = 0.1,
-                      baseline_speed_gain: float = RIG_SPEED_GAIN, torque_range=None) -> ObserverFeedback:
+def observer_feedback(
+    model: TorsionalDesignModel,
+    F,
+    G,
+    *,
+    switch_on: float = 0.0,
+    observer_initial_error: float = 0.1,
+    baseline_speed_gain: float = RIG_SPEED_GAIN,
+    torque_range=None,
+) -> ObserverFeedback:
     """Observer-based output feedback (42) built on the design model of ``model``.
 
     Before ``switch_on`` the rig's open loop (:func:`open_loop` with ``baseline_speed_gain``) runs.
@@ -542,14 +604,22 @@ def observer_feedback(model: TorsionalDesignModel, F, G, *, switch_on: float = 0
     -------
     ObserverFeedback
     """
-    return ObserverFeedback(F=F, G=G, observer=model.system, feedforward=model.feedforward,
-                            twist_offset=model.twist_offset, switch_on=switch_on,
-                            observer_initial_error=observer_initial_error,
-                            baseline_speed_gain=baseline_speed_gain, torque_range=torque_range)
+    return ObserverFeedback(
+        F=F,
+        G=G,
+        observer=model.system,
+        feedforward=model.feedforward,
+        twist_offset=model.twist_offset,
+        switch_on=switch_on,
+        observer_initial_error=observer_initial_error,
+        baseline_speed_gain=baseline_speed_gain,
+        torque_range=torque_range,
+    )
 
 
-def as_law(design, model: TorsionalDesignModel, *, switch_on: float = 0.0,
-           baseline_speed_gain: float = RIG_SPEED_GAIN) -> TorqueLaw:
+def as_law(
+    design, model: TorsionalDesignModel, *, switch_on: float = 0.0, baseline_speed_gain: float = RIG_SPEED_GAIN
+) -> TorqueLaw:
     """The simulator law of whatever a runner was given as a design, built on ``model``.
 
     Parameters
@@ -586,6 +656,8 @@ def as_law(design, model: TorsionalDesignModel, *, switch_on: float = 0.0,
     if isinstance(design, (np.ndarray, list, tuple)):
         F = as_real_matrix(design, "design (a bare gain F)", (1, 4))
         return state_feedback(model, F, switch_on=switch_on, baseline_speed_gain=baseline_speed_gain)
-    raise ArgumentTypeError(f"design must be None (the open loop), a simulator law (TorqueLaw), a design or "
-                            f"baseline with a law() method, or a bare gain F of shape (1, 4); got "
-                            f"{type(design).__name__}")
+    raise ArgumentTypeError(
+        f"design must be None (the open loop), a simulator law (TorqueLaw), a design or "
+        f"baseline with a law() method, or a bare gain F of shape (1, 4); got "
+        f"{type(design).__name__}"
+    )

@@ -47,8 +47,7 @@ from .initial import InitialConditions, fig3_initial_conditions
 from .laws import TopDrive, TorqueLaw
 from .results import Events, SimulationResult
 
-__all__ = ["InitialConditions", "fig3_initial_conditions", "Events", "SimulationResult", "simulate",
-           "STATUS_MESSAGES"]
+__all__ = ["InitialConditions", "fig3_initial_conditions", "Events", "SimulationResult", "simulate", "STATUS_MESSAGES"]
 
 #: default RK4 step in the fast time of (19) (``simulate(step=None)``)
 DEFAULT_FAST_STEP = 0.1
@@ -77,8 +76,9 @@ def _as_list(value, n, name, types):
         return [value] * n
     if isinstance(value, Sequence) and not isinstance(value, str):
         if len(value) != n:
-            raise ArgumentError(f"{name} must be one value or a sequence of {n} (one per parameter set), "
-                             f"got {len(value)}")
+            raise ArgumentError(
+                f"{name} must be one value or a sequence of {n} (one per parameter set), got {len(value)}"
+            )
         for v in value:
             if not isinstance(v, types):
                 raise ArgumentTypeError(f"{name} entries must be {types}, got {type(v).__name__}")
@@ -93,18 +93,31 @@ def _check_history_covers_the_delay(init: InitialConditions, params: DrillingPar
     drop = absolute[-1] - absolute
     target = 2.0 * math.pi / params.n
     if drop[0] < target:
-        raise ArgumentError(f"the initial history is shorter than the delay: it covers [{t[0]:.4g}, 0] but the bit "
-                         f"turned only {drop[0]:.4g} rad of the 2 pi/n = {target:.4g} rad that (15) needs; "
-                         "start history_t further back")
+        raise ArgumentError(
+            f"the initial history is shorter than the delay: it covers [{t[0]:.4g}, 0] but the bit "
+            f"turned only {drop[0]:.4g} rad of the 2 pi/n = {target:.4g} rad that (15) needs; "
+            "start history_t further back"
+        )
 
 
 _CONTROLLER_TYPES = (TorqueLaw,)
 
 
-def simulate(params, *, t_end: float, controller=None, initial=None, step: float | None = None,
-             output_step: float = 0.01, max_events: int | None = None, dynamics: str = "full",
-             event_tol: float = DEFAULT_EVENT_TOL, max_steps: int = DEFAULT_MAX_STEPS,
-             top_drive: TopDrive | None = None, model: str | None = None) -> SimulationResult:
+def simulate(
+    params,
+    *,
+    t_end: float,
+    controller=None,
+    initial=None,
+    step: float | None = None,
+    output_step: float = 0.01,
+    max_events: int | None = None,
+    dynamics: str = "full",
+    event_tol: float = DEFAULT_EVENT_TOL,
+    max_steps: int = DEFAULT_MAX_STEPS,
+    top_drive: TopDrive | None = None,
+    model: str | None = None,
+) -> SimulationResult:
     """Integrate the full model (12)-(15), (18) with axial and torsional stick (module docstring).
 
     Parameters
@@ -117,21 +130,15 @@ def simulate(params, *, t_end: float, controller=None, initial=None, step: float
         feedforward and the top-drive speed loop, :mod:`.controllers`).
     initial : InitialConditions, one or one per parameter set. Default:
         ``fig3_initial_conditions(p)`` (both defaults need each sample's design model, cached).
-    step : RK4 step in slow time; default the smaller of ``DEFAULT_FAST_STEP/sqrt(n psi)`` (0.1 in
-        fast time, about 120 steps per axial stick-slip period; for ``dynamics="averaged"``, which
-        has no axial time scale, ``tau_n0/AVERAGED_STEPS_PER_DELAY``, ``tau_n0/10``) and
-        ``1/(1 + rate)``, the controller's rate bound (``max(max|F|, k)/rho``, and ``max|G|`` with
-        an observer; ``LinearController.rate`` for a linear controller), ``k`` the speed gain of
-        the rig's open loop. ``benchmarks/simulate.py`` prints what the default steps cost in accuracy.
+    step : RK4 step in slow time; default the smaller of the model's (``DEFAULT_FAST_STEP/sqrt(n psi)``,
+        about 120 steps per axial cycle, or ``tau_n0/AVERAGED_STEPS_PER_DELAY`` for the averaged
+        model) and ``1/(1 + law.rate(rho))`` (:meth:`TorqueLaw.rate`).
     output_step : spacing of the output grid.
-    max_events : initial capacity of the event log per trajectory (default from ``t_end``). The log
-        is never a limit: a trajectory with more events runs again with room for all of them, so
-        no metric depends on this number.
-    dynamics : ``"full"`` (12)-(15), (18) with the stick rules, or ``"averaged"``: the averaged
-        torsional dynamics (30)-(31) with the state-dependent delay (15) and no switching (the axial
-        state is not integrated; the run stops if the bit reaches zero speed), or ``"axial"``: (12)
-        with (18) alone, the bit turning at exactly the nominal speed, so that the delay is the
-        constant ``tau_n0`` of the fast axial model (19) (set ``phi_dot0 = 0``).
+    max_events : initial capacity of the event log per trajectory (default from ``t_end``); never a
+        limit: a trajectory with more events runs again with room for all of them.
+    dynamics : ``"full"`` (12)-(15), (18) with the stick rules; ``"averaged"``: (30)-(31) with the
+        delay (15), no axial state and no switching (the run stops if the bit stops); ``"axial"``: (12)
+        with (18) alone, the bit at exactly the nominal speed (the constant delay of (19); ``phi_dot0 = 0``).
     top_drive : TopDrive, optional
         The machine that applies every law's torque, its limits on top of each law's own.
     model : deprecated name of ``dynamics`` (``model`` means a design model elsewhere in the package).
@@ -166,27 +173,39 @@ def simulate(params, *, t_end: float, controller=None, initial=None, step: float
     batched = not isinstance(params, DrillingParameters)
     plist = _parameter_list(params, batched)
     t_end, output_step, event_tol, max_steps, max_events = _checked_options(
-        dynamics, t_end, output_step, event_tol, max_steps, max_events)
-    B = len(plist)
+        dynamics, t_end, output_step, event_tol, max_steps, max_events
+    )
     controllers = _laws(plist, controller, top_drive)
-    inits = ([fig3_initial_conditions(p) for p in plist] if initial is None
-             else _as_list(initial, B, "initial", (InitialConditions,)))
+    inits = _initial_list(plist, initial)
     H = _step_sizes(plist, controllers, step, t_end, max_steps, batched, dynamics)
     packed = _Packed.of(plist, controllers, inits, dynamics)
-    n_out = int(math.floor(t_end / output_step + 1e-9)) + 1
-    t_out = np.arange(n_out) * output_step
-    if max_events is None:
-        cycles = max(t_end * p.sqrt_npsi / (p.tau_n0_bar + 2.0) for p in plist)
-        max_events = int(64 + 16 * cycles)
-    OUT, EVT, EVC, INFO, YEND = _run_kernel(*packed.arrays(), t_end, H, event_tol, t_out, max_events)
+    t_out = np.arange(int(math.floor(t_end / output_step + 1e-9)) + 1) * output_step
+    capacity = _event_capacity(plist, t_end) if max_events is None else max_events
+    OUT, EVT, EVC, INFO, YEND = _run_kernel(*packed.arrays(), t_end, H, event_tol, t_out, capacity)
     return _result(t_out, OUT, EVT, EVC, INFO, YEND, H, plist, batched)
+
+
+def _initial_list(plist, initial) -> list[InitialConditions]:
+    """Each trajectory's initial conditions (default: the Fig. 3 start of each parameter set)."""
+    if initial is None:
+        return [fig3_initial_conditions(p) for p in plist]
+    return _as_list(initial, len(plist), "initial", (InitialConditions,))
+
+
+def _event_capacity(plist, t_end: float) -> int:
+    """The event log's first capacity: room for about 16 events per axial cycle (it grows if needed)."""
+    cycles = max(t_end * p.sqrt_npsi / (p.tau_n0_bar + 2.0) for p in plist)
+    return int(64 + 16 * cycles)
 
 
 def _laws(plist, controller, top_drive) -> list[TorqueLaw]:
     """Each trajectory's law (the default open loop of each parameter set), held by ``top_drive``;
     a law shared by several trajectories stays one object (it is packed once)."""
-    laws = ([open_loop(torsional_design_model(p)) for p in plist] if controller is None
-            else _as_list(controller, len(plist), "controller", _CONTROLLER_TYPES))
+    laws = (
+        [open_loop(torsional_design_model(p)) for p in plist]
+        if controller is None
+        else _as_list(controller, len(plist), "controller", _CONTROLLER_TYPES)
+    )
     if top_drive is None:
         return laws
     if not isinstance(top_drive, TopDrive):
@@ -213,8 +232,10 @@ def _checked_options(dynamics, t_end, output_step, event_tol, max_steps, max_eve
     output_step = check_real("output_step", output_step, positive=True)
     event_tol = check_real("event_tol", event_tol, positive=True)
     if event_tol > 1e-6:
-        raise ArgumentError(f"event_tol must be at most 1e-6 (switching instants located to that fraction of "
-                            f"the time), got {event_tol!r}")
+        raise ArgumentError(
+            f"event_tol must be at most 1e-6 (switching instants located to that fraction of "
+            f"the time), got {event_tol!r}"
+        )
     max_steps = check_count("max_steps", max_steps)
     if max_events is not None:
         max_events = check_count("max_events", max_events)
@@ -241,17 +262,18 @@ def _checked_step(p, ctrl, step, t_end, max_steps, b, dynamics) -> float:
     and the dynamics, checked."""
     h = step
     if step is None:
-        model_step = (p.tau_n0 / AVERAGED_STEPS_PER_DELAY if dynamics == "averaged" else
-                      DEFAULT_FAST_STEP / p.sqrt_npsi)
+        model_step = p.tau_n0 / AVERAGED_STEPS_PER_DELAY if dynamics == "averaged" else DEFAULT_FAST_STEP / p.sqrt_npsi
         h = min(model_step, 1.0 / (1.0 + ctrl.rate(p.rho)))
     if h >= p.tau_n0 / 4:
         raise ArgumentError(f"step must be below tau_n0/4 = {p.tau_n0 / 4:.4g}, got {h:.4g}")
     needed = math.ceil(t_end / h)
     if needed > max_steps:
         where = "" if b is None else f" (parameter set {b})"
-        raise ArgumentError(f"the run{where} would need about {needed:.3g} RK4 steps of {h:.3g} to "
-                            f"reach t_end = {t_end:g}, more than max_steps = {max_steps:.3g} (the default step "
-                            "shrinks with the largest gain); pass a larger max_steps to allow it")
+        raise ArgumentError(
+            f"the run{where} would need about {needed:.3g} RK4 steps of {h:.3g} to "
+            f"reach t_end = {t_end:g}, more than max_steps = {max_steps:.3g} (the default step "
+            "shrinks with the largest gain); pass a larger max_steps to allow it"
+        )
     return h
 
 
@@ -278,13 +300,25 @@ class _Packed:
         three objects) is packed once and copied."""
         m = max(len(init.history_t) for init in inits)  # every history resampled to m points
         row_of: dict = {}
-        rows = np.array([row_of.setdefault((id(p), id(c), id(i)), len(row_of))
-                         for p, c, i in zip(plist, controllers, inits, strict=True)], dtype=np.int64)
+        rows = np.array(
+            [
+                row_of.setdefault((id(p), id(c), id(i)), len(row_of))
+                for p, c, i in zip(plist, controllers, inits, strict=True)
+            ],
+            dtype=np.int64,
+        )
         first = np.unique(rows, return_index=True)[1]
         D = first.size
-        packed = cls(PAR=np.zeros((D, K.N_PAR)), CTRL=np.zeros((D, K.CTRL_SIZE)), HT=np.empty((D, m)),
-                     HV=np.zeros((D, m, K.N_HIST)), HD=np.zeros((D, m, K.N_HIST)), Y0=np.zeros((D, K.N_STATE)),
-                     AX0=np.zeros(D, dtype=np.int64), TO0=np.zeros(D, dtype=np.int64))
+        packed = cls(
+            PAR=np.zeros((D, K.N_PAR)),
+            CTRL=np.zeros((D, K.CTRL_SIZE)),
+            HT=np.empty((D, m)),
+            HV=np.zeros((D, m, K.N_HIST)),
+            HD=np.zeros((D, m, K.N_HIST)),
+            Y0=np.zeros((D, K.N_STATE)),
+            AX0=np.zeros(D, dtype=np.int64),
+            TO0=np.zeros(D, dtype=np.int64),
+        )
         memo: dict = {}
         for row, b in enumerate(first):
             packed._trajectory(row, plist[b], controllers[b], inits[b], m, dynamics, memo)
@@ -305,12 +339,15 @@ class _Packed:
         self.HV[b, :, K.H_U], self.HD[b, :, K.H_U] = u_h, ud_h
         self.HV[b, :, K.H_PHI], self.HD[b, :, K.H_PHI] = ph_h, phd_h
         xc = slice(K.H_XC, K.H_XC + K.MAX_CONTROLLER_STATES)
-        self.HV[b, :, xc], self.HD[b, :, xc], xc0 = once(("controller history", id(ctrl), id(init)),
-                                                         lambda: ctrl.controller_history(init, ph_h, phd_h))
+        self.HV[b, :, xc], self.HD[b, :, xc], xc0 = once(
+            ("controller history", id(ctrl), id(init)), lambda: ctrl.controller_history(init, ph_h, phd_h)
+        )
         self.Y0[b] = [init.u[-1], init.u_dot0, init.phi[-1], init.phi_dot0, init.theta0, init.theta_dot0, *xc0]
         if init.phi_dot0 < -p.omega0:
-            raise ArgumentError(f"phi_dot0 = {init.phi_dot0} is below -omega0 = {-p.omega0}: the bit would turn "
-                                "backwards, outside the model")
+            raise ArgumentError(
+                f"phi_dot0 = {init.phi_dot0} is below -omega0 = {-p.omega0}: the bit would turn "
+                "backwards, outside the model"
+            )
         if dynamics == "axial" and init.phi_dot0 != 0.0:
             raise ArgumentError("dynamics='axial' freezes the bit at the nominal speed: phi_dot0 must be 0")
         self.AX0[b] = K.AX_SLIP if init.u_dot0 > -p.v0 else (K.AX_STICK if init.u_dot0 == -p.v0 else K.AX_UP)
@@ -322,14 +359,15 @@ class _Packed:
 def _check_history_covers_the_controller(init: InitialConditions, ctrl: TorqueLaw) -> None:
     delay = ctrl.own_delay  # the delay through which the controller reads its own past
     if init.history_t[0] > -delay:
-        raise ArgumentError(f"the initial history covers [{init.history_t[0]:.4g}, 0], shorter than the "
-                            f"controller's delay {delay:.4g}")
+        raise ArgumentError(
+            f"the initial history covers [{init.history_t[0]:.4g}, 0], shorter than the controller's delay {delay:.4g}"
+        )
 
 
 def _packed_parameters(p: DrillingParameters, dynamics: str) -> np.ndarray:
     """``par`` of the kernel (``P_*``) for ``p`` and the dynamics (the averaged model's ``A``, ``tau_crit``)."""
     par = np.zeros(K.N_PAR)
-    par[K.P_N:K.P_TAU_N0 + 1] = [p.n, p.psi, p.eta, p.gamma, p.lam, p.beta, p.rho, p.omega0, p.v0, p.tau_n0]
+    par[K.P_N : K.P_TAU_N0 + 1] = [p.n, p.psi, p.eta, p.gamma, p.lam, p.beta, p.rho, p.omega0, p.v0, p.tau_n0]
     par[K.P_R0] = p.nominal_torque
     par[K.P_MODEL] = K.MODEL_FULL
     if dynamics == "averaged":
@@ -346,14 +384,25 @@ def _result(t_out, OUT, EVT, EVC, INFO, YEND, H, plist, batched) -> SimulationRe
     for b in np.flatnonzero(codes != K.STATUS_OK):
         OUT[b, t_out > t_stop[b]] = np.nan
     status = tuple(STATUS_MESSAGES[code] for code in codes.tolist())
-    events = tuple(Events.from_log(EVT[b, :count], EVC[b, :count], stop)
-                   for b, (count, stop) in enumerate(zip(counts.astype(int).tolist(), t_stop.tolist(), strict=True)))
-    return SimulationResult(t=t_out, data=OUT, _status=status, _stop_time=t_stop.copy(),
-                            _final_state=YEND, _events=events, _steps=INFO[:, K.INFO_STEPS].astype(int),
-                            _step_size=H, params=tuple(plist), batched=batched,
-                            _stick_time=INFO[:, K.INFO_TORSIONAL_STICK_TIME].copy(),
-                            _saturated_time=INFO[:, K.INFO_SATURATED_TIME].copy(),
-                            _rate_limited_time=INFO[:, K.INFO_RATE_LIMITED_TIME].copy())
+    events = tuple(
+        Events.from_log(EVT[b, :count], EVC[b, :count], stop)
+        for b, (count, stop) in enumerate(zip(counts.astype(int).tolist(), t_stop.tolist(), strict=True))
+    )
+    return SimulationResult(
+        t=t_out,
+        data=OUT,
+        _status=status,
+        _stop_time=t_stop.copy(),
+        _final_state=YEND,
+        _events=events,
+        _steps=INFO[:, K.INFO_STEPS].astype(int),
+        _step_size=H,
+        params=tuple(plist),
+        batched=batched,
+        _stick_time=INFO[:, K.INFO_TORSIONAL_STICK_TIME].copy(),
+        _saturated_time=INFO[:, K.INFO_SATURATED_TIME].copy(),
+        _rate_limited_time=INFO[:, K.INFO_RATE_LIMITED_TIME].copy(),
+    )
 
 
 def _run_kernel(PAR, CTRL, HT, HV, HD, Y0, AX0, TO0, t_end, H, event_tol, t_out, capacity):

@@ -11,9 +11,16 @@ from .core import SimulationResult
 __all__ = ["velocity_figure", "observer_error_figures"]
 
 
-def velocity_figure(result: SimulationResult, title: str, *, index: int = 0, fig: Figure | None = None,
-                    torque: bool = False, switch_on: float | None = None,
-                    zoom: tuple[float, float] | None = None) -> Figure:
+def velocity_figure(
+    result: SimulationResult,
+    title: str,
+    *,
+    index: int = 0,
+    fig: Figure | None = None,
+    torque: bool = False,
+    switch_on: float | None = None,
+    zoom: tuple[float, float] | None = None,
+) -> Figure:
     """The bit's axial velocity ``u'`` and angular velocity ``phi'`` against time (as in Figs. 3, 8-10).
 
     Both are deviations from the nominal motion (``v0``, ``omega0``): the dotted lines mark the bit
@@ -61,8 +68,15 @@ def velocity_figure(result: SimulationResult, title: str, *, index: int = 0, fig
     if switch_on is not None:
         for ax in time_axes:
             ax.axvline(switch_on, color="C3", linestyle="--", linewidth=0.9)
-        time_axes[0].annotate("controller on", (switch_on, 1.0), xycoords=("data", "axes fraction"),
-                              xytext=(3, -12), textcoords="offset points", color="C3", fontsize=8)
+        time_axes[0].annotate(
+            "controller on",
+            (switch_on, 1.0),
+            xycoords=("data", "axes fraction"),
+            xytext=(3, -12),
+            textcoords="offset points",
+            color="C3",
+            fontsize=8,
+        )
     if zoom is not None:
         _zoom_panel(axes[-1], t, u_dot, p.v0, zoom)
     axes[0].set_title(title)
@@ -98,15 +112,21 @@ def observer_error_figures(result: SimulationResult, model, *, index: int = 0) -
     (Figure, Figure)
         Fig. 11 and Fig. 12.
     """
-    phi, phi_dot, theta, theta_dot = (getattr(result, name) if not result.batched else getattr(result, name)[index]
-                                      for name in ("phi", "phi_dot", "theta", "theta_dot"))
+    phi, phi_dot, theta, theta_dot = (
+        getattr(result, name) if not result.batched else getattr(result, name)[index]
+        for name in ("phi", "phi_dot", "theta", "theta_dot")
+    )
     xhat = result.xhat if not result.batched else result.xhat[index]
     error = xhat - model.state(phi, phi_dot, theta, theta_dot)
     figures = []
-    for rows, labels, title in (((2, 3), (r"$\hat\theta - \theta$", r"$\hat{\dot\theta} - \dot\theta$"),
-                                 "Fig. 11: observer errors, surface"),
-                                ((0, 1), (r"$\hat\varphi - \varphi$", r"$\hat{\dot\varphi} - \dot\varphi$"),
-                                 "Fig. 12: observer errors, downhole")):
+    for rows, labels, title in (
+        ((2, 3), (r"$\hat\theta - \theta$", r"$\hat{\dot\theta} - \dot\theta$"), "Fig. 11: observer errors, surface"),
+        (
+            (0, 1),
+            (r"$\hat\varphi - \varphi$", r"$\hat{\dot\varphi} - \dot\varphi$"),
+            "Fig. 12: observer errors, downhole",
+        ),
+    ):
         fig = Figure(figsize=(8, 5))
         axes = fig.subplots(2, 1, sharex=True)
         for ax, row, label in zip(axes, rows, labels, strict=False):

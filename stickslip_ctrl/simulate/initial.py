@@ -53,30 +53,49 @@ class InitialConditions:
     def __post_init__(self):
         t = np.asarray(self.history_t, dtype=float)
         if t.ndim != 1 or t.size < 2 or not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0) or t[-1] != 0.0:
-            raise ArgumentError("history_t must be a finite, strictly increasing 1-D array of at least two "
-                             "times ending at 0")
+            raise ArgumentError(
+                "history_t must be a finite, strictly increasing 1-D array of at least two times ending at 0"
+            )
         object.__setattr__(self, "history_t", t)
         for name in ("u", "u_dot", "phi", "phi_dot"):
             arr = np.asarray(getattr(self, name), dtype=float)
             if arr.shape != t.shape or not np.all(np.isfinite(arr)):
-                raise ArgumentError(f"{name} must be a finite array with the shape of history_t {t.shape}, "
-                                 f"got shape {arr.shape}")
+                raise ArgumentError(
+                    f"{name} must be a finite array with the shape of history_t {t.shape}, got shape {arr.shape}"
+                )
             object.__setattr__(self, name, arr)
         for name in ("u_dot0", "phi_dot0", "theta0", "theta_dot0"):
             object.__setattr__(self, name, check_real(name, getattr(self, name)))
 
     @classmethod
-    def constant(cls, *, u: float, phi: float, u_dot0: float, phi_dot0: float, theta0: float = 0.0,
-                 theta_dot0: float = 0.0, length: float = 2.0) -> InitialConditions:
+    def constant(
+        cls,
+        *,
+        u: float,
+        phi: float,
+        u_dot0: float,
+        phi_dot0: float,
+        theta0: float = 0.0,
+        theta_dot0: float = 0.0,
+        length: float = 2.0,
+    ) -> InitialConditions:
         """Constant histories ``u(t) = u``, ``phi(t) = phi`` on ``[-length, 0]``."""
         length = check_real("length", length, positive=True)
         t = np.array([-length, 0.0])
-        return cls(history_t=t, u=np.full(2, float(u)), u_dot=np.zeros(2), phi=np.full(2, float(phi)),
-                   phi_dot=np.zeros(2), u_dot0=u_dot0, phi_dot0=phi_dot0, theta0=theta0, theta_dot0=theta_dot0)
+        return cls(
+            history_t=t,
+            u=np.full(2, float(u)),
+            u_dot=np.zeros(2),
+            phi=np.full(2, float(phi)),
+            phi_dot=np.zeros(2),
+            u_dot0=u_dot0,
+            phi_dot0=phi_dot0,
+            theta0=theta0,
+            theta_dot0=theta_dot0,
+        )
 
 
-def fig3_initial_conditions(params: DrillingParameters, model: TorsionalDesignModel | None = None,
-                            ) -> InitialConditions:
+def fig3_initial_conditions(params: DrillingParameters, model: TorsionalDesignModel | None = None) -> InitialConditions:
     """The initial conditions of Figs. 3 and 8: the averaged equilibrium with ``phi'(0) = -2.5``.
 
     ``phi(t) = n v0 beta A (tau_n0 - tau_crit)`` for ``t <= 0`` (the averaged twist),
@@ -97,6 +116,7 @@ def fig3_initial_conditions(params: DrillingParameters, model: TorsionalDesignMo
     """
     model = model if model is not None else torsional_design_model(params)
     cut = model.A * (params.tau_n0 - model.tau_crit)
-    u_eq = params.n * params.psi * params.v0 * cut / params.eta ** 2
-    return InitialConditions.constant(u=u_eq, phi=model.twist_offset, u_dot0=0.0, phi_dot0=-2.5,
-                                      length=4.0 * params.tau_n0)
+    u_eq = params.n * params.psi * params.v0 * cut / params.eta**2
+    return InitialConditions.constant(
+        u=u_eq, phi=model.twist_offset, u_dot0=0.0, phi_dot0=-2.5, length=4.0 * params.tau_n0
+    )

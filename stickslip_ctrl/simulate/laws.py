@@ -192,8 +192,11 @@ class TorqueLaw(ABC):
             raise ArgumentTypeError(f"top_drive must be a TopDrive, got {type(top_drive).__name__}")
         if top_drive.unlimited:
             return self
-        return dataclasses.replace(self, torque_range=_tighter_range(self.torque_range, top_drive.torque_range),
-                                   torque_rate_limit=_tighter_rate(self.torque_rate_limit, top_drive.rate_limit))
+        return dataclasses.replace(
+            self,
+            torque_range=_tighter_range(self.torque_range, top_drive.torque_range),
+            torque_rate_limit=_tighter_rate(self.torque_rate_limit, top_drive.rate_limit),
+        )
 
 
 @runtime_checkable
@@ -205,8 +208,9 @@ class Design(Protocol):
     :class:`~stickslip_ctrl.baselines.Baseline` keep it, and so may a design of your own.
     """
 
-    def law(self, model: TorsionalDesignModel, *, switch_on: float = 0.0,
-            baseline_speed_gain: float = ...) -> TorqueLaw:
+    def law(
+        self, model: TorsionalDesignModel, *, switch_on: float = 0.0, baseline_speed_gain: float = ...
+    ) -> TorqueLaw:
         """The simulator law of this design on ``model``.
 
         Parameters
@@ -259,8 +263,9 @@ class MeasurementLaw(TorqueLaw):
 
         law = self.as_linear()
         plant = LinearDDE(model.system.A0, model.system.delays, B=model.system.B, C=MEASUREMENT_OUTPUTS)
-        return dynamic_feedback_loop(plant, law.A, law.B, law.C, law.D, E_c=law.E[:, None],
-                                     A_c_delayed=law.A_delayed, controller_delay=law.delay)
+        return dynamic_feedback_loop(
+            plant, law.A, law.B, law.C, law.D, E_c=law.E[:, None], A_c_delayed=law.A_delayed, controller_delay=law.delay
+        )
 
     @property
     def own_delay(self) -> float:
@@ -316,8 +321,9 @@ class TopDrive:
     def __post_init__(self):
         object.__setattr__(self, "torque_range", checked_torque_range(self.torque_range))
         if self.rate_limit is not None:
-            object.__setattr__(self, "rate_limit",
-                               check_real("rate_limit", self.rate_limit, positive=True, allow_inf=True))
+            object.__setattr__(
+                self, "rate_limit", check_real("rate_limit", self.rate_limit, positive=True, allow_inf=True)
+            )
         if not isinstance(self.name, str):
             raise ArgumentTypeError(f"name must be a string, got {type(self.name).__name__}")
         if not self.name:
@@ -340,8 +346,9 @@ class TopDrive:
         return no_range and (self.rate_limit is None or self.rate_limit == math.inf)
 
     @classmethod
-    def with_capacity(cls, params: DrillingParameters, capacity: float, *, rate_limit: float | None = None,
-                      name: str = "") -> TopDrive:
+    def with_capacity(
+        cls, params: DrillingParameters, capacity: float, *, rate_limit: float | None = None, name: str = ""
+    ) -> TopDrive:
         """A top drive delivering ``0 <= R <= capacity * R0`` (``R0 = params.nominal_torque``).
 
         Parameters
@@ -364,8 +371,7 @@ class TopDrive:
         return cls((0.0, capacity * params.nominal_torque), rate_limit, label)
 
     @classmethod
-    def from_si(cls, system: PhysicalDrillingSystem, *, torque_range=None, rate_limit=None,
-                name: str = "") -> TopDrive:
+    def from_si(cls, system: PhysicalDrillingSystem, *, torque_range=None, rate_limit=None, name: str = "") -> TopDrive:
         """A top drive given in SI units for a rig, scaled by (16).
 
         Parameters
@@ -396,7 +402,6 @@ class TopDrive:
             rate = check_real("rate_limit (N m/s)", rate_limit, positive=True, allow_inf=True)
             rate = rate * system.time_scale / system.C
         return cls(scaled, rate, name)
-
 
 
 def checked_torque_range(value, name: str = "torque_range"):

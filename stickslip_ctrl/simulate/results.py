@@ -64,8 +64,13 @@ def _no_intervals() -> np.ndarray:
 
 
 #: the events of an empty log, shared by every trajectory that has one (frozen, its arrays read-only)
-_NO_EVENTS = Events(*(_no_intervals() for _ in range(3)), bit_bounce=None, controller_on=None,
-                    saturated=_no_intervals(), rate_limited=_no_intervals())
+_NO_EVENTS = Events(
+    *(_no_intervals() for _ in range(3)),
+    bit_bounce=None,
+    controller_on=None,
+    saturated=_no_intervals(),
+    rate_limited=_no_intervals(),
+)
 
 
 def _intervals(times: np.ndarray, codes: np.ndarray, start: int, end: int, t_stop: float) -> np.ndarray:
@@ -110,9 +115,11 @@ class _Trajectory:
 
 def _squeezed(name: str, doc: str) -> property:
     """A per-trajectory quantity: a sequence over the batch, its one element for a single parameter set."""
+
     def get(result):
         values = getattr(result, "_" + name)
         return values if result.batched else values[0]
+
     return property(get, doc=doc)
 
 
@@ -143,10 +150,10 @@ class SimulationResult:
     """
 
     t: np.ndarray
-    data: np.ndarray                     # (batch, len(t), N_FIELDS)
+    data: np.ndarray  # (batch, len(t), N_FIELDS)
     _status: tuple[str, ...]
     _stop_time: np.ndarray
-    _final_state: np.ndarray             # (batch, 10)
+    _final_state: np.ndarray  # (batch, 10)
     _events: tuple[Events, ...]
     _steps: np.ndarray
     _step_size: np.ndarray
@@ -156,28 +163,37 @@ class SimulationResult:
     _saturated_time: np.ndarray | None = None
     _rate_limited_time: np.ndarray | None = None
 
-    status = _squeezed("status", "``\"ok\"`` (reached ``t_end``) or why the trajectory stopped (``STATUS_MESSAGES``).")
+    status = _squeezed("status", '``"ok"`` (reached ``t_end``) or why the trajectory stopped (``STATUS_MESSAGES``).')
     stop_time = _squeezed("stop_time", "The time each trajectory ended (``t_end`` unless it stopped early).")
     final_state = _squeezed("final_state", "The state at ``stop_time`` (10 entries, the kernel's state layout).")
     events = _squeezed("events", "The switching events (:class:`Events`) of each trajectory.")
     steps = _squeezed("steps", "RK4 steps taken.")
     step_size = _squeezed("step_size", "The fixed RK4 step of each trajectory.")
-    stick_time = _squeezed("stick_time", "Total time in torsional stick, accumulated step by step in the kernel "
-                                         "(independent of the event log; equals the summed "
-                                         "``events.torsional_stick`` intervals).")
-    saturated_time = _squeezed("saturated_time", "Total time the commanded top-drive torque lay outside the "
-                                                 "controller's torque range (so the applied one was held at its "
-                                                 "bound), accumulated in the kernel; equals the summed "
-                                                 "``events.saturated`` intervals.")
-    rate_limited_time = _squeezed("rate_limited_time", "Total time the applied torque ramped at the controller's "
-                                                       "rate limit instead of following its command; equals the "
-                                                       "summed ``events.rate_limited`` intervals.")
+    stick_time = _squeezed(
+        "stick_time",
+        "Total time in torsional stick, accumulated step by step in the kernel "
+        "(independent of the event log; equals the summed "
+        "``events.torsional_stick`` intervals).",
+    )
+    saturated_time = _squeezed(
+        "saturated_time",
+        "Total time the commanded top-drive torque lay outside the "
+        "controller's torque range (so the applied one was held at its "
+        "bound), accumulated in the kernel; equals the summed "
+        "``events.saturated`` intervals.",
+    )
+    rate_limited_time = _squeezed(
+        "rate_limited_time",
+        "Total time the applied torque ramped at the controller's "
+        "rate limit instead of following its command; equals the "
+        "summed ``events.rate_limited`` intervals.",
+    )
 
     @property
     def xhat(self) -> np.ndarray:
         """The observer's estimate (zero without an observer): shape ``(batch, 4, len(t))`` or ``(4, len(t))``."""
         first = K.FIELDS.index("xhat1")
-        arr = np.moveaxis(self.data[:, :, first:first + 4], 2, 1)
+        arr = np.moveaxis(self.data[:, :, first : first + 4], 2, 1)
         return arr if self.batched else arr[0]
 
     @property
@@ -200,8 +216,10 @@ class SimulationResult:
         if not self.batched:
             return f"stopped at t = {self._stop_time[0]:.6g}: {self._status[0]}"
         reasons = sorted({s for _, s in stopped})
-        return (f"{len(self._status) - len(stopped)} of {len(self._status)} trajectories reached t_end; "
-                f"{len(stopped)} stopped ({', '.join(reasons)})")
+        return (
+            f"{len(self._status) - len(stopped)} of {len(self._status)} trajectories reached t_end; "
+            f"{len(stopped)} stopped ({', '.join(reasons)})"
+        )
 
     def __repr__(self) -> str:
         size = f"batch of {len(self._status)}" if self.batched else "single run"
@@ -250,7 +268,7 @@ _FIELD_DOCS = {
     "theta": "Top-drive angle relative to the nominal rotation.",
     "theta_dot": "Top-drive speed relative to the nominal ``omega0``.",
     "g": "The contact multiplier of the set-valued law (18): 0 in slip, 1 in lift-off, the Filippov value in "
-         "[0, 1] in axial stick.",
+    "[0, 1] in axial stick.",
     "tau_n": "The state-dependent delay (15): the time for the bit to turn ``2 pi / n``.",
     "depth_of_cut": "The depth of cut (the axial advance over the last blade passage).",
     "torque": "The top-drive torque ``R - R0`` applied (feedforward plus feedback).",

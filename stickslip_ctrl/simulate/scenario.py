@@ -72,15 +72,18 @@ class Scenario:
         if not isinstance(self.name, str) or not self.name:
             raise ArgumentTypeError(f"name must be a non-empty string, got {self.name!r}")
         if self.initial is not None and not (isinstance(self.initial, InitialConditions) or callable(self.initial)):
-            raise ArgumentTypeError("initial must be InitialConditions, a callable (params, model) -> "
-                                    f"InitialConditions or None, got {type(self.initial).__name__}")
+            raise ArgumentTypeError(
+                "initial must be InitialConditions, a callable (params, model) -> "
+                f"InitialConditions or None, got {type(self.initial).__name__}"
+            )
         object.__setattr__(self, "switch_on", check_real("switch_on", self.switch_on, nonnegative=True))
         if self.t_end is not None:
             object.__setattr__(self, "t_end", check_real("t_end", self.t_end, positive=True))
             if self.t_end <= self.switch_on:
                 raise ArgumentError(f"t_end = {self.t_end} must come after switch_on = {self.switch_on}")
-        object.__setattr__(self, "observer_initial_error",
-                           check_real("observer_initial_error", self.observer_initial_error))
+        object.__setattr__(
+            self, "observer_initial_error", check_real("observer_initial_error", self.observer_initial_error)
+        )
         if not isinstance(self.top_drive, TopDrive):
             raise ArgumentTypeError(f"top_drive must be a TopDrive, got {type(self.top_drive).__name__}")
 
@@ -108,8 +111,10 @@ class Scenario:
             return fig3_initial_conditions(params, model)
         init = self.initial(params, model)
         if not isinstance(init, InitialConditions):
-            raise ArgumentTypeError(f"scenario {self.name!r}: initial(params, model) must return InitialConditions, "
-                                    f"got {type(init).__name__}")
+            raise ArgumentTypeError(
+                f"scenario {self.name!r}: initial(params, model) must return InitialConditions, "
+                f"got {type(init).__name__}"
+            )
         return init
 
     def law(self, design, model, *, baseline_speed_gain: float = RIG_SPEED_GAIN) -> TorqueLaw:
@@ -216,5 +221,6 @@ def as_scenario(scenario) -> Scenario:
         if scenario not in SCENARIOS:
             raise ArgumentError(f"scenario must be a Scenario or one of {sorted(SCENARIOS)}, got {scenario!r}")
         return SCENARIOS[scenario]
-    raise ArgumentTypeError(f"scenario must be a Scenario or the name of one of {sorted(SCENARIOS)}, got "
-                            f"{type(scenario).__name__}")
+    raise ArgumentTypeError(
+        f"scenario must be a Scenario or the name of one of {sorted(SCENARIOS)}, got {type(scenario).__name__}"
+    )

@@ -45,8 +45,11 @@ _CERT_SCALARS = ("alpha", "objective", "max_eigenvalue", "min_eigenvalue_S")
 def _certificate(cert) -> dict | None:
     if cert is None:
         return None
-    return {**{k: _matrix(getattr(cert, k)) for k in _CERT_ARRAYS}, **{k: getattr(cert, k) for k in _CERT_SCALARS},
-            "vertices": [[_matrix(m) for m in v] for v in cert.vertices]}
+    return {
+        **{k: _matrix(getattr(cert, k)) for k in _CERT_ARRAYS},
+        **{k: getattr(cert, k) for k in _CERT_SCALARS},
+        "vertices": [[_matrix(m) for m in v] for v in cert.vertices],
+    }
 
 
 def _load_certificate(data):
@@ -79,18 +82,37 @@ def state_feedback_dict(design) -> dict:
     from .. import __version__
 
     robust = design.robustness
-    return {"schema": SCHEMA, "schema_version": VERSION, "package_version": __version__, "kind": "state_feedback",
-            "parameters": _system(design.parameters), "physical": _system(design.physical),
-            "method": design.method, "F": _matrix(design.F), "alpha": design.alpha, "seconds": design.seconds,
-            "converged": design.converged, "stationarity": _number(design.stationarity),
-            "evaluations": design.evaluations, "message": design.message, "active_roots": design.active_roots,
-            "certificate": _certificate(design.certificate), "domain_level": _number(design.domain_level),
-            "domain_radius": _number(design.domain_radius), "certified_c": _pair(design.certified_c),
-            "certified_inverse_rho": _pair(design.certified_inverse_rho),
-            "robustness_summary": None if robust is None else {
-                "worst_abscissa": robust.check_worst_abscissa, "worst_point": robust.check_worst_point,
-                "nominal_abscissa": robust.nominal_abscissa, "converged": robust.converged,
-                "message": robust.message}}
+    return {
+        "schema": SCHEMA,
+        "schema_version": VERSION,
+        "package_version": __version__,
+        "kind": "state_feedback",
+        "parameters": _system(design.parameters),
+        "physical": _system(design.physical),
+        "method": design.method,
+        "F": _matrix(design.F),
+        "alpha": design.alpha,
+        "seconds": design.seconds,
+        "converged": design.converged,
+        "stationarity": _number(design.stationarity),
+        "evaluations": design.evaluations,
+        "message": design.message,
+        "active_roots": design.active_roots,
+        "certificate": _certificate(design.certificate),
+        "domain_level": _number(design.domain_level),
+        "domain_radius": _number(design.domain_radius),
+        "certified_c": _pair(design.certified_c),
+        "certified_inverse_rho": _pair(design.certified_inverse_rho),
+        "robustness_summary": None
+        if robust is None
+        else {
+            "worst_abscissa": robust.check_worst_abscissa,
+            "worst_point": robust.check_worst_point,
+            "nominal_abscissa": robust.nominal_abscissa,
+            "converged": robust.converged,
+            "message": robust.message,
+        },
+    }
 
 
 def _parsed(data) -> dict:
@@ -103,8 +125,10 @@ def _parsed(data) -> dict:
     if not isinstance(data, dict) or data.get("schema") != SCHEMA:
         raise ArgumentError(f"not a saved design (schema {SCHEMA!r} expected)")
     if data.get("schema_version") != VERSION:
-        raise ArgumentError(f"a design saved with schema version {data.get('schema_version')!r}; this version of the "
-                            f"package reads version {VERSION}")
+        raise ArgumentError(
+            f"a design saved with schema version {data.get('schema_version')!r}; this version of the "
+            f"package reads version {VERSION}"
+        )
     return data
 
 
@@ -121,8 +145,9 @@ def load_design(data):
     data = _parsed(data)
     loaders = {"state_feedback": load_state_feedback, "output_feedback": load_output_feedback}
     if data.get("kind") not in loaders:
-        raise ArgumentError(f"a saved design of unknown kind {data.get('kind')!r}; this version of the package "
-                            f"reads {sorted(loaders)}")
+        raise ArgumentError(
+            f"a saved design of unknown kind {data.get('kind')!r}; this version of the package reads {sorted(loaders)}"
+        )
     return loaders[data["kind"]](data)
 
 
@@ -131,29 +156,54 @@ def load_state_feedback(data):
 
     data = _checked(data, "state_feedback")
     return StateFeedbackDesign(
-        F=np.array(data["F"]), method=data["method"], alpha=data["alpha"], seconds=data["seconds"],
-        converged=data["converged"], stationarity=_float(data["stationarity"]),
-        evaluations=data["evaluations"], message=data["message"], active_roots=data["active_roots"],
-        certificate=_load_certificate(data["certificate"]), domain_level=data["domain_level"],
+        F=np.array(data["F"]),
+        method=data["method"],
+        alpha=data["alpha"],
+        seconds=data["seconds"],
+        converged=data["converged"],
+        stationarity=_float(data["stationarity"]),
+        evaluations=data["evaluations"],
+        message=data["message"],
+        active_roots=data["active_roots"],
+        certificate=_load_certificate(data["certificate"]),
+        domain_level=data["domain_level"],
         domain_radius=data["domain_radius"],
         certified_c=None if data["certified_c"] is None else tuple(data["certified_c"]),
         certified_inverse_rho=None if data["certified_inverse_rho"] is None else tuple(data["certified_inverse_rho"]),
-        **_load_systems(data))
+        **_load_systems(data),
+    )
 
 
 def output_feedback_dict(design) -> dict:
     from .. import __version__
 
     observer = design.observer
-    return {"schema": SCHEMA, "schema_version": VERSION, "package_version": __version__, "kind": "output_feedback",
-            "parameters": _system(design.parameters), "physical": _system(design.physical),
-            "F": _matrix(design.F), "G": _matrix(design.G), "alpha": design.alpha, "beta": design.beta,
-            "roots": [[float(z.real), float(z.imag)] for z in design.roots],
-            "observer": {"A0": _matrix(observer.A0), "delays": [[_matrix(A), tau] for A, tau in observer.delays],
-                         "B": _matrix(observer.B), "C": _matrix(observer.C)},
-            "state_feedback": state_feedback_dict(design.state_feedback), "seconds": _number(design.seconds),
-            "converged": design.converged, "stationarity": _number(design.stationarity),
-            "evaluations": design.evaluations, "message": design.message, "active_roots": design.active_roots}
+    return {
+        "schema": SCHEMA,
+        "schema_version": VERSION,
+        "package_version": __version__,
+        "kind": "output_feedback",
+        "parameters": _system(design.parameters),
+        "physical": _system(design.physical),
+        "F": _matrix(design.F),
+        "G": _matrix(design.G),
+        "alpha": design.alpha,
+        "beta": design.beta,
+        "roots": [[float(z.real), float(z.imag)] for z in design.roots],
+        "observer": {
+            "A0": _matrix(observer.A0),
+            "delays": [[_matrix(A), tau] for A, tau in observer.delays],
+            "B": _matrix(observer.B),
+            "C": _matrix(observer.C),
+        },
+        "state_feedback": state_feedback_dict(design.state_feedback),
+        "seconds": _number(design.seconds),
+        "converged": design.converged,
+        "stationarity": _number(design.stationarity),
+        "evaluations": design.evaluations,
+        "message": design.message,
+        "active_roots": design.active_roots,
+    }
 
 
 def load_output_feedback(data):
@@ -162,12 +212,26 @@ def load_output_feedback(data):
 
     data = _checked(data, "output_feedback")
     obs = data["observer"]
-    observer = LinearDDE(np.array(obs["A0"]), [(np.array(A), tau) for A, tau in obs["delays"]], B=np.array(obs["B"]),
-                         C=np.array(obs["C"]))
+    observer = LinearDDE(
+        np.array(obs["A0"]),
+        [(np.array(A), tau) for A, tau in obs["delays"]],
+        B=np.array(obs["B"]),
+        C=np.array(obs["C"]),
+    )
     return OutputFeedbackDesign(
-        F=np.array(data["F"]), G=np.array(data["G"]), alpha=data["alpha"], beta=data["beta"],
-        roots=np.array([complex(re, im) for re, im in data["roots"]]), observer=observer,
-        state_feedback=load_state_feedback(data["state_feedback"]), optimizer=None,
-        seconds=_float(data["seconds"]), converged=data["converged"],
-        stationarity=_float(data["stationarity"]), evaluations=data["evaluations"],
-        message=data["message"], active_roots=data["active_roots"], **_load_systems(data))
+        F=np.array(data["F"]),
+        G=np.array(data["G"]),
+        alpha=data["alpha"],
+        beta=data["beta"],
+        roots=np.array([complex(re, im) for re, im in data["roots"]]),
+        observer=observer,
+        state_feedback=load_state_feedback(data["state_feedback"]),
+        optimizer=None,
+        seconds=_float(data["seconds"]),
+        converged=data["converged"],
+        stationarity=_float(data["stationarity"]),
+        evaluations=data["evaluations"],
+        message=data["message"],
+        active_roots=data["active_roots"],
+        **_load_systems(data),
+    )

@@ -46,8 +46,13 @@ from .._checks import check_real
 from ..dde import LinearDDE, SpectrumConvergenceError, spectral_abscissa
 from ..errors import ArgumentError, ArgumentTypeError
 
-__all__ = ["TorsionalObserverStructure", "torsional_observer_structure", "AssignedObserver", "assigned_observer_gain",
-           "least_norm_observer_gain"]
+__all__ = [
+    "TorsionalObserverStructure",
+    "torsional_observer_structure",
+    "AssignedObserver",
+    "assigned_observer_gain",
+    "least_norm_observer_gain",
+]
 
 #: imaginary parts of the four assigned roots ``sigma +- i w``
 DEFAULT_SPACING = (0.05, 0.15)
@@ -98,13 +103,18 @@ def torsional_observer_structure(sys: LinearDDE) -> TorsionalObserverStructure |
         raise ArgumentTypeError(f"sys must be a LinearDDE, got {type(sys).__name__}")
     if sys.dimension != 4 or len(sys.delays) != 1 or sys.C is None or sys.C.shape != (2, 4):
         return None
-    (A1, tau), = sys.delays
+    ((A1, tau),) = sys.delays
     c, k = float(A1[1, 0]), float(sys.A0[3, 0])
     A0 = np.array([[0, 1, 0, 0], [-(1 + c), 0, 1, 0], [0, 0, 0, 1], [k, 0, -k, 0]], float)
     delayed = np.zeros((4, 4))
     delayed[1, 0] = c
-    if not (np.array_equal(sys.A0, A0) and np.array_equal(A1, delayed) and np.array_equal(sys.C, np.eye(4)[2:])
-            and k != 0.0 and c != 0.0):
+    if not (
+        np.array_equal(sys.A0, A0)
+        and np.array_equal(A1, delayed)
+        and np.array_equal(sys.C, np.eye(4)[2:])
+        and k != 0.0
+        and c != 0.0
+    ):
         return None
     return TorsionalObserverStructure(c=c, k=k, tau=float(tau))
 
@@ -116,8 +126,8 @@ def _coefficient_line(structure: TorsionalObserverStructure, roots: np.ndarray) 
     for s in roots:
         delayed = -structure.c * np.exp(-s * structure.tau)
         # chi(s) = s^4 + delayed s^2 + p1 (s^3 + delayed s) + p0 delayed + c2 s^2 + c1 s + c0
-        row = np.array([delayed, s ** 2, s, 1.0])
-        free, along_p1 = s ** 4 + delayed * s ** 2, s ** 3 + delayed * s
+        row = np.array([delayed, s**2, s, 1.0])
+        free, along_p1 = s**4 + delayed * s**2, s**3 + delayed * s
         rows += [row.real, row.imag]
         rhs += [[-free.real, -along_p1.real], [-free.imag, -along_p1.imag]]
     solved = np.linalg.solve(np.array(rows), np.array(rhs))
@@ -152,7 +162,7 @@ def _squared_norm(structure: TorsionalObserverStructure, line, x) -> float:
     m11, m12, m22 = u * u + 1.0, g31, u * u + g31 * g31
     det = m11 * m22 - m12 * m12
     top = (m22 * b1 * b1 - 2.0 * m12 * b1 * b2 + m11 * b2 * b2) / det
-    return top + r2 * r2 + g31 * g31 + (1.0 - u) ** 2 + g41 * g41 + g42 ** 2
+    return top + r2 * r2 + g31 * g31 + (1.0 - u) ** 2 + g41 * g41 + g42**2
 
 
 def _squared_norm_and_gradient(structure, line, x):
@@ -170,8 +180,13 @@ def _least_norm(structure, roots, x0s):
     line = _coefficient_line(structure, roots)
     best = None
     for x0 in x0s:
-        result = minimize(lambda x: _squared_norm_and_gradient(structure, line, x), x0, jac=True, method="BFGS",
-                          options={"gtol": 1e-10})
+        result = minimize(
+            lambda x: _squared_norm_and_gradient(structure, line, x),
+            x0,
+            jac=True,
+            method="BFGS",
+            options={"gtol": 1e-10},
+        )
         if np.isfinite(result.fun) and (best is None or result.fun < best.fun):
             best = result
     if best is None:
@@ -236,8 +251,9 @@ class AssignedObserver:
     abscissa: float
 
 
-def assigned_observer_gain(sys: LinearDDE, gain_limit: float, spacing=DEFAULT_SPACING,
-                           sigma_min: float = -50.0) -> AssignedObserver | None:
+def assigned_observer_gain(
+    sys: LinearDDE, gain_limit: float, spacing=DEFAULT_SPACING, sigma_min: float = -50.0
+) -> AssignedObserver | None:
     """Four roots of (45) assigned at ``sigma +- i w``, rightmost, with ``sigma`` as low as
     ``gain_limit`` allows (down to ``sigma_min``).
 
@@ -286,8 +302,7 @@ def assigned_observer_gain(sys: LinearDDE, gain_limit: float, spacing=DEFAULT_SP
             return None
         if abs(abscissa - sigma) > _DOMINANCE_TOL * max(1.0, abs(sigma)):
             return None
-        return x, AssignedObserver(gain=gain, sigma=sigma, gain_norm=float(np.linalg.norm(gain)),
-                                   abscissa=abscissa)
+        return x, AssignedObserver(gain=gain, sigma=sigma, gain_norm=float(np.linalg.norm(gain)), abscissa=abscissa)
 
     high, found = 0.0, attempt(0.0, _fibre_starts(1j * spacing))
     if found is None:
@@ -316,14 +331,18 @@ def _checked_spacing(spacing) -> np.ndarray:
     except (TypeError, ValueError):
         raise ArgumentTypeError(f"spacing must be two real numbers, got {spacing!r}") from None
     if values.shape != (2,) or not np.all(np.isfinite(values)) or not np.all(values > 0) or values[0] == values[1]:
-        raise ArgumentError(f"spacing must be two distinct finite numbers > 0 (the imaginary parts of the assigned "
-                            f"roots), got {spacing!r}")
+        raise ArgumentError(
+            f"spacing must be two distinct finite numbers > 0 (the imaginary parts of the assigned "
+            f"roots), got {spacing!r}"
+        )
     return values
 
 
 def _structure_or_error(sys):
     structure = torsional_observer_structure(sys)
     if structure is None:
-        raise ArgumentError("sys does not have the structure of the torsional design model (34) with the surface "
-                            "outputs (38) (see stickslip_ctrl.synthesis.assignment)")
+        raise ArgumentError(
+            "sys does not have the structure of the torsional design model (34) with the surface "
+            "outputs (38) (see stickslip_ctrl.synthesis.assignment)"
+        )
     return structure

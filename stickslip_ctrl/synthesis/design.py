@@ -43,15 +43,19 @@ from .robust import (
     coefficient_polytope,
     worst_case_state_feedback,
 )
-from .spectral import (
-    NoStabilizingGainError,
-    minimize_feedback_abscissa,
-    random_starts,
-    search_options,
-)
+from .spectral import NoStabilizingGainError, minimize_feedback_abscissa, random_starts, search_options
 
-__all__ = ["design_state_feedback", "paper_gains", "certified_ranges", "DEFAULT_F_LIMIT", "DEFAULT_G_LIMIT",
-           "DEFAULT_C_MARGIN", "DEFAULT_STARTS", "DEFAULT_ROBUST_STARTS", "METHODS"]
+__all__ = [
+    "design_state_feedback",
+    "paper_gains",
+    "certified_ranges",
+    "DEFAULT_F_LIMIT",
+    "DEFAULT_G_LIMIT",
+    "DEFAULT_C_MARGIN",
+    "DEFAULT_STARTS",
+    "DEFAULT_ROBUST_STARTS",
+    "METHODS",
+]
 
 #: default number of starts of a worst-case design (each evaluation costs one root search per scenario)
 DEFAULT_ROBUST_STARTS = 3
@@ -76,8 +80,7 @@ def paper_gains() -> dict[str, np.ndarray]:
     """
     return {
         "F_spectral": -1e3 * np.array([[2.9832, 1.5919, 0.4945, 0.0720]]),
-        "G_spectral": np.array([[-166.4527, 255.1837], [-124.9688, -10.9861], [8.0638, 112.3690],
-                                [-0.9717, 52.3055]]),
+        "G_spectral": np.array([[-166.4527, 255.1837], [-124.9688, -10.9861], [8.0638, 112.3690], [-0.9717, 52.3055]]),
         "F_theorem1": 1e3 * np.array([[-3.4485, -1.5747, 0.4818, -0.0890]]),
     }
 
@@ -168,8 +171,15 @@ def _into_ball(gain: np.ndarray, limit: float) -> np.ndarray:
 # The state-feedback methods
 # ---------------------------------------------------------------------------------------------
 
-def _lmi(problem: _Problem, *, c_margin: float | None = None, objective: str = "gain",
-         gain_bound: float | None = None, **solver) -> StateFeedbackDesign:
+
+def _lmi(
+    problem: _Problem,
+    *,
+    c_margin: float | None = None,
+    objective: str = "gain",
+    gain_bound: float | None = None,
+    **solver,
+) -> StateFeedbackDesign:
     """Theorem 1 at the nominal point (with the margin in ``c``), minimising the gain bound or
     maximising the certified domain along ``phi'`` under ``||F||_2 <= gain_bound``."""
     model = problem.model
@@ -185,22 +195,38 @@ def _lmi(problem: _Problem, *, c_margin: float | None = None, objective: str = "
         c_margin = DEFAULT_C_MARGIN if _coefficients(model, strict=False) is not None else 0.0
     c_margin = check_real("c_margin", c_margin, nonnegative=True)
     cert, record = razumikhin_state_feedback(model, vertices=_margin_vertices(model, c_margin), **solver)
-    return _certified_design(problem, cert, record, spectral_abscissa(model.with_state_feedback(cert.F)),
-                             record.message)
+    return _certified_design(
+        problem, cert, record, spectral_abscissa(model.with_state_feedback(cert.F)), record.message
+    )
 
 
-def _certified_design(problem: _Problem, cert: RazumikhinCertificate, record, alpha: float, message: str,
-                      robustness: RobustReport | None = None) -> StateFeedbackDesign:
+def _certified_design(
+    problem: _Problem,
+    cert: RazumikhinCertificate,
+    record,
+    alpha: float,
+    message: str,
+    robustness: RobustReport | None = None,
+) -> StateFeedbackDesign:
     """The design of a Theorem 1 certificate: its gain, domain estimate (with ``omega0``), line search
     and, for a design model of the form (34), the certified intervals of ``c`` and ``1/rho``."""
     omega0 = problem.omega0
     return StateFeedbackDesign(
-        F=cert.F, method="lmi", alpha=alpha, seconds=problem.elapsed(), certificate=cert,
+        F=cert.F,
+        method="lmi",
+        alpha=alpha,
+        seconds=problem.elapsed(),
+        certificate=cert,
         domain_level=cert.domain_level(_E2, omega0) if omega0 is not None else None,
-        domain_radius=cert.domain_radius(_E2, omega0) if omega0 is not None else None, record=record,
-        converged=record.converged, evaluations=len(record.trials), message=message,
-        active_roots=_active_roots(problem.model.with_state_feedback(cert.F)), robustness=robustness,
-        **(certified_ranges(cert) if _coefficients(problem.model, strict=False) else {}))
+        domain_radius=cert.domain_radius(_E2, omega0) if omega0 is not None else None,
+        record=record,
+        converged=record.converged,
+        evaluations=len(record.trials),
+        message=message,
+        active_roots=_active_roots(problem.model.with_state_feedback(cert.F)),
+        robustness=robustness,
+        **(certified_ranges(cert) if _coefficients(problem.model, strict=False) else {}),
+    )
 
 
 def _polytopic_lmi(problem: _Problem, *, check_points: int = DEFAULT_CHECK_POINTS, **solver) -> StateFeedbackDesign:
@@ -211,13 +237,21 @@ def _polytopic_lmi(problem: _Problem, *, check_points: int = DEFAULT_CHECK_POINT
     worst, where, nominal = check_over(box, cert.F, check_points)
     if not cert.verify():
         raise LMIInfeasibleError("the polytopic certificate failed its re-verification at a vertex", [])
-    polytope = (f"(37) at the {len(vertices)} vertices of c in [{ranges['c'][0]:.5g}, {ranges['c'][1]:.5g}], "
-                f"rho in [{ranges['rho'][0]:.5g}, {ranges['rho'][1]:.5g}]; ")
-    report = RobustReport(objective=worst, nominal_abscissa=nominal, check_worst_abscissa=worst,
-                          check_worst_point=where,
-                          scenarios=tuple(dict(zip(("c", "rho"), _coefficients(v)[:2], strict=True)) for v in vertices),
-                          rounds=1, converged=record.converged, message=polytope + record.message,
-                          check_points=check_points)
+    polytope = (
+        f"(37) at the {len(vertices)} vertices of c in [{ranges['c'][0]:.5g}, {ranges['c'][1]:.5g}], "
+        f"rho in [{ranges['rho'][0]:.5g}, {ranges['rho'][1]:.5g}]; "
+    )
+    report = RobustReport(
+        objective=worst,
+        nominal_abscissa=nominal,
+        check_worst_abscissa=worst,
+        check_worst_point=where,
+        scenarios=tuple(dict(zip(("c", "rho"), _coefficients(v)[:2], strict=True)) for v in vertices),
+        rounds=1,
+        converged=record.converged,
+        message=polytope + record.message,
+        check_points=check_points,
+    )
     return _certified_design(problem, cert, record, nominal, report.message, robustness=report)
 
 
@@ -231,34 +265,67 @@ def _spectral(problem: _Problem, *, start_from_lmi: bool = True, **search) -> St
         raise NoStabilizingGainError(
             f"no state feedback with ||F|| <= {result.gain_limit:g} found that stabilises the design model: "
             f"the best has alpha = {alpha:.4g} (F = {np.array2string(result.gain[0], precision=4)})",
-            gain=result.gain, abscissa=alpha, design=result)
-    return StateFeedbackDesign(F=result.gain, method="spectral", alpha=alpha, seconds=problem.elapsed(),
-                               optimizer=result, converged=result.converged, stationarity=result.stationarity,
-                               evaluations=result.evaluations, message=result.message,
-                               active_roots=_active_roots(closed))
+            gain=result.gain,
+            abscissa=alpha,
+            design=result,
+        )
+    return StateFeedbackDesign(
+        F=result.gain,
+        method="spectral",
+        alpha=alpha,
+        seconds=problem.elapsed(),
+        optimizer=result,
+        converged=result.converged,
+        stationarity=result.stationarity,
+        evaluations=result.evaluations,
+        message=result.message,
+        active_roots=_active_roots(closed),
+    )
 
 
-def _robust_spectral(problem: _Problem, *, start_from_lmi: bool = True, check_points: int = DEFAULT_CHECK_POINTS,
-                     check_tol: float = DEFAULT_CHECK_TOL, max_rounds: int = DEFAULT_MAX_ROUNDS,
-                     **search) -> StateFeedbackDesign:
+def _robust_spectral(
+    problem: _Problem,
+    *,
+    start_from_lmi: bool = True,
+    check_points: int = DEFAULT_CHECK_POINTS,
+    check_tol: float = DEFAULT_CHECK_TOL,
+    max_rounds: int = DEFAULT_MAX_ROUNDS,
+    **search,
+) -> StateFeedbackDesign:
     """Minimise the worst ``alpha`` over adaptively chosen scenarios of the uncertainty set."""
     model = problem.model
     spectral = _spectral_starts(model, search, start_from_lmi, DEFAULT_ROBUST_STARTS)
-    result, report = worst_case_state_feedback(as_uncertainty(problem.params, problem.uncertainty),
-                                               spectral.pop("starts"), check_points=check_points,
-                                               check_tol=check_tol, max_rounds=max_rounds, **spectral)
+    result, report = worst_case_state_feedback(
+        as_uncertainty(problem.params, problem.uncertainty),
+        spectral.pop("starts"),
+        check_points=check_points,
+        check_tol=check_tol,
+        max_rounds=max_rounds,
+        **spectral,
+    )
     if not report.check_worst_abscissa < 0:
         raise NoStabilizingGainError(
             f"no state feedback with ||F|| <= {result.gain_limit:g} found that stabilises every scenario: the best has "
             f"a worst abscissa {report.check_worst_abscissa:.4g} at {report.check_worst_point}",
-            gain=result.gain, abscissa=report.check_worst_abscissa, design=result)
+            gain=result.gain,
+            abscissa=report.check_worst_abscissa,
+            design=result,
+        )
     ratio = _time_scale_ratio(problem.params)
     report = dataclasses.replace(report, time_scale_ratio=ratio(report.nominal_abscissa) if ratio else None)
-    return StateFeedbackDesign(F=result.gain, method="spectral", alpha=report.nominal_abscissa,
-                               seconds=problem.elapsed(), optimizer=result, converged=report.converged,
-                               stationarity=result.stationarity, evaluations=result.evaluations,
-                               message=report.message, robustness=report,
-                               active_roots=_active_roots(model.with_state_feedback(result.gain)))
+    return StateFeedbackDesign(
+        F=result.gain,
+        method="spectral",
+        alpha=report.nominal_abscissa,
+        seconds=problem.elapsed(),
+        optimizer=result,
+        converged=report.converged,
+        stationarity=result.stationarity,
+        evaluations=result.evaluations,
+        message=report.message,
+        robustness=report,
+        active_roots=_active_roots(model.with_state_feedback(result.gain)),
+    )
 
 
 @dataclass(frozen=True)
@@ -282,10 +349,19 @@ _STATE_FEEDBACK: dict[tuple[str, bool], _Method] = {
 }
 
 
-def design_state_feedback(params, method: str = "lmi", *, uncertainty=None, gain_limit: float | None = None,
-                          starts=None, n_starts: int | None = None, seed: int | None = None,
-                          time_limit: float | None = None, max_evaluations: int | None = None,
-                          **options) -> StateFeedbackDesign:
+def design_state_feedback(
+    params,
+    method: str = "lmi",
+    *,
+    uncertainty=None,
+    gain_limit: float | None = None,
+    starts=None,
+    n_starts: int | None = None,
+    seed: int | None = None,
+    time_limit: float | None = None,
+    max_evaluations: int | None = None,
+    **options,
+) -> StateFeedbackDesign:
     """A state-feedback gain ``F`` (shape (1, 4)) for the torsional design model, ``R_fb = +F x``.
 
     Parameters
@@ -362,13 +438,20 @@ def design_state_feedback(params, method: str = "lmi", *, uncertainty=None, gain
     model, omega0 = _design_model(params)
     entry = _STATE_FEEDBACK[(method, uncertainty is not None)]
     check_options(options, entry.options, f"design_state_feedback(method={method!r})")
-    search = _search_arguments(gain_limit=gain_limit, starts=starts, n_starts=n_starts, seed=seed,
-                               time_limit=time_limit, max_evaluations=max_evaluations)
+    search = _search_arguments(
+        gain_limit=gain_limit,
+        starts=starts,
+        n_starts=n_starts,
+        seed=seed,
+        time_limit=time_limit,
+        max_evaluations=max_evaluations,
+    )
     if search and not entry.searches:
         raise ArgumentError(f"{sorted(search)} apply to method='spectral' only (the LMI design has no search)")
     if "starts" in search and ("n_starts" in search or "start_from_lmi" in options):
-        raise ArgumentError("give starts (the starting gains) or n_starts / start_from_lmi (the default starts), "
-                            "not both")
+        raise ArgumentError(
+            "give starts (the starting gains) or n_starts / start_from_lmi (the default starts), not both"
+        )
     design = entry.build(_Problem(params, model, omega0, uncertainty, started), **search, **options)
     return _for_system(design, params, physical)
 
@@ -411,13 +494,18 @@ def _coefficients(model: LinearDDE, strict: bool = True) -> tuple[float, float, 
     if model.B is not None and model.B.shape == (4, 1) and model.B[3, 0] > 0 and len(model.delays) == 1:
         c, rho, tau = float(model.delays[0][0][1, 0]), 1.0 / float(model.B[3, 0]), float(model.delays[0][1])
         again = design_model_from_coefficients(c, rho, tau)
-        same = (np.array_equal(again.A0, model.A0) and np.array_equal(again.delays[0][0], model.delays[0][0])
-                and np.array_equal(again.B, model.B))
+        same = (
+            np.array_equal(again.A0, model.A0)
+            and np.array_equal(again.delays[0][0], model.delays[0][0])
+            and np.array_equal(again.B, model.B)
+        )
     if same:
         return c, rho, tau
     if strict:
-        raise ArgumentError("c_margin needs a design model of the form (34) (c and 1/rho in A0, A1 and B); "
-                         "pass c_margin=0 for another model")
+        raise ArgumentError(
+            "c_margin needs a design model of the form (34) (c and 1/rho in A0, A1 and B); "
+            "pass c_margin=0 for another model"
+        )
     return None
 
 
@@ -478,6 +566,6 @@ def _time_scale_ratio(params):
         return None
     from ..analysis import axial_limit_cycle
 
-    period = axial_limit_cycle(params.eta_bar ** 2, params.gamma_bar, params.tau_n0_bar).period / params.sqrt_npsi
+    period = axial_limit_cycle(params.eta_bar**2, params.gamma_bar, params.tau_n0_bar).period / params.sqrt_npsi
     frequency = 2.0 * math.pi / period
     return lambda abscissa: frequency / -abscissa if abscissa < 0 else math.nan

@@ -30,8 +30,14 @@ def tradeoff_figure(front, marks: dict | None = None, *, ax=None):
     ax.plot(ok.gain_limit, ok.abscissa, "o-", color="tab:blue", label="spectral optimum at the gain limit")
     unconverged = ok[~ok.converged]
     if len(unconverged):
-        ax.plot(unconverged.gain_limit, unconverged.abscissa, "o", mfc="white", color="tab:blue",
-                label="(search not converged)")
+        ax.plot(
+            unconverged.gain_limit,
+            unconverged.abscissa,
+            "o",
+            mfc="white",
+            color="tab:blue",
+            label="(search not converged)",
+        )
     for (label, (norm, abscissa)), marker in zip((marks or {}).items(), ("s", "^", "D", "v"), strict=False):
         ax.plot([norm], [abscissa], marker, ms=8, label=f"{label} (||F|| = {norm:.0f})")
     ax.set_xscale("log")

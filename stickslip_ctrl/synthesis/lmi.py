@@ -34,8 +34,15 @@ from .._checks import check_count
 from ..dde import LinearDDE
 from ..errors import ArgumentError, ArgumentTypeError, NumericalError
 
-__all__ = ["RazumikhinCertificate", "LMIInfeasibleError", "LMITrial", "LineSearch", "razumikhin_matrix",
-           "solve_razumikhin_lmi", "razumikhin_state_feedback"]
+__all__ = [
+    "RazumikhinCertificate",
+    "LMIInfeasibleError",
+    "LMITrial",
+    "LineSearch",
+    "razumikhin_matrix",
+    "solve_razumikhin_lmi",
+    "razumikhin_state_feedback",
+]
 
 _MARGIN = 1e-6  # strictness of the LMIs, relative to the scale of the data
 
@@ -84,20 +91,29 @@ class LineSearch:
     converged: bool
     message: str
 
-    _OLD_KEYS = {"tried": "trials", "seconds": "seconds", "best_alpha": "best_alpha", "bracket": "bracket",
-                 "converged": "converged", "message": "message"}
+    _OLD_KEYS = {
+        "tried": "trials",
+        "seconds": "seconds",
+        "best_alpha": "best_alpha",
+        "bracket": "bracket",
+        "converged": "converged",
+        "message": "message",
+    }
 
     def __getitem__(self, key: str):
         """Deprecated dictionary access (``record["tried"]``), kept for one release."""
         if key not in self._OLD_KEYS:
             raise KeyError(key)
-        warnings.warn(f"record[{key!r}] is deprecated; use record.{self._OLD_KEYS[key]}", DeprecationWarning,
-                      stacklevel=2)
+        warnings.warn(
+            f"record[{key!r}] is deprecated; use record.{self._OLD_KEYS[key]}", DeprecationWarning, stacklevel=2
+        )
         return getattr(self, self._OLD_KEYS[key])
 
     def __repr__(self) -> str:
-        return (f"LineSearch({len(self.trials)} trials, best_alpha={self.best_alpha:.6g}, "
-                f"converged={self.converged}, seconds={self.seconds:.3g})")
+        return (
+            f"LineSearch({len(self.trials)} trials, best_alpha={self.best_alpha:.6g}, "
+            f"converged={self.converged}, seconds={self.seconds:.3g})"
+        )
 
 
 def razumikhin_matrix(A0, A1, B, S, X, alpha) -> np.ndarray:
@@ -173,8 +189,9 @@ class RazumikhinCertificate:
         where no eigenvalue has that sign). Computed from the stored matrices with numpy.
         """
         M0 = razumikhin_matrix(self.A0, self.A1, self.B, self.S, self.X, self.alpha)
-        M1 = razumikhin_matrix(np.asarray(dA0, float), np.asarray(dA1, float), np.asarray(dB, float), self.S, self.X,
-                               0.0)
+        M1 = razumikhin_matrix(
+            np.asarray(dA0, float), np.asarray(dA1, float), np.asarray(dB, float), self.S, self.X, 0.0
+        )
         L = np.linalg.cholesky(-0.5 * (M0 + M0.T))
         Linv = np.linalg.inv(L)
         eigenvalues = np.linalg.eigvalsh(Linv @ (0.5 * (M1 + M1.T)) @ Linv.T)
@@ -186,9 +203,11 @@ class RazumikhinCertificate:
         """Recompute (37) (at every vertex, for a polytopic certificate) and ``S > 0``; True if all hold strictly."""
         systems = [(self.A0, self.A1, self.B), *self.vertices]
         F_again = np.linalg.solve(self.S.T, self.X.T).T
-        return (all(self.max_eigenvalue_at(*system) < -tol for system in systems)
-                and bool(np.min(np.linalg.eigvalsh(0.5 * (self.S + self.S.T))) > tol)
-                and bool(np.allclose(F_again, self.F, rtol=1e-9, atol=1e-12)))
+        return (
+            all(self.max_eigenvalue_at(*system) < -tol for system in systems)
+            and bool(np.min(np.linalg.eigvalsh(0.5 * (self.S + self.S.T))) > tol)
+            and bool(np.allclose(F_again, self.F, rtol=1e-9, atol=1e-12))
+        )
 
     def domain_level(self, direction, bound: float) -> float:
         """Largest ``c`` with ``{x : x^T S^-1 x <= c}`` inside ``{x : direction^T x > -bound}``.
@@ -196,7 +215,7 @@ class RazumikhinCertificate:
         The maximum of ``|direction^T x|`` on that ellipsoid is ``sqrt(c direction^T S direction)``.
         """
         d = np.asarray(direction, dtype=float)
-        return float(bound ** 2 / (d @ self.S @ d))
+        return float(bound**2 / (d @ self.S @ d))
 
     def domain_radius(self, direction, bound: float) -> float:
         """Radius of the largest ball about 0 inside the certified sublevel set of :meth:`domain_level`."""
@@ -214,9 +233,15 @@ def _single_delay(sys: LinearDDE) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return sys.A0, sys.delays[0][0], sys.B
 
 
-def solve_razumikhin_lmi(sys: LinearDDE, alpha: float, *, input_scale: float = 1.0, vertices=(),
-                         domain_direction=None, gain_bound: float | None = None,
-                         ) -> tuple[RazumikhinCertificate | None, str]:
+def solve_razumikhin_lmi(
+    sys: LinearDDE,
+    alpha: float,
+    *,
+    input_scale: float = 1.0,
+    vertices=(),
+    domain_direction=None,
+    gain_bound: float | None = None,
+) -> tuple[RazumikhinCertificate | None, str]:
     """Solve (37) with the gain bound for one ``alpha``; returns ``(certificate or None, status)``.
 
     ``input_scale`` ``k`` poses the problem for the scaled input ``u/k`` (``B -> k B``), which keeps
@@ -283,22 +308,40 @@ def solve_razumikhin_lmi(sys: LinearDDE, alpha: float, *, input_scale: float = 1
     S_val = 0.5 * (S.value + S.value.T)
     X_val = np.array(X.value) * input_scale
     F = np.linalg.solve(S_val.T, X_val.T).T
-    max_eig = max(float(np.max(np.linalg.eigvalsh(0.5 * (M + M.T))))
-                  for M in (razumikhin_matrix(Ai0, Ai1, Bi, S_val, X_val, alpha) for Ai0, Ai1, Bi in systems))
+    max_eig = max(
+        float(np.max(np.linalg.eigvalsh(0.5 * (M + M.T))))
+        for M in (razumikhin_matrix(Ai0, Ai1, Bi, S_val, X_val, alpha) for Ai0, Ai1, Bi in systems)
+    )
     min_s = float(np.min(np.linalg.eigvalsh(S_val)))
     if not (max_eig < 0 and min_s > 0):
         return None, f"optimal, but the recomputed (37) fails (max eigenvalue {max_eig:.3e})"
-    cert = RazumikhinCertificate(S=S_val, X=X_val, alpha=float(alpha), F=F,
-                                 objective=float(math.sqrt(max(mu.value, 0.0)) * input_scale),
-                                 max_eigenvalue=max_eig, min_eigenvalue_S=min_s, A0=A0, A1=A1, B=B_true,
-                                 vertices=tuple(systems[1:]))
+    cert = RazumikhinCertificate(
+        S=S_val,
+        X=X_val,
+        alpha=float(alpha),
+        F=F,
+        objective=float(math.sqrt(max(mu.value, 0.0)) * input_scale),
+        max_eigenvalue=max_eig,
+        min_eigenvalue_S=min_s,
+        A0=A0,
+        A1=A1,
+        B=B_true,
+        vertices=tuple(systems[1:]),
+    )
     return cert, "optimal"
 
 
-def razumikhin_state_feedback(sys: LinearDDE, *, alpha_range=(1e-3, 20.0), grid: int = 12,
-                              golden_iterations: int = 14, alpha_tol: float = 1e-2, vertices=(),
-                              domain_direction=None, gain_bound: float | None = None,
-                              ) -> tuple[RazumikhinCertificate, LineSearch]:
+def razumikhin_state_feedback(
+    sys: LinearDDE,
+    *,
+    alpha_range=(1e-3, 20.0),
+    grid: int = 12,
+    golden_iterations: int = 14,
+    alpha_tol: float = 1e-2,
+    vertices=(),
+    domain_direction=None,
+    gain_bound: float | None = None,
+) -> tuple[RazumikhinCertificate, LineSearch]:
     """Line search over ``alpha`` for the smallest gain bound; returns the best certificate and a record.
 
     ``vertices``: single-delay systems (beside ``sys``) at which the same ``(S, X)`` must satisfy
@@ -361,8 +404,14 @@ def razumikhin_state_feedback(sys: LinearDDE, *, alpha_range=(1e-3, 20.0), grid:
 
     def evaluate(log_alpha: float) -> float:
         alpha = math.exp(log_alpha)
-        cert, status = solve_razumikhin_lmi(sys, alpha, input_scale=scale["k"], vertices=vertices,
-                                            domain_direction=domain_direction, gain_bound=gain_bound)
+        cert, status = solve_razumikhin_lmi(
+            sys,
+            alpha,
+            input_scale=scale["k"],
+            vertices=vertices,
+            domain_direction=domain_direction,
+            gain_bound=gain_bound,
+        )
         cache[log_alpha] = cert
         value = score(cert)
         tried.append((alpha, scale["k"], status, value))
@@ -387,14 +436,16 @@ def razumikhin_state_feedback(sys: LinearDDE, *, alpha_range=(1e-3, 20.0), grid:
         raise LMIInfeasibleError(
             f"the LMI (37) is infeasible for every alpha tried on [{lo:g}, {hi:g}] ({grid} log-spaced values, "
             f"input scalings 1 to 1e5): statuses {sorted({s for _, _, s, _ in tried})}",
-            [(a, s) for a, _, s, _ in tried])
+            [(a, s) for a, _, s, _ in tried],
+        )
     # rescale to the gain found and search again, with numbers of order one
     scale["k"] = float(min(c.objective for c in cache.values() if c is not None))
     cache.clear()
     values = [evaluate(v) for v in logs]
     if not np.any(np.isfinite(values)):
-        raise LMIInfeasibleError("the LMI (37) lost feasibility after rescaling the input",
-                                 [(a, s) for a, _, s, _ in tried])
+        raise LMIInfeasibleError(
+            "the LMI (37) lost feasibility after rescaling the input", [(a, s) for a, _, s, _ in tried]
+        )
     k = int(np.argmin(values))
     a, b = logs[max(k - 1, 0)], logs[min(k + 1, len(logs) - 1)]
     # bounded Brent search (golden section with parabolic steps) on log(alpha) inside the bracket; an
@@ -405,9 +456,12 @@ def razumikhin_state_feedback(sys: LinearDDE, *, alpha_range=(1e-3, 20.0), grid:
         value = evaluate(float(log_alpha))
         return value if math.isfinite(value) else worse
 
-    search = minimize_scalar(finite, bounds=(a, b), method="bounded",
-                             options={"xatol": 0.25 * math.log1p(float(alpha_tol)),
-                                      "maxiter": max(int(golden_iterations), 1)})
+    search = minimize_scalar(
+        finite,
+        bounds=(a, b),
+        method="bounded",
+        options={"xatol": 0.25 * math.log1p(float(alpha_tol)), "maxiter": max(int(golden_iterations), 1)},
+    )
     best_log = min((v for v in cache if cache[v] is not None), key=lambda v: score(cache[v]))
     # the bracket is read off the solves themselves: the nearest alphas tried on either side of the
     # best one (each with a larger objective), which hold the minimiser of a unimodal objective
@@ -422,9 +476,16 @@ def razumikhin_state_feedback(sys: LinearDDE, *, alpha_range=(1e-3, 20.0), grid:
     elif not interior:
         message = f"the smallest bound lies at the edge of alpha_range {alpha_range!r}: widen it"
     else:
-        message = (f"alpha bracket [{bracket[0]:.6g}, {bracket[1]:.6g}] still wider than {alpha_tol:g} after "
-                   f"{golden_iterations} iterations ({search.message})")
-    record = LineSearch(trials=tuple(LMITrial(*row) for row in tried), seconds=time.perf_counter() - started,
-                        best_alpha=math.exp(best_log), bracket=bracket, converged=bool(closed and interior),
-                        message=message)
+        message = (
+            f"alpha bracket [{bracket[0]:.6g}, {bracket[1]:.6g}] still wider than {alpha_tol:g} after "
+            f"{golden_iterations} iterations ({search.message})"
+        )
+    record = LineSearch(
+        trials=tuple(LMITrial(*row) for row in tried),
+        seconds=time.perf_counter() - started,
+        best_alpha=math.exp(best_log),
+        bracket=bracket,
+        converged=bool(closed and interior),
+        message=message,
+    )
     return cache[best_log], record

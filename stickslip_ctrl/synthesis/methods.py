@@ -25,8 +25,14 @@ from dataclasses import dataclass
 
 from ..errors import ArgumentError, ArgumentTypeError
 
-__all__ = ["DesignMethod", "register_design_method", "unregister_design_method", "design_methods",
-           "design_method", "design"]
+__all__ = [
+    "DesignMethod",
+    "register_design_method",
+    "unregister_design_method",
+    "design_methods",
+    "design_method",
+    "design",
+]
 
 
 @dataclass(frozen=True)
@@ -57,8 +63,15 @@ class DesignMethod:
 _REGISTRY: dict[str, DesignMethod] = {}
 
 
-def register_design_method(name: str, build: Callable, *, description: str, check_scenario: str = "fig8",
-                           takes_uncertainty: bool = False, replace: bool = False) -> DesignMethod:
+def register_design_method(
+    name: str,
+    build: Callable,
+    *,
+    description: str,
+    check_scenario: str = "fig8",
+    takes_uncertainty: bool = False,
+    replace: bool = False,
+) -> DesignMethod:
     """Add a design method to the registry (module docstring).
 
     Parameters
@@ -206,8 +219,12 @@ def _robust(target, uncertainty=None):
 
 register_design_method("lmi", _lmi, description="Theorem 1: the Razumikhin LMI with the alpha line search")
 register_design_method("spectral", _spectral, description="least spectral abscissa under the default gain bound")
-register_design_method("output", _output, check_scenario="fig10",
-                       description="observer-based output feedback on the surface measurements")
-register_design_method("robust", _robust, takes_uncertainty=True,
-                       description="worst-case spectral state feedback over an uncertainty box (default: the "
-                                   "benchmark box)")
+register_design_method(
+    "output", _output, check_scenario="fig10", description="observer-based output feedback on the surface measurements"
+)
+register_design_method(
+    "robust",
+    _robust,
+    takes_uncertainty=True,
+    description="worst-case spectral state feedback over an uncertainty box (default: the benchmark box)",
+)

@@ -81,11 +81,21 @@ def state_and_error_loop(model: LinearDDE, F, G) -> LinearDDE:
 _ROBUST_OBSERVER = keyword_parameters(worst_case_observer) - set(_SEARCH_KEYWORDS)
 
 
-def design_output_feedback(params, *, state_feedback: StateFeedbackDesign | None = None,
-                           state_feedback_method: str | None = None, state_feedback_options: dict | None = None,
-                           uncertainty=None, gain_limit: float | None = None, starts=None, n_starts: int | None = None,
-                           seed: int | None = None, time_limit: float | None = None,
-                           max_evaluations: int | None = None, **observer_options) -> OutputFeedbackDesign:
+def design_output_feedback(
+    params,
+    *,
+    state_feedback: StateFeedbackDesign | None = None,
+    state_feedback_method: str | None = None,
+    state_feedback_options: dict | None = None,
+    uncertainty=None,
+    gain_limit: float | None = None,
+    starts=None,
+    n_starts: int | None = None,
+    seed: int | None = None,
+    time_limit: float | None = None,
+    max_evaluations: int | None = None,
+    **observer_options,
+) -> OutputFeedbackDesign:
     """Observer-based output feedback (42): ``F`` and ``G`` minimising ``beta(G)`` of (47), (49).
 
     Parameters
@@ -145,10 +155,17 @@ def design_output_feedback(params, *, state_feedback: StateFeedbackDesign | None
     if model.C is None:
         raise ArgumentError("the design model needs an output matrix C (the surface measurements of (38))")
     accepted = search_options(minimize_observer_abscissa) - set(_SEARCH_KEYWORDS)
-    check_options(observer_options, accepted | (_ROBUST_OBSERVER if uncertainty is not None else set()),
-                  "design_output_feedback")
-    search = _search_arguments(gain_limit=gain_limit, starts=starts, n_starts=n_starts, seed=seed,
-                               time_limit=time_limit, max_evaluations=max_evaluations)
+    check_options(
+        observer_options, accepted | (_ROBUST_OBSERVER if uncertainty is not None else set()), "design_output_feedback"
+    )
+    search = _search_arguments(
+        gain_limit=gain_limit,
+        starts=starts,
+        n_starts=n_starts,
+        seed=seed,
+        time_limit=time_limit,
+        max_evaluations=max_evaluations,
+    )
     if "starts" in search and "n_starts" in search:
         raise ArgumentError("give starts (the starting gains) or n_starts (the default starts), not both")
     sf = _given_or_designed(params, uncertainty, state_feedback, state_feedback_method, state_feedback_options)
@@ -163,15 +180,32 @@ def design_output_feedback(params, *, state_feedback: StateFeedbackDesign | None
     if not beta < 0:
         raise NoStabilizingGainError(
             f"no observer gain with ||G|| <= {observer.gain_limit:g} found that makes (45) stable: the best has "
-            f"beta = {beta:.4g}", gain=observer.gain, abscissa=beta, design=observer)
-    return _for_system(OutputFeedbackDesign(
-        F=sf.F, G=observer.gain, alpha=sf.alpha, beta=beta,
-        roots=_rightmost_union(model.with_state_feedback(sf.F), error, count=4),
-        observer=LinearDDE(model.A0, model.delays, B=model.B, C=model.C), state_feedback=sf, optimizer=observer,
-        seconds=time.perf_counter() - started,
-        converged=observer.converged if report is None else report.converged, stationarity=observer.stationarity,
-        evaluations=observer.evaluations, message=observer.message if report is None else report.message,
-        active_roots=_active_roots(error), robustness=report), params, physical)
+            f"beta = {beta:.4g}",
+            gain=observer.gain,
+            abscissa=beta,
+            design=observer,
+        )
+    return _for_system(
+        OutputFeedbackDesign(
+            F=sf.F,
+            G=observer.gain,
+            alpha=sf.alpha,
+            beta=beta,
+            roots=_rightmost_union(model.with_state_feedback(sf.F), error, count=4),
+            observer=LinearDDE(model.A0, model.delays, B=model.B, C=model.C),
+            state_feedback=sf,
+            optimizer=observer,
+            seconds=time.perf_counter() - started,
+            converged=observer.converged if report is None else report.converged,
+            stationarity=observer.stationarity,
+            evaluations=observer.evaluations,
+            message=observer.message if report is None else report.message,
+            active_roots=_active_roots(error),
+            robustness=report,
+        ),
+        params,
+        physical,
+    )
 
 
 def _given_or_designed(params, uncertainty, state_feedback, method, options) -> StateFeedbackDesign:
@@ -181,8 +215,10 @@ def _given_or_designed(params, uncertainty, state_feedback, method, options) -> 
     if not isinstance(state_feedback, StateFeedbackDesign):
         raise ArgumentTypeError(f"state_feedback must be a StateFeedbackDesign, got {type(state_feedback).__name__}")
     if options is not None or method is not None:
-        raise ArgumentError("give state_feedback (a design used as it is) or state_feedback_method / "
-                            "state_feedback_options (to design one), not both")
+        raise ArgumentError(
+            "give state_feedback (a design used as it is) or state_feedback_method / "
+            "state_feedback_options (to design one), not both"
+        )
     return state_feedback
 
 
@@ -190,13 +226,15 @@ def _observer_search(params, model, sf, uncertainty, options):
     """The observer search at the nominal point, or over the uncertainty set (with its report)."""
     if uncertainty is None:
         return minimize_observer_abscissa(model, **options), None
-    observer, report = worst_case_observer(as_uncertainty(params, uncertainty), sf.F, options.pop("starts"),
-                                           **options)
+    observer, report = worst_case_observer(as_uncertainty(params, uncertainty), sf.F, options.pop("starts"), **options)
     if not report.check_worst_abscissa < 0:
         raise NoStabilizingGainError(
             f"no observer gain with ||G|| <= {observer.gain_limit:g} found that stabilises every scenario's loop: "
             f"the best has a worst abscissa {report.check_worst_abscissa:.4g} at {report.check_worst_point}",
-            gain=observer.gain, abscissa=report.check_worst_abscissa, design=observer)
+            gain=observer.gain,
+            abscissa=report.check_worst_abscissa,
+            design=observer,
+        )
     return observer, report
 
 

@@ -32,9 +32,11 @@ def _gain_text(gain: np.ndarray) -> str:
 
 def _physical(design) -> PhysicalDrillingSystem:
     if design.physical is None:
-        raise ArgumentError(f"this {type(design).__name__} was designed from scaled parameters (or a model), so it "
-                            "has no SI units: design from a PhysicalDrillingSystem, or convert with "
-                            "stickslip_ctrl.units.state_feedback_in_si(design.F, system)")
+        raise ArgumentError(
+            f"this {type(design).__name__} was designed from scaled parameters (or a model), so it "
+            "has no SI units: design from a PhysicalDrillingSystem, or convert with "
+            "stickslip_ctrl.units.state_feedback_in_si(design.F, system)"
+        )
     return design.physical
 
 
@@ -139,8 +141,9 @@ class StateFeedbackDesign:
     @property
     def spectral_abscissa(self) -> float:
         """Deprecated name of :attr:`alpha`."""
-        warnings.warn("StateFeedbackDesign.spectral_abscissa is deprecated; use .alpha", DeprecationWarning,
-                      stacklevel=2)
+        warnings.warn(
+            "StateFeedbackDesign.spectral_abscissa is deprecated; use .alpha", DeprecationWarning, stacklevel=2
+        )
         return self.alpha
 
     def to_json(self) -> str:
@@ -159,8 +162,10 @@ class StateFeedbackDesign:
 
     def __repr__(self) -> str:
         robust = ", robust" if self.robustness is not None else ""
-        return (f"StateFeedbackDesign(method={self.method!r}{robust}, F={_gain_text(self.F)}, alpha={self.alpha:.6g}, "
-                f"converged={self.converged}, seconds={self.seconds:.3g})")
+        return (
+            f"StateFeedbackDesign(method={self.method!r}{robust}, F={_gain_text(self.F)}, alpha={self.alpha:.6g}, "
+            f"converged={self.converged}, seconds={self.seconds:.3g})"
+        )
 
 
 @dataclass(frozen=True, repr=False)
@@ -264,6 +269,8 @@ class OutputFeedbackDesign:
 
     def __repr__(self) -> str:
         robust = ", robust" if self.robustness is not None else ""
-        return (f"OutputFeedbackDesign(F={_gain_text(self.F)}, G=<4x2, norm {np.linalg.norm(self.G):.4g}>{robust}, "
-                f"alpha={self.alpha:.6g}, beta={self.beta:.6g}, converged={self.converged}, "
-                f"seconds={self.seconds:.3g})")
+        return (
+            f"OutputFeedbackDesign(F={_gain_text(self.F)}, G=<4x2, norm {np.linalg.norm(self.G):.4g}>{robust}, "
+            f"alpha={self.alpha:.6g}, beta={self.beta:.6g}, converged={self.converged}, "
+            f"seconds={self.seconds:.3g})"
+        )

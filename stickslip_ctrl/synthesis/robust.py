@@ -35,8 +35,16 @@ from ..errors import ArgumentError, ArgumentTypeError
 from ..params import DrillingParameters
 from .spectral import SpectralDesign, _minimize
 
-__all__ = ["Uncertainty", "RobustReport", "as_uncertainty", "worst_case_state_feedback",
-           "worst_case_observer", "coupled_observer_abscissa", "coefficient_polytope", "check_over"]
+__all__ = [
+    "Uncertainty",
+    "RobustReport",
+    "as_uncertainty",
+    "worst_case_state_feedback",
+    "worst_case_observer",
+    "coupled_observer_abscissa",
+    "coefficient_polytope",
+    "check_over",
+]
 
 #: per uncertain field, the points of the check grid
 DEFAULT_CHECK_POINTS = 7
@@ -69,8 +77,9 @@ class Uncertainty:
         """The scenarios a design starts from: the box's corners and centre, or the explicit ones."""
         if self.box is None:
             return list(self.scenarios)
-        corners = [self._at(dict(zip(self.box, values, strict=True)))
-                   for values in itertools.product(*self.box.values())]
+        corners = [
+            self._at(dict(zip(self.box, values, strict=True))) for values in itertools.product(*self.box.values())
+        ]
         return corners + [self._at({name: 0.5 * (lo + hi) for name, (lo, hi) in self.box.items()})]
 
     def check_grid(self, points: int) -> list[DrillingParameters]:
@@ -85,8 +94,11 @@ class Uncertainty:
 
     def describe(self, scenario: DrillingParameters) -> dict:
         """The uncertain fields' values of ``scenario`` (all differing fields for explicit scenarios)."""
-        names = list(self.box) if self.box is not None else [
-            f for f in _FIELDS if getattr(scenario, f) != getattr(self.nominal, f)]
+        names = (
+            list(self.box)
+            if self.box is not None
+            else [f for f in _FIELDS if getattr(scenario, f) != getattr(self.nominal, f)]
+        )
         return {name: float(getattr(scenario, name)) for name in names}
 
 
@@ -113,16 +125,20 @@ def as_uncertainty(nominal: DrillingParameters, uncertainty) -> Uncertainty:
         Neither a dict nor a sequence of parameter sets.
     """
     if not isinstance(nominal, DrillingParameters):
-        raise ArgumentTypeError("uncertainty needs the nominal point as DrillingParameters (the scenarios' design "
-                                f"models come from the averaging analysis), got {type(nominal).__name__}")
+        raise ArgumentTypeError(
+            "uncertainty needs the nominal point as DrillingParameters (the scenarios' design "
+            f"models come from the averaging analysis), got {type(nominal).__name__}"
+        )
     if isinstance(uncertainty, dict):
         if not uncertainty:
             raise ArgumentError("uncertainty must name at least one field")
         box = {}
         for name, bounds in uncertainty.items():
             if name not in _FIELDS or name == "n":
-                raise ArgumentError(f"uncertainty: {name!r} is not an uncertain DrillingParameters field; "
-                                 f"choose from {[f for f in _FIELDS if f != 'n']}")
+                raise ArgumentError(
+                    f"uncertainty: {name!r} is not an uncertain DrillingParameters field; "
+                    f"choose from {[f for f in _FIELDS if f != 'n']}"
+                )
             try:
                 lo, hi = bounds
             except (TypeError, ValueError) as exc:
@@ -138,8 +154,10 @@ def as_uncertainty(nominal: DrillingParameters, uncertainty) -> Uncertainty:
     try:
         scenarios = tuple(uncertainty)
     except TypeError as exc:
-        raise ArgumentTypeError("uncertainty must be a dict {field: (low, high)} or a sequence of DrillingParameters, "
-                        f"got {type(uncertainty).__name__}") from exc
+        raise ArgumentTypeError(
+            "uncertainty must be a dict {field: (low, high)} or a sequence of DrillingParameters, "
+            f"got {type(uncertainty).__name__}"
+        ) from exc
     if not scenarios or not all(isinstance(s, DrillingParameters) for s in scenarios):
         raise ArgumentTypeError("uncertainty as a sequence must hold DrillingParameters (at least one)")
     return Uncertainty(nominal=nominal, scenarios=scenarios)
@@ -198,8 +216,9 @@ def _worst(evaluators, gain, tol):
     return _Gradient(abscissa=worst.abscissa, gradient=worst.gradient)
 
 
-def coupled_observer_abscissa(plant: LinearDDE, observer: LinearDDE, F, G, *, tol: float = 1e-10,
-                              complete: bool = True) -> _Gradient:
+def coupled_observer_abscissa(
+    plant: LinearDDE, observer: LinearDDE, F, G, *, tol: float = 1e-10, complete: bool = True
+) -> _Gradient:
     """Abscissa of :func:`~stickslip_ctrl.dde.system.observer_based_loop` and its gradient in ``G``.
 
     ``G`` enters the loop's ``A0`` as ``-[0; G (Ch - C), G Ch]`` (rows of the error ``e``), so with
@@ -267,22 +286,39 @@ def _adaptive(uncertainty: Uncertainty, design_round, check, *, check_points, ch
     if covered:
         message = design.message
     else:
-        message = (f"after {rounds} rounds the check grid's worst abscissa {values[worst]:.4g} still exceeds the "
-                   f"objective {design.abscissa:.4g} by more than {check_tol:g}; " + design.message)
-    report = RobustReport(objective=design.abscissa, nominal_abscissa=check(uncertainty.nominal, design.gain),
-                          check_worst_abscissa=float(values[worst]),
-                          check_worst_point=uncertainty.describe(grid[worst]),
-                          scenarios=tuple(uncertainty.describe(p) for p in scenarios), rounds=rounds,
-                          converged=bool(covered and design.converged), message=message,
-                          check_points=check_points, optimizer=design)
+        message = (
+            f"after {rounds} rounds the check grid's worst abscissa {values[worst]:.4g} still exceeds the "
+            f"objective {design.abscissa:.4g} by more than {check_tol:g}; " + design.message
+        )
+    report = RobustReport(
+        objective=design.abscissa,
+        nominal_abscissa=check(uncertainty.nominal, design.gain),
+        check_worst_abscissa=float(values[worst]),
+        check_worst_point=uncertainty.describe(grid[worst]),
+        scenarios=tuple(uncertainty.describe(p) for p in scenarios),
+        rounds=rounds,
+        converged=bool(covered and design.converged),
+        message=message,
+        check_points=check_points,
+        optimizer=design,
+    )
     return design, report
 
 
-def worst_case_state_feedback(uncertainty: Uncertainty, starts, *, gain_limit: float, seed: int = 0,
-                              tol: float = 1e-10, time_limit: float | None = None,
-                              max_evaluations: int | None = None, check_points: int = DEFAULT_CHECK_POINTS,
-                              check_tol: float = DEFAULT_CHECK_TOL, max_rounds: int = DEFAULT_MAX_ROUNDS,
-                              **options) -> tuple[SpectralDesign, RobustReport]:
+def worst_case_state_feedback(
+    uncertainty: Uncertainty,
+    starts,
+    *,
+    gain_limit: float,
+    seed: int = 0,
+    tol: float = 1e-10,
+    time_limit: float | None = None,
+    max_evaluations: int | None = None,
+    check_points: int = DEFAULT_CHECK_POINTS,
+    check_tol: float = DEFAULT_CHECK_TOL,
+    max_rounds: int = DEFAULT_MAX_ROUNDS,
+    **options,
+) -> tuple[SpectralDesign, RobustReport]:
     """``F`` minimising ``max_i alpha_i(F)`` over the scenarios under ``||F|| <= gain_limit`` (module docstring).
 
     Parameters
@@ -319,22 +355,41 @@ def worst_case_state_feedback(uncertainty: Uncertainty, starts, *, gain_limit: f
         systems = [model_of(p) for p in scenarios]
         evaluators = [lambda F, t, sys=sys: state_feedback_abscissa(sys, F, tol=t, complete=False) for sys in systems]
         first = [start] if start is not None else []
-        return _minimize(lambda F, t: _worst(evaluators, F, t), (1, 4), first + list(starts), seed=seed, tol=tol,
-                         gain_limit=gain_limit, time_limit=time_limit, max_evaluations=max_evaluations,
-                         **options)
+        return _minimize(
+            lambda F, t: _worst(evaluators, F, t),
+            (1, 4),
+            first + list(starts),
+            seed=seed,
+            tol=tol,
+            gain_limit=gain_limit,
+            time_limit=time_limit,
+            max_evaluations=max_evaluations,
+            **options,
+        )
 
     def check(p, F):
         return spectral_abscissa(model_of(p).with_state_feedback(F))
 
-    return _adaptive(uncertainty, design_round, check, check_points=check_points, check_tol=check_tol,
-                     max_rounds=max_rounds)
+    return _adaptive(
+        uncertainty, design_round, check, check_points=check_points, check_tol=check_tol, max_rounds=max_rounds
+    )
 
 
-def worst_case_observer(uncertainty: Uncertainty, F, starts, *, gain_limit: float, seed: int = 0,
-                        tol: float = 1e-10, time_limit: float | None = None, max_evaluations: int | None = None,
-                        check_points: int = DEFAULT_CHECK_POINTS,
-                        check_tol: float = DEFAULT_CHECK_TOL, max_rounds: int = DEFAULT_MAX_ROUNDS,
-                        **options) -> tuple[SpectralDesign, RobustReport]:
+def worst_case_observer(
+    uncertainty: Uncertainty,
+    F,
+    starts,
+    *,
+    gain_limit: float,
+    seed: int = 0,
+    tol: float = 1e-10,
+    time_limit: float | None = None,
+    max_evaluations: int | None = None,
+    check_points: int = DEFAULT_CHECK_POINTS,
+    check_tol: float = DEFAULT_CHECK_TOL,
+    max_rounds: int = DEFAULT_MAX_ROUNDS,
+    **options,
+) -> tuple[SpectralDesign, RobustReport]:
     """``G`` minimising the worst abscissa of the coupled loops (nominal observer, each scenario's plant).
 
     Parameters
@@ -372,22 +427,34 @@ def worst_case_observer(uncertainty: Uncertainty, F, starts, *, gain_limit: floa
 
     def design_round(scenarios, start):
         systems = [model_of(p) for p in scenarios]
-        evaluators = [lambda G, t, sys=sys: coupled_observer_abscissa(sys, nominal, F, G, tol=t, complete=False)
-                      for sys in systems]
+        evaluators = [
+            lambda G, t, sys=sys: coupled_observer_abscissa(sys, nominal, F, G, tol=t, complete=False)
+            for sys in systems
+        ]
         first = [start] if start is not None else []
-        return _minimize(lambda G, t: _worst(evaluators, G, t), (nominal.dimension, nominal.C.shape[0]),
-                         first + list(starts), seed=seed, tol=tol, gain_limit=gain_limit,
-                         time_limit=time_limit, max_evaluations=max_evaluations, **options)
+        return _minimize(
+            lambda G, t: _worst(evaluators, G, t),
+            (nominal.dimension, nominal.C.shape[0]),
+            first + list(starts),
+            seed=seed,
+            tol=tol,
+            gain_limit=gain_limit,
+            time_limit=time_limit,
+            max_evaluations=max_evaluations,
+            **options,
+        )
 
     def check(p, G):
         return spectral_abscissa(observer_based_loop(model_of(p), nominal, F, G))
 
-    return _adaptive(uncertainty, design_round, check, check_points=check_points, check_tol=check_tol,
-                     max_rounds=max_rounds)
+    return _adaptive(
+        uncertainty, design_round, check, check_points=check_points, check_tol=check_tol, max_rounds=max_rounds
+    )
 
 
-def coefficient_polytope(uncertainty: Uncertainty, check_points: int = DEFAULT_CHECK_POINTS,
-                         ) -> tuple[list[LinearDDE], dict]:
+def coefficient_polytope(
+    uncertainty: Uncertainty, check_points: int = DEFAULT_CHECK_POINTS
+) -> tuple[list[LinearDDE], dict]:
     """The vertices of the box of design-model coefficients ``(c, rho)`` spanned by the scenarios.
 
     The design model's ``A0``, ``A1`` and ``B`` (34) are affine in ``c`` and ``1/rho``, so the box
@@ -415,8 +482,11 @@ def coefficient_polytope(uncertainty: Uncertainty, check_points: int = DEFAULT_C
     rho_values = [p.rho for p in points]
     tau = torsional_design_model(uncertainty.nominal).tau_n0
     ranges = {"c": (min(c_values), max(c_values)), "rho": (min(rho_values), max(rho_values))}
-    vertices = [design_model_from_coefficients(c, rho, tau)
-                for c in sorted(set(ranges["c"])) for rho in sorted(set(ranges["rho"]))]
+    vertices = [
+        design_model_from_coefficients(c, rho, tau)
+        for c in sorted(set(ranges["c"]))
+        for rho in sorted(set(ranges["rho"]))
+    ]
     return vertices, ranges
 
 
@@ -438,5 +508,8 @@ def check_over(uncertainty: Uncertainty, F, check_points: int = DEFAULT_CHECK_PO
     grid = uncertainty.check_grid(check_points)
     values = [spectral_abscissa(model_of(p).with_state_feedback(F)) for p in grid]
     worst = int(np.argmax(values))
-    return float(values[worst]), uncertainty.describe(grid[worst]), spectral_abscissa(
-        model_of(uncertainty.nominal).with_state_feedback(F))
+    return (
+        float(values[worst]),
+        uncertainty.describe(grid[worst]),
+        spectral_abscissa(model_of(uncertainty.nominal).with_state_feedback(F)),
+    )

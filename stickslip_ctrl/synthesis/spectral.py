@@ -37,8 +37,16 @@ from ..dde import LinearDDE, SpectrumConvergenceError, observer_abscissa, state_
 from ..errors import ArgumentError, NumericalError
 from ..optimize import NonsmoothResult, minimize_nonsmooth
 
-__all__ = ["SpectralDesign", "NoStabilizingGainError", "minimize_feedback_abscissa", "minimize_observer_abscissa",
-           "DEFAULT_PENALTY", "DEFAULT_STATIONARITY_TOL", "DEFAULT_RADII", "search_options"]
+__all__ = [
+    "SpectralDesign",
+    "NoStabilizingGainError",
+    "minimize_feedback_abscissa",
+    "minimize_observer_abscissa",
+    "DEFAULT_PENALTY",
+    "DEFAULT_STATIONARITY_TOL",
+    "DEFAULT_RADII",
+    "search_options",
+]
 
 #: weight of the exact penalty on ``||z|| - 1`` (abscissa units per unit of relative gain norm)
 DEFAULT_PENALTY = 10.0
@@ -110,12 +118,26 @@ def _objective(evaluate, shape, tol, gain_limit, penalty):
         if norm > 1.0:
             value, grad = value + penalty * (norm - 1.0), grad + penalty * z / norm
         return value, grad
+
     return f
 
 
-def _minimize(evaluate, shape, starts, *, seed, tol, time_limit, max_evaluations, gain_limit, polish=2,
-              penalty=DEFAULT_PENALTY, stationarity_tol=DEFAULT_STATIONARITY_TOL, radii=DEFAULT_RADII,
-              **options) -> SpectralDesign:
+def _minimize(
+    evaluate,
+    shape,
+    starts,
+    *,
+    seed,
+    tol,
+    time_limit,
+    max_evaluations,
+    gain_limit,
+    polish=2,
+    penalty=DEFAULT_PENALTY,
+    stationarity_tol=DEFAULT_STATIONARITY_TOL,
+    radii=DEFAULT_RADII,
+    **options,
+) -> SpectralDesign:
     started = time.perf_counter()
     gain_limit = check_real("gain_limit", gain_limit, positive=True)
     penalty = check_real("penalty", penalty, positive=True)
@@ -152,8 +174,15 @@ def _minimize(evaluate, shape, starts, *, seed, tol, time_limit, max_evaluations
     for j, k in enumerate(ranked):
         x, weight = descents[k].x, penalty
         for _ in range(_PENALTY_RAISES + 1):
-            result = run(_objective(evaluate, shape, tol, gain_limit, weight), x, seed + len(starts) + j,
-                         radii=radii, stationarity_tol=stationarity_tol, relative_stationarity=True, **options)
+            result = run(
+                _objective(evaluate, shape, tol, gain_limit, weight),
+                x,
+                seed + len(starts) + j,
+                radii=radii,
+                stationarity_tol=stationarity_tol,
+                relative_stationarity=True,
+                **options,
+            )
             polished.append(result)
             if np.linalg.norm(result.x) <= 1.0 + _OUTSIDE_TOL or result.message.startswith("evaluation or time"):
                 break
@@ -170,11 +199,18 @@ def _minimize(evaluate, shape, starts, *, seed, tol, time_limit, max_evaluations
     abscissa, outside, z, best = min(candidates, key=lambda c: c[0])
     message = best.message + ("; the end point lay outside the gain bound and was put back on it" if outside else "")
     gain = gain_limit * z.reshape(shape)
-    return SpectralDesign(gain=gain, abscissa=float(abscissa), converged=bool(best.converged and not outside),
-                          stationarity=float(best.stationarity), evaluations=used["evaluations"], message=message,
-                          gain_limit=gain_limit, runs=tuple(descents + polished),
-                          starts=np.array([np.asarray(s, float).reshape(shape) for s in starts]),
-                          seconds=time.perf_counter() - started)
+    return SpectralDesign(
+        gain=gain,
+        abscissa=float(abscissa),
+        converged=bool(best.converged and not outside),
+        stationarity=float(best.stationarity),
+        evaluations=used["evaluations"],
+        message=message,
+        gain_limit=gain_limit,
+        runs=tuple(descents + polished),
+        starts=np.array([np.asarray(s, float).reshape(shape) for s in starts]),
+        seconds=time.perf_counter() - started,
+    )
 
 
 def _shaped_starts(starts, shape) -> list[np.ndarray]:
@@ -198,9 +234,18 @@ def random_starts(shape, count: int, gain_limit: float, seed: int) -> list[np.nd
     return out
 
 
-def minimize_feedback_abscissa(sys: LinearDDE, *, starts=None, n_starts: int = 3, seed: int = 0, tol: float = 1e-10,
-                               max_evaluations: int | None = None, time_limit: float | None = None,
-                               gain_limit: float = 1e4, **options) -> SpectralDesign:
+def minimize_feedback_abscissa(
+    sys: LinearDDE,
+    *,
+    starts=None,
+    n_starts: int = 3,
+    seed: int = 0,
+    tol: float = 1e-10,
+    max_evaluations: int | None = None,
+    time_limit: float | None = None,
+    gain_limit: float = 1e4,
+    **options,
+) -> SpectralDesign:
     """Minimise ``alpha(F)`` of (46) over ``F`` (shape ``(m, d)``) with ``||F||_F <= gain_limit``; (48).
 
     ``starts``: the starting gains (default ``n_starts`` seeded :func:`random_starts`). Without a
@@ -235,14 +280,31 @@ def minimize_feedback_abscissa(sys: LinearDDE, *, starts=None, n_starts: int = 3
     shape = (sys.B.shape[1], sys.dimension)
     if starts is None:
         starts = random_starts(shape, check_count("n_starts", n_starts), gain_limit, seed)
-    return _minimize(lambda F, t: state_feedback_abscissa(sys, F, tol=t, complete=False), shape,
-                     _shaped_starts(starts, shape), seed=seed, tol=tol,
-                     time_limit=time_limit, max_evaluations=max_evaluations, gain_limit=gain_limit, **options)
+    return _minimize(
+        lambda F, t: state_feedback_abscissa(sys, F, tol=t, complete=False),
+        shape,
+        _shaped_starts(starts, shape),
+        seed=seed,
+        tol=tol,
+        time_limit=time_limit,
+        max_evaluations=max_evaluations,
+        gain_limit=gain_limit,
+        **options,
+    )
 
 
-def minimize_observer_abscissa(sys: LinearDDE, *, starts=None, n_starts: int = 3, seed: int = 0, tol: float = 1e-10,
-                               max_evaluations: int | None = None, time_limit: float | None = None,
-                               gain_limit: float = 1e4, **options) -> SpectralDesign:
+def minimize_observer_abscissa(
+    sys: LinearDDE,
+    *,
+    starts=None,
+    n_starts: int = 3,
+    seed: int = 0,
+    tol: float = 1e-10,
+    max_evaluations: int | None = None,
+    time_limit: float | None = None,
+    gain_limit: float = 1e4,
+    **options,
+) -> SpectralDesign:
     """Minimise ``beta(G)`` of (47) over ``G`` (shape ``(d, p)``) with ``||G||_F <= gain_limit``; (49).
 
     Parameters
@@ -273,14 +335,23 @@ def minimize_observer_abscissa(sys: LinearDDE, *, starts=None, n_starts: int = 3
     shape = (sys.dimension, sys.C.shape[0])
     if starts is None:
         starts = random_starts(shape, check_count("n_starts", n_starts), gain_limit, seed)
-    return _minimize(lambda G, t: observer_abscissa(sys, G, tol=t, complete=False), shape,
-                     _shaped_starts(starts, shape), seed=seed, tol=tol,
-                     time_limit=time_limit, max_evaluations=max_evaluations, gain_limit=gain_limit, **options)
+    return _minimize(
+        lambda G, t: observer_abscissa(sys, G, tol=t, complete=False),
+        shape,
+        _shaped_starts(starts, shape),
+        seed=seed,
+        tol=tol,
+        time_limit=time_limit,
+        max_evaluations=max_evaluations,
+        gain_limit=gain_limit,
+        **options,
+    )
 
 
 #: keywords of :func:`~stickslip_ctrl.optimize.minimize_nonsmooth` that the search sets itself per run
-_SET_PER_RUN = frozenset({"seed", "radii", "stationarity_tol", "relative_stationarity", "max_evaluations",
-                          "time_limit"})
+_SET_PER_RUN = frozenset(
+    {"seed", "radii", "stationarity_tol", "relative_stationarity", "max_evaluations", "time_limit"}
+)
 
 
 def search_options(search=minimize_feedback_abscissa) -> frozenset[str]:

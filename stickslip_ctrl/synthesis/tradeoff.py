@@ -23,8 +23,17 @@ from .spectral import minimize_feedback_abscissa, minimize_observer_abscissa, se
 __all__ = ["tradeoff"]
 
 
-def tradeoff(params, gain_limits, *, kind: str = "state", n_starts: int | None = None, seed: int | None = None,
-             time_limit: float | None = None, max_evaluations: int | None = None, **options):
+def tradeoff(
+    params,
+    gain_limits,
+    *,
+    kind: str = "state",
+    n_starts: int | None = None,
+    seed: int | None = None,
+    time_limit: float | None = None,
+    max_evaluations: int | None = None,
+    **options,
+):
     """The decay-rate/gain front: the optimal abscissa at each gain limit, as a pandas DataFrame.
 
     One row per limit (in increasing order): ``gain_limit``, ``abscissa`` (``alpha`` of (46) for
@@ -80,9 +89,16 @@ def tradeoff(params, gain_limits, *, kind: str = "state", n_starts: int | None =
         closed = model.with_state_feedback(result.gain) if kind == "state" else model.observer_error(result.gain)
         abscissa = spectral_abscissa(closed)
         previous = result.gain
-        rows.append({"gain_limit": limit, "abscissa": abscissa, "gain_norm": float(np.linalg.norm(result.gain)),
-                     "converged": result.converged, "stabilizing": bool(abscissa < 0),
-                     **({"time_scale_ratio": ratio_of(abscissa)} if ratio_of else {})})
+        rows.append(
+            {
+                "gain_limit": limit,
+                "abscissa": abscissa,
+                "gain_norm": float(np.linalg.norm(result.gain)),
+                "converged": result.converged,
+                "stabilizing": bool(abscissa < 0),
+                **({"time_scale_ratio": ratio_of(abscissa)} if ratio_of else {}),
+            }
+        )
     return pd.DataFrame(rows)
 
 
@@ -94,6 +110,7 @@ def _front_options(model: LinearDDE, kind: str, limit: float, options: dict, n_s
         if n_starts is not None:
             options["n_starts"] = n_starts
         return _spectral_starts(model, options, start_from_lmi, DEFAULT_STARTS)
-    options["starts"] = _observer_starts(model, limit, DEFAULT_STARTS if n_starts is None else n_starts,
-                                         int(options.get("seed", 0)))
+    options["starts"] = _observer_starts(
+        model, limit, DEFAULT_STARTS if n_starts is None else n_starts, int(options.get("seed", 0))
+    )
     return options

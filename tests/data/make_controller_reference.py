@@ -33,11 +33,15 @@ def scenarios():
     model = torsional_design_model(p)
     gains = paper_gains()
     F, G = gains["F_spectral"], gains["G_spectral"]
-    return p, model, {
-        "speed_loop": open_loop(model),
-        "state_feedback": state_feedback(model, F),
-        "observer": observer_feedback(model, F, G),
-    }
+    return (
+        p,
+        model,
+        {
+            "speed_loop": open_loop(model),
+            "state_feedback": state_feedback(model, F),
+            "observer": observer_feedback(model, F, G),
+        },
+    )
 
 
 def run(name, controller, p, model):
@@ -53,9 +57,12 @@ def run(name, controller, p, model):
 
 if __name__ == "__main__":
     import stickslip_ctrl.simulate
+
     if hasattr(stickslip_ctrl.simulate, "LinearController"):
-        raise SystemExit(f"{stickslip_ctrl.simulate.__file__} has the general linear controller: run this "
-                         "script with the patched 8430aee tree first on PYTHONPATH (see its docstring)")
+        raise SystemExit(
+            f"{stickslip_ctrl.simulate.__file__} has the general linear controller: run this "
+            "script with the patched 8430aee tree first on PYTHONPATH (see its docstring)"
+        )
     p, model, controllers = scenarios()
     data = {}
     for name, controller in controllers.items():

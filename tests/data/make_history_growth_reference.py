@@ -19,11 +19,16 @@ FIELDS = ("phi_dot", "u", "tau_n", "torque")
 
 def run():
     params = besselink2016()
-    return simulate(params, t_end=60.0, controller=OpenLoop(torsional_design_model(params).feedforward),
-                    output_step=0.05)
+    return simulate(
+        params, t_end=60.0, controller=OpenLoop(torsional_design_model(params).feedforward), output_step=0.05
+    )
 
 
 if __name__ == "__main__":
     result = run()
-    np.savez_compressed(Path(__file__).parent / "history_growth_reference.npz", t=result.t,
-                        stick_time=result.stick_time, **{field: getattr(result, field) for field in FIELDS})
+    np.savez_compressed(
+        Path(__file__).parent / "history_growth_reference.npz",
+        t=result.t,
+        stick_time=result.stick_time,
+        **{field: getattr(result, field) for field in FIELDS},
+    )
