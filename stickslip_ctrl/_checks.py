@@ -8,7 +8,7 @@ import numbers
 
 from .errors import ArgumentError, ArgumentTypeError
 
-__all__ = ["check_real", "check_count", "keyword_parameters", "check_options"]
+__all__ = ["check_real", "check_count", "check_seed", "keyword_parameters", "check_options", "MAX_SEED"]
 
 
 def check_real(
@@ -28,17 +28,32 @@ def check_real(
     return value
 
 
-def check_count(name: str, value, *, minimum: int = 1) -> int:
-    """Return ``value`` as an int if it is a whole number ``>= minimum``.
+def check_count(name: str, value, *, minimum: int = 1, maximum: int | None = None) -> int:
+    """Return ``value`` as an int if it is a whole number in ``[minimum, maximum]``.
 
-    A non-number raises :class:`ArgumentTypeError`; a number that is not whole or is too small,
+    A non-number raises :class:`ArgumentTypeError`; a number that is not whole or is out of range,
     :class:`ArgumentError`.
     """
+    accepted = f">= {minimum}" if maximum is None else f"in [{minimum}, {maximum:,}]"
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise ArgumentTypeError(f"{name} must be an integer >= {minimum}, got {value!r}")
+        raise ArgumentTypeError(f"{name} must be an integer {accepted}, got {value!r}")
     if not math.isfinite(float(value)) or float(value) != int(value) or int(value) < minimum:
-        raise ArgumentError(f"{name} must be an integer >= {minimum}, got {value!r}")
+        raise ArgumentError(f"{name} must be an integer {accepted}, got {value!r}")
+    if maximum is not None and int(value) > maximum:
+        raise ArgumentError(f"{name} must be an integer {accepted}, got {value!r}")
     return int(value)
+
+
+#: the largest seed accepted (numpy's generators take any non-negative integer; this keeps seeds
+#: that a JSON file or a command line can carry exactly)
+MAX_SEED = 2**63 - 1
+
+
+def check_seed(name: str, value) -> int:
+    """Return a random seed ``value``: a whole number in ``[0, MAX_SEED]`` (named errors otherwise)."""
+    if isinstance(value, numbers.Real) and not isinstance(value, bool) and not float(value).is_integer():
+        raise ArgumentError(f"{name} must be a whole number in [0, {MAX_SEED}], got {value!r}")
+    return check_count(name, value, minimum=0, maximum=MAX_SEED)
 
 
 def keyword_parameters(*functions) -> frozenset[str]:

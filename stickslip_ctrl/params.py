@@ -20,9 +20,18 @@ import math
 from dataclasses import dataclass
 
 from ._checks import check_count, check_real
-from .errors import ArgumentTypeError
+from .errors import ArgumentError, ArgumentTypeError
 
 __all__ = ["DrillingParameters", "PhysicalDrillingSystem", "besselink2016"]
+
+
+#: the most blades (or cutter rows) ``n`` of a drag bit the model accepts: bits have a handful to a
+#: few dozen; far more makes the delay (15) ``2 pi/(n omega)`` shorter than any step resolves
+MAX_BLADES = 1000
+
+
+#: the range every nonzero scaled parameter of :class:`DrillingParameters` must lie in
+SCALED_RANGE = (1e-6, 1e6)
 
 
 class _Validated:
@@ -33,6 +42,8 @@ class _Validated:
     _COUNTS: tuple[str, ...] = ()
     #: the unit of each field, named in its error message (SI classes)
     _UNITS: dict[str, str] = {}
+    #: ``(low, high)`` that every nonzero real field must lie in, or None
+    _RANGE: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
         owner = type(self).__name__
@@ -41,11 +52,17 @@ class _Validated:
             unit = self._UNITS.get(f.name)
             label = f"{owner}.{f.name}" + (f" [{unit}]" if unit else "")
             if f.name in self._COUNTS:
-                checked = check_count(label, value)
+                checked = check_count(label, value, maximum=MAX_BLADES)
             else:
                 checked = check_real(
                     label, value, positive=f.name in self._POSITIVE, nonnegative=f.name in self._NONNEGATIVE
                 )
+                if self._RANGE is not None and checked != 0.0 and not self._RANGE[0] <= abs(checked) <= self._RANGE[1]:
+                    low, high = self._RANGE
+                    raise ArgumentError(
+                        f"{label} must lie in [{low:g}, {high:g}] (or be 0 where 0 is allowed): a scaled parameter "
+                        f"outside it leaves the model's numerically meaningful range, got {checked!r}"
+                    )
             object.__setattr__(self, f.name, checked)
 
     def replace(self, **changes):
@@ -102,6 +119,10 @@ class DrillingParameters(_Validated):
     _POSITIVE = ("psi", "eta", "lam", "rho", "omega0", "v0")
     _NONNEGATIVE = ("gamma", "beta")
     _COUNTS = ("n",)
+    #: a scaled parameter of a drill string is a ratio of like quantities: the defaults lie in
+    #: [0.05, 365] and a steel string's in [0.005, 1e4]; the averaging and the simulator keep
+    #: their precision well inside this range (overflow and underflow lie outside it)
+    _RANGE = SCALED_RANGE
 
     @property
     def tau_n0(self) -> float:
@@ -219,8 +240,46 @@ class PhysicalDrillingSystem(_Validated):
         half_na2 = 0.5 * self.n * self.a**2
         return half_na2 * self.eps * self.nominal_depth_of_cut + half_na2 * self.xi * self.mu * self.l * self.sigma
 
+    #: the SI fields each scaled parameter of (16)-(17) is computed from
+    SCALED_FROM = {
+        "n": ("n",),
+        "psi": ("zeta", "eps", "a", "I1", "M", "C"),
+        "eta": ("K", "I1", "M", "C"),
+        "gamma": ("D", "M", "I1", "C"),
+        "lam": ("a", "l", "sigma", "zeta", "C"),
+        "beta": ("zeta", "mu", "xi"),
+        "rho": ("I2", "I1"),
+        "omega0": ("Omega0", "I1", "C"),
+        "v0": ("V0", "I1", "C", "zeta", "eps", "a"),
+    }
+
     def scaled(self) -> DrillingParameters:
-        """The dimensionless parameters (16)-(17) of this system."""
+        """The dimensionless parameters (16)-(17) of this system.
+
+        Returns
+        -------
+        DrillingParameters
+
+        Raises
+        ------
+        ArgumentError
+            A scaled parameter out of its range or not finite (SI values far outside a drill
+            string's): the message names the SI fields it comes from, with their values and units.
+        """
+        try:
+            return self._scaled()
+        except ArithmeticError as exc:
+            raise ArgumentError(f"the SI values overflow in the scaling (16)-(17): {exc}") from None
+        except ValueError as exc:
+            field = next((name for name in self.SCALED_FROM if f"DrillingParameters.{name} " in str(exc)), None)
+            if field is None:
+                raise
+            sources = ", ".join(
+                f"{k} = {getattr(self, k):.6g} [{self._UNITS.get(k, '-')}]" for k in self.SCALED_FROM[field]
+            )
+            raise ArgumentError(f"{exc}; the scaled {field} comes from {sources}: check those values") from None
+
+    def _scaled(self) -> DrillingParameters:
         t_star = self.time_scale
         return DrillingParameters(
             n=self.n,

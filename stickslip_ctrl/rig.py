@@ -8,6 +8,10 @@ A rig file holds an optional ``name`` and exactly one table:
   scaled by (16)-(17);
 * ``[scaled]``: the nine fields of :class:`~stickslip_ctrl.params.DrillingParameters`.
 
+A ``[physical]`` rig may add a ``[top_drive]`` table: ``torque_range = [R_min, R_max]`` [kN m] and
+``rate_limit`` [kN m/s] (optional), read as :attr:`Rig.top_drive`
+(:class:`~stickslip_ctrl.simulate.TopDrive`, scaled by (16)).
+
 Every key is checked: an unknown or missing one, a wrong type or a value out of range is a
 :class:`RigFileError` naming the file, the key and (SI) its unit. The package ships one example,
 :func:`example_rig` (``stickslip_ctrl/rigs/example.toml``, each value's source in a comment).
@@ -23,8 +27,9 @@ from pathlib import Path
 
 from .errors import ArgumentError, StickSlipError
 from .params import DrillingParameters, PhysicalDrillingSystem
+from .simulate.laws import TopDrive
 
-__all__ = ["Rig", "RigFileError", "load_rig", "read_rig", "example_rig", "example_rig_path"]
+__all__ = ["Rig", "RigFileError", "load_rig", "read_rig", "example_rig", "example_rig_path", "default_rig"]
 
 #: the tables a rig file may hold, and the class each describes
 TABLES = {"physical": PhysicalDrillingSystem, "scaled": DrillingParameters}
@@ -48,12 +53,15 @@ class Rig:
         The SI description, ``None`` for a ``[scaled]`` rig.
     source : str
         Where it was read from.
+    top_drive : TopDrive or None
+        The rig's top drive (its ``[top_drive]`` table), None when the file has none.
     """
 
     name: str
     params: DrillingParameters
     physical: PhysicalDrillingSystem | None
     source: str
+    top_drive: TopDrive | None = None
 
     @property
     def design_target(self) -> DrillingParameters | PhysicalDrillingSystem:
@@ -62,7 +70,7 @@ class Rig:
 
 
 def _table(data: dict, source: str) -> tuple[str, dict]:
-    extra = sorted(set(data) - set(TABLES) - {"name"})
+    extra = sorted(set(data) - set(TABLES) - {"name", "top_drive"})
     if extra:
         raise RigFileError(
             f"{source}: unknown key(s) {extra}; a rig file holds 'name' and one table, [physical] (SI) or [scaled]"
@@ -133,8 +141,52 @@ def read_rig(text: str, *, source: str = "<string>") -> Rig:
     if not isinstance(name, str):
         raise RigFileError(f"{source}: 'name' must be a string, got {type(name).__name__}")
     if isinstance(system, PhysicalDrillingSystem):
-        return Rig(name=name, params=system.scaled(), physical=system, source=source)
+        try:
+            scaled = system.scaled()
+        except StickSlipError as exc:  # names the SI keys the bad scaled value comes from
+            raise RigFileError(f"{source}: [physical] {exc}") from None
+        return Rig(name=name, params=scaled, physical=system, source=source, top_drive=_top_drive(data, system, source))
+    if "top_drive" in data:
+        raise RigFileError(f"{source}: [top_drive] is given in SI units (kN m, kN m/s), so it needs a [physical] rig")
     return Rig(name=name, params=system, physical=None, source=source)
+
+
+#: the keys of a rig file's ``[top_drive]`` table and their units
+TOP_DRIVE_KEYS = {"torque_range": "kN m", "rate_limit": "kN m/s"}
+
+
+def _top_drive(data: dict, system: PhysicalDrillingSystem, source: str) -> TopDrive | None:
+    """The ``[top_drive]`` table as a :class:`~stickslip_ctrl.simulate.TopDrive` (scaled), or None."""
+    table = data.get("top_drive")
+    if table is None:
+        return None
+    if not isinstance(table, dict):
+        raise RigFileError(f"{source}: 'top_drive' must be a table ([top_drive]), got {type(table).__name__}")
+    unknown = sorted(set(table) - set(TOP_DRIVE_KEYS))
+    if unknown or "torque_range" not in table:
+        raise RigFileError(
+            f"{source}: [top_drive] "
+            + (f"unknown key(s) {unknown}; " if unknown else "misses torque_range [kN m]; ")
+            + f"its keys are {', '.join(f'{k} [{u}]' for k, u in TOP_DRIVE_KEYS.items())} (rate_limit optional)"
+        )
+    rng = table["torque_range"]
+    rate = table.get("rate_limit")
+    try:
+        if not isinstance(rng, list) or len(rng) != 2:
+            raise ArgumentError(f"torque_range must be a pair [R_min, R_max], got {rng!r}")
+        low, high = (1e3 * _si_number(v, "torque_range") for v in rng)
+        rate = None if rate is None else 1e3 * _si_number(rate, "rate_limit")
+        drive = TopDrive.from_si(system, torque_range=(low, high), rate_limit=rate, name="")
+    except StickSlipError as exc:
+        raise RigFileError(f"{source}: [top_drive] {exc} (torque_range in kN m, rate_limit in kN m/s)") from None
+    label = f"{low / 1e3:g}-{high / 1e3:g} kN m" + ("" if rate is None else f", {rate / 1e3:g} kN m/s")
+    return dataclasses.replace(drive, name=f"rig top drive ({label})")
+
+
+def _si_number(value, key: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ArgumentError(f"{key} must hold numbers, got {value!r}")
+    return float(value)
 
 
 def load_rig(path) -> Rig:
@@ -159,7 +211,25 @@ def load_rig(path) -> Rig:
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"no rig file at {str(path)!r}")
-    return read_rig(path.read_text(encoding="utf-8"), source=str(path))
+    return read_rig(_decoded(path.read_bytes(), str(path)), source=str(path))
+
+
+def _decoded(raw: bytes, source: str) -> str:
+    """A rig file's text: UTF-8 (with or without a byte-order mark) or UTF-16 with its mark."""
+    if raw.startswith((b"\xff\xfe", b"\xfe\xff")):
+        encoding = "utf-16"
+    else:
+        encoding = "utf-8-sig"
+        if b"\x00" in raw:
+            raise RigFileError(f"{source}: not a text file (it holds NUL bytes); a rig file is TOML text")
+    try:
+        return raw.decode(encoding)
+    except UnicodeDecodeError as exc:
+        name = encoding.upper().replace("-SIG", "")
+        bad = raw[exc.start : exc.start + 1]
+        raise RigFileError(
+            f"{source}: not {name} text (byte {exc.start}: {bad!r}); save the rig file as UTF-8"
+        ) from None
 
 
 def example_rig_path() -> Path:
@@ -170,6 +240,19 @@ def example_rig_path() -> Path:
     pathlib.Path
     """
     return Path(str(resources.files("stickslip_ctrl") / "rigs" / "example.toml"))
+
+
+def default_rig() -> Rig:
+    """The package's default parameters (:func:`~stickslip_ctrl.params.besselink2016`) as a scaled rig.
+
+    Returns
+    -------
+    Rig
+        What ``stickslip-ctrl design`` and ``reproduce`` run on without ``--rig``.
+    """
+    from .params import besselink2016
+
+    return Rig(name="besselink2016()", params=besselink2016(), physical=None, source="besselink2016() (no rig file)")
 
 
 def example_rig() -> Rig:

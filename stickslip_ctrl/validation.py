@@ -32,7 +32,7 @@ from .errors import ArgumentError
 from .params import DrillingParameters, PhysicalDrillingSystem, split_physical
 from .simulate import RIG_SPEED_GAIN, SCENARIOS, OpenLoop, Scenario, SimulationResult, as_scenario
 from .units import RAD_PER_S_TO_RPM
-from .verdict import controller_abscissa, stick_slip_eliminated, torsional_period, transient_end, verdict_window
+from .verdict import controller_abscissa, judge_run, torsional_period, transient_end, verdict_window
 
 __all__ = ["SCENARIOS", "BASELINES", "ValidationResult", "validate"]
 
@@ -48,7 +48,9 @@ class ValidationResult:
     Windows: ``final_window`` is the verdict window of :mod:`stickslip_ctrl.verdict`,
     ``[t_end - W, t_end]`` with ``W = max(3 T, t_end/4)`` (``T`` the torsional period), which begins
     after the loop's transient ``switch_on + 5/|loop_abscissa|``. ``stick_slip_eliminated`` means the
-    run reached its end without bit bounce and spent no time in torsional stick in that window.
+    run reached its end without bit bounce or divergence, spent no time in torsional stick in that
+    window, and its bit speed settled there (its range and mean within the bands of
+    :func:`~stickslip_ctrl.verdict.judge_run`); ``verdict_reason`` says which condition failed.
     ``loop_abscissa``: the spectral abscissa of the simulated loop's linear model
     (:func:`~stickslip_ctrl.verdict.loop_system`).
     ``bit_speed_range_after_first_stick``: the bit-speed range from the first torsional stick to
@@ -81,7 +83,12 @@ class ValidationResult:
     observer_error_envelope : ndarray or None
     bit_bounce : float or None
     stick_slip_eliminated : bool
+        The verdict (:func:`~stickslip_ctrl.verdict.judge_run`).
     loop_abscissa : float
+    verdict_reason : str or None
+        Why stick-slip is not eliminated (:data:`~stickslip_ctrl.verdict.VERDICT_REASONS`).
+    mean_bit_speed : float
+        The mean bit speed on the verdict window.
     simulation : SimulationResult
         The run.
     history_level, certified_level : float or None
@@ -106,6 +113,8 @@ class ValidationResult:
     stick_slip_eliminated: bool
     loop_abscissa: float
     simulation: SimulationResult = field(repr=False)
+    verdict_reason: str | None = None
+    mean_bit_speed: float = math.nan
     history_level: float | None = None
     certified_level: float | None = None
     inside_certified_domain: bool | None = None
@@ -137,6 +146,7 @@ class ValidationResult:
             "peak_controller_torque_Nm": self.peak_controller_torque * system.C,
             "torsional_stick_fraction": self.torsional_stick_fraction,
             "stick_slip_eliminated": self.stick_slip_eliminated,
+            "verdict_reason": self.verdict_reason,
         }
 
     def as_dict(self) -> dict:
@@ -160,6 +170,7 @@ class ValidationResult:
             "certified_level": self.certified_level,
             "inside_certified_domain": self.inside_certified_domain,
             "stick_slip_eliminated": self.stick_slip_eliminated,
+            "verdict_reason": self.verdict_reason,
             "loop_abscissa": self.loop_abscissa,
         }
 
@@ -251,13 +262,14 @@ def validate(
     ).bounds
     run = scenario.simulate(params, law, model=model, t_end=t_end, output_step=output_step)
     metrics = _run_metrics(run, params, window)
+    verdict = judge_run(run, window)
     feedback_torque = np.abs(run.torque - law.feedforward)[run.t >= on]  # the design's R_fb
-    peak = float(np.nanmax(feedback_torque)) if design is not None else 0.0
+    peak = _largest(feedback_torque) if design is not None else 0.0
     envelope = None
     if law.estimates_state:
         x = model.state(run.phi, run.phi_dot, run.theta, run.theta_dot)
         inside = (run.t >= window[0]) & (run.t <= window[1])
-        envelope = np.nanmax(np.abs(run.xhat - x)[:, inside], axis=1)
+        envelope = np.array([_largest(row) for row in np.abs(run.xhat - x)[:, inside]])
     return ValidationResult(
         scenario=scenario.name,
         status=run.status,
@@ -267,9 +279,9 @@ def validate(
         peak_controller_torque=peak,
         time_scale_ratio=_time_scale_ratio(params, alpha) if design is not None else None,
         observer_error_envelope=envelope,
-        stick_slip_eliminated=stick_slip_eliminated(
-            run.status, metrics["torsional_stick_fraction"], metrics["bit_bounce"]
-        ),
+        stick_slip_eliminated=verdict.eliminated,
+        verdict_reason=verdict.reason,
+        mean_bit_speed=verdict.mean_speed,
         loop_abscissa=float(alpha),
         simulation=run,
         physical=physical,
@@ -298,11 +310,23 @@ def _run_metrics(run, params: DrillingParameters, window) -> dict:
     return {
         "torsional_stick_fraction": float(run.torsional_stick_fraction(window)),
         "bit_speed_range": float(run.bit_speed_range(window)),
-        "bit_speed_range_after_first_stick": float(np.nanmax(speed[after]) - np.nanmin(speed[after])),
+        "bit_speed_range_after_first_stick": _spread(speed[after]),
         "first_torsional_stick": first_stick,
-        "axial_amplitude": float(np.nanmax(run.u_dot[inside]) - np.nanmin(run.u_dot[inside])),
+        "axial_amplitude": _spread(run.u_dot[inside]),
         "bit_bounce": events.bit_bounce,
     }
+
+
+def _spread(values: np.ndarray) -> float:
+    """``max - min`` of the finite values (NaN where none is: the run stopped before them)."""
+    finite = values[np.isfinite(values)]
+    return float(finite.max() - finite.min()) if finite.size else math.nan
+
+
+def _largest(values: np.ndarray) -> float:
+    """The largest finite value (NaN where none is)."""
+    finite = values[np.isfinite(values)]
+    return float(finite.max()) if finite.size else math.nan
 
 
 def _time_scale_ratio(params: DrillingParameters, alpha: float) -> float | None:

@@ -48,8 +48,14 @@ from .dde.system import observer_based_loop, same_system
 from .errors import ArgumentError, ArgumentTypeError, NumericalError
 from .simulate.controllers import RIG_SPEED_GAIN
 from .simulate.laws import TorqueLaw
+from .simulate.results import _time_in
 
 __all__ = [
+    "RunVerdict",
+    "judge_run",
+    "VERDICT_REASONS",
+    "SETTLED_RANGE",
+    "SETTLED_MEAN",
     "LOOP_KINDS",
     "VerdictWindow",
     "LoopAbscissa",
@@ -61,7 +67,6 @@ __all__ = [
     "transient_end",
     "verdict_window",
     "minimum_t_end",
-    "stick_slip_eliminated",
 ]
 
 #: the loops :func:`loop_system` builds: the rig's open loop, state feedback, observer-based feedback
@@ -74,23 +79,118 @@ WINDOW_FRACTION = 0.25
 TRANSIENT_TIME_CONSTANTS = 5.0
 
 
-def stick_slip_eliminated(status: str, stick_fraction: float, bit_bounce: float | None) -> bool:
-    """The verdict on one run: it reached ``t_end`` (``status == "ok"``), the bit never stuck in the
-    verdict window (``stick_fraction == 0``, exactly: a single stuck instant counts), and it did not
-    bounce. A NaN fraction (the run stopped before the window) is not eliminated.
+#: the bit speed has settled when its range on the verdict window is at most this fraction of
+#: ``omega0`` (a torsional oscillation of +-10 % of the nominal speed: a stick-slip severity
+#: ``(max - min) / (2 mean)`` of 0.1) ...
+SETTLED_RANGE = 0.2
+#: ... and its mean lies within this fraction of ``omega0``: further below is a stall in the making,
+#: further above a run-away
+SETTLED_MEAN = 0.1
+#: why a run is not "stick-slip eliminated" (:class:`RunVerdict`): the bit stuck in the window;
+#: it stuck for good (stuck at the window's end since before its middle) or creeps below the mean
+#: band; it oscillates beyond the range band without sticking; it runs away above the mean band;
+#: it bounced; it diverged; it stopped (or its window could not be held) before the window ended;
+#: (in a sweep) the simulator refused the run
+VERDICT_REASONS = ("stick", "stall", "oscillation", "run-away", "bounce", "diverged", "too short", "not simulated")
+
+
+@dataclass(frozen=True)
+class RunVerdict:
+    """The stick-slip verdict on one run and the evidence it was read from.
+
+    Attributes
+    ----------
+    eliminated : bool
+        Stick-slip eliminated: the run reached the window's end with no bounce, the bit never
+        stuck in the window, its speed range is within ``SETTLED_RANGE omega0`` and its mean
+        within ``SETTLED_MEAN omega0`` of the nominal speed.
+    reason : str or None
+        The first condition that failed (:data:`VERDICT_REASONS`), None when eliminated.
+    stick_fraction : float
+        The time stuck over the window's length (NaN if the run stopped before the window).
+    speed_min, speed_max, mean_speed : float
+        The bit speed ``omega0 + phi'`` on the window (NaN as above).
+    """
+
+    eliminated: bool
+    reason: str | None
+    stick_fraction: float
+    speed_min: float
+    speed_max: float
+    mean_speed: float
+
+    @property
+    def speed_range(self) -> float:
+        """``speed_max - speed_min``."""
+        return self.speed_max - self.speed_min
+
+
+def judge_run(run, window, index: int | None = None) -> RunVerdict:
+    """The verdict on one run of a :class:`~stickslip_ctrl.simulate.SimulationResult` (module docstring).
 
     Parameters
     ----------
-    status : str
-    stick_fraction : float
-        On the verdict window.
-    bit_bounce : float or None
+    run : SimulationResult
+        A single run, or a batch with ``index``.
+    window : (float, float)
+        The verdict window (:func:`verdict_window`).
+    index : int, optional
+        The trajectory of a batch.
 
     Returns
     -------
-    bool
+    RunVerdict
+
+    Raises
+    ------
+    ArgumentError
+        ``index`` missing for a batch, or a window outside the run.
     """
-    return bool(status == "ok" and stick_fraction == 0.0 and bit_bounce is None)
+
+    def one(value):
+        return value[_trajectory_index(run, index)] if run.batched else value
+
+    a, b = (float(w) for w in window)
+    status, events, stop = one(run.status), one(run.events), one(run.stop_time)
+    omega0 = run.params[_trajectory_index(run, index) if run.batched else 0].omega0
+    inside = (run.t >= a) & (run.t <= b)
+    speed = omega0 + one(run.phi_dot)[inside]
+    if stop < b - 1e-9 * max(1.0, b) or not np.all(np.isfinite(speed)):
+        reason = "diverged" if status == "diverged" else "bounce" if events.bit_bounce is not None else "too short"
+        return RunVerdict(False, reason, math.nan, math.nan, math.nan, math.nan)
+    stick = _time_in(events.torsional_stick, a, b) / (b - a)
+    low, high, mean = float(speed.min()), float(speed.max()), float(speed.mean())
+    reason = _reason(status, events, stick, low, high, mean, omega0, a, b)
+    return RunVerdict(reason is None, reason, stick, low, high, mean)
+
+
+def _trajectory_index(run, index) -> int:
+    if not run.batched:
+        return 0
+    if index is None:
+        raise ArgumentError("judge_run needs index= for a batch")
+    return int(index)
+
+
+def _reason(status, events, stick, low, high, mean, omega0, a, b) -> str | None:
+    """The first failed condition of the verdict, or None (:class:`RunVerdict`)."""
+    if status == "diverged":
+        return "diverged"
+    if events.bit_bounce is not None:
+        return "bounce"
+    if status != "ok":
+        return "too short"
+    if stick > 0.0:
+        last = events.torsional_stick[-1]
+        stuck_for_good = last[1] >= b - 1e-9 * max(1.0, b) and last[0] <= 0.5 * (a + b)
+        return "stall" if stuck_for_good else "stick"
+    if mean < (1.0 - SETTLED_MEAN) * omega0:
+        return "stall"
+    if mean > (1.0 + SETTLED_MEAN) * omega0:
+        return "run-away"
+    if high - low > SETTLED_RANGE * omega0:
+        return "oscillation"
+    return None
 
 
 def loop_system(

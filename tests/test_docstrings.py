@@ -14,9 +14,10 @@ from pathlib import Path
 import pytest
 
 import stickslip_ctrl
+from stickslip_ctrl.jobs import MOVED
 
 #: the old import paths kept for one release (they re-export the jobs and only warn)
-SHIMS = {"stickslip_ctrl.compare", "stickslip_ctrl.cli", "stickslip_ctrl.reproduce", "stickslip_ctrl.rig_design"}
+SHIMS = {f"stickslip_ctrl.{name}" for name in MOVED}
 ROOT = Path(__file__).resolve().parents[1]
 
 

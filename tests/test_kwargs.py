@@ -14,12 +14,16 @@ import pytest
 
 import stickslip_ctrl
 from stickslip_ctrl.analysis import torsional
+from stickslip_ctrl.jobs import MOVED
+
+#: the jobs' old module paths, which only re-export and warn
+SHIMS = {f"stickslip_ctrl.{name}" for name in MOVED}
 
 
 def _public_callables_with_kwargs():
     found = {}
     for info in pkgutil.walk_packages(stickslip_ctrl.__path__, "stickslip_ctrl."):
-        if any(part.startswith("_") for part in info.name.split(".")):
+        if any(part.startswith("_") for part in info.name.split(".")) or info.name in SHIMS:
             continue
         module = importlib.import_module(info.name)
         for name in getattr(module, "__all__", []):

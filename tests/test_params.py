@@ -55,7 +55,7 @@ def test_every_field_must_be_finite(field, value):
 )
 def test_blade_count_is_a_positive_integer(value, error):
     # a number out of range is a ValueError, a non-number (a string, a bool) a TypeError
-    with pytest.raises(error, match=r"DrillingParameters\.n must be an integer >= 1"):
+    with pytest.raises(error, match=r"DrillingParameters\.n must be an integer in \[1, 1,000\]"):
         DrillingParameters(**{**VALID, "n": value})
 
 

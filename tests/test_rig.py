@@ -221,3 +221,41 @@ def test_reproduce_on_a_rig_leaves_out_the_papers_numbers(tmp_path):
     assert summary["si"]["scenarios"]["fig8_lmi"]["stick_slip_eliminated"]
     report = (tmp_path / "report.md").read_text()
     assert "| quantity | computed |\n" in report and "## In SI units" in report and "F_opt" not in report
+
+
+def test_a_rig_file_top_drive_is_read_in_kilonewton_metres():
+    from stickslip_ctrl.simulate import TopDrive
+
+    rig = example_rig()
+    system = rig.physical
+    # 50 kN m against the SI nominal torque, and the rate limit back in N m/s
+    assert rig.top_drive.torque_range[1] / rig.params.nominal_torque == pytest.approx(50e3 / system.nominal_torque)
+    assert rig.top_drive.rate_limit * system.C / system.time_scale == pytest.approx(100e3)
+    assert rig.top_drive == TopDrive.from_si(
+        system, torque_range=(0.0, 50e3), rate_limit=100e3, name=rig.top_drive.name
+    )
+
+
+@pytest.mark.parametrize(
+    "table, message",
+    [
+        ("torque_range = [50.0, 0.0]", "R_min < R_max"),
+        ("torque_range = [0.0, 50.0]\nrate_limit = -1.0", "rate_limit"),
+        ("torque_range = 50.0", "pair"),
+        ('torque_range = [0.0, "a"]', "numbers"),
+        ("rate_limit = 100.0", "misses torque_range"),
+        ("torque_range = [0.0, 50.0]\npower = 500.0", "unknown key"),
+    ],
+)
+def test_a_bad_top_drive_table_names_the_key_and_unit(table, message):
+    text = example_rig_path().read_text(encoding="utf-8").split("[top_drive]")[0] + "[top_drive]\n" + table + "\n"
+    with pytest.raises(RigFileError, match=message) as info:
+        read_rig(text, source="rig.toml")
+    assert "rig.toml: [top_drive]" in str(info.value)
+
+
+def test_a_scaled_rig_cannot_hold_an_si_top_drive():
+    text = "[scaled]\n" + "\n".join(f"{k} = {v!r}" for k, v in besselink2016().as_dict().items())
+    text += "\n[top_drive]\ntorque_range = [0.0, 50.0]\n"
+    with pytest.raises(RigFileError, match="needs a \\[physical\\] rig"):
+        read_rig(text, source="scaled.toml")

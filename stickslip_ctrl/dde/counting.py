@@ -39,7 +39,7 @@ import numpy as np
 from ..errors import NumericalError
 from . import _newton
 
-__all__ = ["RootCount", "count_roots_right_of", "RootCountError"]
+__all__ = ["RootCount", "count_roots_right_of", "RootCountError", "CountTooLargeError", "contour_points", "MAX_POINTS"]
 
 _MAX_PHASE_STEP = math.pi / 4
 _PHASE_AGREEMENT = 0.2
@@ -47,11 +47,42 @@ _MIN_STEP = 1e-9
 _SHIFT = 1e-4
 _SHIFTS = 4
 _INTEGER_TOL = 1e-6
-_MAX_POINTS = 2_000_000
 
 
 class RootCountError(NumericalError):
     """The argument principle could not count the roots (a root on every shifted contour, or too many points)."""
+
+
+class CountTooLargeError(RootCountError):
+    """The region's contour would need more samples than :data:`MAX_POINTS`: too many roots lie in it."""
+
+
+#: the most samples one count may place on its contour
+MAX_POINTS = 2_000_000
+#: a count whose contour would need this many times :data:`MAX_POINTS` by :func:`contour_points`
+#: is refused at once (the estimate assumes the delayed terms' rotation dominates det Delta's)
+HOPELESS = 1000
+
+
+def contour_points(prep, real_min: float) -> float:
+    """About how many samples the count right of ``real_min`` needs on the contour's left edge
+    (inf where the root bound overflows): the rotation of ``exp(-s tau_k)`` along it per phase step.
+
+    Parameters
+    ----------
+    prep : prepared system
+        The spectrum module's prepared system.
+    real_min : float
+        The left edge.
+
+    Returns
+    -------
+    float
+    """
+    bound = _root_bound(prep, real_min)
+    if not math.isfinite(bound):
+        return math.inf
+    return bound * float(np.sum(prep.taus)) * max(1, prep.V.shape[1]) / _MAX_PHASE_STEP
 
 
 @dataclass(frozen=True)
@@ -95,7 +126,7 @@ def _phase_change(prep, path: np.ndarray, initial: int) -> tuple[float, int] | N
         _MAX_PHASE_STEP,
         _PHASE_AGREEMENT,
         _MIN_STEP * scale,
-        _MAX_POINTS,
+        MAX_POINTS,
     )
     return (change, evaluations) if ok else None
 
@@ -137,6 +168,15 @@ def count_roots_right_of(prep, real_min: float) -> RootCount:
         Every shifted contour meets a root, or the count would need more points than allowed.
     """
     edge, evaluations = float(real_min), 0
+    needed = contour_points(prep, edge)
+    if needed > HOPELESS * MAX_POINTS:
+        tau = float(np.max(prep.taus)) if len(prep.taus) else 0.0
+        raise CountTooLargeError(
+            f"counting the roots right of {real_min:.6g} needs about {needed:.3g} samples of the contour, more than "
+            f"the {MAX_POINTS:,} allowed: with the delay {tau:.6g} the roots there may number about "
+            f"{needed * _MAX_PHASE_STEP / math.pi:.3g} (|s| up to {_root_bound(prep, edge):.3g}); count right of a "
+            "larger real_min"
+        )
     for _ in range(_SHIFTS):
         bound = _root_bound(prep, edge)
         if edge >= bound:
@@ -150,7 +190,13 @@ def count_roots_right_of(prep, real_min: float) -> RootCount:
             if abs(turns - round(turns)) <= _INTEGER_TOL * max(1.0, abs(turns)):
                 return RootCount(count=int(round(turns)), real_min=edge, bound=bound, evaluations=evaluations)
         edge -= _SHIFT * (1.0 + abs(edge))
+    crowded = (
+        f" (or the contour needs more than the {MAX_POINTS:,} samples allowed: about {needed:.3g} by the delays' "
+        "rotation)"
+        if needed > MAX_POINTS
+        else ""
+    )
     raise RootCountError(
         f"the argument principle could not count the roots right of {real_min:.6g}: "
-        f"a root lay on the contour at every one of {_SHIFTS} shifts of its left edge"
+        f"a root lay on the contour at every one of {_SHIFTS} shifts of its left edge{crowded}"
     )

@@ -198,8 +198,19 @@ def characteristic_roots(
     real_min, count, tol, max_nodes, initial_nodes = _check_options(real_min, count, tol, max_nodes, initial_nodes)
     if real_min is None and count is None:
         count = sys.dimension
+    prep = _Prepared(sys)
+    if real_min is not None and complete and prep.terms:
+        needed = counting.contour_points(prep, real_min)
+        if needed > counting.HOPELESS * counting.MAX_POINTS:
+            raise ArgumentError(
+                f"real_min = {real_min:.6g} is too far left for this system: with its delays (largest "
+                f"{max(prep.taus):.6g}) the roots right of it may number "
+                + (f"about {needed / 4:.3g}" if math.isfinite(needed) else "beyond any float")
+                + " (the delays' rotation along the count's contour over pi), too many to find and count; give a "
+                "larger real_min, or count= for the rightmost roots"
+            )
     with _single_threaded_blas():
-        return _characteristic_roots(_Prepared(sys), real_min, count, tol, max_nodes, initial_nodes, complete)
+        return _characteristic_roots(prep, real_min, count, tol, max_nodes, initial_nodes, complete)
 
 
 def _characteristic_roots(prep: _Prepared, real_min, count, tol, max_nodes, initial_nodes, complete):

@@ -5,3 +5,6 @@
 * :mod:`~stickslip_ctrl.jobs.compare`: ``stickslip-ctrl compare``, baselines and designs side by side;
 * :mod:`~stickslip_ctrl.jobs.cli`: the command line itself.
 """
+
+#: the jobs' old module paths (``stickslip_ctrl.<name>``), kept for one release: they re-export and warn
+MOVED = ("reproduce", "rig_design", "compare", "cli")

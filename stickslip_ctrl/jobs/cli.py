@@ -133,6 +133,13 @@ def _parser() -> argparse.ArgumentParser:
         help="simulated time per sample (default 60; the verdict window needs at least three torsional "
         "periods after each design's transient, and the sweep says the minimum)",
     )
+    sw.add_argument(
+        "--max-steps",
+        type=int,
+        default=None,
+        metavar="N",
+        help="the most RK4 steps of one run (default 10,000,000); a run that needs more is reported 'not simulated'",
+    )
     sw.add_argument("--backend", choices=["embedded", "dask"], default="embedded")
     sw.add_argument("--address", default=None, help="Dask scheduler address (default: a LocalCluster)")
     sw.add_argument("--workers", type=int, default=None, help="worker processes (default: CPU count)")
@@ -197,6 +204,8 @@ def main(argv: list[str] | None = None) -> int:
                 "give the samples either as --grid axes or as --samples N with --bounds, not "
                 + ("both" if args.grid else "neither")
             )
+        if args.max_steps is not None and args.max_steps < 1:
+            parser.error(f"argument --max-steps: must be a whole number >= 1, got {args.max_steps}")
         if args.samples is not None and args.samples < 1:
             parser.error(f"argument --samples: must be a whole number >= 1, got {args.samples}")
         if args.samples is not None and not args.bounds:
@@ -265,26 +274,73 @@ def _saved_gain(path: str):
     return gain.reshape(1, 4)
 
 
+def _fields(option: str, texts, parse) -> dict:
+    """``FIELD=...`` arguments of a repeatable option as a dict, a field given twice refused."""
+    from ..errors import ArgumentError
+
+    parsed = {}
+    for text in texts:
+        name, value = parse(text)
+        if name in parsed:
+            raise ArgumentError(f"{option} names the field {name!r} twice; give each field once")
+        parsed[name] = value
+    return parsed
+
+
+def _sweep_point(rig, rig_path, saved: dict):
+    """The sweep's nominal parameters and design target: the rig's, else the saved designs' own (all
+    alike), else the default; a saved design made for other parameters than ``--rig`` is refused."""
+    from ..errors import ArgumentError
+    from ..params import besselink2016
+
+    held = {path: design for path, design in saved.items() if getattr(design, "parameters", None) is not None}
+    if rig is not None:
+        for path, design in held.items():
+            if design.parameters != rig.params:
+                raise ArgumentError(
+                    f"--gain {path} was designed for other parameters than --rig {rig_path} "
+                    f"({_differences(design.parameters, rig.params)}); design it for this rig, or drop --rig "
+                    "to sweep around the design's own parameters"
+                )
+        return rig.params, rig.design_target
+    if not held:
+        return besselink2016(), besselink2016()
+    first_path, first = next(iter(held.items()))
+    for path, design in held.items():
+        if design.parameters != first.parameters:
+            raise ArgumentError(
+                f"--gain {path} and --gain {first_path} were designed for different parameters "
+                f"({_differences(design.parameters, first.parameters)}); sweep them one at a time or give --rig"
+            )
+    target = first.physical if first.physical is not None else first.parameters
+    return first.parameters, target
+
+
+def _differences(a, b) -> str:
+    fields = a.as_dict()
+    other = b.as_dict()
+    return ", ".join(f"{k} {fields[k]:.6g} against {other[k]:.6g}" for k in fields if fields[k] != other[k])
+
+
 def _sweep(args) -> None:
     from pathlib import Path
 
-    from ..params import besselink2016
     from ..robustness import benchmark_box, parse_bounds, parse_grid, plan_sweep, sweep
     from ..synthesis.methods import design, design_method
     from ..synthesis.robust import as_uncertainty
 
-    grid = dict(parse_grid(text) for text in args.grid) if args.grid else None
-    bounds = dict(parse_bounds(text) for text in args.bounds) if args.bounds else None
+    grid = _fields("--grid", args.grid, parse_grid) if args.grid else None
+    bounds = _fields("--bounds", args.bounds, parse_bounds) if args.bounds else None
     samples = {"grid": grid} if grid else {"samples": args.samples, "bounds": bounds, "seed": args.seed}
     rig = _rig(args.rig)
-    params = besselink2016() if rig is None else rig.params
-    target = params if rig is None else rig.design_target
     names = list(dict.fromkeys(args.design or []))
-    saved = {
-        f"gain:{Path(path).stem}" if len(args.gain) == 1 else f"gain{i}:{Path(path).stem}": _saved_gain(path)
+    files = {
+        f"gain:{Path(path).stem}" if len(args.gain) == 1 else f"gain{i}:{Path(path).stem}": path
         for i, path in enumerate(args.gain or [])
     }
-    box = dict(parse_bounds(text) for text in args.robust_bounds) if args.robust_bounds else benchmark_box(params)
+    saved = {name: _saved_gain(path) for name, path in files.items()}
+    params, target = _sweep_point(rig, args.rig, {files[name]: design for name, design in saved.items()})
+    box = _fields("--robust-bounds", args.robust_bounds, parse_bounds) if args.robust_bounds else benchmark_box(params)
     if any(name != "open" and design_method(name).takes_uncertainty for name in names):
         as_uncertainty(params, box)  # checked before any design work
     # the grid, the horizon and the folder are checked before any design work
@@ -306,12 +362,16 @@ def _sweep(args) -> None:
         backend=args.backend,
         address=args.address,
         workers=args.workers,
+        max_steps=args.max_steps,
     )
     out = Path(args.out)
     result.table.to_csv(out / "table.csv", index=False)
     summary = result.robustness()
     summary.to_csv(out / "robustness.csv")
     print(summary.to_string())
+    refused = result.table[result.table["status"] == "not simulated"]
+    if len(refused):
+        print(f"{len(refused)} of {len(result.table)} rows not simulated, for example: {refused['message'].iloc[0]}")
     if len(result.fields) >= 2:
         result.map_figure(result.fields[0], result.fields[1]).savefig(out / "map.png", dpi=100, bbox_inches="tight")
     print(f"wrote {out / 'table.csv'}, {out / 'robustness.csv'}" + (", map.png" if len(result.fields) >= 2 else ""))

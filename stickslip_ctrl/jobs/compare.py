@@ -7,9 +7,10 @@ output feedback and, where given, the robust state feedback) on one scenario, th
 top drive and once with the torque range ``0 <= R <= 2 R0`` (:data:`TORQUE_RANGE_FACTOR`). Every
 number of its table is read off the trajectories:
 
-* ``eliminated``: the verdict of :mod:`stickslip_ctrl.verdict` on the controller's own verdict
-  window (after its linear transient; ``None`` where 300 is too short for one; ``False`` for a
-  run that stopped, a bit bounce, before the window ended, whose window columns are NaN);
+* ``eliminated`` and ``reason``: the verdict of :func:`~stickslip_ctrl.verdict.judge_run` on the
+  controller's own verdict window (after its linear transient; ``None`` and ``"too short"`` where
+  300 is too short for one; ``False`` for a run that stopped (a bounce, a divergence) before the
+  window ended, whose window columns are NaN) and the condition that failed;
 * ``stick_fraction``, ``bit_speed_min``, ``bit_speed_max``, ``mean_bit_speed`` (the bit speed
   ``omega0 + phi'``) and ``rms_torque_over_R0`` (of ``R - R0 - R_ff``, the controller's work) on
   that window;
@@ -37,14 +38,7 @@ from ..baselines import industrial_baselines
 from ..errors import ArgumentError
 from ..params import DrillingParameters, besselink2016
 from ..simulate import Scenario, TopDrive, as_scenario
-from ..verdict import (
-    controller_abscissa,
-    minimum_t_end,
-    stick_slip_eliminated,
-    torsional_period,
-    transient_end,
-    verdict_window,
-)
+from ..verdict import controller_abscissa, judge_run, minimum_t_end, torsional_period, transient_end, verdict_window
 
 __all__ = [
     "compare",
@@ -75,6 +69,7 @@ COLUMNS = (
     "torque_range",
     "status",
     "eliminated",
+    "reason",
     "window_start",
     "stick_fraction",
     "bit_speed_min",
@@ -188,39 +183,39 @@ def _row(run, k, p, law, window, linear) -> dict:
     """The table row of trajectory ``k`` of ``run`` (module docstring)."""
     R0 = p.nominal_torque
     torque = run.torque[k]
+    finite = np.abs(R0 + torque[np.isfinite(torque)])
     row = {
         "status": run.status[k],
-        "peak_torque_over_R0": float(np.nanmax(np.abs(R0 + torque)) / R0),
+        "peak_torque_over_R0": float(finite.max() / R0) if finite.size else math.nan,
         "saturated_time": float(run.saturated_time[k]),
         "linear_abscissa": linear.abscissa,
         "neutral_rotation": linear.neutral_rotation,
     }
-    if window is None or run.stop_time[k] < window.end:  # no window, or the run stopped (bounced) before its end
-        return {
-            **row,
-            "eliminated": None if window is None else False,
-            "window_start": math.nan,
-            "stick_fraction": math.nan,
-            "bit_speed_min": math.nan,
-            "bit_speed_max": math.nan,
-            "mean_bit_speed": math.nan,
-            "rms_torque_over_R0": math.nan,
-        }
+    if window is None:  # the horizon holds no verdict window for this controller
+        return {**row, "eliminated": None, "reason": "too short", **_NO_WINDOW}
+    verdict = judge_run(run, window.bounds, k)
+    if math.isnan(verdict.stick_fraction):  # the run stopped (bounced, diverged) before the window's end
+        return {**row, "eliminated": False, "reason": verdict.reason, **_NO_WINDOW}
     a, b = window.bounds
-    inside = (run.t >= a) & (run.t <= b)
-    speed = p.omega0 + run.phi_dot[k][inside]
-    stick = float(run.torsional_stick_fraction(window.bounds)[k])
-    work = torque[inside] - law.feedforward
+    work = torque[(run.t >= a) & (run.t <= b)] - law.feedforward
     return {
         **row,
-        "eliminated": stick_slip_eliminated(run.status[k], stick, run.events[k].bit_bounce),
+        "eliminated": verdict.eliminated,
+        "reason": verdict.reason,
         "window_start": a,
-        "stick_fraction": stick,
-        "bit_speed_min": float(speed.min()),
-        "bit_speed_max": float(speed.max()),
-        "mean_bit_speed": float(speed.mean()),
+        "stick_fraction": verdict.stick_fraction,
+        "bit_speed_min": verdict.speed_min,
+        "bit_speed_max": verdict.speed_max,
+        "mean_bit_speed": verdict.mean_speed,
         "rms_torque_over_R0": float(np.sqrt(np.mean(work**2)) / R0),
     }
+
+
+#: the window columns of a row without a verdict window
+_NO_WINDOW = dict.fromkeys(
+    ("window_start", "stick_fraction", "bit_speed_min", "bit_speed_max", "mean_bit_speed", "rms_torque_over_R0"),
+    math.nan,
+)
 
 
 def compare(
@@ -326,11 +321,7 @@ def comparison_figure(result: Comparison):
                 if math.isfinite(bound):
                     twin.axhline(bound / R0, color="C3", linestyle="--", linewidth=0.7)
             row = result.table.iloc[k]
-            verdict = (
-                row["status"]
-                if row["status"] != "ok"
-                else {True: "eliminated", False: "stick-slip", None: "no verdict"}[row["eliminated"]]
-            )
+            verdict = "eliminated" if row["eliminated"] else row["reason"]
             ax.set_title(f"{row['torque_range']}: {verdict}, peak R/R0 {row['peak_torque_over_R0']:.3g}", fontsize=8)
     for ax in axes[-1]:
         ax.set_xlabel(r"time $\tau$")
@@ -420,7 +411,7 @@ def comparison_markdown(table, si_torque: float | None = None) -> list[str]:
     )
     lines = [head, "|" + "---|" * (head.count("|") - 1)]
     for row in table.itertuples():
-        verdict = row.status if row.status != "ok" else {True: "yes", False: "no", None: "no verdict"}[row.eliminated]
+        verdict = "yes" if row.eliminated else f"no: {row.reason}"
         peak = f"{row.peak_torque_over_R0:.3g}" + (
             f" ({row.peak_torque_over_R0 * si_torque / 1e3:.3g} kN m)" if si_torque else ""
         )
@@ -558,6 +549,40 @@ def write_comparison(
             f"| {name} | {row.eliminated:.0%} | {row.linearly_stable:.0%} | {row.bit_bounce:.0%} |"
             for name, row in summary.iterrows()
         ]
+        lines += _frontier_section(result, rig, out, 4 if quick else 7, 3 if quick else 5, workers, si_torque, log)
     (out / "compare.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
-    log(f"wrote {out / 'compare.csv'}, compare.md, compare.png" + (", maps.csv, maps.png" if maps else ""))
+    written = ", maps.csv, maps.png, frontier.csv, frontier.png" if maps else ""
+    log(f"wrote {out / 'compare.csv'}, compare.md, compare.png{written}")
     return result
+
+
+def _frontier_section(result, rig, out, omega0_points, v0_points, workers, si_torque, log) -> list[str]:
+    """The top-drive frontier of every controller over the maps' grid (:mod:`stickslip_ctrl.frontier`):
+    ``frontier.csv``, ``frontier.png`` and the Markdown lines of ``compare.md``."""
+    from ..frontier import top_drive_frontier
+    from ..robustness import benchmark_box
+
+    p = result.params
+    box = benchmark_box(p)
+    grid = {"omega0": np.linspace(*box["omega0"], omega0_points), "v0": np.linspace(*box["v0"], v0_points)}
+    drive = None if rig is None else rig.top_drive
+    rate = None if drive is None else drive.rate_limit
+    log("top-drive frontier: every controller under top drives of 1.5-10 R0 and unlimited ...")
+    frontier = top_drive_frontier(
+        p,
+        dict(result.controllers),
+        grid=grid,
+        rate_limit=rate,
+        out=out / "frontier",
+        workers=workers,
+        si_torque=si_torque,
+    )
+    frontier.table.to_csv(out / "frontier.csv", index=False)
+    frontier.figure().savefig(out / "frontier.png", dpi=90)
+    rate_text = "no rate limit" if rate is None else f"the rig's rate limit ({drive.name})"
+    return [
+        "",
+        f"## What top drive does each controller need? (0 <= R <= capacity R0, {rate_text})",
+        "",
+        *frontier.markdown(),
+    ]

@@ -23,7 +23,7 @@ from ..analysis import torsional_design_model
 from ..dde import characteristic_roots
 from ..dde.bridge import stability_margins
 from ..errors import ArgumentTypeError
-from ..rig import Rig
+from ..rig import Rig, default_rig
 from ..synthesis import OutputFeedbackDesign, design_method
 from ..units import RAD_PER_S_TO_RPM, SIGain
 from ..validation import ValidationResult, validate
@@ -56,15 +56,16 @@ class RigDesign:
     files: tuple[Path, ...]
 
 
-def design_rig(rig: Rig, method: str, out, *, log: Callable[[str], None] = print) -> RigDesign:
+def design_rig(rig: Rig | None, method: str, out, *, log: Callable[[str], None] = print) -> RigDesign:
     """Design ``method`` (a registered method, :mod:`stickslip_ctrl.synthesis.methods`) for ``rig``; write
     ``out``/design.json and ``out``/report.md (the folder is created). The closed loop is checked on the
     full model in the method's ``check_scenario``, the open loop in ``"fig3"``.
 
     Parameters
     ----------
-    rig : Rig
-        The rig (:func:`~stickslip_ctrl.rig.load_rig`).
+    rig : Rig or None
+        The rig (:func:`~stickslip_ctrl.rig.load_rig`); None: the default parameters
+        (:func:`~stickslip_ctrl.rig.default_rig`).
     method : str
         A registered design method.
     out : str or path
@@ -83,8 +84,9 @@ def design_rig(rig: Rig, method: str, out, *, log: Callable[[str], None] = print
     ArgumentError
         An unknown method.
     """
+    rig = default_rig() if rig is None else rig
     if not isinstance(rig, Rig):
-        raise ArgumentTypeError(f"rig must be a Rig (stickslip_ctrl.rig.load_rig), got {type(rig).__name__}")
+        raise ArgumentTypeError(f"rig must be a Rig (stickslip_ctrl.rig.load_rig) or None, got {type(rig).__name__}")
     chosen = design_method(method)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)

@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import nnls
 
+from .._checks import check_seed
 from ..errors import ArgumentError
 
 __all__ = ["NonsmoothResult", "minimize_nonsmooth", "min_norm_in_hull"]
@@ -171,7 +172,7 @@ def minimize_nonsmooth(
         raise ArgumentError(f"samples must be a positive integer, got {samples!r}")
     n = x.size
     m = int(samples) if samples is not None else 2 * n
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(check_seed("seed", seed))
     started = time.perf_counter()
     value, grad = f(x)
     evaluations = 1

@@ -33,19 +33,12 @@ from .._checks import check_count, check_real
 from ..errors import ArgumentError, ArgumentTypeError
 from ..params import DrillingParameters, besselink2016
 from ..simulate.scenario import Scenario, as_scenario
+from ..verdict import VERDICT_REASONS
 from .backends import _execute, _progress
 from .evaluate import _design_laws, run_chunk
 from .figures import MAP_COLUMNS
 from .spec import SweepSpec, benchmark_box, parse_bounds, parse_grid
-from .store import (
-    CHUNKS,
-    _chunk_path,
-    _move_old_chunks,
-    _read_manifest,
-    _reuse_chunk,
-    _sample_fingerprint,
-    _write_manifest,
-)
+from .store import CHUNKS, SweepFolder, _read_manifest, _sample_fingerprint
 
 __all__ = [
     "SweepSpec",
@@ -107,13 +100,14 @@ class SweepResult:
 
         ``linearly_stable`` is the fraction among the samples that have a linear verdict;
         ``linear_unknown`` counts those that have none (``linear_status``), ``not_simulated`` those
-        the full model refused (``message``).
+        the full model refused (``message``); a column per verdict reason counts the samples that
+        failed for it.
         """
         t = self.table.assign(
             linear_unknown=self.table["linear_stable"].isna(), not_simulated=self.table["status"] == "not simulated"
         )
         grouped = t.groupby("design", sort=False)
-        return grouped.agg(
+        summary = grouped.agg(
             eliminated=("stick_slip_eliminated", "mean"),
             linearly_stable=("linear_stable", "mean"),
             bit_bounce=("bit_bounce", "mean"),
@@ -121,6 +115,10 @@ class SweepResult:
             linear_unknown=("linear_unknown", "sum"),
             not_simulated=("not_simulated", "sum"),
         )
+        # how many samples failed for each reason (:data:`~stickslip_ctrl.verdict.VERDICT_REASONS`)
+        for reason in VERDICT_REASONS:
+            summary[reason] = grouped["verdict_reason"].agg(lambda column, r=reason: int((column == r).sum()))
+        return summary
 
     def map_figure(self, x: str, y: str):
         """Robustness maps over two swept fields, one panel per design: stable / stick-slip / bit bounce.
@@ -268,6 +266,7 @@ def sweep(
     workers: int | None = None,
     progress: bool = True,
     scenario=None,
+    max_steps: int | None = None,
 ) -> SweepResult:
     """Evaluate ``designs`` (name -> design, ``None`` for the open loop) over parameter variations.
 
@@ -312,6 +311,9 @@ def sweep(
     scenario : Scenario or str, optional
         The start (built on the nominal point, the same for every sample), switch-on, observer
         error and top drive of every run (default :data:`SWEEP_SCENARIO`).
+    max_steps : int, optional
+        The most RK4 steps of one run (default the simulator's); a run that would need more is a
+        row with ``status="not simulated"``.
 
     Returns
     -------
@@ -339,6 +341,7 @@ def sweep(
     if backend not in ("embedded", "dask"):
         raise ArgumentError(f"backend must be 'embedded' or 'dask', got {backend!r}")
     workers = check_count("workers", workers) if workers is not None else (os.cpu_count() or 1)
+    max_steps = check_count("max_steps", max_steps) if max_steps is not None else None
     scenario = as_scenario(SWEEP_SCENARIO if scenario is None else scenario)
     t_end = t_end if t_end is not None else (scenario.t_end if scenario.t_end is not None else DEFAULT_T_END)
     plan = _plan(params, grid, samples, bounds, seed, t_end, out, chunk_size)
@@ -363,33 +366,36 @@ def sweep(
                 "window": window,
                 "initial": initial,
                 "top_drive": scenario.top_drive,
+                "max_steps": max_steps,
             }
         )
     done: dict[int, pd.DataFrame] = {}
-    if plan.out is not None:
-        _write_manifest(plan, entries, len(tasks), (initial, scenario.top_drive))
-        _move_old_chunks(plan.out)
-        for task in tasks:
-            frame = _reuse_chunk(plan.out, task)
-            if frame is not None:
-                done[task["index"]] = frame
-    todo = [t for t in tasks if t["index"] not in done]
-    reused = len(done)
-
-    def store(task, frame):
-        done[task["index"]] = frame
-        if plan.out is not None:
-            # written beside the chunks folder, then moved in: read_parquet(out / CHUNKS) never sees a part file
-            tmp = plan.out / (_chunk_path(plan.out, task["index"]).name + ".part")
-            frame.to_parquet(tmp, index=False)
-            tmp.replace(_chunk_path(plan.out, task["index"]))
-
-    bar = _progress(len(tasks), reused, progress)
+    folder = (
+        None if plan.out is None else SweepFolder(plan, entries, len(tasks), (initial, scenario.top_drive, max_steps))
+    )
     try:
-        if todo:
-            _execute(todo, store, bar, backend, address, workers)
+        if folder is not None:
+            for task in tasks:
+                frame = folder.reuse(task)
+                if frame is not None:
+                    done[task["index"]] = frame
+        todo = [t for t in tasks if t["index"] not in done]
+        reused = len(done)
+
+        def store(task, frame):
+            done[task["index"]] = frame
+            if folder is not None:
+                folder.write(task, frame)
+
+        bar = _progress(len(tasks), reused, progress)
+        try:
+            if todo:
+                _execute(todo, store, bar, backend, address, workers)
+        finally:
+            bar.close()
     finally:
-        bar.close()
+        if folder is not None:
+            folder.close()
     table = pd.concat([done[k] for k in sorted(done)], ignore_index=True)
     table = table.sort_values(["sample", "design"], kind="stable", key=_design_order(list(entries)))
     table = table.reset_index(drop=True)

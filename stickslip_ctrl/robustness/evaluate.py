@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from ..params import DrillingParameters
-from ..verdict import stick_slip_eliminated
+from ..verdict import judge_run
 
 __all__ = ["run_chunk"]
 
@@ -43,12 +43,14 @@ def _linear_verdict(sample, law):
         return math.nan, "spectrum did not converge"
 
 
-def _simulate_each(samples, controller, init, t_end, top_drive):
+def _simulate_each(samples, controller, init, t_end, top_drive, max_steps=None):
     """The batch in one run; if a sample is refused (``ValueError``), each sample alone, the refused
     ones reported by their message (batch = single runs, so the others are unchanged)."""
     from ..simulate import simulate
 
     kwargs = dict(t_end=t_end, controller=controller, initial=init, output_step=SWEEP_OUTPUT_STEP, top_drive=top_drive)
+    if max_steps is not None:
+        kwargs["max_steps"] = max_steps
     try:
         run = simulate(samples, **kwargs)
         return [(run, k, "") for k in range(len(samples))]
@@ -61,6 +63,16 @@ def _simulate_each(samples, controller, init, t_end, top_drive):
         except ValueError as exc:
             results.append((None, 0, str(exc)))
     return results
+
+
+def _peak_torques(run) -> list[float]:
+    """The largest top-drive torque ``|R|`` (scaled absolute) of each trajectory of a batch run."""
+    peaks = []
+    for b, p in enumerate(run.params):
+        torque = np.abs(p.nominal_torque + run.torque[b])
+        finite = torque[np.isfinite(torque)]
+        peaks.append(float(finite.max()) if finite.size else math.nan)
+    return peaks
 
 
 def run_chunk(task: dict):
@@ -85,13 +97,12 @@ def run_chunk(task: dict):
     window = tuple(task["window"])
     records = []
     for name, law in task["designs"].items():
-        runs = _simulate_each(samples, law, task["initial"], task["t_end"], task["top_drive"])
+        runs = _simulate_each(samples, law, task["initial"], task["t_end"], task["top_drive"], task.get("max_steps"))
         # the window metrics of each distinct run (one batch, or one run per sample after a refusal)
-        metrics = {
-            id(run): (run.torsional_stick_fraction(window), run.bit_speed_range(window))
-            for run, _, _ in runs
-            if run is not None
-        }
+        distinct = {id(run): run for run, _, _ in runs if run is not None}
+        metrics = {key: run.torsional_stick_fraction(window) for key, run in distinct.items()}
+        restarts = {key: run.restart_torque() for key, run in distinct.items()}
+        peaks = {key: _peak_torques(run) for key, run in distinct.items()}
         for k, (p, (run, b, refused)) in enumerate(zip(samples, runs, strict=False)):
             linear, linear_status = _linear_verdict(p, law)
             row = {
@@ -109,20 +120,27 @@ def run_chunk(task: dict):
                     bit_bounce=False,
                     torsional_stick_fraction=math.nan,
                     bit_speed_range=math.nan,
+                    mean_bit_speed=math.nan,
+                    peak_torque=math.nan,
+                    restart_torque=math.nan,
                     stick_slip_eliminated=False,
+                    verdict_reason="not simulated",
                 )
             else:
-                ok = run.status[b] == "ok"
-                bounce = run.events[b].bit_bounce
-                stick_fraction, speed_range = metrics[id(run)]
+                verdict = judge_run(run, window, b)
+                stick_fraction = metrics[id(run)]
                 stick = float(stick_fraction[b]) if run.stop_time[b] >= window[0] else math.nan
                 row.update(
                     status=run.status[b],
                     message="",
-                    bit_bounce=bounce is not None,
+                    bit_bounce=run.events[b].bit_bounce is not None,
                     torsional_stick_fraction=stick,
-                    bit_speed_range=float(speed_range[b]) if ok else math.nan,
-                    stick_slip_eliminated=stick_slip_eliminated(run.status[b], stick, bounce),
+                    bit_speed_range=verdict.speed_range,
+                    mean_bit_speed=verdict.mean_speed,
+                    peak_torque=peaks[id(run)][b],
+                    restart_torque=float(restarts[id(run)][b]),
+                    stick_slip_eliminated=verdict.eliminated,
+                    verdict_reason=verdict.reason,
                 )
             records.append(row)
     frame = pd.DataFrame.from_records(records)

@@ -8,10 +8,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._checks import check_count, check_seed
 from ..errors import ArgumentError
 from ..params import DrillingParameters
 
-__all__ = ["SweepSpec", "parse_grid", "parse_bounds", "benchmark_box"]
+__all__ = ["SweepSpec", "parse_grid", "parse_bounds", "benchmark_box", "MAX_SAMPLES", "MAX_GRID_POINTS"]
+
+#: the most samples of one Monte Carlo sweep (ten million rows per design: a table of some GB)
+MAX_SAMPLES = 10_000_000
+#: the most points of one grid (the product of its axes' lengths), for the same reason
+MAX_GRID_POINTS = 10_000_000
 
 
 _FIELDS = tuple(f.name for f in dataclasses.fields(DrillingParameters))
@@ -45,11 +51,14 @@ def parse_grid(text: str) -> tuple[str, np.ndarray]:
         if len(parts) == 1:
             values = np.array([float(parts[0])])
         elif len(parts) == 3:
-            values = np.linspace(float(parts[0]), float(parts[1]), int(parts[2]))
+            start, stop, count = float(parts[0]), float(parts[1]), int(parts[2])
         else:
             raise ValueError
     except ValueError as exc:
         raise ArgumentError(f"a grid is field=start:stop:count (or field=value), got {text!r}") from exc
+    if len(parts) == 3:
+        count = check_count(f"the count of {text!r}", count, maximum=MAX_GRID_POINTS)
+        values = np.linspace(start, stop, count)
     return name.strip(), values
 
 
@@ -131,10 +140,12 @@ class SweepSpec:
                     raise ArgumentError(f"grid[{name!r}] contains non-finite values")
                 names.append(name)
                 axes.append(arr)
+            points = math.prod(axis.size for axis in axes)
+            if points > MAX_GRID_POINTS:
+                raise ArgumentError(f"the grid has {points:,} points, more than the {MAX_GRID_POINTS:,} allowed")
             mesh = np.meshgrid(*axes, indexing="ij")
             return cls(tuple(names), np.stack([m.ravel() for m in mesh], axis=1))
-        if isinstance(samples, bool) or int(samples) != samples or samples < 1:
-            raise ArgumentError(f"samples must be a positive integer, got {samples!r}")
+        samples = check_count("samples", samples, maximum=MAX_SAMPLES)
         if not isinstance(bounds, dict) or not bounds:
             raise ArgumentError("random samples need bounds: a dict field -> (low, high)")
         names, lows, highs = [], [], []
@@ -151,7 +162,7 @@ class SweepSpec:
             names.append(name)
             lows.append(lo)
             highs.append(hi)
-        rng = np.random.default_rng(seed)
+        rng = np.random.default_rng(check_seed("seed", seed))
         u = rng.uniform(size=(int(samples), len(names)))
         return cls(tuple(names), np.array(lows) + u * (np.array(highs) - np.array(lows)))
 

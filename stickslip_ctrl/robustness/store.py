@@ -15,7 +15,7 @@ from ..errors import ArgumentError
 if TYPE_CHECKING:  # pragma: no cover - typing only
     from . import SweepPlan
 
-__all__ = ["CHUNKS"]
+__all__ = ["CHUNKS", "LOCK", "SweepFolder"]
 
 
 #: the sweep folder's subfolder of Parquet chunks (``pandas.read_parquet(out / CHUNKS)`` reads them all)
@@ -91,15 +91,15 @@ def _sample_fingerprint(plan: SweepPlan) -> str:
 
 def _design_fingerprint(laws: dict, start) -> str:
     """What fixes the runs besides the samples: each law as the kernel runs it under the top drive,
-    and the initial conditions."""
-    initial, top_drive = start
+    the initial conditions and the step budget."""
+    initial, top_drive, max_steps = start
     h = hashlib.sha256()
     for name, law in laws.items():
         h.update(name.encode())
         h.update(np.ascontiguousarray(law.with_top_drive(top_drive).pack()).tobytes())
     for array in (initial.history_t, initial.u, initial.u_dot, initial.phi, initial.phi_dot):
         h.update(np.ascontiguousarray(array).tobytes())
-    h.update(json.dumps([initial.u_dot0, initial.phi_dot0, initial.theta0, initial.theta_dot0]).encode())
+    h.update(json.dumps([initial.u_dot0, initial.phi_dot0, initial.theta0, initial.theta_dot0, max_steps]).encode())
     return h.hexdigest()
 
 
@@ -133,6 +133,7 @@ def _write_manifest(plan: SweepPlan, entries: dict, chunks: int, start) -> None:
                 "designs": designs,
                 "version": __version__,
                 "fields": plan.spec.fields,
+                "nominal": plan.nominal.as_dict(),
                 "design_names": list(entries),
                 "t_end": plan.t_end,
                 "chunks": chunks,
@@ -140,3 +141,131 @@ def _write_manifest(plan: SweepPlan, entries: dict, chunks: int, start) -> None:
             indent=2,
         )
     )
+
+
+#: the sweep folder's lock file, held while a sweep writes to the folder
+LOCK = "sweep.lock"
+
+
+def _file_checksum(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+class SweepFolder:
+    """A sweep's output folder while the sweep runs: locked, with a manifest that fingerprints the
+    sweep and keeps the checksum of every chunk written.
+
+    A chunk is reused only if its bytes have the checksum the manifest recorded when it was written;
+    an edited (or unrecorded) chunk is computed again, with a warning. The lock file names the
+    process that holds the folder: a second sweep into the same folder is refused while that process
+    lives, and a lock left by a process that is gone (killed) is taken over, with a warning.
+
+    Parameters
+    ----------
+    plan : SweepPlan
+        The sweep (its folder ``plan.out``).
+    entries : dict
+        The designs' laws.
+    chunks : int
+        The number of chunks.
+    start : tuple
+        ``(initial conditions, top drive, max_steps)``.
+
+    Raises
+    ------
+    ArgumentError
+        Another live sweep holds the folder, or it holds a different sweep.
+    """
+
+    def __init__(self, plan: SweepPlan, entries: dict, chunks: int, start):
+        self.out = plan.out
+        self.out.mkdir(parents=True, exist_ok=True)
+        self._lock()
+        try:
+            _write_manifest(plan, entries, chunks, start)
+            _move_old_chunks(self.out)
+        except BaseException:
+            self.close()
+            raise
+
+    def _lock(self) -> None:
+        import os
+        import socket
+
+        path = self.out / LOCK
+        me = {"pid": os.getpid(), "host": socket.gethostname()}
+        try:
+            fd = os.open(path, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+        except FileExistsError:
+            holder = _lock_holder(path)
+            if holder is not None and _alive(holder) and holder.get("pid") != me["pid"]:
+                raise ArgumentError(
+                    f"{self.out} is in use by another sweep (process {holder.get('pid')} on {holder.get('host')}); "
+                    "wait for it to finish or use another folder"
+                ) from None
+            warnings.warn(f"{path} was left by a sweep that is gone ({holder}); taking the folder over", stacklevel=4)
+            path.write_text(json.dumps(me))
+            return
+        with os.fdopen(fd, "w") as file:
+            file.write(json.dumps(me))
+
+    def reuse(self, task: dict):
+        """The stored chunk of ``task`` if it is the one this sweep wrote (checksum) and holds its rows."""
+        path = _chunk_path(self.out, task["index"])
+        frame = _reuse_chunk(self.out, task)  # None (with a warning) for a file unreadable or of other rows
+        if frame is None:
+            return None
+        recorded = _read_manifest(self.out / "sweep.json").get("checksums", {}).get(path.name)
+        if recorded != _file_checksum(path):
+            why = "has no recorded checksum" if recorded is None else "was changed after it was written"
+            warnings.warn(f"{path} {why}; computing it again", stacklevel=3)
+            return None
+        return frame
+
+    def write(self, task: dict, frame) -> None:
+        """Write a chunk (a part file moved into place) and record its checksum in the manifest."""
+        path = _chunk_path(self.out, task["index"])
+        # written beside the chunks folder, then moved in: read_parquet(out / CHUNKS) never sees a part file
+        tmp = self.out / (path.name + ".part")
+        frame.to_parquet(tmp, index=False)
+        checksum = _file_checksum(tmp)
+        tmp.replace(path)
+        manifest = self.out / "sweep.json"
+        held = _read_manifest(manifest)
+        held.setdefault("checksums", {})[path.name] = checksum
+        part = manifest.with_suffix(".json.part")
+        part.write_text(json.dumps(held, indent=2))
+        part.replace(manifest)
+
+    def close(self) -> None:
+        """Release the lock (if this process holds it)."""
+        import os
+
+        path = self.out / LOCK
+        holder = _lock_holder(path)
+        if holder is not None and holder.get("pid") == os.getpid():
+            path.unlink(missing_ok=True)
+
+
+def _lock_holder(path: Path) -> dict | None:
+    try:
+        holder = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None
+    return holder if isinstance(holder, dict) else None
+
+
+def _alive(holder: dict) -> bool:
+    """Whether the lock's process still runs (a process on another host is taken to be alive)."""
+    import os
+    import socket
+
+    if holder.get("host") != socket.gethostname():
+        return True
+    try:
+        os.kill(int(holder.get("pid")), 0)
+    except (ProcessLookupError, ValueError, TypeError):
+        return False
+    except PermissionError:
+        return True
+    return True

@@ -15,6 +15,7 @@ from .controllers import (
     with_torque_range,
 )
 from .core import STATUS_MESSAGES, Events, InitialConditions, SimulationResult, fig3_initial_conditions, simulate
+from .initial import nominal_initial_conditions
 from .laws import UNLIMITED, MeasurementLaw, TopDrive, TorqueLaw
 from .scenario import SCENARIOS, Scenario, as_scenario
 
@@ -24,6 +25,7 @@ __all__ = [
     "Events",
     "InitialConditions",
     "fig3_initial_conditions",
+    "nominal_initial_conditions",
     "STATUS_MESSAGES",
     "TorqueLaw",
     "MeasurementLaw",

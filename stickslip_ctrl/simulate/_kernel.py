@@ -159,7 +159,12 @@ TO_ROLL, TO_STUCK = 0, 1
 #: the top drive's torque: within its range, held at ``R_min``, held at ``R_max``
 SAT_NONE, SAT_LOW, SAT_HIGH = 0, 1, 2
 
-STATUS_OK, STATUS_BOUNCE, STATUS_DELAY, STATUS_STEP, STATUS_AVERAGED_STICK = 0, 1, 2, 3, 4
+STATUS_OK, STATUS_BOUNCE, STATUS_DELAY, STATUS_STEP, STATUS_AVERAGED_STICK, STATUS_DIVERGED = 0, 1, 2, 3, 4, 5
+#: a run has diverged once its state is not finite, its top-drive torque ``|R|`` exceeds this many
+#: nominal torques ``R0``, or its bit speed ``|omega0 + phi'|`` this many nominal speeds: no drill
+#: string survives either (stick-slip peaks at two to three times the nominal speed), and the
+#: speed bound comes before the delay (15) shrinks below a high-gain law's step
+DIVERGED_TORQUE, DIVERGED_SPEED = 1e6, 20.0
 
 EV_AXIAL_STICK_START, EV_AXIAL_STICK_END = 1, 2
 EV_LIFT_START, EV_LIFT_END = 3, 4
@@ -682,6 +687,8 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol
         status = _rk4(t, y, f0, hs, ax, to, par, ctrl, act, history, count, cursor, aux0, y1, aux_tmp, work)
         if status == STATUS_OK:
             status = _rhs(t + hs, y1, ax, to, par, ctrl, act, history, count, cursor, aux_tmp, f1, aux1)
+        if status == STATUS_OK and _diverged(y1, aux1, par):
+            status = STATUS_DIVERGED  # the run ends at the step's start, its last state within the bounds
         if status != STATUS_OK:
             break
         if not e0_current:  # else the last step's end values, in the same modes
@@ -741,6 +748,18 @@ def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol
         steps += 1
     _finish(status, t, steps, k_out, out, info, y, y_end)
     _keep_alive(owned, owners)
+
+
+@nb.njit(cache=True, inline="always")
+def _diverged(y, aux, par):
+    """Whether the state ``y`` (with its right-hand side's ``aux``) is past the divergence bounds.
+
+    A state that is not finite makes the torque or the bit speed NaN within the step (every state
+    feeds one of them), and a NaN fails both comparisons, so the two bounds are the whole test."""
+    R0 = par[P_R0]
+    torque = abs(R0 + aux[A_TORQUE])
+    speed = abs(par[P_OMEGA0] + y[Y_PHI_DOT])
+    return not (torque <= DIVERGED_TORQUE * abs(R0) and speed <= DIVERGED_SPEED * par[P_OMEGA0])
 
 
 @nb.njit(cache=True, inline="always")

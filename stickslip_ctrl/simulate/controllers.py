@@ -211,6 +211,18 @@ class LinearController(MeasurementLaw):
         """The law itself (it is the general form)."""
         return self
 
+    def own_instability(self) -> str | None:
+        """Why ``x_c' = A x_c + A_delayed x_c(t - delay)`` is unstable (its spectral abscissa), or None."""
+        if self.states == 0:
+            return None
+        if np.any(self.A_delayed != 0.0):
+            abscissa = spectral_abscissa(LinearDDE(self.A, [(self.A_delayed, self.delay)]))
+        else:
+            abscissa = float(np.max(np.linalg.eigvals(self.A).real))
+        if abscissa <= 0.0:
+            return None
+        return f"the controller's own dynamics are unstable: their spectral abscissa is {abscissa:.4g} > 0"
+
     def controller_history(self, init, phi_values, phi_slopes):
         """The constant ``initial_state`` on the whole initial history and at ``t = 0``."""
         m, n = phi_values.size, K.MAX_CONTROLLER_STATES
@@ -298,6 +310,19 @@ class OpenLoop(MeasurementLaw):
     def switched_on(self, at: float, baseline_speed_gain: float) -> OpenLoop:
         """The open loop runs from the start: itself."""
         return self
+
+    @property
+    def own_delay(self) -> float:
+        """None: the speed loop has no states (read without building :meth:`as_linear`)."""
+        return 0.0
+
+    def controller_history(self, init, phi_values, phi_slopes):
+        """No states: zeros (read without building :meth:`as_linear`)."""
+        return TorqueLaw.controller_history(self, init, phi_values, phi_slopes)
+
+    def own_instability(self) -> str | None:
+        """None: a law without states."""
+        return None
 
 
 @dataclass(frozen=True)

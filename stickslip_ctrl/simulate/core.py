@@ -47,7 +47,16 @@ from .initial import InitialConditions, fig3_initial_conditions
 from .laws import TopDrive, TorqueLaw
 from .results import Events, SimulationResult
 
-__all__ = ["InitialConditions", "fig3_initial_conditions", "Events", "SimulationResult", "simulate", "STATUS_MESSAGES"]
+__all__ = [
+    "DIVERGENCE_TORQUE",
+    "DIVERGENCE_SPEED",
+    "InitialConditions",
+    "fig3_initial_conditions",
+    "Events",
+    "SimulationResult",
+    "simulate",
+    "STATUS_MESSAGES",
+]
 
 #: default RK4 step in the fast time of (19) (``simulate(step=None)``)
 DEFAULT_FAST_STEP = 0.1
@@ -68,7 +77,11 @@ STATUS_MESSAGES = {
     K.STATUS_DELAY: "delay (15) not solvable from the history",
     K.STATUS_STEP: "the delay became shorter than the step",
     K.STATUS_AVERAGED_STICK: "the bit stopped in the averaged model, which has no stick phase",
+    K.STATUS_DIVERGED: "diverged",
 }
+#: a run is ``"diverged"`` once its state is not finite, ``|R| > DIVERGENCE_TORQUE R0`` or the bit
+#: speed ``|omega0 + phi'| > DIVERGENCE_SPEED omega0`` (checked after every step; it stops there)
+DIVERGENCE_TORQUE, DIVERGENCE_SPEED = K.DIVERGED_TORQUE, K.DIVERGED_SPEED
 
 
 def _as_list(value, n, name, types):
@@ -182,7 +195,7 @@ def simulate(
     t_out = np.arange(int(math.floor(t_end / output_step + 1e-9)) + 1) * output_step
     capacity = _event_capacity(plist, t_end) if max_events is None else max_events
     OUT, EVT, EVC, INFO, YEND = _run_kernel(*packed.arrays(), t_end, H, event_tol, t_out, capacity)
-    return _result(t_out, OUT, EVT, EVC, INFO, YEND, H, plist, batched)
+    return _result(t_out, OUT, EVT, EVC, INFO, YEND, H, plist, batched, controllers)
 
 
 def _initial_list(plist, initial) -> list[InitialConditions]:
@@ -378,7 +391,7 @@ def _packed_parameters(p: DrillingParameters, dynamics: str) -> np.ndarray:
     return par
 
 
-def _result(t_out, OUT, EVT, EVC, INFO, YEND, H, plist, batched) -> SimulationResult:
+def _result(t_out, OUT, EVT, EVC, INFO, YEND, H, plist, batched, laws) -> SimulationResult:
     """The kernel's output as a :class:`SimulationResult` (samples after a stop are NaN)."""
     codes, t_stop, counts = INFO[:, K.INFO_STATUS].astype(int), INFO[:, K.INFO_T_STOP], INFO[:, K.INFO_EVENTS]
     for b in np.flatnonzero(codes != K.STATUS_OK):
@@ -402,7 +415,21 @@ def _result(t_out, OUT, EVT, EVC, INFO, YEND, H, plist, batched) -> SimulationRe
         _stick_time=INFO[:, K.INFO_TORSIONAL_STICK_TIME].copy(),
         _saturated_time=INFO[:, K.INFO_SATURATED_TIME].copy(),
         _rate_limited_time=INFO[:, K.INFO_RATE_LIMITED_TIME].copy(),
+        _notes=_notes(codes, laws),
     )
+
+
+def _notes(codes: np.ndarray, laws) -> tuple[str, ...]:
+    """For each trajectory that diverged or outran its step, the law's own instability if it has one."""
+    notes, asked = [], {}
+    for code, law in zip(codes.tolist(), laws, strict=True):
+        if code in (K.STATUS_DIVERGED, K.STATUS_STEP):
+            if id(law) not in asked:
+                asked[id(law)] = law.own_instability() or ""
+            notes.append(asked[id(law)])
+        else:
+            notes.append("")
+    return tuple(notes)
 
 
 def _run_kernel(PAR, CTRL, HT, HV, HD, Y0, AX0, TO0, t_end, H, event_tol, t_out, capacity):

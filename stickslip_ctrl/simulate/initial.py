@@ -11,7 +11,7 @@ from ..analysis.torsional import TorsionalDesignModel, torsional_design_model
 from ..errors import ArgumentError
 from ..params import DrillingParameters
 
-__all__ = ["InitialConditions", "fig3_initial_conditions"]
+__all__ = ["InitialConditions", "fig3_initial_conditions", "nominal_initial_conditions", "FIG3_SPEED_KICK"]
 
 
 @dataclass(frozen=True)
@@ -114,9 +114,38 @@ def fig3_initial_conditions(params: DrillingParameters, model: TorsionalDesignMo
     -------
     InitialConditions
     """
+    return _averaged_equilibrium(params, model, phi_dot0=FIG3_SPEED_KICK)
+
+
+#: the bit-speed perturbation ``phi'(0)`` of the Fig. 3 start
+FIG3_SPEED_KICK = -2.5
+
+
+def _averaged_equilibrium(params: DrillingParameters, model, phi_dot0: float) -> InitialConditions:
     model = model if model is not None else torsional_design_model(params)
     cut = model.A * (params.tau_n0 - model.tau_crit)
     u_eq = params.n * params.psi * params.v0 * cut / params.eta**2
     return InitialConditions.constant(
-        u=u_eq, phi=model.twist_offset, u_dot0=0.0, phi_dot0=-2.5, length=4.0 * params.tau_n0
+        u=u_eq, phi=model.twist_offset, u_dot0=0.0, phi_dot0=phi_dot0, length=4.0 * params.tau_n0
     )
+
+
+def nominal_initial_conditions(
+    params: DrillingParameters, model: TorsionalDesignModel | None = None
+) -> InitialConditions:
+    """The averaged equilibrium itself: the start of :func:`fig3_initial_conditions` without its kick.
+
+    The bit turns at the nominal speed with the averaged twist; only the axial limit cycle, which
+    the averaged equilibrium leaves out, disturbs it. A law that keeps the bit turning from here
+    keeps stick-slip away rather than ending it.
+
+    Parameters
+    ----------
+    params : DrillingParameters
+    model : TorsionalDesignModel, optional
+
+    Returns
+    -------
+    InitialConditions
+    """
+    return _averaged_equilibrium(params, model, phi_dot0=0.0)

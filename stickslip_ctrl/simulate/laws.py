@@ -117,6 +117,16 @@ class TorqueLaw(ABC):
         """The delay through which the law reads its own past (0: none); the initial history must cover it."""
         return 0.0
 
+    def own_instability(self) -> str | None:
+        """Why the law's own dynamics (its states with the measurements held at zero) are unstable,
+        or None; what a diverged run reports about its law. None by default (a law without states).
+
+        Returns
+        -------
+        str or None
+        """
+        return None
+
     @property
     def estimates_state(self) -> bool:
         """Whether the law's controller states are an estimate of the design state ``x`` (an
@@ -273,6 +283,9 @@ class MeasurementLaw(TorqueLaw):
 
     def controller_history(self, init, phi_values, phi_slopes):
         return self.as_linear().controller_history(init, phi_values, phi_slopes)
+
+    def own_instability(self) -> str | None:
+        return self.as_linear().own_instability()
 
 
 def _tighter_range(own, machine):

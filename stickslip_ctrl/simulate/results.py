@@ -162,8 +162,14 @@ class SimulationResult:
     _stick_time: np.ndarray | None = None
     _saturated_time: np.ndarray | None = None
     _rate_limited_time: np.ndarray | None = None
+    _notes: tuple[str, ...] | None = None
 
     status = _squeezed("status", '``"ok"`` (reached ``t_end``) or why the trajectory stopped (``STATUS_MESSAGES``).')
+    notes = _squeezed(
+        "notes",
+        "What the simulator found about a trajectory that stopped (empty when there is nothing to add): for a "
+        "divergence, whether the law's own dynamics are unstable.",
+    )
     stop_time = _squeezed("stop_time", "The time each trajectory ended (``t_end`` unless it stopped early).")
     final_state = _squeezed("final_state", "The state at ``stop_time`` (10 entries, the kernel's state layout).")
     events = _squeezed("events", "The switching events (:class:`Events`) of each trajectory.")
@@ -214,7 +220,8 @@ class SimulationResult:
         if not stopped:
             return "every trajectory reached t_end" if self.batched else "reached t_end"
         if not self.batched:
-            return f"stopped at t = {self._stop_time[0]:.6g}: {self._status[0]}"
+            note = self._notes[0] if self._notes is not None and self._notes[0] else ""
+            return f"stopped at t = {self._stop_time[0]:.6g}: {self._status[0]}" + (f" ({note})" if note else "")
         reasons = sorted({s for _, s in stopped})
         return (
             f"{len(self._status) - len(stopped)} of {len(self._status)} trajectories reached t_end; "
@@ -245,6 +252,30 @@ class SimulationResult:
         reached = np.any(np.isfinite(phi_dot), axis=1)
         out = np.full(phi_dot.shape[0], np.nan)
         out[reached] = np.nanmax(phi_dot[reached], axis=1) - np.nanmin(phi_dot[reached], axis=1)
+        return out if self.batched else float(out[0])
+
+    def restart_torque(self) -> np.ndarray | float:
+        """The torque that would turn a bit stuck at the end of its run (NaN for a bit that turns).
+
+        The string must wind up to the torque on bit (13) of the turning bit, ``n (d + beta lam (1 - g))``
+        in the scaled absolute torque of :attr:`~stickslip_ctrl.params.DrillingParameters.nominal_torque`
+        (``d`` the depth of cut and ``g`` the contact of the last recorded sample): a top drive whose
+        capacity is below it cannot restart the bit (a stall for good).
+
+        Returns
+        -------
+        ndarray or float
+            Per trajectory, shape ``(batch,)`` or a float.
+        """
+        depth = self.data[:, :, K.FIELDS.index("depth_of_cut")]
+        contact = self.data[:, :, K.FIELDS.index("g")]
+        out = np.full(depth.shape[0], np.nan)
+        for b, (events, stop, p) in enumerate(zip(self._events, self._stop_time, self.params, strict=True)):
+            stuck = events.torsional_stick
+            finite = np.flatnonzero(np.isfinite(depth[b]))
+            if len(stuck) and stuck[-1, 1] >= stop - 1e-12 * max(1.0, stop) and finite.size:
+                last = finite[-1]
+                out[b] = p.n * (depth[b, last] + p.beta * p.lam * (1.0 - contact[b, last]))
         return out if self.batched else float(out[0])
 
     def torsional_stick_fraction(self, window=None) -> np.ndarray | float:

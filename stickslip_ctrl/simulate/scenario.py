@@ -11,7 +11,9 @@ take one, so a scenario defined once reaches all of them. :data:`SCENARIOS` hold
   ``tau = 0`` (Fig. 3 shows the open loop, Fig. 8 the state feedback);
 * ``"fig9"``: the same start, the law switched on at ``tau = 25`` during the open loop's stick-slip;
 * ``"fig10"``: the same start, the observer's downhole estimates 10 % off at the start and the
-  surface ones exact (Figs. 10-12).
+  surface ones exact (Figs. 10-12);
+* ``"nominal"`` (not the paper's): the averaged equilibrium without the kick
+  (:func:`~stickslip_ctrl.simulate.nominal_initial_conditions`): does a law keep stick-slip away?
 
 Every paper scenario has a 10 % initial observer error; it matters only to a law with an observer.
 """
@@ -25,7 +27,7 @@ from dataclasses import dataclass, field
 from .._checks import check_real
 from ..errors import ArgumentError, ArgumentTypeError
 from .controllers import RIG_SPEED_GAIN, as_law
-from .initial import InitialConditions, fig3_initial_conditions
+from .initial import InitialConditions, fig3_initial_conditions, nominal_initial_conditions
 from .laws import UNLIMITED, TopDrive, TorqueLaw
 
 __all__ = ["Scenario", "SCENARIOS", "as_scenario", "DEFAULT_OBSERVER_ERROR"]
@@ -194,6 +196,7 @@ SCENARIOS = {
     "fig8": Scenario("fig8"),
     "fig9": Scenario("fig9", switch_on=25.0),
     "fig10": Scenario("fig10"),
+    "nominal": Scenario("nominal", initial=nominal_initial_conditions),
 }
 
 

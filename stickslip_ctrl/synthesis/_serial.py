@@ -20,6 +20,152 @@ from ..errors import ArgumentError
 SCHEMA, VERSION = "stickslip-ctrl/design", 1
 
 
+# the schema of a saved design: every key with the check its value must pass (a key absent from a
+# file or present but not here is an error naming it)
+def _is_number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def _number_check(value, where):
+    if not _is_number(value):
+        raise ArgumentError(f"{where} must be a number, got {value!r}")
+
+
+def _count_check(value, where):
+    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+        raise ArgumentError(f"{where} must be a whole number >= 0, got {value!r}")
+
+
+def _bool_check(value, where):
+    if not isinstance(value, bool):
+        raise ArgumentError(f"{where} must be true or false, got {value!r}")
+
+
+def _text_check(value, where):
+    if not isinstance(value, str):
+        raise ArgumentError(f"{where} must be a string, got {value!r}")
+
+
+def _optional(check):
+    def checked(value, where):
+        if value is not None:
+            check(value, where)
+
+    return checked
+
+
+def _matrix_check(shape):
+    def checked(value, where):
+        try:
+            array = np.asarray(value, dtype=float)
+        except (TypeError, ValueError):
+            raise ArgumentError(f"{where} must be a {shape[0]} x {shape[1]} matrix of numbers, got {value!r}") from None
+        if array.shape != shape or not np.all(np.isfinite(array)):
+            raise ArgumentError(f"{where} must be a finite {shape[0]} x {shape[1]} matrix, got shape {array.shape}")
+
+    return checked
+
+
+def _list_check(value, where):
+    if not isinstance(value, list):
+        raise ArgumentError(f"{where} must be a list, got {value!r}")
+
+
+def _pair_check(value, where):
+    if not (isinstance(value, list) and len(value) == 2 and all(_is_number(v) for v in value)):
+        raise ArgumentError(f"{where} must be a pair of numbers, got {value!r}")
+
+
+def _table_check(spec):
+    def checked(value, where):
+        if not isinstance(value, dict):
+            raise ArgumentError(f"{where} must be a table, got {value!r}")
+        _check_keys(value, spec, f"{where}.")
+
+    return checked
+
+
+def _system_check(value, where):
+    if not isinstance(value, dict) or not all(isinstance(k, str) for k in value):
+        raise ArgumentError(f"{where} must be a table of parameters, got {value!r}")
+
+
+def _check_keys(data: dict, spec: dict, where: str = "") -> None:
+    """``data`` holds exactly the keys of ``spec``, each passing its check (errors name the key)."""
+    unknown = sorted(set(data) - set(spec))
+    if unknown:
+        raise ArgumentError(f"unknown key{'s' if len(unknown) > 1 else ''} {', '.join(where + k for k in unknown)}")
+    missing = [k for k in spec if k not in data and k not in ABSENT_ALLOWED]
+    if missing:
+        raise ArgumentError(f"missing key{'s' if len(missing) > 1 else ''} {', '.join(where + k for k in missing)}")
+    for key, check in spec.items():
+        if key in data:
+            check(data[key], where + key)
+
+
+#: keys a file written before they existed lacks (read as None)
+ABSENT_ALLOWED = frozenset({"parameters", "physical"})
+_HEADER = {
+    "schema": _text_check,
+    "schema_version": _count_check,
+    "package_version": _text_check,
+    "kind": _text_check,
+    "parameters": _optional(_system_check),
+    "physical": _optional(_system_check),
+}
+_CERTIFICATE = {
+    "S": _matrix_check((4, 4)),
+    "X": _matrix_check((1, 4)),
+    "F": _matrix_check((1, 4)),
+    "A0": _matrix_check((4, 4)),
+    "A1": _matrix_check((4, 4)),
+    "B": _matrix_check((4, 1)),
+    "alpha": _number_check,
+    "objective": _number_check,
+    "max_eigenvalue": _number_check,
+    "min_eigenvalue_S": _number_check,
+    "vertices": _list_check,
+}
+_SEARCH = {
+    "converged": _bool_check,
+    "stationarity": _optional(_number_check),
+    "evaluations": _count_check,
+    "message": _text_check,
+    "active_roots": _count_check,
+}
+#: the keys of a saved state-feedback design and their checks
+STATE_FEEDBACK_KEYS = {
+    **_HEADER,
+    "method": _text_check,
+    "F": _matrix_check((1, 4)),
+    "alpha": _number_check,
+    "seconds": _number_check,
+    **_SEARCH,
+    "certificate": _optional(_table_check(_CERTIFICATE)),
+    "domain_level": _optional(_number_check),
+    "domain_radius": _optional(_number_check),
+    "certified_c": _optional(_pair_check),
+    "certified_inverse_rho": _optional(_pair_check),
+    "robustness_summary": _optional(_system_check),
+}
+#: the keys of a saved output-feedback design and their checks (its ``state_feedback`` is checked
+#: as a state-feedback design)
+OUTPUT_FEEDBACK_KEYS = {
+    **_HEADER,
+    "F": _matrix_check((1, 4)),
+    "G": _matrix_check((4, 2)),
+    "alpha": _number_check,
+    "beta": _number_check,
+    "roots": _list_check,
+    "observer": _table_check(
+        {"A0": _matrix_check((4, 4)), "delays": _list_check, "B": _matrix_check((4, 1)), "C": _matrix_check((2, 4))}
+    ),
+    "state_feedback": _system_check,
+    "seconds": _optional(_number_check),
+    **_SEARCH,
+}
+
+
 def _number(value):
     return None if value is None or (isinstance(value, float) and math.isnan(value)) else float(value)
 
@@ -74,7 +220,12 @@ def _load_systems(data) -> dict:
     loaded = {}
     for key, cls in (("parameters", DrillingParameters), ("physical", PhysicalDrillingSystem)):
         value = data.get(key)
-        loaded[key] = None if value is None else cls(**value)
+        try:
+            loaded[key] = None if value is None else cls(**value)
+        except TypeError as exc:  # an unknown or missing field
+            raise ArgumentError(f"{key}: {exc}") from None
+        except ValueError as exc:
+            raise ArgumentError(f"{key}: {exc}") from None
     return loaded
 
 
@@ -135,7 +286,8 @@ def _parsed(data) -> dict:
 def _checked(data, kind: str) -> dict:
     data = _parsed(data)
     if data.get("kind") != kind:
-        raise ArgumentError(f"a saved {data.get('kind')!r} design, not a {kind!r} one")
+        raise ArgumentError(f"kind: a saved {data.get('kind')!r} design, not a {kind!r} one")
+    _check_keys(data, STATE_FEEDBACK_KEYS if kind == "state_feedback" else OUTPUT_FEEDBACK_KEYS)
     return data
 
 

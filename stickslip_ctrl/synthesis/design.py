@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._checks import check_count, check_options, check_real, keyword_parameters
+from .._checks import check_count, check_options, check_real, check_seed, keyword_parameters
 from ..dde import LinearDDE, SpectrumConvergenceError, characteristic_roots, spectral_abscissa
 from ..errors import ArgumentError, ArgumentTypeError
 from ..params import DrillingParameters, split_physical
@@ -129,12 +129,20 @@ def _design_model(target) -> tuple[LinearDDE, float | None]:
         if target.dimension != 4 or target.B is None or len(target.delays) != 1:
             raise ArgumentError("a LinearDDE design model must have 4 states, an input matrix B and one delay")
         return target, None
-    raise ArgumentTypeError(f"expected DrillingParameters or a LinearDDE design model, got {type(target).__name__}")
+    raise ArgumentTypeError(
+        "params must be a PhysicalDrillingSystem, DrillingParameters or a LinearDDE design model, got "
+        f"{type(target).__name__}"
+    )
 
 
 def _search_arguments(**given) -> dict:
-    """The shared search keywords the caller gave (not None)."""
-    return {name: value for name, value in given.items() if value is not None}
+    """The shared search keywords the caller gave (not None), the seed checked."""
+    given = {name: value for name, value in given.items() if value is not None}
+    if "seed" in given:
+        given["seed"] = check_seed("seed", given["seed"])
+    if "gain_limit" in given:
+        given["gain_limit"] = check_real("gain_limit", given["gain_limit"], positive=True)
+    return given
 
 
 def _best_roots(sys: LinearDDE, count: int, *, complete: bool = True) -> np.ndarray:

@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import math
+import numbers
 
 import numpy as np
 
 from .._checks import check_options
 from ..dde import LinearDDE, spectral_abscissa
-from ..errors import ArgumentError
+from ..errors import ArgumentError, ArgumentTypeError
 from .design import (
     _SEARCH_KEYWORDS,
     DEFAULT_STARTS,
@@ -66,11 +67,17 @@ def tradeoff(
     ------
     ArgumentError
         An empty or non-positive ``gain_limits``, an unknown ``kind`` or option.
+    ArgumentTypeError
+        ``gain_limits`` not numbers (a string included).
     """
     import pandas as pd
 
     if kind not in ("state", "observer"):
         raise ArgumentError(f"kind must be 'state' or 'observer', got {kind!r}")
+    if isinstance(gain_limits, (str, bytes)) or not all(
+        isinstance(v, numbers.Real) and not isinstance(v, bool) for v in np.atleast_1d(np.asarray(gain_limits, object))
+    ):
+        raise ArgumentTypeError(f"gain_limits must be a sequence of numbers, got {gain_limits!r}")
     limits = sorted(float(v) for v in np.atleast_1d(np.asarray(gain_limits, dtype=float)))
     if not limits or not all(math.isfinite(v) and v > 0 for v in limits):
         raise ArgumentError(f"gain_limits must be positive finite numbers, got {gain_limits!r}")

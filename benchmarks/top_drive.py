@@ -1,0 +1,52 @@
+"""The top-drive frontier of every law: what torque capacity does each controller need?
+
+Prints, for the industrial baselines and the paper's designs on the default parameters, the
+fraction of the benchmark box (``omega0`` in [3, 9], ``v0`` in [0.5, 1.5] x nominal) where
+stick-slip ends from the Fig. 3 state and where it stays away from the averaged equilibrium, for
+top drives of 1.5, 2, 3, 5 and 10 ``R0`` and unlimited, with the example rig's rate limit (scaled);
+how the failing points fail; and the wall time.
+
+    python benchmarks/top_drive.py              # the 20 x 20 grid (about ten minutes on two cores)
+    python benchmarks/top_drive.py --points 7   # a 7 x 7 grid
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+
+def main() -> None:
+    from stickslip_ctrl import besselink2016
+    from stickslip_ctrl.frontier import top_drive_frontier
+    from stickslip_ctrl.rig import example_rig
+    from stickslip_ctrl.robustness import benchmark_box
+    from stickslip_ctrl.verdict import VERDICT_REASONS
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--points", type=int, default=20, help="grid points per axis (default 20)")
+    parser.add_argument("--workers", type=int, default=None)
+    args = parser.parse_args()
+    params = besselink2016()
+    rate = example_rig().top_drive.rate_limit
+    box = benchmark_box(params)
+    grid = {"omega0": np.linspace(*box["omega0"], args.points), "v0": np.linspace(*box["v0"], args.points)}
+    started = time.perf_counter()
+    frontier = top_drive_frontier(params, grid=grid, rate_limit=rate, workers=args.workers, progress=True)
+    seconds = time.perf_counter() - started
+    print(
+        f"top-drive frontier on a {args.points} x {args.points} grid, rate limit {rate:.4g} (scaled), "
+        f"{seconds:.0f} s wall"
+    )
+    print("\n".join(frontier.markdown()))
+    failing = frontier.table[frontier.table.eliminated < 1.0]
+    print("how the failing points fail (counts):")
+    columns = ["law", "start", "capacity", *[r for r in VERDICT_REASONS if failing[r].any()], "stalls_beyond_capacity"]
+    print(failing[columns].to_string(index=False))
+    print("design_for_top_drive: not built yet (the frontier above is the baseline it must beat)")
+
+
+if __name__ == "__main__":
+    main()
