@@ -20,7 +20,7 @@ import numpy as np
 
 def main() -> None:
     from stickslip_ctrl import besselink2016
-    from stickslip_ctrl.frontier import top_drive_frontier
+    from stickslip_ctrl.frontier import _default_laws, top_drive_frontier
     from stickslip_ctrl.rig import example_rig
     from stickslip_ctrl.robustness import benchmark_box
     from stickslip_ctrl.verdict import VERDICT_REASONS
@@ -33,8 +33,19 @@ def main() -> None:
     rate = example_rig().top_drive.rate_limit
     box = benchmark_box(params)
     grid = {"omega0": np.linspace(*box["omega0"], args.points), "v0": np.linspace(*box["v0"], args.points)}
+    from stickslip_ctrl.simulate import TopDrive
+    from stickslip_ctrl.top_drive_design import design_for_top_drive
+
     started = time.perf_counter()
-    frontier = top_drive_frontier(params, grid=grid, rate_limit=rate, workers=args.workers, progress=True)
+    designed = design_for_top_drive(params, TopDrive.with_capacity(params, 5.0, rate_limit=rate), workers=args.workers)
+    print(
+        f"design_for_top_drive at 5 R0: {designed.seconds:.1f} s wall, gain bound {designed.gain_limit:g}, "
+        f"{designed.eliminated:.0%} of its 3 x 3 grid, worst linear abscissa over the box "
+        f"{designed.worst_abscissa:+.3f}"
+    )
+    print(designed.candidates.drop(columns="note").to_string(index=False))
+    laws = {**_default_laws(params), "top-drive design (5 R0)": designed.design}
+    frontier = top_drive_frontier(params, laws, grid=grid, rate_limit=rate, workers=args.workers, progress=True)
     seconds = time.perf_counter() - started
     print(
         f"top-drive frontier on a {args.points} x {args.points} grid, rate limit {rate:.4g} (scaled), "
@@ -45,7 +56,6 @@ def main() -> None:
     print("how the failing points fail (counts):")
     columns = ["law", "start", "capacity", *[r for r in VERDICT_REASONS if failing[r].any()], "stalls_beyond_capacity"]
     print(failing[columns].to_string(index=False))
-    print("design_for_top_drive: not built yet (the frontier above is the baseline it must beat)")
 
 
 if __name__ == "__main__":

@@ -10,6 +10,7 @@ __version__ = "0.1.0"
 from .dde import LinearDDE, characteristic_roots, spectral_abscissa
 from .params import DrillingParameters, PhysicalDrillingSystem, besselink2016
 from .synthesis import design_output_feedback, design_state_feedback
+from .top_drive_design import design_for_top_drive
 
 __all__ = [
     "__version__",
@@ -21,4 +22,5 @@ __all__ = [
     "spectral_abscissa",
     "design_state_feedback",
     "design_output_feedback",
+    "design_for_top_drive",
 ]

@@ -89,6 +89,8 @@ class ValidationResult:
         Why stick-slip is not eliminated (:data:`~stickslip_ctrl.verdict.VERDICT_REASONS`).
     mean_bit_speed : float
         The mean bit speed on the verdict window.
+    top_drive : str
+        The name of the scenario's top drive that held the run.
     simulation : SimulationResult
         The run.
     history_level, certified_level : float or None
@@ -115,6 +117,7 @@ class ValidationResult:
     simulation: SimulationResult = field(repr=False)
     verdict_reason: str | None = None
     mean_bit_speed: float = math.nan
+    top_drive: str = "unlimited"
     history_level: float | None = None
     certified_level: float | None = None
     inside_certified_domain: bool | None = None
@@ -147,6 +150,7 @@ class ValidationResult:
             "torsional_stick_fraction": self.torsional_stick_fraction,
             "stick_slip_eliminated": self.stick_slip_eliminated,
             "verdict_reason": self.verdict_reason,
+            "top_drive": self.top_drive,
         }
 
     def as_dict(self) -> dict:
@@ -171,6 +175,7 @@ class ValidationResult:
             "inside_certified_domain": self.inside_certified_domain,
             "stick_slip_eliminated": self.stick_slip_eliminated,
             "verdict_reason": self.verdict_reason,
+            "top_drive": self.top_drive,
             "loop_abscissa": self.loop_abscissa,
         }
 
@@ -282,6 +287,7 @@ def validate(
         stick_slip_eliminated=verdict.eliminated,
         verdict_reason=verdict.reason,
         mean_bit_speed=verdict.mean_speed,
+        top_drive=scenario.top_drive.name,
         loop_abscissa=float(alpha),
         simulation=run,
         physical=physical,

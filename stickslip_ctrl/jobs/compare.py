@@ -514,7 +514,8 @@ def write_comparison(
     params = besselink2016() if rig is None else rig.params
     target = params if rig is None else rig.design_target
     si_torque = rig.physical.nominal_torque if rig is not None and rig.physical is not None else None
-    result = compare(params, designs=default_designs(target, log), log=log)
+    drives = default_top_drives(params) + (() if rig is None or rig.top_drive is None else (rig.top_drive,))
+    result = compare(params, designs=default_designs(target, log), top_drives=drives, log=log)
     result.table.to_csv(out / "compare.csv", index=False)
     comparison_figure(result).savefig(out / "compare.png", dpi=110)
     lines = [
@@ -523,9 +524,10 @@ def write_comparison(
         f"Full model (12)-(15), (18) from the Fig. 3 initial conditions, tau in [0, {result.t_end:g}]; "
         f"nominal torque R0 = {params.nominal_torque:.4g} (scaled)"
         + (f" = {si_torque:.4g} N m" if si_torque else "")
-        + ". Each controller runs with an unlimited top "
-        f"drive and with 0 <= R <= {TORQUE_RANGE_FACTOR:g} R0. Window metrics on each controller's verdict "
-        "window (its last quarter here); peak torque and time saturated over the whole run.",
+        + ". Each controller runs under each top drive: "
+        + "; ".join(drive.name for drive in result.top_drives)
+        + ". Window metrics on each controller's verdict window (its last quarter here); peak torque and time "
+        "saturated over the whole run.",
         "",
         *comparison_markdown(result.table, si_torque),
     ]

@@ -33,7 +33,7 @@ from ..synthesis import DEFAULT_F_LIMIT, design_output_feedback, design_state_fe
 from ..synthesis.figures import tradeoff_figure
 from ..units import SIGain
 from ..validation import SCENARIOS, validate
-from .compare import compare, comparison_figure, comparison_markdown
+from .compare import compare, comparison_figure, comparison_markdown, default_top_drives
 
 __all__ = ["reproduce", "PAPER_VALUES"]
 
@@ -224,6 +224,7 @@ def reproduce(
             f"  {name}: {v.status}, torsional stick fraction (window {v.final_window[0]:.1f}-{v.final_window[1]:.0f}) "
             f"{v.torsional_stick_fraction:.3f}, "
             f"bit-speed range {v.bit_speed_range:.4f}, eliminated: {v.stick_slip_eliminated}"
+            + ("" if v.verdict_reason is None else f" ({v.verdict_reason})")
         )
     fig3_title = f"Fig. 3: open loop (R - R0 = R_ff - {RIG_SPEED_GAIN:g} theta')"
     axial_period = cycle.period / params.sqrt_npsi  # slow time
@@ -263,16 +264,18 @@ def reproduce(
             "observer-based output feedback": output,
             "robust state feedback": robust,
         },
+        top_drives=default_top_drives(params) + (() if rig is None or rig.top_drive is None else (rig.top_drive,)),
     )
     (out / "compare.csv").write_text(comparison.table.to_csv(index=False))
     save(
         "fig15",
         comparison_figure(comparison),
-        "Fig. 15: industrial baselines and the paper's designs, unlimited and with 0 <= R <= 2 R0",
+        "Fig. 15: industrial baselines and the paper's designs under each top drive: "
+        + "; ".join(drive.name for drive in comparison.top_drives),
     )
     for row in comparison.table.itertuples():
         log(
-            f"  {row.controller} ({row.torque_range}): {row.status}, eliminated {row.eliminated}, "
+            f"  {row.controller} ({row.torque_range}): {row.status}, eliminated {row.eliminated} ({row.reason}), "
             f"peak R/R0 {row.peak_torque_over_R0:.3g}, linear abscissa {row.linear_abscissa:+.4f}"
         )
 
@@ -529,9 +532,9 @@ def _report(summary: dict) -> str:
         "|---|---|---|---|---|",
     ]
     for name, v in summary["designs"]["scenarios"].items():
+        verdict = "yes" if v["stick_slip_eliminated"] else f"no: {v['verdict_reason']}"
         lines.append(
-            f"| {name} | {v['status']} | {v['torsional_stick_fraction']:.3f} | {v['bit_speed_range']:.4f} "
-            f"| {v['stick_slip_eliminated']} |"
+            f"| {name} | {v['status']} | {v['torsional_stick_fraction']:.3f} | {v['bit_speed_range']:.4f} | {verdict} |"
         )
     lines += [
         "",

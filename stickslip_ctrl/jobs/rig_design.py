@@ -91,7 +91,7 @@ def design_rig(rig: Rig | None, method: str, out, *, log: Callable[[str], None] 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     log(f"designing {method} for {rig.name} ...")
-    design = chosen.build(rig.design_target)
+    design = chosen.build(rig.design_target, **({"top_drive": rig.top_drive} if chosen.takes_top_drive else {}))
     log(f"  {design!r}")
     target = rig.physical if rig.physical is not None else rig.params
     log(f"checking on the full model (scenario {chosen.check_scenario}) and the open loop (fig3) ...")

@@ -85,6 +85,8 @@ class SweepResult:
         Chunks computed now and read back from ``out``.
     window : (float, float) or None
         The verdict window every design was judged on.
+    top_drive : str
+        The name of the top drive that held every run.
     """
 
     table: object  # pandas.DataFrame
@@ -94,6 +96,7 @@ class SweepResult:
     chunks_run: int = 0
     chunks_reused: int = 0
     window: tuple[float, float] | None = None  # the verdict window every design was judged on
+    top_drive: str = "unlimited"  # the scenario's top drive every run was held by
 
     def robustness(self):
         """Per design: the fraction of samples where stick-slip is eliminated, and where the loop is linearly stable.
@@ -407,6 +410,7 @@ def sweep(
         chunks_run=len(todo),
         chunks_reused=reused,
         window=tuple(window),
+        top_drive=scenario.top_drive.name,
     )
 
 

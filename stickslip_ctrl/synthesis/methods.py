@@ -10,7 +10,9 @@ user, before building the CLI's parser) is offered everywhere. The package regis
 * ``"output"``: observer-based output feedback (42), (47), (49) on the surface measurements,
   checked in the Fig. 10 scenario;
 * ``"robust"``: the worst-case spectral state feedback over an uncertainty box (default the
-  benchmark box, ``omega0`` in [3, 9], ``v0`` in [0.5, 1.5] x nominal).
+  benchmark box, ``omega0`` in [3, 9], ``v0`` in [0.5, 1.5] x nominal);
+* ``"top-drive"``: :func:`~stickslip_ctrl.top_drive_design.design_for_top_drive` for the rig's top
+  drive (``top_drive=``; default ``0 <= R <= 5 R0``).
 
 A method's ``build(target, **options)`` takes the plant (``DrillingParameters`` or
 ``PhysicalDrillingSystem``) and returns a design with ``law(model, ...)``
@@ -51,6 +53,8 @@ class DesignMethod:
         The paper scenario its full-model check runs in (``"fig8"`` or ``"fig10"``).
     takes_uncertainty : bool
         Whether ``build`` accepts ``uncertainty=`` (a box of parameter intervals).
+    takes_top_drive : bool
+        Whether ``build`` accepts ``top_drive=`` (the rig's :class:`~stickslip_ctrl.simulate.TopDrive`).
     """
 
     name: str
@@ -58,6 +62,7 @@ class DesignMethod:
     description: str
     check_scenario: str = "fig8"
     takes_uncertainty: bool = False
+    takes_top_drive: bool = False
 
 
 _REGISTRY: dict[str, DesignMethod] = {}
@@ -70,6 +75,7 @@ def register_design_method(
     description: str,
     check_scenario: str = "fig8",
     takes_uncertainty: bool = False,
+    takes_top_drive: bool = False,
     replace: bool = False,
 ) -> DesignMethod:
     """Add a design method to the registry (module docstring).
@@ -86,6 +92,8 @@ def register_design_method(
         The scenario of its full-model check.
     takes_uncertainty : bool
         Whether ``build`` takes ``uncertainty=``.
+    takes_top_drive : bool
+        Whether ``build`` takes ``top_drive=``.
     replace : bool
         Allow replacing a registered method.
 
@@ -108,7 +116,7 @@ def register_design_method(
         raise ArgumentError(f"design method {name!r} is registered already; pass replace=True to replace it")
     if not callable(build):
         raise ArgumentTypeError(f"build must be callable, got {type(build).__name__}")
-    method = DesignMethod(name, build, description, check_scenario, takes_uncertainty)
+    method = DesignMethod(name, build, description, check_scenario, takes_uncertainty, takes_top_drive)
     _REGISTRY[name] = method
     return method
 
@@ -227,4 +235,23 @@ register_design_method(
     _robust,
     takes_uncertainty=True,
     description="worst-case spectral state feedback over an uncertainty box (default: the benchmark box)",
+)
+
+
+def _top_drive(target, top_drive=None):
+    from ..params import split_physical
+    from ..simulate import TopDrive
+    from ..top_drive_design import design_for_top_drive
+
+    params = split_physical(target)[0]
+    drive = TopDrive.with_capacity(params, 5.0) if top_drive is None else top_drive
+    return design_for_top_drive(target, drive).design
+
+
+register_design_method(
+    "top-drive",
+    _top_drive,
+    takes_top_drive=True,
+    description="the low-gain spectral state feedback that ends stick-slip most often under the rig's top drive "
+    "(default 0 <= R <= 5 R0), chosen by simulation on a 3 x 3 grid of the benchmark box",
 )

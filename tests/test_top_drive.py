@@ -1,0 +1,53 @@
+"""A design for a given top drive: the candidate kept is the one its own runs rank first, and its
+law stays within the top drive."""
+
+import numpy as np
+import pytest
+
+from stickslip_ctrl.simulate import TopDrive
+
+
+@pytest.fixture(scope="module")
+def top_drive_design(params):
+    from stickslip_ctrl.top_drive_design import design_for_top_drive
+
+    drive = TopDrive.with_capacity(params, 5.0, rate_limit=300.0)
+    return design_for_top_drive(params, drive, gain_limits=(30.0, 100.0), points=2, t_end=120.0, workers=1)
+
+
+def test_the_kept_candidate_ends_stick_slip_most_often(top_drive_design):
+    table = top_drive_design.candidates
+    assert list(table.gain_limit) == [30.0, 100.0] and list(table.note) == ["", ""]
+    assert top_drive_design.eliminated == table.eliminated.max()
+    assert np.linalg.norm(top_drive_design.design.F) <= top_drive_design.gain_limit * (1 + 1e-9)
+
+
+def test_a_candidate_counts_are_its_runs(top_drive_design, params):
+    from stickslip_ctrl.robustness import benchmark_box, sweep
+    from stickslip_ctrl.simulate import Scenario
+
+    box = benchmark_box(params)
+    grid = {name: np.linspace(low, high, 2) for name, (low, high) in box.items()}
+    scenario = Scenario("check", top_drive=top_drive_design.top_drive)
+    table = sweep(
+        {"kept": top_drive_design.design}, grid=grid, t_end=120.0, scenario=scenario, workers=1, progress=False
+    ).table
+    assert table.stick_slip_eliminated.mean() == top_drive_design.eliminated
+    held = table.peak_torque[np.isfinite(table.peak_torque)]
+    assert np.all(held <= 5.0 * params.nominal_torque + 1e-9)
+
+
+def test_the_kept_design_runs_as_a_law(top_drive_design, model):
+    law = top_drive_design.law(model)
+    assert np.array_equal(law.F, top_drive_design.design.F)
+
+
+def test_bad_arguments_are_named(params):
+    from stickslip_ctrl.top_drive_design import design_for_top_drive
+
+    with pytest.raises(TypeError, match="top_drive"):
+        design_for_top_drive(params, (0.0, 5.0))
+    with pytest.raises(ValueError, match="gain_limits"):
+        design_for_top_drive(params, TopDrive.with_capacity(params, 5.0), gain_limits=[-1.0])
+    with pytest.raises(ValueError, match="points"):
+        design_for_top_drive(params, TopDrive.with_capacity(params, 5.0), points=1)
