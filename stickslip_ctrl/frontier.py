@@ -16,6 +16,7 @@ for good or creeping, ``bounce``, ...), and a stall names the torque that would 
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -187,6 +188,10 @@ def top_drive_frontier(
     if grid is None:
         box = benchmark_box(params)
         grid = {"omega0": np.linspace(*box["omega0"], 7), "v0": np.linspace(*box["v0"], 7)}
+    # several chunks per worker: every worker busy, and an interrupted frontier resumes from its last chunk
+    samples = math.prod(len(np.atleast_1d(v)) for v in grid.values())
+    pool = workers or os.cpu_count() or 1
+    chunk_size = max(1, math.ceil(samples / (4 * pool)))
     rows, sweeps = [], {}
     for start, scenario in scenarios.items():
         for capacity in capacities:
@@ -199,6 +204,7 @@ def top_drive_frontier(
                 out=folder,
                 workers=workers,
                 progress=progress,
+                chunk_size=chunk_size,
                 scenario=scenario.with_top_drive(drives[capacity]),
             )
             sweeps[(start, capacity)] = result
