@@ -81,7 +81,7 @@ class Frontier:
                 ax.plot(x, group["eliminated"], marker="o", label=law)
             ax.set_xscale("log")
             ticks = [c if math.isfinite(c) else unlimited for c in self.capacities]
-            ax.set_xticks(ticks, [f"{c:g}" if math.isfinite(c) else "unlimited" for c in self.capacities])
+            ax.set_xticks(ticks, [f"{c:g}" if math.isfinite(c) else "no limit" for c in self.capacities])
             ax.minorticks_off()
             ax.set_xlabel("top-drive capacity R_max / R0")
             ax.set_title(f"from the {start} start")
@@ -117,7 +117,7 @@ class Frontier:
 
 def _capacity_label(capacity: float, table) -> str:
     if not math.isfinite(capacity):
-        return "unlimited"
+        return "no torque limit"
     row = table[table["capacity"] == capacity].iloc[0]
     si = row.get("capacity_kNm", math.nan)
     return f"{capacity:g} R0" + ("" if not np.isfinite(si) else f" ({si:.3g} kN m)")
@@ -148,7 +148,7 @@ def top_drive_frontier(
         law, ``None`` for the open loop). Default: the industrial baselines and the paper's designs
         (:func:`~stickslip_ctrl.jobs.compare.default_designs`, without the robust one).
     capacities : sequence of float
-        ``R_max`` in units of ``R0`` (``inf``: unlimited); every top drive has ``R_min = 0``.
+        ``R_max`` in units of ``R0`` (``inf``: no torque range); every finite one has ``R_min = 0``.
     grid : dict, optional
         Field -> values (default the benchmark box at 7 x 7 points).
     starts : sequence of {"fig3", "nominal"}
@@ -213,9 +213,10 @@ def top_drive_frontier(
 
 
 def _drive(params: DrillingParameters, capacity: float, rate_limit) -> TopDrive:
-    """``0 <= R <= capacity R0``; an infinite capacity is a top drive without any torque range."""
+    """``0 <= R <= capacity R0``; an infinite capacity is a top drive without any torque range (the
+    rate limit, where given, still applies: the column is "no torque limit", not "unlimited")."""
     if capacity == math.inf:
-        return TopDrive(rate_limit=rate_limit, name="unlimited")
+        return TopDrive(rate_limit=rate_limit, name="no torque limit")
     return TopDrive.with_capacity(params, capacity, rate_limit=rate_limit)  # refuses capacity <= 0
 
 

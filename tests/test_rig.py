@@ -166,7 +166,11 @@ def test_design_cli_on_the_example_rig(tmp_path, capsys):
     assert design.physical == example_rig().physical and design.converged
     report = (tmp_path / "report.md").read_text()
     assert "N m s/rad" in report and "Rightmost roots" in report
-    assert "| stick_slip_eliminated | True | False |" in report
+    # the check runs under the rig's own top drive (0-50 kN m, 100 kN m/s), which cannot give the
+    # Theorem 1 gain the 147 R0 it asks for: the design stalls there, and the report says so
+    assert "| top_drive | rig top drive (0-50 kN m, 100 kN m/s) | rig top drive (0-50 kN m, 100 kN m/s) |" in report
+    assert "| stick_slip_eliminated | False | False |" in report
+    assert "| verdict_reason | stall | stick |" in report
 
 
 def test_design_cli_refuses_a_bad_rig_file(tmp_path, capsys):

@@ -24,6 +24,7 @@ from ..dde import characteristic_roots
 from ..dde.bridge import stability_margins
 from ..errors import ArgumentTypeError
 from ..rig import Rig, default_rig
+from ..simulate import as_scenario
 from ..synthesis import OutputFeedbackDesign, design_method
 from ..units import RAD_PER_S_TO_RPM, SIGain
 from ..validation import ValidationResult, validate
@@ -59,7 +60,8 @@ class RigDesign:
 def design_rig(rig: Rig | None, method: str, out, *, log: Callable[[str], None] = print) -> RigDesign:
     """Design ``method`` (a registered method, :mod:`stickslip_ctrl.synthesis.methods`) for ``rig``; write
     ``out``/design.json and ``out``/report.md (the folder is created). The closed loop is checked on the
-    full model in the method's ``check_scenario``, the open loop in ``"fig3"``.
+    full model in the method's ``check_scenario``, the open loop in ``"fig3"``, both under the rig's
+    ``[top_drive]`` where it has one.
 
     Parameters
     ----------
@@ -94,9 +96,12 @@ def design_rig(rig: Rig | None, method: str, out, *, log: Callable[[str], None] 
     design = chosen.build(rig.design_target, **({"top_drive": rig.top_drive} if chosen.takes_top_drive else {}))
     log(f"  {design!r}")
     target = rig.physical if rig.physical is not None else rig.params
-    log(f"checking on the full model (scenario {chosen.check_scenario}) and the open loop (fig3) ...")
-    closed = validate(target, design, chosen.check_scenario)
-    opened = validate(target, None, "fig3")
+    scenario = as_scenario(chosen.check_scenario)
+    if rig.top_drive is not None:  # the rig's machine holds both checks
+        scenario = scenario.with_top_drive(rig.top_drive)
+    log(f"checking on the full model (scenario {scenario.name}, {scenario.top_drive.name}) and the open loop ...")
+    closed = validate(target, design, scenario)
+    opened = validate(target, None, as_scenario("fig3").with_top_drive(scenario.top_drive))
     (out / "design.json").write_text(design.to_json() + "\n", encoding="utf-8")
     (out / "report.md").write_text(_report(rig, method, design, closed, opened), encoding="utf-8")
     files = (out / "design.json", out / "report.md")
