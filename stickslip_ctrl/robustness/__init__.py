@@ -322,7 +322,8 @@ def sweep(
     -------
     SweepResult
         ``table`` (one row per sample and design: parameters, linear abscissa and verdict,
-        nonlinear status, stick fraction, bit-speed range, ``stick_slip_eliminated``),
+        nonlinear status, stick fraction, bit-speed range, ``stick_slip_eliminated`` and
+        ``verdict_reason``, an empty string where stick-slip is eliminated),
         ``robustness()`` and ``map_figure()``.
 
     Raises

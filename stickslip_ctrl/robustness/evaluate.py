@@ -140,7 +140,7 @@ def run_chunk(task: dict):
                     peak_torque=peaks[id(run)][b],
                     restart_torque=float(restarts[id(run)][b]),
                     stick_slip_eliminated=verdict.eliminated,
-                    verdict_reason=verdict.reason,
+                    verdict_reason=verdict.reason or "",  # "": eliminated (a string in every chunk and file)
                 )
             records.append(row)
     frame = pd.DataFrame.from_records(records)
