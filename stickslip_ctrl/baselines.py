@@ -59,7 +59,8 @@ from .analysis.torsional import TorsionalDesignModel
 from .dde import state_feedback_abscissa
 from .errors import NumericalError
 from .optimize import minimize_nonsmooth
-from .simulate.controllers import RIG_SPEED_GAIN, LinearController, open_loop
+from .simulate.builders import open_loop
+from .simulate.controllers import RIG_SPEED_GAIN, LinearController
 
 __all__ = [
     "Baseline",

@@ -10,7 +10,9 @@ from __future__ import annotations
 import json
 import time
 from collections.abc import Callable
+from dataclasses import dataclass, field
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -31,9 +33,9 @@ from ..simulate import RIG_SPEED_GAIN
 from ..simulate.figures import observer_error_figures, velocity_figure
 from ..synthesis import DEFAULT_F_LIMIT, design_output_feedback, design_state_feedback, paper_gains, tradeoff
 from ..synthesis.figures import tradeoff_figure
-from ..units import SIGain
 from ..validation import SCENARIOS, validate
-from .compare import compare, comparison_figure, comparison_markdown, default_top_drives
+from ._report import _report
+from .compare import compare, comparison_figure, default_top_drives
 
 __all__ = ["reproduce", "PAPER_VALUES"]
 
@@ -102,183 +104,21 @@ def reproduce(
     ArgumentTypeError
         ``rig`` is not a :class:`~stickslip_ctrl.rig.Rig`.
     """
-    if not str(out).strip():
-        raise ArgumentError("out must name a folder for the results, got an empty path")
-    if format not in FORMATS:
-        raise ArgumentError(f"format must be one of {FORMATS}, got {format!r}")
-    if rig is not None and not isinstance(rig, Rig):
-        raise ArgumentTypeError(f"rig must be a Rig (stickslip_ctrl.rig.load_rig), got {type(rig).__name__}")
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    params = besselink2016() if rig is None else rig.params
-    target = params if rig is None else rig.design_target  # what the designs and scenarios run on
-    paper = PAPER_VALUES if rig is None else {}
-    started = time.perf_counter()
-    figures: dict[str, str] = {}
-
-    def save(name: str, fig, caption: str) -> None:
-        path = out / f"{name}.{format}"
-        fig.savefig(path, dpi=DPI, bbox_inches="tight")
-        figures[name] = caption
-        log(f"  wrote {path}")
-
-    log("axial analysis (Section III): stability chart, limit cycle, averaging")
-    cycle = axial_limit_cycle(params.eta_bar**2, params.gamma_bar, params.tau_n0_bar)
-    save("fig04", fig4_stability_chart(points=120 if quick else 300), "Fig. 4: axial stability chart (22)")
-    save("fig05", fig5_axial_limit_cycle(params), "Fig. 5: axial stick-slip limit cycle")
-    gamma_bars = (params.gamma_bar,) if quick else (params.gamma_bar, 0.2, 0.4)
-    save("fig06", fig6_averaged_contact(params.eta_bar**2, gamma_bars), "Fig. 6: averaged contact (24)")
-
-    log("averaged torsional model (Section IV) and its open-loop spectrum")
-    model = torsional_design_model(params)
-    spectrum = characteristic_roots(model.system, count=6)
-    rigid = spectrum.roots[np.argmin(np.abs(spectrum.roots))]
-    real_roots = spectrum.roots[np.abs(spectrum.roots.imag) <= 1e-9 * (1.0 + np.abs(spectrum.roots))]
-    drift = float(np.max(real_roots.real))  # the constant-torque mean-speed mode (simulate.controllers)
-    speed_loop = model.system.with_state_feedback(np.array([[0.0, 0.0, 0.0, -RIG_SPEED_GAIN]]))
-    alpha_speed_loop = spectral_abscissa(speed_loop)
-    save("fig07", fig7_averaged_torques(params), "Fig. 7: averaged torque-on-bit")
-    log(
-        f"  A = {model.A:.5f}, tau_n^crit = {model.tau_crit:.5f}, c = {model.c:.5f}, "
-        f"alpha(F = 0) = {spectrum.abscissa:.5f} (paper {paper.get('alpha_open_loop', '-')}), "
-        f"constant-torque drift root {drift:.5f}, with the rig's speed loop alpha = {alpha_speed_loop:.5f}"
-    )
-
-    log("controller synthesis (Section V): Theorem 1 LMI, spectral state feedback, observer")
-    budget = {"max_evaluations": 600} if quick else {}
-    lmi = design_state_feedback(target, "lmi")
-    log(
-        f"  LMI: alpha* = {lmi.certificate.alpha:.4f}, alpha(F) = {lmi.alpha:.4f}, "
-        f"certificate max eigenvalue {lmi.certificate.max_eigenvalue:.2e} ({lmi.seconds:.1f} s)"
-    )
-    spectral = design_state_feedback(target, "spectral", **budget)
-    log(
-        f"  spectral F: alpha(F) = {spectral.alpha:.4f} (paper {paper.get('alpha_state_feedback_spectral', '-')}) "
-        f"({spectral.seconds:.1f} s)"
-    )
-    # one spectral F everywhere, as the paper uses one F_opt: the spectral scenario and Figs. 10-12
-    output = design_output_feedback(target, state_feedback=spectral, **budget)
-    log(
-        f"  observer G: beta(G) = {output.beta:.4f} (paper {paper.get('beta_observer', '-')}) "
-        f"({output.optimizer.seconds:.1f} s)"
-    )
-    convergence = {
-        "lmi": _convergence(lmi),
-        "spectral_state_feedback": _convergence(spectral),
-        "observer": _convergence(output),
-    }
-    for name, entry in convergence.items():
-        log(f"  {name}: {'converged' if entry['converged'] else 'NOT CONVERGED'} ({entry['message']})")
-    gains = paper_gains()
-    paper_alpha = spectral_abscissa(model.system.with_state_feedback(gains["F_spectral"]))
-    paper_beta = spectral_abscissa(model.system.observer_error(gains["G_spectral"]))
-    paper_theorem1_alpha = spectral_abscissa(model.system.with_state_feedback(gains["F_theorem1"]))
-
-    limits = (500.0, 1500.0, DEFAULT_F_LIMIT) if quick else (250.0, 500.0, 1000.0, 2000.0, DEFAULT_F_LIMIT, 6000.0, 1e4)
-    front = tradeoff(params, limits, **({"max_evaluations": 300, "n_starts": 3} if quick else {}))
-    marks = {"Theorem 1 (LMI)": (float(np.linalg.norm(lmi.F)), lmi.alpha)}
-    if rig is None:  # the paper's printed gain means something on the paper's rig only
-        marks["the paper's -F_opt of (50)"] = (float(np.linalg.norm(gains["F_spectral"])), paper_alpha)
-    save("fig13", tradeoff_figure(front, marks), "Fig. 13: decay rate against gain, state feedback")
-    margins = stability_margins(model.system, spectral.F)
-    save(
-        "fig14",
-        margins_figure(model.system, spectral.F, margins=margins),
-        "Fig. 14: Bode and Nyquist plots of the spectral state feedback's exact loop, margins marked",
-    )
-    log(
-        f"  margins of the spectral F: gain down to {margins.gain_lower:.3f}x (up to {margins.gain_upper:.3g}x), "
-        f"phase {np.degrees(margins.phase_margin):.1f} deg, input delay {margins.delay_margin:.4g}"
-    )
-    log("  trade-off: " + ", ".join(f"||F|| <= {r.gain_limit:.0f}: alpha {r.abscissa:.3f}" for r in front.itertuples()))
-
-    box = benchmark_box(params)
-    robust_budget = {"max_evaluations": 600, "check_points": 3} if quick else {}
-    robust = design_state_feedback(target, "spectral", uncertainty=box, **robust_budget)
-    report = robust.robustness
-    convergence["robust_state_feedback"] = _convergence(robust)
-    log(
-        f"  robust F over omega0 in [3, 9], v0 in [0.5, 1.5] x nominal: nominal alpha {robust.alpha:.4f} "
-        f"(nominal design {spectral.alpha:.4f}), worst alpha on its {report.check_points}-point check "
-        f"grid {report.check_worst_abscissa:.4f} at {report.check_worst_point} ({robust.seconds:.1f} s)"
-    )
-
-    log("full model (12)-(15), (18): the scenarios of Figs. 3 and 8-12")
-    horizon = 50.0 if quick else 100.0
-    runs = {
-        "fig3": validate(target, None, "fig3", t_end=horizon),
-        "fig8_lmi": validate(target, lmi, "fig8", t_end=horizon),
-        "fig8_spectral": validate(target, spectral, "fig8", t_end=horizon),
-        "fig8_robust": validate(target, robust, "fig8", t_end=horizon),
-        "fig9": validate(target, lmi, "fig9", t_end=horizon),
-        "fig10": validate(target, output, "fig10", t_end=horizon),
-        # the constant-torque readings of the open loop: no stable mean speed (drift root above)
-        "fig3_constant_torque": validate(target, None, "fig3", t_end=horizon, baseline="constant_torque"),
-        "fig3_nominal_torque": validate(target, None, "fig3", t_end=horizon, baseline="nominal_torque"),
-    }
-    if rig is None:  # the paper's printed gains on this model, on the full model too
-        runs["fig8_paper_F_opt"] = validate(target, gains["F_spectral"], "fig8", t_end=horizon)
-        runs["fig8_paper_theorem1"] = validate(target, gains["F_theorem1"], "fig8", t_end=horizon)
-    for name, v in runs.items():
-        log(
-            f"  {name}: {v.status}, torsional stick fraction (window {v.final_window[0]:.1f}-{v.final_window[1]:.0f}) "
-            f"{v.torsional_stick_fraction:.3f}, "
-            f"bit-speed range {v.bit_speed_range:.4f}, eliminated: {v.stick_slip_eliminated}"
-            + ("" if v.verdict_reason is None else f" ({v.verdict_reason})")
-        )
-    fig3_title = f"Fig. 3: open loop (R - R0 = R_ff - {RIG_SPEED_GAIN:g} theta')"
-    axial_period = cycle.period / params.sqrt_npsi  # slow time
-    zoom = (horizon - 3.0 * axial_period, horizon)
-    save("fig03", velocity_figure(runs["fig3"].simulation, fig3_title, torque=True), "Fig. 3: open loop, full model")
-    save(
-        "fig08",
-        velocity_figure(runs["fig8_lmi"].simulation, "Fig. 8: Theorem 1 state feedback", torque=True, zoom=zoom),
-        "Fig. 8: state feedback (LMI gain), with the last three axial periods zoomed",
-    )
-    switch_on = SCENARIOS["fig9"].switch_on
-    save(
-        "fig09",
-        velocity_figure(
-            runs["fig9"].simulation,
-            f"Fig. 9: state feedback switched on at {switch_on:g}",
-            torque=True,
-            switch_on=switch_on,
-        ),
-        f"Fig. 9: state feedback switched on at tau = {switch_on:g}",
-    )
-    save(
-        "fig10",
-        velocity_figure(runs["fig10"].simulation, "Fig. 10: observer-based output feedback", torque=True),
-        "Fig. 10: observer-based output feedback",
-    )
-    fig11, fig12 = observer_error_figures(runs["fig10"].simulation, model)
-    save("fig11", fig11, "Fig. 11: observer errors in theta, theta'")
-    save("fig12", fig12, "Fig. 12: observer errors in phi, phi'")
-
-    log("industrial baselines against the designs, with and without the torque range 0 <= R <= 2 R0")
-    comparison = compare(
-        params,
-        designs={
-            "Theorem 1 (LMI)": lmi,
-            "spectral state feedback": spectral,
-            "observer-based output feedback": output,
-            "robust state feedback": robust,
-        },
-        top_drives=default_top_drives(params) + (() if rig is None or rig.top_drive is None else (rig.top_drive,)),
-    )
-    (out / "compare.csv").write_text(comparison.table.to_csv(index=False))
-    save(
-        "fig15",
-        comparison_figure(comparison),
-        "Fig. 15: industrial baselines and the paper's designs under each top drive: "
-        + "; ".join(drive.name for drive in comparison.top_drives),
-    )
-    for row in comparison.table.itertuples():
-        log(
-            f"  {row.controller} ({row.torque_range}): {row.status}, eliminated {row.eliminated} ({row.reason}), "
-            f"peak R/R0 {row.peak_torque_over_R0:.3g}, linear abscissa {row.linear_abscissa:+.4f}"
-        )
-
+    job = _Job.of(out, quick, log, format, rig)
+    cycle = _axial_stage(job)
+    analysis = _model_stage(job)
+    designs = _design_stage(job, analysis.model)
+    front = _front_stage(job, analysis.model, designs)
+    robust = _robust_stage(job, designs)
+    runs = _scenario_stage(job, analysis.model, designs, robust, cycle)
+    comparison = _compare_stage(job, designs, robust)
+    params, rig, paper, gains = job.params, job.rig, job.paper, designs.gains
+    lmi, spectral, output, convergence = designs.lmi, designs.spectral, designs.output, designs.convergence
+    model, spectrum, rigid, drift = analysis.model, analysis.spectrum, analysis.rigid, analysis.drift
+    alpha_speed_loop, paper_alpha, paper_beta = analysis.alpha_speed_loop, designs.paper_alpha, designs.paper_beta
+    paper_theorem1_alpha, box, report = designs.paper_theorem1_alpha, robust.box, robust.design.robustness
+    figures, out, started = job.figures, job.out, job.started
+    robust = robust.design
     summary = {
         "parameters": params.as_dict(),
         "parameters_note": (
@@ -364,6 +204,255 @@ def reproduce(
     return summary
 
 
+@dataclass
+class _Job:
+    """What every stage of :func:`reproduce` shares: the folder, the options, the plant, the figures."""
+
+    out: Path
+    quick: bool
+    log: Callable[[str], None]
+    format: str
+    rig: Rig | None
+    params: object
+    target: object
+    paper: dict
+    started: float
+    figures: dict = field(default_factory=dict)
+
+    @classmethod
+    def of(cls, out, quick, log, format, rig) -> _Job:
+        if not str(out).strip():
+            raise ArgumentError("out must name a folder for the results, got an empty path")
+        if format not in FORMATS:
+            raise ArgumentError(f"format must be one of {FORMATS}, got {format!r}")
+        if rig is not None and not isinstance(rig, Rig):
+            raise ArgumentTypeError(f"rig must be a Rig (stickslip_ctrl.rig.load_rig), got {type(rig).__name__}")
+        out = Path(out)
+        out.mkdir(parents=True, exist_ok=True)
+        params = besselink2016() if rig is None else rig.params
+        target = params if rig is None else rig.design_target  # what the designs and scenarios run on
+        paper = PAPER_VALUES if rig is None else {}
+        return cls(out, quick, log, format, rig, params, target, paper, time.perf_counter())
+
+    def save(self, name: str, fig, caption: str) -> None:
+        path = self.out / f"{name}.{self.format}"
+        fig.savefig(path, dpi=DPI, bbox_inches="tight")
+        self.figures[name] = caption
+        self.log(f"  wrote {path}")
+
+
+def _axial_stage(job: _Job):
+    """Section III: the stability chart, the axial limit cycle and the averaging (Figs. 4-6)."""
+    params, quick, save = job.params, job.quick, job.save
+    job.log("axial analysis (Section III): stability chart, limit cycle, averaging")
+    cycle = axial_limit_cycle(params.eta_bar**2, params.gamma_bar, params.tau_n0_bar)
+    save("fig04", fig4_stability_chart(points=120 if quick else 300), "Fig. 4: axial stability chart (22)")
+    save("fig05", fig5_axial_limit_cycle(params), "Fig. 5: axial stick-slip limit cycle")
+    gamma_bars = (params.gamma_bar,) if quick else (params.gamma_bar, 0.2, 0.4)
+    save("fig06", fig6_averaged_contact(params.eta_bar**2, gamma_bars), "Fig. 6: averaged contact (24)")
+    return cycle
+
+
+def _model_stage(job: _Job) -> SimpleNamespace:
+    """Section IV: the averaged torsional model, its open-loop spectrum and Fig. 7."""
+    params, paper, save = job.params, job.paper, job.save
+    job.log("averaged torsional model (Section IV) and its open-loop spectrum")
+    model = torsional_design_model(params)
+    spectrum = characteristic_roots(model.system, count=6)
+    rigid = spectrum.roots[np.argmin(np.abs(spectrum.roots))]
+    real_roots = spectrum.roots[np.abs(spectrum.roots.imag) <= 1e-9 * (1.0 + np.abs(spectrum.roots))]
+    drift = float(np.max(real_roots.real))  # the constant-torque mean-speed mode (simulate.controllers)
+    speed_loop = model.system.with_state_feedback(np.array([[0.0, 0.0, 0.0, -RIG_SPEED_GAIN]]))
+    alpha_speed_loop = spectral_abscissa(speed_loop)
+    save("fig07", fig7_averaged_torques(params), "Fig. 7: averaged torque-on-bit")
+    job.log(
+        f"  A = {model.A:.5f}, tau_n^crit = {model.tau_crit:.5f}, c = {model.c:.5f}, "
+        f"alpha(F = 0) = {spectrum.abscissa:.5f} (paper {paper.get('alpha_open_loop', '-')}), "
+        f"constant-torque drift root {drift:.5f}, with the rig's speed loop alpha = {alpha_speed_loop:.5f}"
+    )
+    return SimpleNamespace(model=model, spectrum=spectrum, rigid=rigid, drift=drift, alpha_speed_loop=alpha_speed_loop)
+
+
+def _design_stage(job: _Job, model) -> SimpleNamespace:
+    """Section V: the Theorem 1, spectral and observer-based designs, and the paper's printed gains."""
+    target, paper, quick = job.target, job.paper, job.quick
+    job.log("controller synthesis (Section V): Theorem 1 LMI, spectral state feedback, observer")
+    budget = {"max_evaluations": 600} if quick else {}
+    lmi = design_state_feedback(target, "lmi")
+    job.log(
+        f"  LMI: alpha* = {lmi.certificate.alpha:.4f}, alpha(F) = {lmi.alpha:.4f}, "
+        f"certificate max eigenvalue {lmi.certificate.max_eigenvalue:.2e} ({lmi.seconds:.1f} s)"
+    )
+    spectral = design_state_feedback(target, "spectral", **budget)
+    job.log(
+        f"  spectral F: alpha(F) = {spectral.alpha:.4f} (paper {paper.get('alpha_state_feedback_spectral', '-')}) "
+        f"({spectral.seconds:.1f} s)"
+    )
+    # one spectral F everywhere, as the paper uses one F_opt: the spectral scenario and Figs. 10-12
+    output = design_output_feedback(target, state_feedback=spectral, **budget)
+    job.log(
+        f"  observer G: beta(G) = {output.beta:.4f} (paper {paper.get('beta_observer', '-')}) "
+        f"({output.optimizer.seconds:.1f} s)"
+    )
+    convergence = {
+        "lmi": _convergence(lmi),
+        "spectral_state_feedback": _convergence(spectral),
+        "observer": _convergence(output),
+    }
+    for name, entry in convergence.items():
+        job.log(f"  {name}: {'converged' if entry['converged'] else 'NOT CONVERGED'} ({entry['message']})")
+    gains = paper_gains()
+    paper_alpha = spectral_abscissa(model.system.with_state_feedback(gains["F_spectral"]))
+    paper_beta = spectral_abscissa(model.system.observer_error(gains["G_spectral"]))
+    paper_theorem1_alpha = spectral_abscissa(model.system.with_state_feedback(gains["F_theorem1"]))
+    return SimpleNamespace(
+        lmi=lmi,
+        spectral=spectral,
+        output=output,
+        convergence=convergence,
+        gains=gains,
+        paper_alpha=paper_alpha,
+        paper_beta=paper_beta,
+        paper_theorem1_alpha=paper_theorem1_alpha,
+    )
+
+
+def _front_stage(job: _Job, model, designs: SimpleNamespace):
+    """The decay-rate/gain front (Fig. 13) and the spectral gain's margins (Fig. 14)."""
+    params, quick, rig, save = job.params, job.quick, job.rig, job.save
+    lmi, spectral, gains, paper_alpha = designs.lmi, designs.spectral, designs.gains, designs.paper_alpha
+    limits = (500.0, 1500.0, DEFAULT_F_LIMIT) if quick else (250.0, 500.0, 1000.0, 2000.0, DEFAULT_F_LIMIT, 6000.0, 1e4)
+    front = tradeoff(params, limits, **({"max_evaluations": 300, "n_starts": 3} if quick else {}))
+    marks = {"Theorem 1 (LMI)": (float(np.linalg.norm(lmi.F)), lmi.alpha)}
+    if rig is None:  # the paper's printed gain means something on the paper's rig only
+        marks["the paper's -F_opt of (50)"] = (float(np.linalg.norm(gains["F_spectral"])), paper_alpha)
+    save("fig13", tradeoff_figure(front, marks), "Fig. 13: decay rate against gain, state feedback")
+    margins = stability_margins(model.system, spectral.F)
+    save(
+        "fig14",
+        margins_figure(model.system, spectral.F, margins=margins),
+        "Fig. 14: Bode and Nyquist plots of the spectral state feedback's exact loop, margins marked",
+    )
+    job.log(
+        f"  margins of the spectral F: gain down to {margins.gain_lower:.3f}x (up to {margins.gain_upper:.3g}x), "
+        f"phase {np.degrees(margins.phase_margin):.1f} deg, input delay {margins.delay_margin:.4g}"
+    )
+    job.log(
+        "  trade-off: " + ", ".join(f"||F|| <= {r.gain_limit:.0f}: alpha {r.abscissa:.3f}" for r in front.itertuples())
+    )
+    return front
+
+
+def _robust_stage(job: _Job, designs: SimpleNamespace) -> SimpleNamespace:
+    """The worst-case spectral state feedback over the benchmark box."""
+    params, target, quick, spectral, convergence = (
+        job.params,
+        job.target,
+        job.quick,
+        designs.spectral,
+        designs.convergence,
+    )
+    box = benchmark_box(params)
+    robust_budget = {"max_evaluations": 600, "check_points": 3} if quick else {}
+    robust = design_state_feedback(target, "spectral", uncertainty=box, **robust_budget)
+    report = robust.robustness
+    convergence["robust_state_feedback"] = _convergence(robust)
+    job.log(
+        f"  robust F over omega0 in [3, 9], v0 in [0.5, 1.5] x nominal: nominal alpha {robust.alpha:.4f} "
+        f"(nominal design {spectral.alpha:.4f}), worst alpha on its {report.check_points}-point check "
+        f"grid {report.check_worst_abscissa:.4f} at {report.check_worst_point} ({robust.seconds:.1f} s)"
+    )
+    return SimpleNamespace(design=robust, box=box)
+
+
+def _scenario_stage(job: _Job, model, designs: SimpleNamespace, robust: SimpleNamespace, cycle) -> dict:
+    """The full model in the scenarios of Figs. 3 and 8-12, and those figures."""
+    params, target, quick, rig, save = job.params, job.target, job.quick, job.rig, job.save
+    lmi, spectral, output, gains, robust = designs.lmi, designs.spectral, designs.output, designs.gains, robust.design
+    job.log("full model (12)-(15), (18): the scenarios of Figs. 3 and 8-12")
+    horizon = 50.0 if quick else 100.0
+    runs = {
+        "fig3": validate(target, None, "fig3", t_end=horizon),
+        "fig8_lmi": validate(target, lmi, "fig8", t_end=horizon),
+        "fig8_spectral": validate(target, spectral, "fig8", t_end=horizon),
+        "fig8_robust": validate(target, robust, "fig8", t_end=horizon),
+        "fig9": validate(target, lmi, "fig9", t_end=horizon),
+        "fig10": validate(target, output, "fig10", t_end=horizon),
+        # the constant-torque readings of the open loop: no stable mean speed (drift root above)
+        "fig3_constant_torque": validate(target, None, "fig3", t_end=horizon, baseline="constant_torque"),
+        "fig3_nominal_torque": validate(target, None, "fig3", t_end=horizon, baseline="nominal_torque"),
+    }
+    if rig is None:  # the paper's printed gains on this model, on the full model too
+        runs["fig8_paper_F_opt"] = validate(target, gains["F_spectral"], "fig8", t_end=horizon)
+        runs["fig8_paper_theorem1"] = validate(target, gains["F_theorem1"], "fig8", t_end=horizon)
+    for name, v in runs.items():
+        job.log(
+            f"  {name}: {v.status}, torsional stick fraction (window {v.final_window[0]:.1f}-{v.final_window[1]:.0f}) "
+            f"{v.torsional_stick_fraction:.3f}, "
+            f"bit-speed range {v.bit_speed_range:.4f}, eliminated: {v.stick_slip_eliminated}"
+            + ("" if v.verdict_reason is None else f" ({v.verdict_reason})")
+        )
+    fig3_title = f"Fig. 3: open loop (R - R0 = R_ff - {RIG_SPEED_GAIN:g} theta')"
+    axial_period = cycle.period / params.sqrt_npsi  # slow time
+    zoom = (horizon - 3.0 * axial_period, horizon)
+    save("fig03", velocity_figure(runs["fig3"].simulation, fig3_title, torque=True), "Fig. 3: open loop, full model")
+    save(
+        "fig08",
+        velocity_figure(runs["fig8_lmi"].simulation, "Fig. 8: Theorem 1 state feedback", torque=True, zoom=zoom),
+        "Fig. 8: state feedback (LMI gain), with the last three axial periods zoomed",
+    )
+    switch_on = SCENARIOS["fig9"].switch_on
+    save(
+        "fig09",
+        velocity_figure(
+            runs["fig9"].simulation,
+            f"Fig. 9: state feedback switched on at {switch_on:g}",
+            torque=True,
+            switch_on=switch_on,
+        ),
+        f"Fig. 9: state feedback switched on at tau = {switch_on:g}",
+    )
+    save(
+        "fig10",
+        velocity_figure(runs["fig10"].simulation, "Fig. 10: observer-based output feedback", torque=True),
+        "Fig. 10: observer-based output feedback",
+    )
+    fig11, fig12 = observer_error_figures(runs["fig10"].simulation, model)
+    save("fig11", fig11, "Fig. 11: observer errors in theta, theta'")
+    save("fig12", fig12, "Fig. 12: observer errors in phi, phi'")
+    return runs
+
+
+def _compare_stage(job: _Job, designs: SimpleNamespace, robust: SimpleNamespace):
+    """The industrial baselines beside the designs under each top drive (Fig. 15, compare.csv)."""
+    params, rig, out, save = job.params, job.rig, job.out, job.save
+    lmi, spectral, output, robust = designs.lmi, designs.spectral, designs.output, robust.design
+    job.log("industrial baselines against the designs, with and without the torque range 0 <= R <= 2 R0")
+    comparison = compare(
+        params,
+        designs={
+            "Theorem 1 (LMI)": lmi,
+            "spectral state feedback": spectral,
+            "observer-based output feedback": output,
+            "robust state feedback": robust,
+        },
+        top_drives=default_top_drives(params) + (() if rig is None or rig.top_drive is None else (rig.top_drive,)),
+    )
+    (out / "compare.csv").write_text(comparison.table.to_csv(index=False))
+    save(
+        "fig15",
+        comparison_figure(comparison),
+        "Fig. 15: industrial baselines and the paper's designs under each top drive: "
+        + "; ".join(drive.name for drive in comparison.top_drives),
+    )
+    for row in comparison.table.itertuples():
+        job.log(
+            f"  {row.controller} ({row.torque_range}): {row.status}, eliminated {row.eliminated} ({row.reason}), "
+            f"peak R/R0 {row.peak_torque_over_R0:.3g}, linear abscissa {row.linear_abscissa:+.4f}"
+        )
+    return comparison
+
+
 def _design_table(lmi, spectral, output, robust, runs, *, paper) -> list[dict]:
     """One row per design (the paper's printed gains on this model included, on the paper's rig):
     gain norm, abscissae, and the Fig. 8 (state) or Fig. 10 (output) run on the full model."""
@@ -417,28 +506,6 @@ def _si_summary(lmi, spectral, output, runs) -> dict:
     }
 
 
-def _si_report(si: dict | None) -> list[str]:
-    if si is None:
-        return []
-    lines = ["## In SI units", "", "| design | state | scaled gain | SI gain |", "|---|---|---|---|"]
-    for name, rows in si["gains"].items():
-        if name != "output_feedback_G":
-            lines += [f"| {name} | {SIGain.markdown_cells(r, precision=5)} |" for r in rows]
-    lines += [
-        "",
-        "| scenario | bit-speed range (rpm) | peak feedback torque (N m) | nominal torque R0 (N m) "
-        "| first torsional stick (s) |",
-        "|---|---|---|---|---|",
-    ]
-    for name, m in si["scenarios"].items():
-        stick = "" if m["first_torsional_stick_s"] is None else f"{m['first_torsional_stick_s']:.4g}"
-        lines.append(
-            f"| {name} | {m['bit_speed_range_rpm']:.4g} | {m['peak_controller_torque_Nm']:.4g} "
-            f"| {m['nominal_torque_Nm']:.4g} | {stick} |"
-        )
-    return lines + [""]
-
-
 def _convergence(design) -> dict:
     """Whether a design's search converged, with its evidence (JSON-ready)."""
     stationarity = design.stationarity
@@ -449,102 +516,3 @@ def _convergence(design) -> dict:
         "stationarity": None if stationarity != stationarity else float(stationarity),
         "active_roots": int(design.active_roots),
     }
-
-
-def _report(summary: dict) -> str:
-    import pandas as pd
-
-    note = summary["parameters_note"]
-    paper_rig = summary["paper_gains_on_this_model"] is not None
-    lines = [
-        "# stickslip-ctrl reproduce",
-        "",
-        (
-            "Default parameters: `besselink2016()`, a reconstruction of the paper's lost Table I."
-            if paper_rig
-            else f"Parameters of the {note}; the paper's numbers belong to the paper's rig and are left out."
-        ),
-        "",
-        "| quantity | computed | paper |" if paper_rig else "| quantity | computed |",
-        "|---|---|---|" if paper_rig else "|---|---|",
-    ]
-    for key in (
-        "alpha_open_loop",
-        "alpha_state_feedback_spectral",
-        "beta_observer",
-        "axial_period",
-        "A",
-        "tau_n_crit",
-        "c",
-    ):
-        entry = summary[key]
-        computed = entry["computed"]
-        if isinstance(computed, dict):
-            text = ", ".join(f"{k} {v:.6g}" for k, v in computed.items())
-        else:
-            text = f"{computed:.6g}"
-        paper = "" if entry["paper"] is None else entry["paper"]
-        lines.append(f"| `{key}` | {text} | {paper} |" if paper_rig else f"| `{key}` | {text} |")
-    lines += [
-        "",
-        "| design | converged | evaluations | stationarity (relative) | active roots | how it stopped |",
-        "|---|---|---|---|---|---|",
-    ]
-    for name, entry in summary["convergence"].items():
-        flag = "yes" if entry["converged"] else "**NO**"
-        stationarity = "" if entry["stationarity"] is None else f"{entry['stationarity']:.2e}"
-        lines.append(
-            f"| {name} | {flag} | {entry['evaluations']} | {stationarity} | {entry['active_roots']} "
-            f"| {entry['message']} |"
-        )
-    lines += [
-        "",
-        "| design | norm of F | alpha (44) | norm of G | beta (45) | full model | eliminated | peak feedback torque |",
-        "|---|---|---|---|---|---|---|---|",
-    ]
-    for r in summary["design_table"]:
-        g = "" if r["G_norm"] is None else f"{r['G_norm']:.4g}"
-        b = "" if r["beta"] is None else f"{r['beta']:.4f}"
-        run = (
-            ("", "", "")
-            if r["scenario"] is None
-            else (r["scenario"], r["eliminated"], f"{r['peak_feedback_torque']:.4g}")
-        )
-        lines.append(
-            f"| {r['design']} | {r['F_norm']:.4g} | {r['alpha']:.4f} | {g} | {b} | {run[0]} | {run[1]} | {run[2]} |"
-        )
-    rob = summary["designs"]["robust_state_feedback"]
-    lines += [
-        "",
-        "Robust state feedback over the benchmark box (omega0 in [3, 9], v0 in [0.5, 1.5] x nominal):",
-        "",
-        "| | nominal alpha | worst alpha (check grid) | peak controller torque, Fig. 8 scenario |",
-        "|---|---|---|---|",
-        f"| robust design | {rob['alpha_nominal']:.4f} | {rob['alpha_worst_on_check_grid']:.4f} at "
-        f"{rob['worst_point']} | {rob['peak_controller_torque_fig8']:.4g} |",
-        f"| nominal spectral design | {rob['alpha_nominal_of_the_nominal_design']:.4f} | | "
-        f"{rob['peak_controller_torque_fig8_nominal_design']:.4g} |",
-    ]
-    lines += [
-        "",
-        "| scenario | status | torsional stick fraction (verdict window) | bit-speed range (verdict window) "
-        "| eliminated |",
-        "|---|---|---|---|---|",
-    ]
-    for name, v in summary["designs"]["scenarios"].items():
-        verdict = "yes" if v["stick_slip_eliminated"] else f"no: {v['verdict_reason']}"
-        lines.append(
-            f"| {name} | {v['status']} | {v['torsional_stick_fraction']:.3f} | {v['bit_speed_range']:.4f} | {verdict} |"
-        )
-    lines += [
-        "",
-        "## Industrial baselines and the paper's designs (`stickslip-ctrl compare` adds robustness maps)",
-        "",
-        *comparison_markdown(pd.DataFrame.from_records(summary["comparison"]), summary.get("comparison_si_torque")),
-    ]
-    lines.append("")
-    lines += _si_report(summary.get("si"))
-    suffix = summary.get("figure_format", "png")
-    for name, caption in sorted(summary["figures"].items()):  # in the paper's order
-        lines += [f"## {caption}", "", f"![{caption}]({name}.{suffix})", ""]
-    return "\n".join(lines) + "\n"

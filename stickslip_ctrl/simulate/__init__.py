@@ -1,5 +1,6 @@
 """Time integration of the full coupled model (12)-(15), (18), open or closed loop, single or batched."""
 
+from .builders import as_law, observer_feedback, open_loop, state_feedback, with_torque_range
 from .controllers import (
     MAX_CONTROLLER_STATES,
     MEASUREMENT_OUTPUTS,
@@ -9,10 +10,6 @@ from .controllers import (
     ObserverFeedback,
     OpenLoop,
     StateFeedback,
-    observer_feedback,
-    open_loop,
-    state_feedback,
-    with_torque_range,
 )
 from .core import STATUS_MESSAGES, Events, InitialConditions, SimulationResult, fig3_initial_conditions, simulate
 from .initial import nominal_initial_conditions
@@ -43,6 +40,7 @@ __all__ = [
     "RIG_SPEED_GAIN",
     "LinearController",
     "with_torque_range",
+    "as_law",
     "MEASUREMENTS",
     "MEASUREMENT_OUTPUTS",
     "MAX_CONTROLLER_STATES",

@@ -42,7 +42,7 @@ from ..errors import ArgumentError, ArgumentTypeError
 from ..integrate import hermite_interpolate
 from ..params import DrillingParameters
 from . import _kernel as K
-from .controllers import open_loop
+from .builders import open_loop
 from .initial import InitialConditions, fig3_initial_conditions
 from .laws import TopDrive, TorqueLaw
 from .results import Events, SimulationResult

@@ -26,7 +26,8 @@ from dataclasses import dataclass, field
 
 from .._checks import check_real
 from ..errors import ArgumentError, ArgumentTypeError
-from .controllers import RIG_SPEED_GAIN, as_law
+from .builders import as_law
+from .controllers import RIG_SPEED_GAIN
 from .initial import InitialConditions, fig3_initial_conditions, nominal_initial_conditions
 from .laws import UNLIMITED, TopDrive, TorqueLaw
 
@@ -125,7 +126,7 @@ class Scenario:
         Parameters
         ----------
         design : None, TorqueLaw, design result, baseline or bare gain
-            As :func:`~stickslip_ctrl.simulate.controllers.as_law` takes it.
+            As :func:`~stickslip_ctrl.simulate.builders.as_law` takes it.
         model : TorsionalDesignModel
             The design model the law is built on.
         baseline_speed_gain : float

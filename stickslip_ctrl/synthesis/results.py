@@ -18,7 +18,8 @@ import numpy as np
 from ..dde import LinearDDE
 from ..errors import ArgumentError
 from ..params import DrillingParameters, PhysicalDrillingSystem
-from ..simulate.controllers import RIG_SPEED_GAIN, observer_feedback, state_feedback
+from ..simulate.builders import observer_feedback, state_feedback
+from ..simulate.controllers import RIG_SPEED_GAIN
 from .lmi import LineSearch, RazumikhinCertificate
 from .robust import RobustReport
 from .spectral import SpectralDesign

@@ -1,0 +1,198 @@
+"""Building a law: from a design model and a gain (:func:`open_loop`, :func:`state_feedback`,
+:func:`observer_feedback`), from whatever a runner is given (:func:`as_law`), and with a torque
+range (:func:`with_torque_range`)."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from ..analysis.torsional import TorsionalDesignModel
+from ..dde.system import as_real_matrix
+from ..errors import ArgumentTypeError
+from .controllers import RIG_SPEED_GAIN, ObserverFeedback, OpenLoop, StateFeedback
+from .laws import Design, TorqueLaw
+
+__all__ = ["open_loop", "state_feedback", "observer_feedback", "as_law", "with_torque_range"]
+
+
+def with_torque_range(controller, torque_range, *, rate_limit: float | None = None):
+    """``controller`` with the top-drive torque range ``(R_min, R_max)`` (scaled absolute torque;
+    ``None``: unlimited), for example ``(0, 2 * params.nominal_torque)``, and the rate limit
+    ``|dR/dt| <= rate_limit`` (scaled torque per scaled time; ``None``: unlimited), in place of its own.
+
+    Parameters
+    ----------
+    controller : TorqueLaw
+        Any simulator law.
+    torque_range : (float, float) or None
+    rate_limit : float or None
+
+    Returns
+    -------
+    TorqueLaw
+        A copy with the new limits.
+
+    Raises
+    ------
+    ArgumentTypeError
+        ``controller`` is not a :class:`~stickslip_ctrl.simulate.TorqueLaw`.
+    """
+    if not isinstance(controller, TorqueLaw):
+        raise ArgumentTypeError(f"controller must be one of the simulator's laws, got {type(controller).__name__}")
+    return dataclasses.replace(controller, torque_range=torque_range, torque_rate_limit=rate_limit)
+
+
+def open_loop(model: TorsionalDesignModel, *, speed_gain: float = RIG_SPEED_GAIN, torque_range=None) -> OpenLoop:
+    """The rig's open loop for ``model``: ``R - R0 = R_ff - speed_gain * theta'`` ((35), module docstring).
+
+    ``speed_gain=0`` gives the constant feedforward torque ``R_ff`` alone.
+
+    Parameters
+    ----------
+    model : TorsionalDesignModel
+        The design model whose feedforward (35) and twist offset the law uses.
+    speed_gain : float
+        The speed loop's gain ``k``.
+    torque_range : (float, float), optional
+        The law's own torque range.
+
+    Returns
+    -------
+    OpenLoop
+    """
+    return OpenLoop(model.feedforward, speed_gain=speed_gain, torque_range=torque_range)
+
+
+def state_feedback(
+    model: TorsionalDesignModel,
+    F,
+    *,
+    switch_on: float = 0.0,
+    baseline_speed_gain: float = RIG_SPEED_GAIN,
+    torque_range=None,
+) -> StateFeedback:
+    """State feedback ``R_fb = F x`` (Theorem 1, (44)) on top of the feedforward of ``model``.
+
+    Before ``switch_on`` the rig's open loop (:func:`open_loop` with ``baseline_speed_gain``) runs.
+
+    Parameters
+    ----------
+    model : TorsionalDesignModel
+        The design model whose feedforward (35) and twist offset the law uses.
+    F : array_like, shape (1, 4)
+        The gain.
+    switch_on : float
+        When it takes over.
+    baseline_speed_gain : float
+        The speed loop before it.
+    torque_range : (float, float), optional
+        The law's own torque range.
+
+    Returns
+    -------
+    StateFeedback
+    """
+    return StateFeedback(
+        F=F,
+        feedforward=model.feedforward,
+        twist_offset=model.twist_offset,
+        switch_on=switch_on,
+        baseline_speed_gain=baseline_speed_gain,
+        torque_range=torque_range,
+    )
+
+
+def observer_feedback(
+    model: TorsionalDesignModel,
+    F,
+    G,
+    *,
+    switch_on: float = 0.0,
+    observer_initial_error: float = 0.1,
+    baseline_speed_gain: float = RIG_SPEED_GAIN,
+    torque_range=None,
+) -> ObserverFeedback:
+    """Observer-based output feedback (42) built on the design model of ``model``.
+
+    Before ``switch_on`` the rig's open loop (:func:`open_loop` with ``baseline_speed_gain``) runs.
+
+    Parameters
+    ----------
+    model : TorsionalDesignModel
+        The design model whose feedforward (35) and twist offset the law uses.
+    F : array_like, shape (1, 4)
+        The feedback on the estimate.
+    G : array_like, shape (4, 2)
+        The observer gain.
+    switch_on : float
+        When it takes over.
+    observer_initial_error : float
+        The relative error of the initial downhole estimates.
+    baseline_speed_gain : float
+        The speed loop before it.
+    torque_range : (float, float), optional
+        The law's own torque range.
+
+    Returns
+    -------
+    ObserverFeedback
+    """
+    return ObserverFeedback(
+        F=F,
+        G=G,
+        observer=model.system,
+        feedforward=model.feedforward,
+        twist_offset=model.twist_offset,
+        switch_on=switch_on,
+        observer_initial_error=observer_initial_error,
+        baseline_speed_gain=baseline_speed_gain,
+        torque_range=torque_range,
+    )
+
+
+def as_law(
+    design, model: TorsionalDesignModel, *, switch_on: float = 0.0, baseline_speed_gain: float = RIG_SPEED_GAIN
+) -> TorqueLaw:
+    """The simulator law of whatever a runner was given as a design, built on ``model``.
+
+    Parameters
+    ----------
+    design : None, TorqueLaw, Design or array
+        ``None``: the rig's open loop (:func:`open_loop` with ``speed_gain=baseline_speed_gain``);
+        a :class:`~stickslip_ctrl.simulate.TorqueLaw`: that law as built; a design result or
+        baseline (anything with ``law(model, ...)``, :class:`~stickslip_ctrl.simulate.laws.Design`):
+        its law on ``model``; a bare gain ``F`` of shape (1, 4): state feedback (44).
+    model : TorsionalDesignModel
+        The design model the law is built on.
+    switch_on : float
+        When a design's law takes over.
+    baseline_speed_gain : float
+        The rig's speed loop before it (and the open loop's gain).
+
+    Returns
+    -------
+    TorqueLaw
+
+    Raises
+    ------
+    ArgumentTypeError
+        ``design`` is none of these.
+    ArgumentError
+        A bare gain of the wrong shape.
+    """
+    if design is None:
+        return open_loop(model, speed_gain=baseline_speed_gain)
+    if isinstance(design, TorqueLaw):
+        return design
+    if isinstance(design, Design):
+        return design.law(model, switch_on=switch_on, baseline_speed_gain=baseline_speed_gain)
+    if isinstance(design, (np.ndarray, list, tuple)):
+        F = as_real_matrix(design, "design (a bare gain F)", (1, 4))
+        return state_feedback(model, F, switch_on=switch_on, baseline_speed_gain=baseline_speed_gain)
+    raise ArgumentTypeError(
+        f"design must be None (the open loop), a simulator law (TorqueLaw), a design or "
+        f"baseline with a law() method, or a bare gain F of shape (1, 4); got "
+        f"{type(design).__name__}"
+    )
