@@ -176,11 +176,10 @@ def _top_drive(data: dict, system: PhysicalDrillingSystem, source: str) -> TopDr
             raise ArgumentError(f"torque_range must be a pair [R_min, R_max], got {rng!r}")
         low, high = (1e3 * _si_number(v, "torque_range") for v in rng)
         rate = None if rate is None else 1e3 * _si_number(rate, "rate_limit")
-        drive = TopDrive.from_si(system, torque_range=(low, high), rate_limit=rate, name="")
+        label = f"{low / 1e3:g}-{high / 1e3:g} kN m" + ("" if rate is None else f", {rate / 1e3:g} kN m/s")
+        return TopDrive.from_si(system, torque_range=(low, high), rate_limit=rate, name=f"rig top drive ({label})")
     except StickSlipError as exc:
         raise RigFileError(f"{source}: [top_drive] {exc} (torque_range in kN m, rate_limit in kN m/s)") from None
-    label = f"{low / 1e3:g}-{high / 1e3:g} kN m" + ("" if rate is None else f", {rate / 1e3:g} kN m/s")
-    return dataclasses.replace(drive, name=f"rig top drive ({label})")
 
 
 def _si_number(value, key: str) -> float:

@@ -179,14 +179,13 @@ def _window(period: float, abscissa: float, switch_on: float, t_end: float):
         return None
 
 
-def _row(run, k, p, law, window, linear) -> dict:
+def _row(run, k, p, law, window, linear, peak: float) -> dict:
     """The table row of trajectory ``k`` of ``run`` (module docstring)."""
     R0 = p.nominal_torque
     torque = run.torque[k]
-    finite = np.abs(R0 + torque[np.isfinite(torque)])
     row = {
         "status": run.status[k],
-        "peak_torque_over_R0": float(finite.max() / R0) if finite.size else math.nan,
+        "peak_torque_over_R0": float(peak / R0),
         "saturated_time": float(run.saturated_time[k]),
         "linear_abscissa": linear.abscissa,
         "neutral_rotation": linear.neutral_rotation,
@@ -265,6 +264,7 @@ def compare(
     run = scenario.simulate([params] * len(cases), controllers, model=model, start=params, t_end=t_end)
     linear = {name: controller_abscissa(model, law) for name, (_, law) in laws.items()}
     period = torsional_period(model)
+    peaks = run.peak_torque()
     rows = []
     for k, (name, kind, law, drive) in enumerate(cases):
         window = _window(period, linear[name].abscissa, law.switch_on, t_end)
@@ -273,7 +273,7 @@ def compare(
                 "controller": name,
                 "kind": kind,
                 "torque_range": drive.name,
-                **_row(run, k, params, law, window, linear[name]),
+                **_row(run, k, params, law, window, linear[name], peaks[k]),
             }
         )
     table = pd.DataFrame.from_records(rows, columns=list(COLUMNS))

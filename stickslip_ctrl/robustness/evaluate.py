@@ -65,16 +65,6 @@ def _simulate_each(samples, controller, init, t_end, top_drive, max_steps=None):
     return results
 
 
-def _peak_torques(run) -> list[float]:
-    """The largest top-drive torque ``|R|`` (scaled absolute) of each trajectory of a batch run."""
-    peaks = []
-    for b, p in enumerate(run.params):
-        torque = np.abs(p.nominal_torque + run.torque[b])
-        finite = torque[np.isfinite(torque)]
-        peaks.append(float(finite.max()) if finite.size else math.nan)
-    return peaks
-
-
 def run_chunk(task: dict):
     """Evaluate one chunk of samples for every design; returns a pandas DataFrame (picklable task).
 
@@ -102,7 +92,7 @@ def run_chunk(task: dict):
         distinct = {id(run): run for run, _, _ in runs if run is not None}
         metrics = {key: run.torsional_stick_fraction(window) for key, run in distinct.items()}
         restarts = {key: run.restart_torque() for key, run in distinct.items()}
-        peaks = {key: _peak_torques(run) for key, run in distinct.items()}
+        peaks = {key: run.peak_torque() for key, run in distinct.items()}
         for k, (p, (run, b, refused)) in enumerate(zip(samples, runs, strict=False)):
             linear, linear_status = _linear_verdict(p, law)
             row = {
@@ -137,7 +127,7 @@ def run_chunk(task: dict):
                     torsional_stick_fraction=stick,
                     bit_speed_range=verdict.speed_range,
                     mean_bit_speed=verdict.mean_speed,
-                    peak_torque=peaks[id(run)][b],
+                    peak_torque=float(peaks[id(run)][b]),
                     restart_torque=float(restarts[id(run)][b]),
                     stick_slip_eliminated=verdict.eliminated,
                     verdict_reason=verdict.reason or "",  # "": eliminated (a string in every chunk and file)

@@ -223,8 +223,8 @@ def _laws(plist, controller, top_drive) -> list[TorqueLaw]:
         return laws
     if not isinstance(top_drive, TopDrive):
         raise ArgumentTypeError(f"top_drive must be a TopDrive or None, got {type(top_drive).__name__}")
-    held: dict = {}
-    return [held.setdefault(id(law), law.with_top_drive(top_drive)) for law in laws]
+    held = {id(law): law.with_top_drive(top_drive) for law in laws}
+    return [held[id(law)] for law in laws]
 
 
 def _parameter_list(params, batched: bool) -> list[DrillingParameters]:

@@ -254,6 +254,22 @@ class SimulationResult:
         out[reached] = np.nanmax(phi_dot[reached], axis=1) - np.nanmin(phi_dot[reached], axis=1)
         return out if self.batched else float(out[0])
 
+    def peak_torque(self) -> np.ndarray | float:
+        """The largest top-drive torque ``|R|`` (scaled absolute) each trajectory reached (NaN: none recorded).
+
+        Returns
+        -------
+        ndarray or float
+            Per trajectory, shape ``(batch,)`` or a float.
+        """
+        torque = self.data[:, :, K.FIELDS.index("torque")]
+        out = np.full(torque.shape[0], np.nan)
+        for b, p in enumerate(self.params):
+            applied = np.abs(p.nominal_torque + torque[b][np.isfinite(torque[b])])
+            if applied.size:
+                out[b] = applied.max()
+        return out if self.batched else float(out[0])
+
     def restart_torque(self) -> np.ndarray | float:
         """The torque that would turn a bit stuck at the end of its run (NaN for a bit that turns).
 
