@@ -11,6 +11,8 @@
     (printed between (a) and (b))
 (e) the release rule: stick phases per torsional cycle, and events and cycle at event_tol 1e-13 vs 1e-10;
     the same cycle under stuck_bit="held" (its stops are clusters of re-sticks)
+(f) 1,000 trajectories on the example rig's 10-element string (parameters +-20 %, tau in [0, 100],
+    the rig's open loop) beside the same batch on its one-element string, in turn  [<= 60 s on 2 cores]
 
 Run: python benchmarks/simulate.py [--quick]   (jitcdde comes with the `bench` extra)
 """
@@ -246,6 +248,7 @@ def main(quick=False):
             f"{torsional / count:.1f} torsional stick phases; statuses {statuses}"
         )
 
+    string_batches(count)
     try:
         import jitcdde  # noqa: F401
     except ImportError:
@@ -312,6 +315,30 @@ def main(quick=False):
         f"{jit_wall / single_wall:.1f}x [>= 2x]; throughput ours {ours_rate:.1f} traj/s (batch of {n_batch}), "
         f"jitcdde {jit_rate:.1f} traj/s: ratio {ours_rate / jit_rate:.1f}x [>= 10x]; the averaged model's own "
         f"default step (tau_n0/10, fast-time {default.step_size * params.sqrt_npsi:.2f}): error {default_error:.1e}"
+    )
+
+
+def string_batches(count):
+    """(f): the example rig's batch on its 10-element and its one-element string, timed in turn."""
+    from stickslip_ctrl.rig import example_rig
+    from stickslip_ctrl.string import string_chain
+
+    rig = example_rig()
+    p = rig.params
+    model = torsional_design_model(p)
+    batch, init, law = varied_parameters(p, count), fig3_initial_conditions(p, model), open_loop(model)
+    chains = {n: string_chain(rig, n) for n in (10, 1)}
+    simulate(batch[:2], t_end=0.5, initial=init, controller=law, string=chains[10])  # compile
+    walls, statuses = {}, {}
+    for n, chain in chains.items():
+        start = time.perf_counter()
+        run = simulate(batch, t_end=100.0, controller=law, initial=init, string=chain, output_step=0.05)
+        walls[n] = time.perf_counter() - start
+        statuses[n] = {s: run.status.count(s) for s in set(run.status)}
+    print(
+        f"(f) {count} trajectories of the example rig, parameters +-20 %, tau in [0, 100]: on its 10-element "
+        f"string {walls[10]:.2f} s wall [<= 60 s for 1000 on 2 cores], on its one-element string "
+        f"{walls[1]:.2f} s (ratio {walls[10] / walls[1]:.2f}); statuses {statuses[10]} and {statuses[1]}"
     )
 
 

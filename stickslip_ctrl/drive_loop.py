@@ -54,7 +54,12 @@ def measurement_delay(top_drive: TopDrive | None) -> float:
 
 
 def drive_loop(
-    model: TorsionalDesignModel, law: TorqueLaw, top_drive: TopDrive | None = None, *, extra_delay: float = 0.0
+    model: TorsionalDesignModel,
+    law: TorqueLaw,
+    top_drive: TopDrive | None = None,
+    *,
+    extra_delay: float = 0.0,
+    string=None,
 ) -> LinearDDE:
     """The loop of ``law`` on ``model`` as ``top_drive`` runs it (module docstring).
 
@@ -67,6 +72,11 @@ def drive_loop(
         Its control period, latency and lag (default none: the law's own loop).
     extra_delay : float
         A further measurement delay (>= 0).
+    string : StringChain, ScaledString or StringDesignModel, optional
+        The loop on an ``N``-element string
+        (:func:`~stickslip_ctrl.analysis.string_model.string_design_model`): ``x`` then has
+        ``2 N + 2`` states, a state feedback reads the bit's and the top drive's, a law on the
+        measurements the top drive's and the top element's torque. Default the paper's string.
 
     Returns
     -------
@@ -87,29 +97,38 @@ def drive_loop(
     law = law.for_plant(model.params)
     delay = measurement_delay(top_drive) + float(extra_delay)
     lag = 0.0 if top_drive is None else top_drive.torque_lag
+    plant, M, bit_state = _plant(model, string)
     if isinstance(law, StateFeedback):
         controller = (
             np.zeros((0, 0)),
-            np.zeros((0, 4)),
+            np.zeros((0, plant.dimension)),
             np.zeros((0, 1)),
             np.zeros((1, 0)),
-            np.atleast_2d(law.F),
+            np.atleast_2d(law.F) @ bit_state,
             None,
         )
     elif isinstance(law, MeasurementLaw):
         lin = law.as_linear()
-        M = MEASUREMENT_OUTPUTS
         controller = (lin.A, lin.B @ M, lin.E[:, None], lin.C, lin.D @ M, (lin.A_delayed, lin.delay))
     else:
         raise ArgumentTypeError(
             f"drive_loop knows state feedback and laws on the measurements, got {type(law).__name__}"
         )
-    return _assembled(model, controller, delay, lag)
+    return _assembled(plant, controller, delay, lag)
 
 
-def _assembled(model: TorsionalDesignModel, controller, delay: float, lag: float) -> LinearDDE:
+def _plant(model: TorsionalDesignModel, string):
+    """``(plant, measurement matrix, bit-state matrix)`` of the one-mode model or of ``string``."""
+    if string is None:
+        return model.system, MEASUREMENT_OUTPUTS, np.eye(4)
+    from .analysis.string_model import StringDesignModel, string_design_model
+
+    on_string = string if isinstance(string, StringDesignModel) else string_design_model(model, string)
+    return on_string.system, on_string.measurements, on_string.bit_state
+
+
+def _assembled(plant: LinearDDE, controller, delay: float, lag: float) -> LinearDDE:
     """The loop's ``{delay: matrix}`` terms: ``controller = (A_c, B_c M, E_c, C_c, D_c M, own delayed term)``."""
-    plant = model.system
     A_c, from_x, from_torque, C_c, direct, own = controller
     d, nc = plant.dimension, A_c.shape[0]
     n = d + nc + (1 if lag > 0 else 0)

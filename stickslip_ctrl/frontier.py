@@ -27,7 +27,15 @@ from .params import DrillingParameters, besselink2016
 from .simulate import SCENARIOS, Scenario, TopDrive
 from .verdict import VERDICT_REASONS
 
-__all__ = ["Frontier", "top_drive_frontier", "DEFAULT_CAPACITIES", "FRONTIER_T_END", "FRONTIER_STARTS"]
+__all__ = [
+    "Frontier",
+    "top_drive_frontier",
+    "box_grid",
+    "box_sweeps",
+    "DEFAULT_CAPACITIES",
+    "FRONTIER_T_END",
+    "FRONTIER_STARTS",
+]
 
 #: the capacities of the frontier, in units of the nominal torque on bit ``R0`` (inf: unlimited)
 DEFAULT_CAPACITIES = (1.5, 2.0, 3.0, 5.0, 10.0, math.inf)
@@ -181,39 +189,84 @@ def top_drive_frontier(
     """
     import pandas as pd
 
-    from .robustness import benchmark_box, sweep
-
     params = besselink2016() if params is None else params
     capacities = tuple(sorted(float(c) for c in capacities))
     drives = {c: _drive(params, c, rate_limit) for c in capacities}
     scenarios = {start: dataclasses.replace(_start(start), stuck_bit=stuck_bit) for start in starts}
     if laws is None:
         laws = _default_laws(params)
-    if grid is None:
-        box = benchmark_box(params)
-        grid = {"omega0": np.linspace(*box["omega0"], 7), "v0": np.linspace(*box["v0"], 7)}
+    cases = {
+        (start, capacity): (f"{start}-{capacity:g}", scenario.with_top_drive(drives[capacity]))
+        for start, scenario in scenarios.items()
+        for capacity in capacities
+    }
+    sweeps = box_sweeps(params, laws, cases, grid=grid, t_end=t_end, out=out, workers=workers, progress=progress)
+    rows = [row for key, result in sweeps.items() for row in _rows(result, *key, params, si_torque)]
+    return Frontier(table=pd.DataFrame.from_records(rows), sweeps=sweeps, params=params, capacities=capacities)
+
+
+def box_grid(params: DrillingParameters, points: int = 7) -> dict:
+    """The benchmark box (:func:`~stickslip_ctrl.robustness.benchmark_box`) as a ``points x points`` grid.
+
+    Parameters
+    ----------
+    params : DrillingParameters
+    points : int
+
+    Returns
+    -------
+    dict
+        ``{"omega0": values, "v0": values}``.
+    """
+    from .robustness import benchmark_box
+
+    box = benchmark_box(params)
+    return {"omega0": np.linspace(*box["omega0"], points), "v0": np.linspace(*box["v0"], points)}
+
+
+def box_sweeps(params, laws: dict, cases: dict, *, grid=None, t_end=200.0, out=None, workers=None, progress=False):
+    """Every law over ``grid`` once per case: the sweeps of the frontiers (top drive, latency, string).
+
+    Parameters
+    ----------
+    params : DrillingParameters
+    laws : dict
+        Name -> anything :func:`~stickslip_ctrl.robustness.sweep` takes.
+    cases : dict
+        Key -> ``(folder name, Scenario)``.
+    grid : dict, optional
+        Default :func:`box_grid` at 7 x 7 points.
+    t_end : float
+    out : str or path, optional
+        A folder for each case's resumable chunks (``out / folder name``).
+    workers : int, optional
+    progress : bool
+
+    Returns
+    -------
+    dict
+        Key -> ``SweepResult``.
+    """
+    from .robustness import sweep
+
+    grid = box_grid(params) if grid is None else grid
     # several chunks per worker: every worker busy, and an interrupted frontier resumes from its last chunk
     samples = math.prod(len(np.atleast_1d(v)) for v in grid.values())
-    pool = workers or os.cpu_count() or 1
-    chunk_size = max(1, math.ceil(samples / (4 * pool)))
-    rows, sweeps = [], {}
-    for start, scenario in scenarios.items():
-        for capacity in capacities:
-            folder = None if out is None else Path(out) / f"{start}-{capacity:g}"
-            result = sweep(
-                dict(laws),
-                params=params,
-                grid=grid,
-                t_end=t_end,
-                out=folder,
-                workers=workers,
-                progress=progress,
-                chunk_size=chunk_size,
-                scenario=scenario.with_top_drive(drives[capacity]),
-            )
-            sweeps[(start, capacity)] = result
-            rows += _rows(result, start, capacity, params, si_torque)
-    return Frontier(table=pd.DataFrame.from_records(rows), sweeps=sweeps, params=params, capacities=capacities)
+    chunk_size = max(1, math.ceil(samples / (4 * (workers or os.cpu_count() or 1))))
+    sweeps = {}
+    for key, (name, scenario) in cases.items():
+        sweeps[key] = sweep(
+            dict(laws),
+            params=params,
+            grid=grid,
+            t_end=t_end,
+            out=None if out is None else Path(out) / name,
+            workers=workers,
+            progress=progress,
+            chunk_size=chunk_size,
+            scenario=scenario,
+        )
+    return sweeps
 
 
 def _drive(params: DrillingParameters, capacity: float, rate_limit) -> TopDrive:

@@ -15,11 +15,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import os
 from dataclasses import dataclass, field
-from pathlib import Path
-
-import numpy as np
 
 from .errors import ArgumentError
 from .params import DrillingParameters, besselink2016
@@ -175,8 +171,7 @@ def latency_frontier(
     """
     import pandas as pd
 
-    from .frontier import _default_laws
-    from .robustness import benchmark_box, sweep
+    from .frontier import _default_laws, box_sweeps
 
     params = besselink2016() if params is None else params
     if not (isinstance(time_scale, (int, float)) and time_scale > 0 and math.isfinite(time_scale)):
@@ -189,27 +184,12 @@ def latency_frontier(
         rates_hz = QUICK_RATES_HZ if quick else DEFAULT_RATES_HZ
     drives = _drives(top_drive, time_scale, latencies_ms, rates_hz)
     laws = _default_laws(params) if laws is None else laws
-    if grid is None:
-        box = benchmark_box(params)
-        grid = {"omega0": np.linspace(*box["omega0"], 7), "v0": np.linspace(*box["v0"], 7)}
-    samples = math.prod(len(np.atleast_1d(v)) for v in grid.values())
-    chunk_size = max(1, math.ceil(samples / (4 * (workers or os.cpu_count() or 1))))
-    rows, sweeps = [], {}
-    for key, drive in drives.items():
-        folder = None if out is None else Path(out) / f"{key[0]}-{key[1]:g}ms-{key[2]:g}Hz"
-        result = sweep(
-            dict(laws),
-            params=params,
-            grid=grid,
-            t_end=t_end,
-            out=folder,
-            workers=workers,
-            progress=progress,
-            chunk_size=chunk_size,
-            scenario=dataclasses.replace(SCENARIOS[start], top_drive=drive),
-        )
-        sweeps[key] = result
-        rows += _rows(result, *key)
+    cases = {
+        key: (f"{key[0]}-{key[1]:g}ms-{key[2]:g}Hz", dataclasses.replace(SCENARIOS[start], top_drive=drive))
+        for key, drive in drives.items()
+    }
+    sweeps = box_sweeps(params, laws, cases, grid=grid, t_end=t_end, out=out, workers=workers, progress=progress)
+    rows = [row for key, result in sweeps.items() for row in _rows(result, *key)]
     return LatencyFrontier(table=pd.DataFrame.from_records(rows), sweeps=sweeps, params=params)
 
 

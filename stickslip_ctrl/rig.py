@@ -15,6 +15,15 @@ and how the drive runs the law (all optional, :class:`~stickslip_ctrl.simulate.T
 [rad, rpm, kN m] and ``noise_seed``,
 read as :attr:`Rig.top_drive` (:class:`~stickslip_ctrl.simulate.TopDrive`, scaled by (16)).
 
+A ``[physical]`` rig may also describe its string, read as :attr:`Rig.string`
+(:class:`~stickslip_ctrl.string.DrillString`, for :func:`~stickslip_ctrl.string.string_chain`):
+``[[string.pipe]]`` sections from the top down and one ``[string.collars]``, each with ``length``
+[m], ``outer_diameter`` and ``inner_diameter`` [mm] and optionally ``shear_modulus``,
+``youngs_modulus`` [GPa], ``density`` [kg/m^3] (default steel) and ``damping_time`` [ms] (the
+Kelvin-Voigt retardation time; ``[string]`` may give one ``damping_time`` for all sections). The
+string must be the one the ``[physical]`` table lumps: its ``C``, ``K``, ``I1`` and ``M`` (the
+pipe's stiffnesses, the collars plus a third of the pipe) within ``STRING_LUMPING_TOLERANCE``.
+
 Every key is checked: an unknown or missing one, a wrong type or a value out of range is a
 :class:`RigFileError` naming the file, the key and (SI) its unit. The package ships one example,
 :func:`example_rig` (``stickslip_ctrl/rigs/example.toml``, each value's source in a comment).
@@ -31,6 +40,7 @@ from pathlib import Path
 from .errors import ArgumentError, StickSlipError
 from .params import DrillingParameters, PhysicalDrillingSystem
 from .simulate.laws import TopDrive
+from .string import DrillString, PipeSection
 
 __all__ = ["Rig", "RigFileError", "load_rig", "read_rig", "example_rig", "example_rig_path", "default_rig"]
 
@@ -58,6 +68,8 @@ class Rig:
         Where it was read from.
     top_drive : TopDrive or None
         The rig's top drive (its ``[top_drive]`` table), None when the file has none.
+    string : DrillString or None
+        The rig's string from pipe data (its ``[string]`` table), None when the file has none.
     """
 
     name: str
@@ -65,6 +77,7 @@ class Rig:
     physical: PhysicalDrillingSystem | None
     source: str
     top_drive: TopDrive | None = None
+    string: DrillString | None = None
 
     @property
     def design_target(self) -> DrillingParameters | PhysicalDrillingSystem:
@@ -73,7 +86,7 @@ class Rig:
 
 
 def _table(data: dict, source: str) -> tuple[str, dict]:
-    extra = sorted(set(data) - set(TABLES) - {"name", "top_drive"})
+    extra = sorted(set(data) - set(TABLES) - {"name", "top_drive", "string"})
     if extra:
         raise RigFileError(
             f"{source}: unknown key(s) {extra}; a rig file holds 'name' and one table, [physical] (SI) or [scaled]"
@@ -148,9 +161,17 @@ def read_rig(text: str, *, source: str = "<string>") -> Rig:
             scaled = system.scaled()
         except StickSlipError as exc:  # names the SI keys the bad scaled value comes from
             raise RigFileError(f"{source}: [physical] {exc}") from None
-        return Rig(name=name, params=scaled, physical=system, source=source, top_drive=_top_drive(data, system, source))
-    if "top_drive" in data:
-        raise RigFileError(f"{source}: [top_drive] is given in SI units (kN m, kN m/s), so it needs a [physical] rig")
+        return Rig(
+            name=name,
+            params=scaled,
+            physical=system,
+            source=source,
+            top_drive=_top_drive(data, system, source),
+            string=_string(data, system, source),
+        )
+    for table in ("top_drive", "string"):
+        if table in data:
+            raise RigFileError(f"{source}: [{table}] is given in SI units, so it needs a [physical] rig")
     return Rig(name=name, params=system, physical=None, source=source)
 
 
@@ -229,6 +250,68 @@ def _drive_timing(table: dict) -> dict:
     if "noise_seed" in table:
         timing["noise_seed"] = table["noise_seed"]
     return timing
+
+
+#: the keys of a ``[string]`` section and their units (the first three required)
+SECTION_KEYS = {
+    "length": "m",
+    "outer_diameter": "mm",
+    "inner_diameter": "mm",
+    "shear_modulus": "GPa",
+    "youngs_modulus": "GPa",
+    "density": "kg/m^3",
+    "damping_time": "ms",
+}
+#: the SI factor of each section key
+_SECTION_SI = {"outer_diameter": 1e-3, "inner_diameter": 1e-3, "shear_modulus": 1e9, "youngs_modulus": 1e9,
+               "damping_time": 1e-3}  # fmt: skip
+#: how far a ``[string]`` table's lumping may lie from its rig's ``[physical]`` table (relative)
+STRING_LUMPING_TOLERANCE = 0.02
+
+
+def _string(data: dict, system: PhysicalDrillingSystem, source: str) -> DrillString | None:
+    """The ``[string]`` table as a :class:`~stickslip_ctrl.string.DrillString`, checked against ``system``."""
+    table = data.get("string")
+    if table is None:
+        return None
+    keys = f"[[string.pipe]] and [string.collars], each with {', '.join(f'{k} [{u}]' for k, u in SECTION_KEYS.items())}"
+    if not isinstance(table, dict) or sorted(set(table) - {"pipe", "collars", "damping_time"}):
+        raise RigFileError(f"{source}: [string] holds {keys} (and an optional damping_time [ms])")
+    pipe, collars = table.get("pipe"), table.get("collars")
+    if not isinstance(pipe, list) or not pipe or not isinstance(collars, dict):
+        raise RigFileError(f"{source}: [string] needs {keys}")
+    shared = {} if "damping_time" not in table else {"damping_time": table["damping_time"]}
+    sections = [_section({**shared, **s}, f"[[string.pipe]] {k + 1}", source) for k, s in enumerate(pipe)]
+    string = DrillString(tuple(sections), _section({**shared, **collars}, "[string.collars]", source))
+    lumped = string.lumped()
+    for key, value in lumped.items():
+        given = getattr(system, key)
+        if abs(value - given) > STRING_LUMPING_TOLERANCE * given:
+            raise RigFileError(
+                f"{source}: [string] lumps to {key} = {value:.4g} [{system._UNITS[key]}], but [physical] has "
+                f"{key} = {given:.4g}: the string and the lumped model must describe one rig (within "
+                f"{100 * STRING_LUMPING_TOLERANCE:g} %; C and K the pipe's G J / L and E A / L, I1 and M the "
+                "collars plus a third of the pipe)"
+            )
+    return string
+
+
+def _section(entry, where: str, source: str) -> PipeSection:
+    if not isinstance(entry, dict):
+        raise RigFileError(f"{source}: {where} must be a table, got {type(entry).__name__}")
+    unknown = sorted(set(entry) - set(SECTION_KEYS))
+    missing = [k for k in ("length", "outer_diameter", "inner_diameter") if k not in entry]
+    if unknown or missing:
+        raise RigFileError(
+            f"{source}: {where} "
+            + (f"unknown key(s) {unknown}; " if unknown else f"misses {missing}; ")
+            + f"its keys are {', '.join(f'{k} [{u}]' for k, u in SECTION_KEYS.items())}"
+        )
+    try:
+        values = {k: _si_number(v, k) * _SECTION_SI.get(k, 1.0) for k, v in entry.items()}
+        return PipeSection(**values)
+    except StickSlipError as exc:
+        raise RigFileError(f"{source}: {where} {exc} (diameters in mm, moduli in GPa, damping_time in ms)") from None
 
 
 def _si_number(value, key: str) -> float:

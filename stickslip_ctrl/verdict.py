@@ -326,10 +326,12 @@ def _law(controller) -> TorqueLaw:
     return controller
 
 
-def _rotation_neutral(loop: LinearDDE) -> bool:
-    """Whether shifting phi and theta alike (the controller's states unchanged) is an equilibrium of ``loop``."""
+def _rotation_neutral(loop: LinearDDE, rotation=None) -> bool:
+    """Whether shifting phi and theta alike (the controller's states unchanged) is an equilibrium of
+    ``loop``; ``rotation``: the plant's rigid rotation (default ``[1, 0, 1, 0]``), padded with zeros."""
+    rotation = _ROTATION if rotation is None else np.asarray(rotation, dtype=float)
     e = np.zeros(loop.dimension)
-    e[:4] = _ROTATION
+    e[: rotation.size] = rotation
     static = loop.A0 + sum((Ak for Ak, _ in loop.delays), np.zeros_like(loop.A0))
     return bool(np.linalg.norm(static @ e) <= 1e-12 * max(1.0, np.linalg.norm(static)))
 
@@ -363,13 +365,16 @@ def controller_abscissa(model: TorsionalDesignModel, controller: TorqueLaw) -> L
     return neutral_free_abscissa(controller_loop(model, controller))
 
 
-def neutral_free_abscissa(loop: LinearDDE) -> LoopAbscissa:
+def neutral_free_abscissa(loop: LinearDDE, rotation=None) -> LoopAbscissa:
     """The spectral abscissa of a loop on ``[x; ...]`` (the design state first), without its neutral
     rotation mode where it has one (module docstring).
 
     Parameters
     ----------
     loop : LinearDDE
+    rotation : array_like, optional
+        The plant's rigid rotation on its first states (default ``[1, 0, 1, 0]`` of (32); on a
+        string :attr:`~stickslip_ctrl.analysis.string_model.StringDesignModel.rotation`).
 
     Returns
     -------
@@ -380,7 +385,7 @@ def neutral_free_abscissa(loop: LinearDDE) -> LoopAbscissa:
     NumericalError
         A rotation-neutral loop whose computed roots pass ``s = 0`` without the root there.
     """
-    if not _rotation_neutral(loop):
+    if not _rotation_neutral(loop, rotation):
         return LoopAbscissa(spectral_abscissa(loop), False)
     roots = characteristic_roots(loop, count=3).roots  # the rightmost, by decreasing real part
     tol = 1e-7 * max(1.0, float(np.max(np.abs(roots))))

@@ -107,6 +107,8 @@ def _report(summary: dict) -> str:
     ]
     if summary.get("latency_frontier_markdown"):
         lines += ["", "## How late and how slow may the drive be?", "", *summary["latency_frontier_markdown"]]
+    if summary.get("spillover_markdown"):
+        lines += ["", "## Spillover: a string with more than one mode", "", *summary["spillover_markdown"]]
     lines.append("")
     lines += _si_report(summary.get("si"))
     suffix = summary.get("figure_format", "png")

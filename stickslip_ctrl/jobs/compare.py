@@ -491,6 +491,7 @@ def write_comparison(
         ]
         lines += _frontier_section(result, rig, out, 4 if quick else 7, 3 if quick else 5, workers, si_torque, log)
         lines += _latency_section(result, rig, out, 4 if quick else 7, 3 if quick else 5, workers, log, quick)
+        lines += _spillover_section(result, rig, out, 4 if quick else 7, 3 if quick else 5, workers, log, quick)
     (out / "compare.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
     written = ", maps.csv, maps.png, frontier.csv, frontier.png" if maps else ""
     log(f"wrote {out / 'compare.csv'}, compare.md, compare.png{written}")
@@ -528,6 +529,31 @@ def _latency_section(result, rig, out, omega0_points, v0_points, workers, log, q
     frontier.table.to_csv(out / "latency_frontier.csv", index=False)
     frontier.figure().savefig(out / "latency_frontier.png", dpi=90)
     return ["", "## How late and how slow may the drive be? (the rig's torque limits)", "", *frontier.markdown()]
+
+
+def _spillover_section(result, rig, out, omega0_points, v0_points, workers, log, quick=False) -> list[str]:
+    """With a rig that describes its string: every controller and the string design on the
+    ``N``-element strings beside the one-mode model over the maps' grid
+    (:mod:`stickslip_ctrl.spillover`): ``spillover.csv``, ``spillover.png`` and the lines of ``compare.md``."""
+    from ..spillover import spillover, string_design
+
+    if rig is None or rig.string is None:
+        return []
+    log("spillover: every controller on the rig's multi-element strings ...")
+    name, design = string_design(rig)
+    laws = {**dict(result.controllers), name: design}
+    grid = _maps_grid(result.params, omega0_points, v0_points)
+    checked = spillover(
+        rig, laws, grid=grid, out=out / "spillover", workers=workers, quick=quick, top_drive=rig.top_drive
+    )
+    checked.table.to_csv(out / "spillover.csv", index=False)
+    checked.figure().savefig(out / "spillover.png", dpi=90)
+    return [
+        "",
+        "## Spillover: the controllers on a string with more than one mode (the rig's top drive)",
+        "",
+        *checked.markdown(),
+    ]
 
 
 def _frontier_section(result, rig, out, omega0_points, v0_points, workers, si_torque, log) -> list[str]:

@@ -8,7 +8,6 @@ and ``report.md``.
 from __future__ import annotations
 
 import json
-import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -35,6 +34,7 @@ from ..simulate.figures import observer_error_figures, velocity_figure
 from ..synthesis import DEFAULT_F_LIMIT, design_output_feedback, design_state_feedback, paper_gains, tradeoff
 from ..synthesis.figures import tradeoff_figure
 from ..validation import SCENARIOS, validate
+from ._frontier_stages import frontier_stage, latency_stage, spillover_stage
 from ._report import _report
 from .compare import compare, comparison_figure, default_top_drives
 
@@ -113,8 +113,9 @@ def reproduce(
     robust = _robust_stage(job, designs)
     runs = _scenario_stage(job, analysis.model, designs, robust, cycle)
     comparison = _compare_stage(job, designs, robust)
-    frontier = _frontier_stage(job, comparison)
-    latency = _latency_stage(job, comparison)
+    frontier = frontier_stage(job, comparison)
+    latency = latency_stage(job, comparison)
+    spill = spillover_stage(job, comparison)
     params, rig, paper, gains = job.params, job.rig, job.paper, designs.gains
     lmi, spectral, output, convergence = designs.lmi, designs.spectral, designs.output, designs.convergence
     model, spectrum, rigid, drift = analysis.model, analysis.spectrum, analysis.rigid, analysis.drift
@@ -169,6 +170,7 @@ def reproduce(
         "frontier": frontier.table.to_dict(orient="records"),
         "frontier_markdown": frontier.markdown(),
         "latency_frontier_markdown": [] if latency is None else latency.markdown(),
+        "spillover_markdown": [] if spill is None else spill.markdown(),
         "designs": {
             "lmi": {
                 "F": lmi.F.tolist(),
@@ -458,75 +460,6 @@ def _compare_stage(job: _Job, designs: SimpleNamespace, robust: SimpleNamespace)
             f"peak R/R0 {row.peak_torque_over_R0:.3g}, linear abscissa {row.linear_abscissa:+.4f}"
         )
     return comparison
-
-
-#: the top drives of the frontier ``reproduce`` runs, in units of ``R0`` (``stickslip-ctrl compare``
-#: runs every capacity of :data:`~stickslip_ctrl.frontier.DEFAULT_CAPACITIES` and both starts)
-REPRODUCE_FRONTIER_CAPACITIES = (2.0, 5.0, math.inf)
-
-
-def _frontier_stage(job: _Job, comparison):
-    """What top drive does each compared controller need (Fig. 16, frontier.csv): the fraction of a
-    coarse grid of the benchmark box where it ends stick-slip from the Fig. 3 state under top drives
-    of 2 and 5 ``R0`` and no torque limit (a rig's rate limit throughout)."""
-    from ..frontier import top_drive_frontier
-
-    params, rig = job.params, job.rig
-    points, grid = _coarse_grid(job)
-    rate = None if rig is None or rig.top_drive is None else rig.top_drive.rate_limit
-    job.log(f"top-drive frontier on a {points} x {points} grid of the box, from the Fig. 3 state")
-    frontier = top_drive_frontier(
-        params,
-        dict(comparison.controllers),
-        capacities=REPRODUCE_FRONTIER_CAPACITIES,
-        grid=grid,
-        starts=("fig3",),
-        rate_limit=rate,
-        si_torque=None if rig is None or rig.physical is None else rig.physical.nominal_torque,
-    )
-    (job.out / "frontier.csv").write_text(frontier.table.to_csv(index=False))
-    job.save(
-        "fig16",
-        frontier.figure(),
-        f"Fig. 16: what top drive does each controller need? ({points} x {points} points of the box, Fig. 3 start)",
-    )
-    return frontier
-
-
-def _coarse_grid(job: _Job) -> tuple[int, dict]:
-    """The frontiers' grid of the benchmark box: points per field (2 quick, else 3) and field -> values."""
-    points = 2 if job.quick else 3
-    box = benchmark_box(job.params)
-    return points, {name: np.linspace(low, high, points) for name, (low, high) in box.items()}
-
-
-def _latency_stage(job: _Job, comparison):
-    """How late and how slow may the rig's drive be (Fig. 17, latency_frontier.csv): the fraction of a
-    coarse grid of the box where each compared controller ends stick-slip from the Fig. 3 state, against
-    the latency at 100 Hz and against the control rate, under the rig's torque limits. Only for an SI
-    rig, whose time scale turns ms into the model's time (None otherwise)."""
-    from ..latency_frontier import latency_frontier
-
-    rig = job.rig
-    if rig is None or rig.physical is None:
-        return None
-    points, grid = _coarse_grid(job)
-    job.log(f"latency frontier on a {points} x {points} grid of the box: the drive's latency and control rate")
-    result = latency_frontier(
-        job.params,
-        dict(comparison.controllers),
-        time_scale=rig.physical.time_scale,
-        top_drive=rig.top_drive,
-        grid=grid,
-        quick=job.quick,
-    )
-    (job.out / "latency_frontier.csv").write_text(result.table.to_csv(index=False))
-    job.save(
-        "fig17",
-        result.figure(),
-        f"Fig. 17: how late and how slow may the drive be? ({points} x {points} points of the box, Fig. 3 start)",
-    )
-    return result
 
 
 def _design_table(lmi, spectral, output, robust, runs, *, paper) -> list[dict]:

@@ -375,13 +375,16 @@ def sweep(
                 "top_drive": scenario.top_drive,
                 "max_steps": max_steps,
                 "stuck_bit": scenario.stuck_bit,
+                "string": scenario.string,
             }
         )
     done: dict[int, pd.DataFrame] = {}
     folder = (
         None
         if plan.out is None
-        else SweepFolder(plan, entries, len(tasks), (initial, scenario.top_drive, max_steps, scenario.stuck_bit))
+        else SweepFolder(
+            plan, entries, len(tasks), (initial, scenario.top_drive, max_steps, scenario.stuck_bit, scenario.string)
+        )
     )
     try:
         if folder is not None:

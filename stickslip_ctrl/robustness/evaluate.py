@@ -43,7 +43,7 @@ def _linear_verdict(sample, law):
         return math.nan, "spectrum did not converge"
 
 
-def _simulate_each(samples, controller, init, t_end, top_drive, max_steps=None, stuck_bit="settling"):
+def _simulate_each(samples, controller, init, t_end, top_drive, max_steps=None, stuck_bit="settling", string=None):
     """The batch in one run; if a sample is refused (``ValueError``), each sample alone, the refused
     ones reported by their message (batch = single runs, so the others are unchanged)."""
     from ..simulate import simulate
@@ -55,6 +55,7 @@ def _simulate_each(samples, controller, init, t_end, top_drive, max_steps=None, 
         output_step=SWEEP_OUTPUT_STEP,
         top_drive=top_drive,
         stuck_bit=stuck_bit,
+        string=string,
     )
     if max_steps is not None:
         kwargs["max_steps"] = max_steps
@@ -102,6 +103,7 @@ def run_chunk(task: dict):
             task["top_drive"],
             task.get("max_steps"),
             task.get("stuck_bit", "settling"),
+            task.get("string"),
         )
         # the window metrics of each distinct run (one batch, or one run per sample after a refusal)
         distinct = {id(run): run for run, _, _ in runs if run is not None}

@@ -91,8 +91,9 @@ def _sample_fingerprint(plan: SweepPlan) -> str:
 
 def _design_fingerprint(laws: dict, start) -> str:
     """What fixes the runs besides the samples: each law as the kernel runs it under the top drive,
-    the initial conditions, the step budget, the stuck-bit rule and the top drive's power limit."""
-    initial, top_drive, max_steps, stuck_bit = start
+    the initial conditions, the step budget, the stuck-bit rule, the top drive's power limit and
+    a string of more than one element."""
+    initial, top_drive, max_steps, stuck_bit, string = start
     h = hashlib.sha256()
     for name, law in laws.items():
         h.update(name.encode())
@@ -105,6 +106,10 @@ def _design_fingerprint(laws: dict, start) -> str:
             + [top_drive.power_limit]
         ).encode()
     )
+    if string is not None and string.elements > 1:
+        for array in (string.inertia, string.stiffness, string.damping, string.mass, string.axial_stiffness):
+            h.update(np.ascontiguousarray(array).tobytes())
+        h.update(np.ascontiguousarray(string.axial_damping).tobytes() + np.float64(string.top_inertia).tobytes())
     return h.hexdigest()
 
 

@@ -99,7 +99,16 @@ N_FIELDS = len(FIELDS)
 (P_N, P_PSI, P_ETA, P_GAMMA, P_LAM, P_BETA, P_RHO, P_OMEGA0, P_V0, P_TAU_N0, P_MODEL, P_A,
  P_TAU_CRIT, P_R0, P_STUCK_BIT, P_POWER, P_STEP_BUDGET, P_PERIOD, P_LATENCY, P_LAG, P_NOISE_ANGLE, P_NOISE_SPEED,
  P_NOISE_TORQUE, P_NOISE_SEED) = range(24)
-N_PAR = 24
+#: ``par`` beyond its fixed part: the string (:class:`~stickslip_ctrl.string.ScaledString`): its
+#: element count ``E``, the top node's added inertia (over ``I1``), then ``E`` values of each
+#: ``S_*`` block: the torsional nodes below the top (the bit last) over ``I1``, the elements'
+#: stiffnesses over ``C`` and dashpots over ``C t*``, the axial nodes below the hook over ``M``,
+#: the elements' stiffnesses over ``K`` and dashpots over ``M / t*``. The paper's one-mode string
+#: is ``E = 1`` with ones and zeros (:func:`~stickslip_ctrl.simulate.core`'s default).
+P_ELEMENTS, P_TOP_INERTIA, P_STRING = 24, 25, 26
+N_PAR = P_STRING
+S_INERTIA, S_STIFFNESS, S_DAMPING, S_MASS, S_AXIAL_STIFFNESS, S_AXIAL_DAMPING = range(6)
+N_STRING_BLOCKS = 6
 MODEL_FULL, MODEL_AVERAGED, MODEL_AXIAL = 0.0, 1.0, 2.0
 #: ``par[P_STUCK_BIT]``: a torsionally stuck bit is held axially too (no rotation, no cutting: the
 #: depth of cut is frozen), or the axial contact law (18) goes on acting and the bit settles
@@ -139,6 +148,21 @@ Y_U, Y_U_DOT, Y_PHI, Y_PHI_DOT, Y_THETA, Y_THETA_DOT, Y_XC = range(7)
 #: and the torque the top drive applies through its lag (unused without one): the drive's state
 Y_LAG = Y_XC + MAX_CONTROLLER_STATES
 N_STATE = Y_LAG + 1
+#: and, for a string of ``E > 1`` elements, four states of each of its ``E - 1`` inner nodes (top
+#: first): the torsional angle and speed and the axial displacement and speed (deviations, scaled)
+Y_STRING = N_STATE
+NODE_ANGLE, NODE_SPEED, NODE_AXIAL, NODE_AXIAL_SPEED = range(4)
+NODE_WIDTH = 4
+
+
+def par_width(elements):
+    """The length of ``par`` for a string of ``elements`` elements."""
+    return P_STRING + N_STRING_BLOCKS * elements
+
+
+def state_width(elements):
+    """The length of the state ``y`` for a string of ``elements`` elements."""
+    return N_STATE + NODE_WIDTH * (elements - 1)
 #: the history's signals (:mod:`~stickslip_ctrl.integrate.hermite_numba` gives their columns): u, phi,
 #: the controller's states
 H_U, H_PHI, H_XC = 0, 1, 2
@@ -301,6 +325,102 @@ def _solve_delay(t, phi_now, history, count, cursor, guess, omega0, target):
 
 
 @nb.njit(cache=True, inline="always")
+def _string_value(par, block, e):
+    """Entry ``e`` (0-based, top first) of the string's block ``block`` (``S_*``) in ``par``."""
+    return par[P_STRING + block * int(par[P_ELEMENTS]) + e]
+
+
+@nb.njit(cache=True, inline="always")
+def _element_torque(y, par, e):
+    """The torque element ``e`` (1-based from the top) transmits, from the node above to the one below:
+    its stiffness times the twist across it (plus its dashpot times the speed difference). Node 0 is
+    the top drive (``theta``), node ``E`` the bit (``phi``), the others ``y[Y_STRING:]``."""
+    last = int(par[P_ELEMENTS])
+    if e == 1:
+        a_hi, w_hi = y[Y_THETA], y[Y_THETA_DOT]
+    else:
+        at = Y_STRING + NODE_WIDTH * (e - 2)
+        a_hi, w_hi = y[at + NODE_ANGLE], y[at + NODE_SPEED]
+    if e == last:
+        a_lo, w_lo = y[Y_PHI], y[Y_PHI_DOT]
+    else:
+        at = Y_STRING + NODE_WIDTH * (e - 1)
+        a_lo, w_lo = y[at + NODE_ANGLE], y[at + NODE_SPEED]
+    torque = _string_value(par, S_STIFFNESS, e - 1) * (a_hi - a_lo)
+    c = _string_value(par, S_DAMPING, e - 1)
+    if c != 0.0:
+        torque += c * (w_hi - w_lo)
+    return torque
+
+
+@nb.njit(cache=True, inline="always")
+def _element_force(y, par, e, eta2):
+    """The axial force element ``e`` exerts on the node below it (scaled like (12)): ``eta^2`` times
+    its stiffness ratio times the stretch (plus its dashpot); node 0 is the hook (no deviation)."""
+    last = int(par[P_ELEMENTS])
+    if e == 1:
+        p_hi, v_hi = 0.0, 0.0
+    else:
+        at = Y_STRING + NODE_WIDTH * (e - 2)
+        p_hi, v_hi = y[at + NODE_AXIAL], y[at + NODE_AXIAL_SPEED]
+    if e == last:
+        p_lo, v_lo = y[Y_U], y[Y_U_DOT]
+    else:
+        at = Y_STRING + NODE_WIDTH * (e - 1)
+        p_lo, v_lo = y[at + NODE_AXIAL], y[at + NODE_AXIAL_SPEED]
+    force = eta2 * (_string_value(par, S_AXIAL_STIFFNESS, e - 1) * (p_hi - p_lo))
+    c = _string_value(par, S_AXIAL_DAMPING, e - 1)
+    if c != 0.0:
+        force += c * (v_hi - v_lo)
+    return force
+
+
+@nb.njit(cache=True, inline="always")
+def _string_rhs(y, par, dy, eta2, torsion_moves, axial_moves):
+    """The inner nodes' derivatives into ``dy`` (frozen where the dynamics freeze them) and
+    ``(torque on the bit, torque the top element transmits, axial force on the bit)``. For the
+    one-element string these are ``theta - phi``, the same, and ``-eta^2 u``, exactly as (12)-(14)."""
+    last = int(par[P_ELEMENTS])
+    top = _element_torque(y, par, 1)
+    above_t, above_f = top, _element_force(y, par, 1, eta2)
+    for j in range(1, last):
+        below_t, below_f = _element_torque(y, par, j + 1), _element_force(y, par, j + 1, eta2)
+        at = Y_STRING + NODE_WIDTH * (j - 1)
+        dy[at + NODE_ANGLE], dy[at + NODE_SPEED] = 0.0, 0.0
+        dy[at + NODE_AXIAL], dy[at + NODE_AXIAL_SPEED] = 0.0, 0.0
+        if torsion_moves:
+            dy[at + NODE_ANGLE] = y[at + NODE_SPEED]
+            dy[at + NODE_SPEED] = (above_t - below_t) / _string_value(par, S_INERTIA, j - 1)
+        if axial_moves:
+            dy[at + NODE_AXIAL] = y[at + NODE_AXIAL_SPEED]
+            dy[at + NODE_AXIAL_SPEED] = (above_f - below_f) / _string_value(par, S_MASS, j - 1)
+        above_t, above_f = below_t, below_f
+    return above_t, top, above_f
+
+
+@nb.njit(cache=True, inline="always")
+def _seen_phi(y, par, ctrl):
+    """The bit angle as a law reads it: a state feedback the bit's own; a law on the measurements
+    reads the string torque ``theta - phi`` at the top drive, which for a longer string is the top
+    element's torque, so the angle that gives it (``theta`` less that torque)."""
+    if par[P_ELEMENTS] == 1.0 or int(ctrl[C_KIND]) == KIND_STATE:
+        return y[Y_PHI]
+    return y[Y_THETA] - _element_torque(y, par, 1)
+
+
+@nb.njit(cache=True, inline="always")
+def _seen_phi_rate(y, dy, par, ctrl):
+    """The rate of :func:`_seen_phi` from the state ``y`` and its derivative ``dy``."""
+    if par[P_ELEMENTS] == 1.0 or int(ctrl[C_KIND]) == KIND_STATE:
+        return dy[Y_PHI]
+    rate = _string_value(par, S_STIFFNESS, 0) * (dy[Y_THETA] - dy[Y_STRING + NODE_ANGLE])
+    c = _string_value(par, S_DAMPING, 0)
+    if c != 0.0:
+        rate += c * (dy[Y_THETA_DOT] - dy[Y_STRING + NODE_SPEED])
+    return dy[Y_THETA] - rate
+
+
+@nb.njit(cache=True, inline="always")
 def _commanded_torque(ctrl, law_on, phi, phi_dot, theta, theta_dot, y, first):
     """``R - R0`` that the law asks for: ``R_ff`` plus the state feedback ``F x`` (32) or the linear
     controller's ``C_c x_c + D_c m`` once its law is on (``law_on``), else the rig's speed loop
@@ -366,7 +486,7 @@ def _applied_torque(ctrl, target, t, act):
 
 
 @nb.njit(cache=True, inline="always")
-def _command_rate(ctrl, law_on, y, dy):
+def _command_rate(ctrl, par, law_on, y, dy):
     """``d R_cmd/dt`` from the state and its derivative ``dy`` (the derivative of :func:`_commanded_torque`)."""
     kind = int(ctrl[C_KIND])
     if kind == KIND_STATE and law_on:
@@ -374,7 +494,7 @@ def _command_rate(ctrl, law_on, y, dy):
                 + ctrl[C_F + 3] * dy[Y_THETA_DOT])
     if kind == KIND_LINEAR and law_on:
         acc = (ctrl[C_DC + M_ANGLE] * dy[Y_THETA] + ctrl[C_DC + M_SPEED] * dy[Y_THETA_DOT]
-               + ctrl[C_DC + M_TORQUE] * (dy[Y_THETA] - dy[Y_PHI]))
+               + ctrl[C_DC + M_TORQUE] * (dy[Y_THETA] - _seen_phi_rate(y, dy, par, ctrl)))
         for c in range(int(ctrl[C_NC])):
             acc += ctrl[C_CC + c] * dy[Y_XC + c]
         return acc
@@ -419,7 +539,8 @@ def _drive(t, y, par, ctrl, act, law_on, aux, dy):
     :func:`_target_torque`), the drive's torque after the rate limit (``aux[A_DRIVE]``) and the
     torque applied through the lag ``y[Y_LAG]`` (its derivative into ``dy``). Returns
     ``(command, target, applied)``."""
-    command = _command_in_force(ctrl, par, act, law_on, y[Y_PHI], y[Y_PHI_DOT], y[Y_THETA], y[Y_THETA_DOT], y, Y_XC)
+    command = _command_in_force(ctrl, par, act, law_on, _seen_phi(y, par, ctrl), y[Y_PHI_DOT], y[Y_THETA],
+                                y[Y_THETA_DOT], y, Y_XC)
     aux[A_LOW], aux[A_HIGH] = _torque_bounds(ctrl, par, y[Y_THETA_DOT])
     target = min(max(command, aux[A_LOW]), aux[A_HIGH])
     drive = _applied_torque(ctrl, target, t, act)
@@ -455,59 +576,61 @@ def _rhs(t, y, ax, to, par, ctrl, act, history, count, cursor, base, dy, aux):
     law_on = act[ACT_LAW_ON] > 0.0
     command, target, applied = _drive(t, y, par, ctrl, act, law_on, aux, dy)
 
-    lam_g = dd + (eta2 * u - gamma * v0) / npsi  # the Filippov value of lambda g at u' = -v0
+    model = par[P_MODEL]
+    string_bit, string_top, string_force = _string_rhs(y, par, dy, eta2, model != MODEL_AXIAL, model != MODEL_AVERAGED)
+    last = int(par[P_ELEMENTS]) - 1  # the bit's node below the top: its inertia and mass over I1 and M
+    bit_inertia, bit_mass = _string_value(par, S_INERTIA, last), _string_value(par, S_MASS, last)
+    lam_g = dd + (-string_force - gamma * v0) / npsi  # the Filippov value of lambda g at u' = -v0
     slip_margin = 0.0
-    if par[P_MODEL] == MODEL_AVERAGED:
+    if model == MODEL_AVERAGED:
         # averaged torsional dynamics (30): the axial state is not integrated
         A, tau_crit = par[P_A], par[P_TAU_CRIT]
         dy[Y_U] = 0.0
         dy[Y_U_DOT] = 0.0
         dy[Y_PHI] = phd
         bit_torque = -n * v0 * beta * A * (tau_n0 - tau_crit) + n * v0 / omega0 * (beta * A - 1.0) * (ph - phi_d)
-        dy[Y_PHI_DOT] = -(ph - th) - bit_torque
+        dy[Y_PHI_DOT] = (string_bit - bit_torque) / bit_inertia
         g = 0.0
     else:
         if ax == AX_SLIP:
             g = 0.0
-            udd = -gamma * ud - eta2 * u - npsi * dd
+            udd = (-gamma * ud + string_force - npsi * dd) / bit_mass
         elif ax == AX_STICK:
             g = min(max(lam_g / lam, 0.0), 1.0)
             udd = 0.0
         else:
             g = 1.0
-            udd = -gamma * ud - eta2 * u + npsi * (lam - dd)
+            udd = (-gamma * ud + string_force + npsi * (lam - dd)) / bit_mass
         rolling_torque = n * (dd - beta * lam * g)  # (13): the torque on the bit if it turns
         dy[Y_U] = ud
         dy[Y_U_DOT] = udd
         dy[Y_PHI] = phd
         if to == TO_STUCK:
-            # the rock holds the bit (phi' = -omega0) with the reaction theta - phi (axially: P_STUCK_BIT)
+            # the rock holds the bit (phi' = -omega0) with the string's torque on it (axially: P_STUCK_BIT)
             dy[Y_PHI_DOT] = 0.0
-            bit_torque = th - ph
+            bit_torque = string_bit
         else:
-            dy[Y_PHI_DOT] = -(ph - th) - rolling_torque
+            dy[Y_PHI_DOT] = (string_bit - rolling_torque) / bit_inertia
             bit_torque = rolling_torque
-        slip_margin = rolling_torque - (th - ph)  # -phi'' that slip would have: > 0 while the rock holds
-        if par[P_MODEL] == MODEL_AXIAL:  # torsion frozen at the nominal speed: tau_n = tau_n0 exactly
+        slip_margin = rolling_torque - string_bit  # -phi'' that slip would have: > 0 while the rock holds
+        if model == MODEL_AXIAL:  # torsion frozen at the nominal speed: tau_n = tau_n0 exactly
             dy[Y_PHI] = 0.0
             dy[Y_PHI_DOT] = 0.0
     dy[Y_THETA] = thd
-    dy[Y_THETA_DOT] = ((ph - th) + applied) / rho
-    _controller_rhs(t, y, ctrl, par, act, history, count, cursor, ph, th, thd, applied, command, dy)
+    dy[Y_THETA_DOT] = (-string_top + applied) / (rho + par[P_TOP_INERTIA])
+    seen = ph if par[P_ELEMENTS] == 1.0 else th - string_top
+    _controller_rhs(t, y, ctrl, par, act, history, count, cursor, seen, th, thd, applied, command, dy)
 
     aux[A_TAU] = tau
     aux[A_TIME], aux[A_PHI], aux[A_DELAY_SLOPE], aux[A_DELAY_CURVATURE] = t, ph, slope_d, curvature_d
-    aux[A_G] = g
-    aux[A_DEPTH] = depth
+    aux[A_G], aux[A_DEPTH] = g, depth
     aux[A_TORQUE] = applied
     aux[A_COMMAND] = command
     aux[A_TARGET] = target
     # only a rate limit reads the target's rate (the event of a tracked target outrunning it)
     tracked = target == command and ctrl[C_RATE] < math.inf and par[P_PERIOD] == 0.0  # a held command: no rate
-    aux[A_TARGET_RATE] = _command_rate(ctrl, law_on, y, dy) if tracked else 0.0
-    aux[A_BIT_TORQUE] = bit_torque
-    aux[A_LAMBDA_G] = lam_g
-    aux[A_SLIP_MARGIN] = slip_margin
+    aux[A_TARGET_RATE] = _command_rate(ctrl, par, law_on, y, dy) if tracked else 0.0
+    aux[A_BIT_TORQUE], aux[A_LAMBDA_G], aux[A_SLIP_MARGIN] = bit_torque, lam_g, slip_margin
     return STATUS_OK
 
 
@@ -522,22 +645,22 @@ def _rk4(t, y, f0, h, ax, to, par, ctrl, act, history, count, cursor, base, out,
     k3 = work[1]
     k4 = work[2]
     tmp = work[3]
-    for c in range(N_STATE):
+    for c in range(y.shape[0]):
         tmp[c] = y[c] + 0.5 * h * f0[c]
     status = _rhs(t + 0.5 * h, tmp, ax, to, par, ctrl, act, history, count, cursor, base, k2, aux)
     if status != STATUS_OK:
         return status
-    for c in range(N_STATE):
+    for c in range(y.shape[0]):
         tmp[c] = y[c] + 0.5 * h * k2[c]
     status = _rhs(t + 0.5 * h, tmp, ax, to, par, ctrl, act, history, count, cursor, aux, k3, aux)
     if status != STATUS_OK:
         return status
-    for c in range(N_STATE):
+    for c in range(y.shape[0]):
         tmp[c] = y[c] + h * k3[c]
     status = _rhs(t + h, tmp, ax, to, par, ctrl, act, history, count, cursor, aux, k4, aux)
     if status != STATUS_OK:
         return status
-    for c in range(N_STATE):
+    for c in range(y.shape[0]):
         out[c] = y[c] + h / 6.0 * (f0[c] + 2.0 * k2[c] + 2.0 * k3[c] + k4[c])
     return STATUS_OK
 
@@ -618,7 +741,7 @@ def _event_on_dense_output(c_, k, t, y, f0, y1, f1, hs, ax, to, sat, par, ctrl, 
                            aux0, next_jump, y_root, f_root, aux_tmp, e_root):
     """Event function ``k`` at ``t + c_ hs`` on the cubic Hermite interpolant of the step."""
     h00, h10, h01, h11 = hermite_weights(c_, hs)
-    for q in range(N_STATE):
+    for q in range(y.shape[0]):
         y_root[q] = h00 * y[q] + h10 * f0[q] + h01 * y1[q] + h11 * f1[q]
     _rhs(t + c_ * hs, y_root, ax, to, par, ctrl, act, history, count, cursor, aux0, f_root, aux_tmp)
     _event_values(t + c_ * hs, y_root, aux_tmp, ax, to, sat, par, ctrl, act, next_jump, e_root)
@@ -734,8 +857,8 @@ def _scratch(y0):
     derivatives at both ends and a trial point's state and derivative; the auxiliary values at both
     ends and of a trial; the event values at both ends and of a trial; the history's two read
     cursors; the actuator state ``act``."""
-    stages = np.empty((2, 4, N_STATE))
-    states = np.empty((6, N_STATE))
+    stages = np.empty((2, 4, y0.shape[0]))
+    states = np.empty((6, y0.shape[0]))
     states[0] = y0
     auxiliary = np.empty((3, N_AUX))
     events = np.empty((3, N_EV))
@@ -900,8 +1023,8 @@ def _start_drive(y, par, ctrl, act):
     if par[P_PERIOD] > 0.0:
         act[ACT_SAMPLED] = 1.0
         act[ACT_HELD] = _sample(y, par, ctrl, act)
-    command = _command_in_force(ctrl, par, act, act[ACT_LAW_ON] > 0.0, y[Y_PHI], y[Y_PHI_DOT], y[Y_THETA],
-                                y[Y_THETA_DOT], y, Y_XC)
+    command = _command_in_force(ctrl, par, act, act[ACT_LAW_ON] > 0.0, _seen_phi(y, par, ctrl), y[Y_PHI_DOT],
+                                y[Y_THETA], y[Y_THETA_DOT], y, Y_XC)
     y[Y_LAG] = _target_torque(ctrl, par, command, y[Y_THETA_DOT])
 
 
@@ -1157,7 +1280,7 @@ def _sample(y, par, ctrl, act):
         phi = y[Y_PHI] + par[P_NOISE_ANGLE] * _gauss(seed, k, NOISE_BIT_ANGLE)
         phi_dot = y[Y_PHI_DOT] + par[P_NOISE_SPEED] * _gauss(seed, k, NOISE_BIT_SPEED)
     else:  # what is measured is the string torque theta - phi - R_ff, with its own noise
-        phi, phi_dot = y[Y_PHI] + n_angle - n_torque, y[Y_PHI_DOT]
+        phi, phi_dot = _seen_phi(y, par, ctrl) + n_angle - n_torque, y[Y_PHI_DOT]
     slots = MAX_LATENCY_SAMPLES + 1
     at = ACT_RING + RING_WIDTH * (k % slots)
     act[at + RING_PHI], act[at + RING_PHI_DOT], act[at + RING_THETA], act[at + RING_THETA_DOT] = (
@@ -1196,7 +1319,7 @@ def _switch_on(t_new, y1, aux1, par, ctrl, act, ev_t, ev_c, info):
     command jumps, so the rate limit ramps from the torque applied just before."""
     _log(ev_t, ev_c, info, t_new, EV_CONTROLLER_ON)
     act[ACT_LAW_ON] = 1.0
-    new = _commanded_torque(ctrl, True, y1[Y_PHI], y1[Y_PHI_DOT], y1[Y_THETA], y1[Y_THETA_DOT], y1, Y_XC)
+    new = _commanded_torque(ctrl, True, _seen_phi(y1, par, ctrl), y1[Y_PHI_DOT], y1[Y_THETA], y1[Y_THETA_DOT], y1, Y_XC)
     if par[P_PERIOD] == 0.0:  # a sampled law's command changes at its next sample
         _ramp_towards(act, ctrl, aux1[A_DRIVE], _target_torque(ctrl, par, new, y1[Y_THETA_DOT]), t_new, ev_t, ev_c,
                       info)
@@ -1270,7 +1393,7 @@ def _finish(status, t, t_end, steps, k_out, out, info, y, y_end):
             for c in range(N_FIELDS):
                 out[k, c] = 0.0
     info[INFO_STEPS] = steps
-    for c in range(N_STATE):
+    for c in range(y.shape[0]):
         y_end[c] = y[c]
 
 
@@ -1297,7 +1420,11 @@ def _record(out, k, ya, fa, yb, fb, auxa, auxb, ta, tb, s, ctrl, par, act):
     if par[P_LAG] > 0.0:  # the drive's lagged torque, interpolated as the state it is
         out[k, O_TORQUE] = c0 * ya[Y_LAG] + c1 * fa[Y_LAG] + c2 * yb[Y_LAG] + c3 * fb[Y_LAG]
         return
-    command = _command_in_force(ctrl, par, act, act[ACT_LAW_ON] > 0.0, out[k, O_PHI], out[k, O_PHI_DOT],
+    seen = out[k, O_PHI]
+    if par[P_ELEMENTS] != 1.0 and int(ctrl[C_KIND]) != KIND_STATE:  # the top element's torque, interpolated
+        seen = (c0 * _seen_phi(ya, par, ctrl) + c1 * _seen_phi_rate(ya, fa, par, ctrl) + c2 * _seen_phi(yb, par, ctrl)
+                + c3 * _seen_phi_rate(yb, fb, par, ctrl))
+    command = _command_in_force(ctrl, par, act, act[ACT_LAW_ON] > 0.0, seen, out[k, O_PHI_DOT],
                                 out[k, O_THETA], out[k, O_THETA_DOT], out[k], O_XC)
     out[k, O_TORQUE] = _applied_torque(ctrl, _target_torque(ctrl, par, command, out[k, O_THETA_DOT]), s, act)
 

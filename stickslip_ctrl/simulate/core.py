@@ -37,6 +37,15 @@ Model and stick rules (see also :mod:`._kernel`):
   bit, slowed by the model's unstable mean-speed mode, ends in a permanent stick.
 * Bit bounce (depth of cut below zero) is outside the model: the trajectory stops there, its time
   and state are recorded, and the other trajectories of a batch carry on.
+* The string (``string``): the paper's one element (``theta - phi`` the torque on the bit,
+  ``-eta^2 u`` the axial force), or ``N`` elements (:func:`~stickslip_ctrl.string.string_chain`)
+  with the same bit-rock interaction, stick rules and laws at its last node: the bit then feels
+  the last element's torque and force, the top drive the first element's, and a law on the
+  measurements reads the first element's torque as the string torque (the one-element runs are
+  the same bit for bit). The inner nodes start on the static shape of the initial twist and
+  stretch, their speeds likewise between the top drive's and the bit's
+  (:meth:`~stickslip_ctrl.string.ScaledString.compliance_fractions`); the default step resolves
+  the string's fastest mode.
 """
 
 from __future__ import annotations
@@ -56,7 +65,9 @@ from ..analysis.torsional import torsional_design_model
 from ..errors import ArgumentError, ArgumentTypeError
 from ..integrate import hermite_interpolate
 from ..params import DrillingParameters
+from ..string import ScaledString
 from . import _kernel as K
+from ._string_pack import ONE_ELEMENT, _fastest_mode_bound, _inner_nodes, as_scaled_string
 from .builders import open_loop
 from .initial import InitialConditions, fig3_initial_conditions
 from .laws import TopDrive, TorqueLaw
@@ -155,6 +166,7 @@ def simulate(
     top_drive: TopDrive | None = None,
     model: str | None = None,
     stuck_bit: str = "settling",
+    string=None,
 ) -> SimulationResult:
     """Integrate the full model (12)-(15), (18) with axial and torsional stick (module docstring).
 
@@ -182,6 +194,8 @@ def simulate(
         the slack); a run that needs more stops with status "step budget spent".
     model : deprecated name of ``dynamics`` (``model`` means a design model elsewhere in the package).
     stuck_bit : ``"settling"`` (default) or ``"held"``: what a stuck bit does axially (module docstring).
+    string : StringChain or ScaledString, optional
+        An ``N``-element string (:func:`~stickslip_ctrl.string.string_chain`); default the paper's.
 
     Returns
     -------
@@ -209,13 +223,17 @@ def simulate(
     dynamics = _renamed_dynamics(dynamics, model)
     batched = not isinstance(params, DrillingParameters)
     plist = _parameter_list(params, batched)
-    t_end, output_step, event_tol, max_steps, max_events, stuck_bit = _checked_options(
-        dynamics, t_end, output_step, event_tol, max_steps, max_events, stuck_bit
+    t_end, output_step, event_tol, max_steps, max_events, stuck_bit, string = _checked_options(
+        dynamics, t_end, output_step, event_tol, max_steps, max_events, stuck_bit, string
     )
     controllers = _laws(plist, controller, top_drive)
-    inits = _initial_list(plist, initial)
-    H = _step_sizes(plist, controllers, step, t_end, max_steps, batched, dynamics, top_drive)
-    packed = _Packed.of(plist, controllers, inits, (dynamics, stuck_bit, top_drive))
+    H = _step_sizes(plist, controllers, step, t_end, max_steps, batched, dynamics, top_drive, string)
+    packed = _Packed.of(plist, controllers, _initial_list(plist, initial), (dynamics, stuck_bit, top_drive, string))
+    return _run(packed, t_end, H, event_tol, output_step, max_events, max_steps, plist, batched, controllers)
+
+
+def _run(packed, t_end, H, event_tol, output_step, max_events, max_steps, plist, batched, controllers):
+    """The packed batch through the kernel, on the output grid, as a :class:`SimulationResult`."""
     t_out = np.arange(int(math.floor(t_end / output_step + 1e-9)) + 1) * output_step
     capacity = _event_capacity(plist, t_end) if max_events is None else max_events
     OUT, logs, INFO, YEND = _run_kernel(*packed.arrays(), t_end, H, event_tol, t_out, capacity, max_steps)
@@ -280,7 +298,7 @@ def _renamed_dynamics(dynamics: str, model: str | None) -> str:
     return model
 
 
-def _checked_options(dynamics, t_end, output_step, event_tol, max_steps, max_events, stuck_bit):
+def _checked_options(dynamics, t_end, output_step, event_tol, max_steps, max_events, stuck_bit, string=None):
     """The run's options, checked: ``(t_end, output_step, event_tol, max_steps, max_events, stuck_bit)``."""
     if dynamics not in ("full", "averaged", "axial"):
         raise ArgumentError(f"dynamics must be 'full', 'averaged' or 'axial', got {dynamics!r}")
@@ -297,10 +315,10 @@ def _checked_options(dynamics, t_end, output_step, event_tol, max_steps, max_eve
         max_events = check_count("max_events", max_events)
     if output_step > t_end:
         raise ArgumentError(f"output_step must be at most t_end = {t_end}, got {output_step}")
-    return t_end, output_step, event_tol, max_steps, max_events, _checked_stuck_bit(stuck_bit)
+    return t_end, output_step, event_tol, max_steps, max_events, _checked_stuck_bit(stuck_bit), as_scaled_string(string)
 
 
-def _step_sizes(plist, controllers, step, t_end, max_steps, batched, dynamics, drive=None) -> np.ndarray:
+def _step_sizes(plist, controllers, step, t_end, max_steps, batched, dynamics, drive=None, string=None) -> np.ndarray:
     """Each trajectory's fixed RK4 step (the default or ``step``), checked against ``tau_n0`` and
     ``max_steps``; the default no longer than the top drive's torque lag (which it integrates)."""
     H = np.empty(len(plist))
@@ -309,12 +327,14 @@ def _step_sizes(plist, controllers, step, t_end, max_steps, batched, dynamics, d
     for b, (p, ctrl) in enumerate(zip(plist, controllers, strict=True)):
         key = (id(p), id(ctrl))
         if key not in checked:
-            checked[key] = _checked_step(p, ctrl, step, t_end, max_steps, b if batched else None, dynamics, drive)
+            checked[key] = _checked_step(
+                p, ctrl, step, t_end, max_steps, b if batched else None, dynamics, drive, string
+            )
         H[b] = checked[key]
     return H
 
 
-def _checked_step(p, ctrl, step, t_end, max_steps, b, dynamics, drive=None) -> float:
+def _checked_step(p, ctrl, step, t_end, max_steps, b, dynamics, drive=None, string=None) -> float:
     """The step of trajectory ``b`` (None: a single run): ``step``, or the default of ``p``, ``ctrl``
     and the dynamics, checked."""
     h = step
@@ -323,6 +343,8 @@ def _checked_step(p, ctrl, step, t_end, max_steps, b, dynamics, drive=None) -> f
         h = min(model_step, 1.0 / (1.0 + ctrl.rate(p.rho)))
         if drive is not None and drive.torque_lag > 0.0:
             h = min(h, drive.torque_lag)
+        if string is not None and string.elements > 1:
+            h = min(h, 1.0 / _fastest_mode_bound(p, string))
     if h >= p.tau_n0 / 4:
         raise ArgumentError(f"step must be below tau_n0/4 = {p.tau_n0 / 4:.4g}, got {h:.4g}")
     needed = math.ceil(t_end / h)
@@ -358,7 +380,7 @@ class _Packed:
     def of(cls, plist, controllers, inits, physics) -> _Packed:
         """Pack every trajectory; what repeats in a batch (one controller, initial condition or
         parameter set for many) is checked and packed once, and a repeated trajectory (the same
-        three objects) is packed once and copied. ``physics``: ``(dynamics, stuck_bit, top_drive)``."""
+        three objects) is packed once and copied. ``physics``: ``(dynamics, stuck_bit, top_drive, string)``."""
         m = max(len(init.history_t) for init in inits)  # every history resampled to m points
         row_of: dict = {}
         rows = np.array(
@@ -370,13 +392,14 @@ class _Packed:
         )
         first = np.unique(rows, return_index=True)[1]
         D = first.size
+        elements = physics[3].elements
         packed = cls(
-            PAR=np.zeros((D, K.N_PAR)),
+            PAR=np.zeros((D, K.par_width(elements))),
             CTRL=np.zeros((D, K.CTRL_SIZE)),
             HT=np.empty((D, m)),
             HV=np.zeros((D, m, K.N_HIST)),
             HD=np.zeros((D, m, K.N_HIST)),
-            Y0=np.zeros((D, K.N_STATE)),
+            Y0=np.zeros((D, K.state_width(elements))),
             AX0=np.zeros(D, dtype=np.int64),
             TO0=np.zeros(D, dtype=np.int64),
         )
@@ -388,7 +411,7 @@ class _Packed:
         return cls(*(np.ascontiguousarray(array[rows]) for array in packed.arrays()))
 
     def _trajectory(self, b, p, ctrl, init, m, physics, memo) -> None:
-        dynamics, stuck_bit, top_drive = physics
+        dynamics, stuck_bit, top_drive, string = physics
 
         def once(key, make):
             if key not in memo:
@@ -414,6 +437,7 @@ class _Packed:
             init.theta_dot0,
             *xc0,
         ]
+        _inner_nodes(self.Y0[b], init, string)
         if init.phi_dot0 < -p.omega0:
             raise ArgumentError(
                 f"phi_dot0 = {init.phi_dot0} is below -omega0 = {-p.omega0}: the bit would turn "
@@ -428,7 +452,7 @@ class _Packed:
                 f"stuck_bit='held' holds a stuck bit axially: a start with the bit stopped "
                 f"(phi_dot0 = -omega0) needs u_dot0 = -v0 = {-p.v0}, got {init.u_dot0}"
             )
-        self.PAR[b] = once(("parameters", id(p)), lambda: _packed_parameters(p, dynamics, stuck_bit, top_drive))
+        self.PAR[b] = once(("parameters", id(p)), lambda: _packed_parameters(p, dynamics, stuck_bit, top_drive, string))
         self.CTRL[b] = once(("controller", id(ctrl)), ctrl.pack)
         if top_drive is not None and top_drive.noise is not None:
             self.PAR[b, K.P_NOISE_SEED] = _noise_seed(self, b, top_drive.noise_seed)
@@ -447,16 +471,24 @@ def _noise_seed(packed: _Packed, b: int, seed: int) -> float:
     with the top drive's seed, so that its noise is its own whatever batch it runs in."""
     digest = hashlib.blake2b(digest_size=8)
     digest.update(np.int64(seed).tobytes())
-    for array in (packed.PAR[b], packed.CTRL[b], packed.Y0[b], packed.HT[b], packed.HV[b], packed.HD[b]):
+    one_element = packed.PAR[b, K.P_ELEMENTS] == 1.0  # hashed as before strings had elements
+    par = packed.PAR[b, : K.P_ELEMENTS] if one_element else packed.PAR[b]
+    for array in (par, packed.CTRL[b], packed.Y0[b], packed.HT[b], packed.HV[b], packed.HD[b]):
         digest.update(np.ascontiguousarray(array).tobytes())
     return float(int.from_bytes(digest.digest(), "little") & ((1 << 52) - 1))
 
 
-def _packed_parameters(p: DrillingParameters, dynamics: str, stuck_bit: str, drive: TopDrive | None) -> np.ndarray:
+def _packed_parameters(
+    p: DrillingParameters, dynamics: str, stuck_bit: str, drive: TopDrive | None, string: ScaledString = ONE_ELEMENT
+) -> np.ndarray:
     """``par`` of the kernel (``P_*``) for ``p``, the dynamics (the averaged model's ``A``,
     ``tau_crit``), the stuck-bit rule and the top drive's power limit, control period, latency (in
     periods), lag and noise levels (the seed is the trajectory's own, :func:`_noise_seed`)."""
-    par = np.zeros(K.N_PAR)
+    par = np.zeros(K.par_width(string.elements))
+    par[K.P_ELEMENTS], par[K.P_TOP_INERTIA] = string.elements, string.top_inertia
+    blocks = (string.inertia, string.stiffness, string.damping, string.mass, string.axial_stiffness,
+              string.axial_damping)  # fmt: skip
+    par[K.P_STRING :] = np.concatenate(blocks)
     par[K.P_N : K.P_TAU_N0 + 1] = [p.n, p.psi, p.eta, p.gamma, p.lam, p.beta, p.rho, p.omega0, p.v0, p.tau_n0]
     par[K.P_R0] = p.nominal_torque
     par[K.P_MODEL] = K.MODEL_FULL
@@ -489,6 +521,7 @@ def _result(t_out, OUT, logs, INFO, YEND, H, plist, batched, laws) -> Simulation
         _status=status,
         _stop_time=t_stop.copy(),
         _final_state=YEND[:, : K.Y_LAG],
+        _final_string_state=YEND[:, K.Y_STRING :].reshape(YEND.shape[0], -1, K.NODE_WIDTH),
         _events=events,
         _steps=INFO[:, K.INFO_STEPS].astype(int),
         _step_size=H,
@@ -536,7 +569,7 @@ def _run_kernel(PAR, CTRL, HT, HV, HD, Y0, AX0, TO0, t_end, H, event_tol, t_out,
     EVT = np.zeros((B, capacity))
     EVC = np.zeros((B, capacity), dtype=np.int64)
     INFO = np.zeros((B, K.N_INFO))
-    YEND = np.zeros((B, K.N_STATE))
+    YEND = np.zeros((B, Y0.shape[1]))
     if B == 1:  # one trajectory: no thread team to wake
         K.run_in_turn(PAR, CTRL, HT, HV, HD, Y0, AX0, TO0, t_end, H, event_tol, t_out, OUT, EVT, EVC, INFO, YEND)
     else:

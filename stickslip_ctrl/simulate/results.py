@@ -163,6 +163,7 @@ class SimulationResult:
     _saturated_time: np.ndarray | None = None
     _rate_limited_time: np.ndarray | None = None
     _notes: tuple[str, ...] | None = None
+    _final_string_state: np.ndarray | None = None
 
     status = _squeezed("status", '``"ok"`` (reached ``t_end``) or why the trajectory stopped (``STATUS_MESSAGES``).')
     notes = _squeezed(
@@ -172,6 +173,11 @@ class SimulationResult:
     )
     stop_time = _squeezed("stop_time", "The time each trajectory ended (``t_end`` unless it stopped early).")
     final_state = _squeezed("final_state", "The state at ``stop_time`` (10 entries, the kernel's state layout).")
+    final_string_state = _squeezed(
+        "final_string_state",
+        "The inner nodes of an ``N``-element string at ``stop_time``, shape ``(N - 1, 4)``: each node's "
+        "torsional angle and speed and axial displacement and speed (deviations, scaled; top first).",
+    )
     events = _squeezed("events", "The switching events (:class:`Events`) of each trajectory.")
     steps = _squeezed("steps", "RK4 steps taken.")
     step_size = _squeezed("step_size", "The fixed RK4 step of each trajectory.")

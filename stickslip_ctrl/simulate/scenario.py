@@ -58,6 +58,9 @@ class Scenario:
         The machine that applies the torque (default unlimited).
     stuck_bit : {"settling", "held"}
         What a torsionally stuck bit does axially (:func:`~stickslip_ctrl.simulate.simulate`).
+    string : StringChain or ScaledString, optional
+        The drill string the runs use (:func:`~stickslip_ctrl.string.string_chain`; default the
+        paper's one-element string), kept scaled.
 
     Raises
     ------
@@ -73,6 +76,7 @@ class Scenario:
     observer_initial_error: float = DEFAULT_OBSERVER_ERROR
     top_drive: TopDrive = UNLIMITED
     stuck_bit: str = "settling"
+    string: object = None
 
     def __post_init__(self):
         if not isinstance(self.name, str) or not self.name:
@@ -95,6 +99,10 @@ class Scenario:
         from .core import _checked_stuck_bit
 
         _checked_stuck_bit(self.stuck_bit)
+        if self.string is not None:
+            from ._string_pack import as_scaled_string
+
+            object.__setattr__(self, "string", as_scaled_string(self.string))
 
     def initial_conditions(self, params, model=None) -> InitialConditions:
         """The run's initial conditions for ``params``.
@@ -188,6 +196,7 @@ class Scenario:
             initial=init,
             top_drive=self.top_drive,
             stuck_bit=self.stuck_bit,
+            string=self.string,
             **options,
         )
 

@@ -17,13 +17,21 @@ import numpy as np
 from ..dde import DelayPlant
 from ..errors import ArgumentError
 
-__all__ = ["surface_plant", "fixed_order_law", "DEFAULT_SURFACE_MEASUREMENTS"]
+__all__ = [
+    "surface_plant",
+    "fixed_order_law",
+    "design_on_string",
+    "DEFAULT_SURFACE_MEASUREMENTS",
+    "STRING_MEASUREMENTS",
+]
 
 #: what a top drive's controller reads by default: its speed and the string torque
 DEFAULT_SURFACE_MEASUREMENTS = ("speed", "torque")
+#: what :func:`design_on_string` reads by default: the angle too (an integral action on the speed)
+STRING_MEASUREMENTS = ("angle", "speed", "torque")
 
 
-def surface_plant(model, measurements=DEFAULT_SURFACE_MEASUREMENTS, *, latency: float = 0.0) -> DelayPlant:
+def surface_plant(model, measurements=DEFAULT_SURFACE_MEASUREMENTS, *, latency: float = 0.0, string=None) -> DelayPlant:
     """The design model (32)-(34) from ``R_fb`` to the chosen surface measurements.
 
     Parameters
@@ -33,6 +41,10 @@ def surface_plant(model, measurements=DEFAULT_SURFACE_MEASUREMENTS, *, latency: 
         The outputs, in order.
     latency : float
         An input delay (the drive's and the measurement's latency, scaled time).
+    string : StringChain or ScaledString, optional
+        The plant on an ``N``-element string
+        (:func:`~stickslip_ctrl.analysis.string_model.string_design_model`; the torque then the
+        top element's); default the paper's one-mode string.
 
     Returns
     -------
@@ -50,9 +62,67 @@ def surface_plant(model, measurements=DEFAULT_SURFACE_MEASUREMENTS, *, latency: 
     if not names or len(set(names)) != len(names) or any(n not in MEASUREMENTS for n in names):
         raise ArgumentError(f"measurements must be distinct names among {MEASUREMENTS}, got {measurements!r}")
     rows = [MEASUREMENTS.index(n) for n in names]
-    system = model.system
-    return DelayPlant(
-        system.A0, system.B, MEASUREMENT_OUTPUTS[rows], delays=system.delays, input_delay=latency, output_names=names
+    system, outputs = model.system, MEASUREMENT_OUTPUTS
+    if string is not None:
+        from ..analysis.string_model import string_design_model
+
+        on_string = string_design_model(model, string)
+        system, outputs = on_string.system, on_string.measurements
+    return DelayPlant(system.A0, system.B, outputs[rows], delays=system.delays, input_delay=latency, output_names=names)
+
+
+def design_on_string(
+    model,
+    string,
+    *,
+    measurements=STRING_MEASUREMENTS,
+    order: int = 0,
+    strings=(),
+    seed: int = 0,
+    gain_limit: float | None = None,
+    max_evaluations: int = 3000,
+):
+    """A fixed-order law on the surface measurements designed on the ``N``-element string.
+
+    The designs of the one-mode model put their crossover above the string's second mode and lose
+    stability on a longer string (:mod:`stickslip_ctrl.spillover`); this one minimises the loop's
+    abscissa on ``string`` itself (and on ``strings``: a design that must hold for every
+    discretisation), with :func:`~stickslip_ctrl.synthesis.design_fixed_order` on
+    :func:`surface_plant`. Without the angle among the measurements the rigid rotation's root at
+    ``s = 0`` is the law's to keep and is left out of the objective.
+
+    Parameters
+    ----------
+    model : TorsionalDesignModel
+    string : StringChain or ScaledString
+    measurements : sequence of {"angle", "speed", "torque"}
+    order : int
+        The controller's order (0: a static gain on the measurements).
+    strings : sequence of StringChain or ScaledString
+        Further strings the law must stabilise.
+    seed : int
+    gain_limit : float, optional
+    max_evaluations : int
+        As :func:`~stickslip_ctrl.synthesis.design_fixed_order` takes them.
+
+    Returns
+    -------
+    FixedOrderDesign
+        Its ``law(model)`` runs on the simulator with ``string=`` (:func:`~stickslip_ctrl.simulate.simulate`).
+    """
+    from .fixed_order import design_fixed_order
+
+    plant = surface_plant(model, measurements, string=string)
+    plants = [surface_plant(model, measurements, string=s) for s in strings]
+    invariant = () if "angle" in measurements else (0.0,)
+    return design_fixed_order(
+        plant,
+        order,
+        plants=plants,
+        invariant_roots=invariant,
+        seed=seed,
+        gain_limit=gain_limit,
+        max_evaluations=max_evaluations,
     )
 
 

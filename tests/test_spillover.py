@@ -1,0 +1,78 @@
+"""Spillover: the linear loop on the string against the simulator on the same string, and the check."""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from stickslip_ctrl.analysis import torsional_design_model
+from stickslip_ctrl.baselines import z_torque
+from stickslip_ctrl.rig import example_rig
+from stickslip_ctrl.simulate import nominal_initial_conditions, simulate
+from stickslip_ctrl.spillover import loop_on_string, spillover, string_design
+from stickslip_ctrl.string import string_chain
+from stickslip_ctrl.synthesis import design_state_feedback
+from stickslip_ctrl.verdict import neutral_free_abscissa
+
+
+@pytest.fixture(scope="module")
+def rig():
+    return example_rig()
+
+
+@pytest.fixture(scope="module")
+def model(rig):
+    return torsional_design_model(rig.params)
+
+
+@pytest.fixture(scope="module")
+def on_string(rig, model):
+    """The package's design for the multi-element string."""
+    return string_design(rig, model)[1]
+
+
+def simulated_rate(rig, law, chain, t0, t1, kick):
+    """The growth rate of the bit-speed envelope of the averaged model (30) on ``chain``, from the
+    averaged equilibrium kicked by ``kick`` (envelope: the largest |phi'| within a period around each time)."""
+    p = rig.params
+    init = dataclasses.replace(nominal_initial_conditions(p), phi_dot0=kick)
+    run = simulate(p, t_end=t1 + 1.0, string=chain, controller=law, dynamics="averaged", initial=init)
+    assert run.status == "ok"
+    speed, half = np.abs(run.phi_dot), 50  # 0.5 time units either side (the output step is 0.01)
+    e0, e1 = (speed[int(round(t / 0.01)) - half : int(round(t / 0.01)) + half].max() for t in (t0, t1))
+    return math.log(e1 / e0) / (t1 - t0)
+
+
+def test_the_linear_loop_on_the_string_is_the_simulators(rig, model):
+    """The abscissa of the loop on the averaged string model (one implementation) is the growth or
+    decay rate the simulator's string (another) shows near the equilibrium."""
+    chain = string_chain(rig, 10)
+    spectral = design_state_feedback(rig.params, "spectral").law(model)
+    # (the string design's rightmost roots nearly coalesce, so its envelope decays like t^2 e^(alpha t)
+    # and would need a far longer window; Z-Torque's rightmost pair stands alone)
+    for law, t0, t1, kick in ((spectral, 2.0, 4.0, 1e-9), (z_torque(model).controller, 30.0, 55.0, 1e-3)):
+        loop, rotation = loop_on_string(model, law, chain)
+        abscissa = neutral_free_abscissa(loop, rotation).abscissa
+        assert simulated_rate(rig, law, chain, t0, t1, kick) == pytest.approx(abscissa, rel=0.03)
+
+
+def test_spillover_of_a_one_mode_design_and_of_the_string_design(rig, model, on_string):
+    spectral = design_state_feedback(rig.params, "spectral")
+    grid = {"omega0": [rig.params.omega0], "v0": [rig.params.v0]}
+    checked = spillover(rig, {"spectral": spectral, "on string": on_string}, elements=(1, 10), grid=grid)
+    table = checked.table.set_index(["law", "elements"])
+    # the one-mode design: stable and ending stick-slip on the paper's string, unstable on ten elements
+    assert table.loc[("spectral", 1), "abscissa"] < 0 < table.loc[("spectral", 10), "abscissa"]
+    assert table.loc[("spectral", 1), "eliminated"] == 1.0
+    assert table.loc[("spectral", 10), "eliminated"] == 0.0 and table.loc[("spectral", 10), "diverged"] == 1
+    # the string design: stable on both, ends stick-slip on both
+    assert (table.xs("on string")["abscissa"] < 0).all() and (table.xs("on string")["eliminated"] == 1.0).all()
+    lines = checked.markdown()
+    assert any(line.startswith("| spectral |") for line in lines)
+    assert checked.figure() is not None
+
+
+def test_spillover_needs_a_string(rig):
+    with pytest.raises(ValueError, match="no \\[string\\] table"):
+        spillover(dataclasses.replace(rig, string=None), {}, elements=(1, 4))
