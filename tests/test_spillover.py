@@ -76,3 +76,19 @@ def test_spillover_of_a_one_mode_design_and_of_the_string_design(rig, model, on_
 def test_spillover_needs_a_string(rig):
     with pytest.raises(ValueError, match="no \\[string\\] table"):
         spillover(dataclasses.replace(rig, string=None), {}, elements=(1, 4))
+
+
+def test_the_spectral_design_on_the_string(rig, model):
+    """``design_state_feedback(string=)`` minimises the loop's abscissa on the string: its ``alpha``
+    is the abscissa of that loop built the other way (:func:`loop_on_string`), and it is stable where
+    the one-mode design is not."""
+    from stickslip_ctrl.synthesis import StateFeedbackDesign
+
+    chain = string_chain(rig, 10)
+    design = design_state_feedback(
+        rig.params, "spectral", string=chain, gain_limit=100.0, n_starts=2, max_evaluations=1500
+    )
+    loop, rotation = loop_on_string(model, design.law(model), chain)
+    assert design.alpha < 0 and design.alpha == pytest.approx(neutral_free_abscissa(loop, rotation).abscissa, rel=1e-6)
+    assert design.string_elements == 10
+    assert StateFeedbackDesign.from_json(design.to_json()).string_elements == 10

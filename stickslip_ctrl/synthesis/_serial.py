@@ -104,7 +104,9 @@ def _check_keys(data: dict, spec: dict, where: str = "") -> None:
 
 
 #: keys a file written before they existed lacks (read as None)
-ABSENT_ALLOWED = frozenset({"parameters", "physical", "F_si", "F_si_units", "G_si", "G_si_units", "latency", "drive"})
+ABSENT_ALLOWED = frozenset(
+    {"parameters", "physical", "F_si", "F_si_units", "G_si", "G_si_units", "latency", "drive", "string_elements"}
+)
 _HEADER = {
     "schema": _text_check,
     "schema_version": _count_check,
@@ -148,6 +150,7 @@ STATE_FEEDBACK_KEYS = {
     "certified_inverse_rho": _optional(_pair_check),
     "robustness_summary": _optional(_system_check),
     "latency": _number_check,
+    "string_elements": _count_check,
     "F_si": _matrix_check((1, 4)),
     "F_si_units": _list_check,
     "drive": _optional(_system_check),
@@ -264,6 +267,7 @@ def state_feedback_dict(design) -> dict:
         "certified_c": _pair(design.certified_c),
         "certified_inverse_rho": _pair(design.certified_inverse_rho),
         "latency": design.latency,
+        "string_elements": design.string_elements,
         **_si_gains(design),
         "robustness_summary": None
         if robust is None
@@ -368,6 +372,7 @@ def load_state_feedback(data):
             if data["certified_inverse_rho"] is None
             else tuple(data["certified_inverse_rho"]),
             latency=data.get("latency", 0.0),
+            string_elements=data.get("string_elements", 1),
             **_load_systems(data),
         ),
     )

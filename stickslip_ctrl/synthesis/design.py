@@ -264,14 +264,18 @@ def _polytopic_lmi(problem: _Problem, *, check_points: int = DEFAULT_CHECK_POINT
     return _certified_design(problem, cert, record, nominal, report.message, robustness=report)
 
 
-def _spectral(problem: _Problem, *, start_from_lmi: bool = True, latency: float = 0.0, **search) -> StateFeedbackDesign:
+def _spectral(
+    problem: _Problem, *, start_from_lmi: bool = True, latency: float = 0.0, string=None, **search
+) -> StateFeedbackDesign:
     """Minimise ``alpha(F)`` of (46) under the gain bound (48) from the default or given starts; with a
-    ``latency``, of the loop whose feedback acts that much late (the drive's)."""
-    model = problem.model
+    ``latency``, of the loop whose feedback acts that much late (the drive's); with a ``string``, of
+    the loop on that string (the gain on the bit's and the top drive's states, the starts the
+    one-mode model's)."""
     latency = check_real("latency", latency, nonnegative=True)
-    options = _spectral_starts(model, search, start_from_lmi, DEFAULT_STARTS)
-    result = minimize_feedback_abscissa(model, input_delay=latency, **options)
-    closed = delayed_state_feedback(model, result.gain, latency)
+    options = _spectral_starts(problem.model, search, start_from_lmi, DEFAULT_STARTS)
+    model, picked = _on_string(problem, string)
+    result = minimize_feedback_abscissa(model, input_delay=latency, feedback_states=picked, **options)
+    closed = delayed_state_feedback(model, result.gain @ picked, latency)
     alpha = spectral_abscissa(closed)
     if not alpha < 0:
         raise NoStabilizingGainError(
@@ -293,7 +297,21 @@ def _spectral(problem: _Problem, *, start_from_lmi: bool = True, latency: float 
         message=result.message,
         active_roots=_active_roots(closed),
         latency=latency,
+        string_elements=1 if string is None else int(model.dimension // 2 - 1),
     )
+
+
+def _on_string(problem: _Problem, string) -> tuple[LinearDDE, np.ndarray]:
+    """The design model on ``string`` (None: the one-mode model) and the map to the states of (32)."""
+    if string is None:
+        return problem.model, np.eye(4)
+    from ..analysis.string_model import string_design_model
+    from ..analysis.torsional import torsional_design_model
+
+    if not isinstance(problem.params, DrillingParameters):
+        raise ArgumentError("string= needs a parameter set (or an SI system), not a LinearDDE design model")
+    on_string = string_design_model(torsional_design_model(problem.params), string)
+    return on_string.system, on_string.bit_state
 
 
 def _robust_spectral(
@@ -393,7 +411,11 @@ def design_state_feedback(
         and gradient sampling from several starts (the LMI gain, unless ``start_from_lmi=False``,
         and seeded random gains); further options (``tol``, ``polish``, ``penalty``, ``radii``,
         ``stationarity_tol``, ``bfgs_max_iter``, ``samples``, ``sampling_max_iter``) go to
-        :func:`~stickslip_ctrl.synthesis.spectral.minimize_feedback_abscissa`.
+        :func:`~stickslip_ctrl.synthesis.spectral.minimize_feedback_abscissa`; ``latency=h``: the
+        loop with the feedback ``h`` late; ``string=`` (a
+        :func:`~stickslip_ctrl.string.string_chain`): the loop on that ``N``-element string
+        (:func:`~stickslip_ctrl.analysis.string_model.string_design_model`), ``F`` still on the
+        bit's and the top drive's states and ``alpha`` that loop's.
     uncertainty : dict or list, optional
         A box ``{field: (low, high)}`` over ``DrillingParameters`` fields, or a list of parameter
         sets (needs ``params`` a parameter set). ``"spectral"``: ``F`` minimises the worst

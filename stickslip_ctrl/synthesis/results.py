@@ -94,6 +94,9 @@ class StateFeedbackDesign:
     latency : float
         The delay through which the design assumed its feedback acts (a drive's latency; 0: none);
         ``alpha`` is then the abscissa of that delayed loop.
+    string_elements : int
+        The string the design was made on (1: the paper's; more: ``alpha`` is the loop's on that
+        :func:`~stickslip_ctrl.string.string_chain`).
     """
 
     F: np.ndarray
@@ -116,6 +119,7 @@ class StateFeedbackDesign:
     parameters: DrillingParameters | None = None
     physical: PhysicalDrillingSystem | None = None
     latency: float = 0.0
+    string_elements: int = 1
 
     def law(self, model, *, switch_on: float = 0.0, baseline_speed_gain: float = RIG_SPEED_GAIN):
         """The simulator law of this gain on ``model``: ``R - R0 = R_ff + F x`` (44) from ``switch_on``.

@@ -26,6 +26,7 @@ How the search is set up:
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass, field
@@ -245,6 +246,7 @@ def minimize_feedback_abscissa(
     time_limit: float | None = None,
     gain_limit: float = 1e4,
     input_delay: float = 0.0,
+    feedback_states=None,
     **options,
 ) -> SpectralDesign:
     """Minimise ``alpha(F)`` of (46) over ``F`` (shape ``(m, d)``) with ``||F||_F <= gain_limit``; (48).
@@ -267,6 +269,10 @@ def minimize_feedback_abscissa(
     input_delay : float
         The feedback acts through this delay (a drive's latency): ``alpha`` of ``A0 + B F e^{-s h}``
         (:func:`~stickslip_ctrl.dde.spectrum.delayed_state_feedback`).
+    feedback_states : array_like, optional
+        ``P`` (``k x d``): the gain reads ``P x`` only (``u = F P x``, ``F`` of shape ``(m, k)``;
+        the gradient in ``F`` is the full one times ``P^T``): a state feedback on some of the
+        states, such as the bit's and the top drive's of a longer string. Default all states.
     **options
         Passed to :func:`~stickslip_ctrl.optimize.minimize_nonsmooth`.
 
@@ -281,11 +287,19 @@ def minimize_feedback_abscissa(
     """
     if sys.B is None:
         raise ArgumentError("the design model needs an input matrix B")
-    shape = (sys.B.shape[1], sys.dimension)
+    picked = np.eye(sys.dimension) if feedback_states is None else np.asarray(feedback_states, dtype=float)
+    if picked.ndim != 2 or picked.shape[1] != sys.dimension:
+        raise ArgumentError(f"feedback_states must be a matrix with {sys.dimension} columns, got shape {picked.shape}")
+    shape = (sys.B.shape[1], picked.shape[0])
     if starts is None:
         starts = random_starts(shape, check_count("n_starts", n_starts), gain_limit, seed)
+
+    def evaluate(F, t):
+        result = state_feedback_abscissa(sys, F @ picked, tol=t, complete=False, input_delay=input_delay)
+        return dataclasses.replace(result, gradient=result.gradient @ picked.T)
+
     return _minimize(
-        lambda F, t: state_feedback_abscissa(sys, F, tol=t, complete=False, input_delay=input_delay),
+        evaluate,
         shape,
         _shaped_starts(starts, shape),
         seed=seed,
