@@ -60,7 +60,7 @@ def test_the_linear_loop_on_the_string_is_the_simulators(rig, model):
 def test_spillover_of_a_one_mode_design_and_of_the_string_design(rig, model, on_string):
     spectral = design_state_feedback(rig.params, "spectral")
     grid = {"omega0": [rig.params.omega0], "v0": [rig.params.v0]}
-    checked = spillover(rig, {"spectral": spectral, "on string": on_string}, elements=(1, 10), grid=grid)
+    checked = spillover(rig, {"spectral": spectral, "on string": on_string}, elements=(1, 10), grid=grid, workers=1)
     table = checked.table.set_index(["law", "elements"])
     # the one-mode design: stable and ending stick-slip on the paper's string, unstable on ten elements
     assert table.loc[("spectral", 1), "abscissa"] < 0 < table.loc[("spectral", 10), "abscissa"]
