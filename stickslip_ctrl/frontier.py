@@ -205,13 +205,15 @@ def top_drive_frontier(
     return Frontier(table=pd.DataFrame.from_records(rows), sweeps=sweeps, params=params, capacities=capacities)
 
 
-def box_grid(params: DrillingParameters, points: int = 7) -> dict:
-    """The benchmark box (:func:`~stickslip_ctrl.robustness.benchmark_box`) as a ``points x points`` grid.
+def box_grid(params: DrillingParameters, points: int = 7, v0_points: int | None = None) -> dict:
+    """The benchmark box (:func:`~stickslip_ctrl.robustness.benchmark_box`) as a grid.
 
     Parameters
     ----------
     params : DrillingParameters
     points : int
+        Values of ``omega0`` (and of ``v0`` unless ``v0_points`` is given).
+    v0_points : int, optional
 
     Returns
     -------
@@ -221,7 +223,7 @@ def box_grid(params: DrillingParameters, points: int = 7) -> dict:
     from .robustness import benchmark_box
 
     box = benchmark_box(params)
-    return {"omega0": np.linspace(*box["omega0"], points), "v0": np.linspace(*box["v0"], points)}
+    return {"omega0": np.linspace(*box["omega0"], points), "v0": np.linspace(*box["v0"], v0_points or points)}
 
 
 def box_sweeps(params, laws: dict, cases: dict, *, grid=None, t_end=200.0, out=None, workers=None, progress=False):

@@ -212,6 +212,28 @@ class ScaledString:
     axial_stiffness: np.ndarray
     axial_damping: np.ndarray
 
+    @property
+    def arrays(self) -> tuple[np.ndarray, ...]:
+        """The six arrays in field order (the order of the simulator's ``S_*`` blocks)."""
+        return (self.inertia, self.stiffness, self.damping, self.mass, self.axial_stiffness, self.axial_damping)
+
+    def torsional_matrices(self, rho: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(inertias, damping, stiffness)`` of the free torsional chain on its ``N + 1`` nodes
+        (the top drive's first, its inertia ``rho`` plus the pipe's share), scaled.
+
+        Parameters
+        ----------
+        rho : float
+            The top drive's inertia over ``I1`` (:attr:`~stickslip_ctrl.params.DrillingParameters.rho`).
+
+        Returns
+        -------
+        (numpy.ndarray, numpy.ndarray, numpy.ndarray)
+            The ``(N + 1,)`` inertias and the tridiagonal ``(N + 1, N + 1)`` matrices.
+        """
+        inertias = np.concatenate([[rho + self.top_inertia], self.inertia])
+        return inertias, _chain_matrix(self.damping, False), _chain_matrix(self.stiffness, False)
+
     def compliance_fractions(self) -> tuple[np.ndarray, np.ndarray]:
         """Where each node below the top lies along the torsional and axial compliance, from 0 at
         the top (hook) to 1 at the bit: the shape of a static twist (stretch) of the chain."""

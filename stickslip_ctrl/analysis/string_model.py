@@ -107,18 +107,11 @@ def string_design_model(model: TorsionalDesignModel, string) -> StringDesignMode
     N = string.elements
     n = 2 * N + 2
     A0, A1 = np.zeros((n, n)), np.zeros((n, n))
-    inertia = np.empty(N + 1)
-    inertia[0], inertia[1:] = model.params.rho + string.top_inertia, string.inertia
-    for e in range(N + 1):
-        A0[_node(e, N), _node(e, N) + 1] = 1.0
-    for e in range(1, N + 1):  # element e between nodes e - 1 and e
-        hi, lo = _node(e - 1, N), _node(e, N)
-        for column, value in ((hi, string.stiffness[e - 1]), (lo, -string.stiffness[e - 1])):
-            A0[lo + 1, column] += value / inertia[e]  # +T_e on the node below
-            A0[hi + 1, column] -= value / inertia[e - 1]  # -T_e on the node above
-        for column, value in ((hi + 1, string.damping[e - 1]), (lo + 1, -string.damping[e - 1])):
-            A0[lo + 1, column] += value / inertia[e]
-            A0[hi + 1, column] -= value / inertia[e - 1]
+    inertia, damping, stiffness = string.torsional_matrices(model.params.rho)
+    angle = np.array([_node(e, N) for e in range(N + 1)])  # each node's angle; its speed next to it
+    A0[angle, angle + 1] = 1.0
+    A0[np.ix_(angle + 1, angle)] = -stiffness / inertia[:, None]
+    A0[np.ix_(angle + 1, angle + 1)] = -damping / inertia[:, None]
     c = model.c
     A0[1, 0] -= c / inertia[N]
     A1[1, 0] = c / inertia[N]

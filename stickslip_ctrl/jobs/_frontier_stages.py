@@ -6,9 +6,7 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
-from ..robustness import benchmark_box
+from ..frontier import box_grid
 
 #: the top drives of the frontier ``reproduce`` runs, in units of ``R0`` (``stickslip-ctrl compare``
 #: runs every capacity of :data:`~stickslip_ctrl.frontier.DEFAULT_CAPACITIES` and both starts)
@@ -46,8 +44,7 @@ def frontier_stage(job, comparison):
 def _coarse_grid(job) -> tuple[int, dict]:
     """The frontiers' grid of the benchmark box: points per field (2 quick, else 3) and field -> values."""
     points = 2 if job.quick else 3
-    box = benchmark_box(job.params)
-    return points, {name: np.linspace(low, high, points) for name, (low, high) in box.items()}
+    return points, box_grid(job.params, points)
 
 
 def latency_stage(job, comparison):

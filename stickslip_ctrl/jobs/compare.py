@@ -41,6 +41,7 @@ from ..analysis import torsional_design_model
 from ..baselines import industrial_baselines
 from ..drive_loop import latency_margin
 from ..errors import ArgumentError
+from ..frontier import box_grid
 from ..loop_gains import loop_gains
 from ..params import DrillingParameters, besselink2016
 from ..simulate import Scenario, TopDrive, as_scenario
@@ -345,7 +346,7 @@ def robustness_maps(
     on = result.scenario.switch_on  # the latest any controller takes over
     needed = max(minimum_t_end(period, transient_end(abscissa, on)) for abscissa in result.table.linear_abscissa)
     t_end = max(60.0, 10.0 * math.ceil(needed / 10.0))
-    grid = _maps_grid(p, omega0_points, v0_points)
+    grid = box_grid(p, omega0_points, v0_points)
     # several chunks per worker: every worker busy, and an interrupted map resumes from its last chunk
     samples, pool = omega0_points * v0_points, workers or os.cpu_count() or 1
     return sweep(
@@ -498,14 +499,6 @@ def write_comparison(
     return result
 
 
-def _maps_grid(params, omega0_points: int, v0_points: int) -> dict:
-    """The grid of the benchmark box the maps and both frontiers run on."""
-    from ..robustness import benchmark_box
-
-    box = benchmark_box(params)
-    return {"omega0": np.linspace(*box["omega0"], omega0_points), "v0": np.linspace(*box["v0"], v0_points)}
-
-
 def _latency_section(result, rig, out, omega0_points, v0_points, workers, log, quick=False) -> list[str]:
     """With an SI rig: the latency frontier of every controller over the maps' grid
     (:mod:`stickslip_ctrl.latency_frontier`, under the rig's torque limits): ``latency_frontier.csv``,
@@ -514,7 +507,7 @@ def _latency_section(result, rig, out, omega0_points, v0_points, workers, log, q
 
     if rig is None or rig.physical is None:
         return []
-    grid = _maps_grid(result.params, omega0_points, v0_points)
+    grid = box_grid(result.params, omega0_points, v0_points)
     log("latency frontier: every controller against the drive's latency (at 100 Hz) and its control rate ...")
     frontier = latency_frontier(
         result.params,
@@ -542,7 +535,7 @@ def _spillover_section(result, rig, out, omega0_points, v0_points, workers, log,
     log("spillover: every controller on the rig's multi-element strings ...")
     name, design = string_design(rig)
     laws = {**dict(result.controllers), name: design}
-    grid = _maps_grid(result.params, omega0_points, v0_points)
+    grid = box_grid(result.params, omega0_points, v0_points)
     checked = spillover(
         rig, laws, grid=grid, out=out / "spillover", workers=workers, quick=quick, top_drive=rig.top_drive
     )
@@ -562,7 +555,7 @@ def _frontier_section(result, rig, out, omega0_points, v0_points, workers, si_to
     from ..frontier import top_drive_frontier
 
     p = result.params
-    grid = _maps_grid(p, omega0_points, v0_points)
+    grid = box_grid(p, omega0_points, v0_points)
     drive = None if rig is None else rig.top_drive
     rate = None if drive is None else drive.rate_limit
     log("top-drive frontier: every controller under top drives of 1.5-10 R0 and unlimited ...")

@@ -107,9 +107,8 @@ def _design_fingerprint(laws: dict, start) -> str:
         ).encode()
     )
     if string is not None and string.elements > 1:
-        for array in (string.inertia, string.stiffness, string.damping, string.mass, string.axial_stiffness):
+        for array in (*string.arrays, np.float64(string.top_inertia)):
             h.update(np.ascontiguousarray(array).tobytes())
-        h.update(np.ascontiguousarray(string.axial_damping).tobytes() + np.float64(string.top_inertia).tobytes())
     return h.hexdigest()
 
 

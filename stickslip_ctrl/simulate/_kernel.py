@@ -331,21 +331,25 @@ def _string_value(par, block, e):
 
 
 @nb.njit(cache=True, inline="always")
+def _node(y, j, last, field, top, top_rate, bottom, bottom_rate):
+    """Node ``j``'s value and rate in ``field`` (``NODE_ANGLE`` or ``NODE_AXIAL``, its rate next to
+    it): node 0 the top's ``(top, top_rate)``, node ``last`` the bit's, the others ``y[Y_STRING:]``."""
+    if j == 0:
+        return top, top_rate
+    if j == last:
+        return bottom, bottom_rate
+    at = Y_STRING + NODE_WIDTH * (j - 1) + field
+    return y[at], y[at + 1]
+
+
+@nb.njit(cache=True, inline="always")
 def _element_torque(y, par, e):
     """The torque element ``e`` (1-based from the top) transmits, from the node above to the one below:
     its stiffness times the twist across it (plus its dashpot times the speed difference). Node 0 is
     the top drive (``theta``), node ``E`` the bit (``phi``), the others ``y[Y_STRING:]``."""
     last = int(par[P_ELEMENTS])
-    if e == 1:
-        a_hi, w_hi = y[Y_THETA], y[Y_THETA_DOT]
-    else:
-        at = Y_STRING + NODE_WIDTH * (e - 2)
-        a_hi, w_hi = y[at + NODE_ANGLE], y[at + NODE_SPEED]
-    if e == last:
-        a_lo, w_lo = y[Y_PHI], y[Y_PHI_DOT]
-    else:
-        at = Y_STRING + NODE_WIDTH * (e - 1)
-        a_lo, w_lo = y[at + NODE_ANGLE], y[at + NODE_SPEED]
+    a_hi, w_hi = _node(y, e - 1, last, NODE_ANGLE, y[Y_THETA], y[Y_THETA_DOT], y[Y_PHI], y[Y_PHI_DOT])
+    a_lo, w_lo = _node(y, e, last, NODE_ANGLE, y[Y_THETA], y[Y_THETA_DOT], y[Y_PHI], y[Y_PHI_DOT])
     torque = _string_value(par, S_STIFFNESS, e - 1) * (a_hi - a_lo)
     c = _string_value(par, S_DAMPING, e - 1)
     if c != 0.0:
@@ -358,16 +362,8 @@ def _element_force(y, par, e, eta2):
     """The axial force element ``e`` exerts on the node below it (scaled like (12)): ``eta^2`` times
     its stiffness ratio times the stretch (plus its dashpot); node 0 is the hook (no deviation)."""
     last = int(par[P_ELEMENTS])
-    if e == 1:
-        p_hi, v_hi = 0.0, 0.0
-    else:
-        at = Y_STRING + NODE_WIDTH * (e - 2)
-        p_hi, v_hi = y[at + NODE_AXIAL], y[at + NODE_AXIAL_SPEED]
-    if e == last:
-        p_lo, v_lo = y[Y_U], y[Y_U_DOT]
-    else:
-        at = Y_STRING + NODE_WIDTH * (e - 1)
-        p_lo, v_lo = y[at + NODE_AXIAL], y[at + NODE_AXIAL_SPEED]
+    p_hi, v_hi = _node(y, e - 1, last, NODE_AXIAL, 0.0, 0.0, y[Y_U], y[Y_U_DOT])
+    p_lo, v_lo = _node(y, e, last, NODE_AXIAL, 0.0, 0.0, y[Y_U], y[Y_U_DOT])
     force = eta2 * (_string_value(par, S_AXIAL_STIFFNESS, e - 1) * (p_hi - p_lo))
     c = _string_value(par, S_AXIAL_DAMPING, e - 1)
     if c != 0.0:
@@ -402,22 +398,11 @@ def _string_rhs(y, par, dy, eta2, torsion_moves, axial_moves):
 def _seen_phi(y, par, ctrl):
     """The bit angle as a law reads it: a state feedback the bit's own; a law on the measurements
     reads the string torque ``theta - phi`` at the top drive, which for a longer string is the top
-    element's torque, so the angle that gives it (``theta`` less that torque)."""
+    element's torque, so the angle that gives it (``theta`` less that torque). Linear in ``y``: of
+    the state's derivative it is the rate."""
     if par[P_ELEMENTS] == 1.0 or int(ctrl[C_KIND]) == KIND_STATE:
         return y[Y_PHI]
     return y[Y_THETA] - _element_torque(y, par, 1)
-
-
-@nb.njit(cache=True, inline="always")
-def _seen_phi_rate(y, dy, par, ctrl):
-    """The rate of :func:`_seen_phi` from the state ``y`` and its derivative ``dy``."""
-    if par[P_ELEMENTS] == 1.0 or int(ctrl[C_KIND]) == KIND_STATE:
-        return dy[Y_PHI]
-    rate = _string_value(par, S_STIFFNESS, 0) * (dy[Y_THETA] - dy[Y_STRING + NODE_ANGLE])
-    c = _string_value(par, S_DAMPING, 0)
-    if c != 0.0:
-        rate += c * (dy[Y_THETA_DOT] - dy[Y_STRING + NODE_SPEED])
-    return dy[Y_THETA] - rate
 
 
 @nb.njit(cache=True, inline="always")
@@ -494,7 +479,7 @@ def _command_rate(ctrl, par, law_on, y, dy):
                 + ctrl[C_F + 3] * dy[Y_THETA_DOT])
     if kind == KIND_LINEAR and law_on:
         acc = (ctrl[C_DC + M_ANGLE] * dy[Y_THETA] + ctrl[C_DC + M_SPEED] * dy[Y_THETA_DOT]
-               + ctrl[C_DC + M_TORQUE] * (dy[Y_THETA] - _seen_phi_rate(y, dy, par, ctrl)))
+               + ctrl[C_DC + M_TORQUE] * (dy[Y_THETA] - _seen_phi(dy, par, ctrl)))
         for c in range(int(ctrl[C_NC])):
             acc += ctrl[C_CC + c] * dy[Y_XC + c]
         return acc
@@ -533,14 +518,13 @@ def _controller_rhs(t, y, ctrl, par, act, history, count, cursor, phi, theta, th
 
 
 @nb.njit(cache=True, inline="always")
-def _drive(t, y, par, ctrl, act, law_on, aux, dy):
+def _drive(t, y, par, ctrl, act, law_on, aux, dy, seen):
     """The top drive's torque chain at ``t``: the command (the law's, or the one a sampled law holds
     since its last sample), its target within the range (the bounds into ``aux``,
     :func:`_target_torque`), the drive's torque after the rate limit (``aux[A_DRIVE]``) and the
-    torque applied through the lag ``y[Y_LAG]`` (its derivative into ``dy``). Returns
-    ``(command, target, applied)``."""
-    command = _command_in_force(ctrl, par, act, law_on, _seen_phi(y, par, ctrl), y[Y_PHI_DOT], y[Y_THETA],
-                                y[Y_THETA_DOT], y, Y_XC)
+    torque applied through the lag ``y[Y_LAG]`` (its derivative into ``dy``); ``seen`` the bit angle
+    the law reads (:func:`_seen_phi`). Returns ``(command, target, applied)``."""
+    command = _command_in_force(ctrl, par, act, law_on, seen, y[Y_PHI_DOT], y[Y_THETA], y[Y_THETA_DOT], y, Y_XC)
     aux[A_LOW], aux[A_HIGH] = _torque_bounds(ctrl, par, y[Y_THETA_DOT])
     target = min(max(command, aux[A_LOW]), aux[A_HIGH])
     drive = _applied_torque(ctrl, target, t, act)
@@ -574,7 +558,8 @@ def _rhs(t, y, ax, to, par, ctrl, act, history, count, cursor, base, dy, aux):
     depth = v0 * tau + u - u_d          # scaled depth of cut d/L*, (5)
 
     law_on = act[ACT_LAW_ON] > 0.0
-    command, target, applied = _drive(t, y, par, ctrl, act, law_on, aux, dy)
+    seen = _seen_phi(y, par, ctrl)  # what a law reads as phi (:func:`_seen_phi`)
+    command, target, applied = _drive(t, y, par, ctrl, act, law_on, aux, dy, seen)
 
     model = par[P_MODEL]
     string_bit, string_top, string_force = _string_rhs(y, par, dy, eta2, model != MODEL_AXIAL, model != MODEL_AVERAGED)
@@ -618,7 +603,6 @@ def _rhs(t, y, ax, to, par, ctrl, act, history, count, cursor, base, dy, aux):
             dy[Y_PHI_DOT] = 0.0
     dy[Y_THETA] = thd
     dy[Y_THETA_DOT] = (-string_top + applied) / (rho + par[P_TOP_INERTIA])
-    seen = ph if par[P_ELEMENTS] == 1.0 else th - string_top
     _controller_rhs(t, y, ctrl, par, act, history, count, cursor, seen, th, thd, applied, command, dy)
 
     aux[A_TAU] = tau
@@ -1422,8 +1406,8 @@ def _record(out, k, ya, fa, yb, fb, auxa, auxb, ta, tb, s, ctrl, par, act):
         return
     seen = out[k, O_PHI]
     if par[P_ELEMENTS] != 1.0 and int(ctrl[C_KIND]) != KIND_STATE:  # the top element's torque, interpolated
-        seen = (c0 * _seen_phi(ya, par, ctrl) + c1 * _seen_phi_rate(ya, fa, par, ctrl) + c2 * _seen_phi(yb, par, ctrl)
-                + c3 * _seen_phi_rate(yb, fb, par, ctrl))
+        seen = (c0 * _seen_phi(ya, par, ctrl) + c1 * _seen_phi(fa, par, ctrl) + c2 * _seen_phi(yb, par, ctrl)
+                + c3 * _seen_phi(fb, par, ctrl))
     command = _command_in_force(ctrl, par, act, act[ACT_LAW_ON] > 0.0, seen, out[k, O_PHI_DOT],
                                 out[k, O_THETA], out[k, O_THETA_DOT], out[k], O_XC)
     out[k, O_TORQUE] = _applied_torque(ctrl, _target_torque(ctrl, par, command, out[k, O_THETA_DOT]), s, act)

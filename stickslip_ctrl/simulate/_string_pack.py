@@ -31,8 +31,9 @@ ONE_ELEMENT = ScaledString(1, 0.0, *(np.array([value]) for value in (1.0, 1.0, 0
 
 
 def _fastest_mode_bound(p: DrillingParameters, string: ScaledString) -> float:
-    """A bound on the string's fastest natural frequency (scaled; Gershgorin on the chain's
-    stiffness over its inertias, torsional and axial): a step of its inverse resolves every mode."""
+    """The fastest node frequency of the string, ``sqrt((k_j + k_{j+1}) / m_j)`` over its nodes,
+    torsional and axial (scaled): by Gershgorin the chain's fastest mode is at most ``sqrt 2`` times
+    it, so a step of its inverse keeps ``h w_max <= sqrt 2``, inside RK4's stability limit (2.8)."""
     k, m = string.stiffness, string.inertia
     ka = p.eta**2 * string.axial_stiffness
     torsional = np.append(k[1:] + k[:-1], k[-1]) / m  # the inner nodes and the bit

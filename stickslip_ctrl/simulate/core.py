@@ -486,9 +486,7 @@ def _packed_parameters(
     periods), lag and noise levels (the seed is the trajectory's own, :func:`_noise_seed`)."""
     par = np.zeros(K.par_width(string.elements))
     par[K.P_ELEMENTS], par[K.P_TOP_INERTIA] = string.elements, string.top_inertia
-    blocks = (string.inertia, string.stiffness, string.damping, string.mass, string.axial_stiffness,
-              string.axial_damping)  # fmt: skip
-    par[K.P_STRING :] = np.concatenate(blocks)
+    par[K.P_STRING :] = np.concatenate(string.arrays)
     par[K.P_N : K.P_TAU_N0 + 1] = [p.n, p.psi, p.eta, p.gamma, p.lam, p.beta, p.rho, p.omega0, p.v0, p.tau_n0]
     par[K.P_R0] = p.nominal_torque
     par[K.P_MODEL] = K.MODEL_FULL

@@ -297,7 +297,7 @@ def _spectral(
         message=result.message,
         active_roots=_active_roots(closed),
         latency=latency,
-        string_elements=1 if string is None else int(model.dimension // 2 - 1),
+        string_elements=1 if string is None else string.elements,
     )
 
 
