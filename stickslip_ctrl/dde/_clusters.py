@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from . import _newton
+from . import _confirm, _newton
 from ._collocation import _among, _Prepared
 from ._roots import _MERGE_TOL, CharacteristicRoots
 
@@ -216,56 +216,26 @@ def _confirmed(
     brings its conjugate (with conjugate null vectors). Roots on which Newton converged only
     linearly (clusters) are then replaced by their cluster's contour-moment roots.
     """
-    upper = eigs[eigs.imag >= 0.0]
-    s, res, v, w, status = prep.refine(upper)
-    mirror = upper.imag > 0.0
-    eigs = np.concatenate([upper, upper[mirror].conj()])
-    s, res, status = (
-        np.concatenate([s, s[mirror].conj()]),
-        np.concatenate([res, res[mirror]]),
-        np.concatenate([status, status[mirror]]),
-    )
-    v, w = np.concatenate([v, v[mirror].conj()]), np.concatenate([w, w[mirror].conj()])
+    upper = np.ascontiguousarray(eigs[eigs.imag >= 0.0], dtype=complex)
+    eigs, s, res, status, v, w = prep.refine_mirrored(upper)
     replaced = _refine_clusters(prep, eigs, s, status, eigs if collocation is None else collocation)
     resolved = status == _newton.CONVERGED
     if replaced.size:
         res[replaced], v[replaced], w[replaced] = prep.vectors(s[replaced])
         resolved[replaced] = True
-    ok = (res <= tol) & np.isfinite(s)
-    discarded = eigs[~ok]
-    moved = np.abs(s - eigs) / (1.0 + np.abs(s))
-    s, res, v, w, moved, resolved = s[ok], res[ok], v[ok], w[ok], moved[ok], resolved[ok]
-    # tiny imaginary parts left by round-off on real roots become exactly zero
-    s = np.where(np.abs(s.imag) <= 1e-13 * (1.0 + np.abs(s)), s.real + 0j, s)
-    order = np.lexsort((-s.imag, -s.real))
-    s, res, v, w, moved, resolved = s[order], res[order], v[order], w[order], moved[order], resolved[order]
-    keep: list[int] = []
-    mult: list[int] = []
-    error: list[float] = []
-    for i in range(s.size):
-        for j, kept in enumerate(keep):
-            if abs(s[i] - s[kept]) <= _MERGE_TOL * (1.0 + abs(s[kept])):
-                mult[j] += 1
-                error[j] = min(error[j], moved[i])
-                if res[i] < res[kept]:
-                    keep[j] = i
-                resolved[kept] |= resolved[i]
-                break
-        else:
-            keep.append(i)
-            mult.append(1)
-            error.append(moved[i])
-    idx = np.array(keep, dtype=int)
+    roots, residuals, mult, v, w, errors, resolved, discarded = _confirm.merged(
+        eigs, s, res, v, w, resolved, tol, _MERGE_TOL
+    )
     merged = CharacteristicRoots(
-        roots=s[idx],
-        residuals=res[idx],
-        multiplicities=np.array(mult, dtype=int),
+        roots=roots,
+        residuals=residuals,
+        multiplicities=mult,
         nodes=N,
         discarded=discarded,
-        right_vectors=v[idx],
-        left_vectors=w[idx],
-        collocation_errors=np.array(error, dtype=float),
-        resolved=resolved[idx],
+        right_vectors=v,
+        left_vectors=w,
+        collocation_errors=errors,
+        resolved=resolved,
     )
     return _checked_multiples(prep, merged)
 

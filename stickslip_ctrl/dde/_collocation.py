@@ -7,7 +7,7 @@ import functools
 
 import numpy as np
 
-from . import _newton
+from . import _confirm, _newton
 from .chebyshev import barycentric_row, differentiation_matrix
 from .system import LinearDDE
 
@@ -170,26 +170,21 @@ class _Prepared:
         return np.linalg.eigvals(M) + 1j * omega
 
     # ---- refinement (compiled in ._newton) -------------------------------------------------
-    def scale(self, s: np.ndarray) -> np.ndarray:
-        scale = np.abs(s) + self.norm_A0
-        if self.terms:
-            scale = scale + np.exp(np.minimum(-np.outer(s.real, self.taus), 600.0)) @ self.norms
-        return scale
-
-    def refine(self, s0: np.ndarray):
-        """Newton on the bordered system from each ``s0``; returns (s, residual, v, w, status).
-
-        ``status`` holds the codes of :mod:`._newton`. A root whose iterate diverged (left its ball,
-        or met a singular bordered system) gets an infinite residual; one that stagnated on a
-        cluster or hit the iteration cap keeps its residual, which decides whether it is kept.
-        """
-        starts = np.ascontiguousarray(s0, dtype=complex)
-        s, status, smallest, v, w = _newton.refine(
-            starts, self.A0, self.mats, self.taus, _NEWTON_MAX_ITER, _LINEAR_RATE, _STAGNATION_STEP, _NEWTON_REACH
+    def refine_mirrored(self, upper: np.ndarray):
+        """Newton from each of ``upper`` (candidates with ``Im >= 0``), the conjugates of those off the
+        real axis appended: ``(eigs, s, residual, status, v, w)`` (:func:`._confirm.refined_and_mirrored`)."""
+        return _confirm.refined_and_mirrored(
+            upper,
+            self.A0,
+            self.mats,
+            self.taus,
+            self.norm_A0,
+            self.norms,
+            _NEWTON_MAX_ITER,
+            _LINEAR_RATE,
+            _STAGNATION_STEP,
+            _NEWTON_REACH,
         )
-        residual = self._relative(s, smallest)
-        residual[status == _newton.DIVERGED] = np.inf
-        return s, residual, v, w, status
 
     def vectors(self, s: np.ndarray):
         """(relative residual, right and left unit null vectors) at given points."""
@@ -198,9 +193,7 @@ class _Prepared:
         return self._relative(s, smallest), v, w
 
     def _relative(self, s: np.ndarray, smallest: np.ndarray) -> np.ndarray:
-        with np.errstate(all="ignore"):
-            residual = smallest / self.scale(s)
-        return np.where(np.isfinite(residual), residual, np.inf)
+        return _confirm.relative_residuals(s, smallest, self.norm_A0, self.norms, self.taus)
 
     def log_derivative(self, s: np.ndarray) -> np.ndarray:
         """``d/ds log det Delta(s) = trace(Delta(s)^-1 Delta'(s))`` at each point of ``s``."""

@@ -107,10 +107,30 @@ def _blas_controller():
     return ThreadpoolController()  # inspecting the loaded libraries is costly: do it once
 
 
-def _single_threaded_blas():
+class single_threaded_blas:
     """A context in which BLAS and LAPACK run on one thread: the eigenproblems here are small, and
-    threads only add their start-up cost and noise. Scoped to one call; the setting is restored after."""
-    return _blas_controller().limit(limits=1, user_api="blas")
+    threads only add their start-up cost and noise. The setting is restored on leaving it.
+
+    Every root search enters it; entering it again inside costs nothing, so an optimiser that
+    evaluates the spectrum thousands of times enters it once around its whole search.
+    """
+
+    _depth = 0  # how many of these contexts are open (the BLAS setting is process-wide)
+
+    def __enter__(self):
+        cls = type(self)
+        self._limit = None
+        if cls._depth == 0:
+            self._limit = _blas_controller().limit(limits=1, user_api="blas")
+            self._limit.__enter__()
+        cls._depth += 1
+        return self
+
+    def __exit__(self, *exc):
+        type(self)._depth -= 1
+        if self._limit is not None:
+            self._limit.__exit__(*exc)
+        return False
 
 
 def characteristic_roots(
@@ -209,7 +229,7 @@ def characteristic_roots(
                 + " (the delays' rotation along the count's contour over pi), too many to find and count; give a "
                 "larger real_min, or count= for the rightmost roots"
             )
-    with _single_threaded_blas():
+    with single_threaded_blas():
         return _characteristic_roots(prep, real_min, count, tol, max_nodes, initial_nodes, complete)
 
 

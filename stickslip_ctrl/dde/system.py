@@ -146,8 +146,23 @@ class LinearDDE:
         return max((tau for _, tau in self.delays), default=0.0)
 
     def with_A0(self, A0) -> LinearDDE:
-        """The same system with ``A0`` replaced (delays, ``B`` and ``C`` kept)."""
-        new = LinearDDE(A0, self.delays, self.B, self.C)
+        """The same system with ``A0`` replaced (delays, ``B`` and ``C`` kept).
+
+        Only the new ``A0`` is checked: the rest was checked when this system was built. An
+        optimiser builds a closed loop per evaluation, so this is on its path.
+
+        Raises
+        ------
+        ArgumentError
+            ``A0`` not finite or not of this system's shape.
+        """
+        d = self.dimension
+        new = object.__new__(LinearDDE)
+        object.__setattr__(new, "A0", as_real_matrix(A0, "A0", (d, d)))
+        object.__setattr__(new, "delays", self.delays)
+        object.__setattr__(new, "B", self.B)
+        object.__setattr__(new, "C", self.C)
+        object.__setattr__(new, "_cache", {})
         if "delay_part" in self._cache:  # what depends on the delays alone carries over
             new._cache["delay_part"] = self._cache["delay_part"]
         return new

@@ -328,6 +328,13 @@ def _checked_bound(abscissa_bound, invariant: tuple) -> float:
 def _search(spectral, target, theta0, seed: int, budget: int, bound: float | None):
     """One start's search: (result or None, evaluations). With a bound, a start above it is first
     moved below by the abscissa search, floored just under the bound so that it stops there."""
+    from ..dde.spectrum import single_threaded_blas
+
+    with single_threaded_blas():  # once for the search, not per evaluation
+        return _searched(spectral, target, theta0, seed, budget, bound)
+
+
+def _searched(spectral, target, theta0, seed, budget, bound):
     from ..optimize import minimize_nonsmooth
 
     used, first = 0, spectral(theta0)[0]

@@ -35,6 +35,7 @@ import numpy as np
 
 from .._checks import check_count, check_options, check_real, keyword_parameters
 from ..dde import LinearDDE, SpectrumConvergenceError, observer_abscissa, state_feedback_abscissa
+from ..dde.spectrum import single_threaded_blas
 from ..errors import ArgumentError, NumericalError
 from ..optimize import NonsmoothResult, minimize_nonsmooth
 
@@ -123,7 +124,13 @@ def _objective(evaluate, shape, tol, gain_limit, penalty):
     return f
 
 
-def _minimize(
+def _minimize(*args, **kwargs) -> SpectralDesign:
+    """:func:`_search` with BLAS held to one thread once for the whole search (not per evaluation)."""
+    with single_threaded_blas():
+        return _search(*args, **kwargs)
+
+
+def _search(
     evaluate,
     shape,
     starts,
@@ -385,4 +392,4 @@ def search_options(search=minimize_feedback_abscissa) -> frozenset[str]:
     -------
     frozenset of str
     """
-    return keyword_parameters(search, _minimize) | (keyword_parameters(minimize_nonsmooth) - _SET_PER_RUN)
+    return keyword_parameters(search, _search) | (keyword_parameters(minimize_nonsmooth) - _SET_PER_RUN)
