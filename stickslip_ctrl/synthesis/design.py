@@ -27,11 +27,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._checks import check_count, check_options, check_real, check_seed, keyword_parameters
+from .._checks import check_options, check_real, check_seed, keyword_parameters
 from ..dde import LinearDDE, SpectrumConvergenceError, characteristic_roots, spectral_abscissa
 from ..dde.spectrum import delayed_state_feedback
 from ..errors import ArgumentError, ArgumentTypeError
 from ..params import DrillingParameters, split_physical
+from ._starts import _spectral_starts
 from .lmi import LMIInfeasibleError, RazumikhinCertificate, razumikhin_state_feedback
 from .results import OutputFeedbackDesign, StateFeedbackDesign
 from .robust import (
@@ -44,7 +45,7 @@ from .robust import (
     coefficient_polytope,
     worst_case_state_feedback,
 )
-from .spectral import NoStabilizingGainError, minimize_feedback_abscissa, random_starts, search_options
+from .spectral import NoStabilizingGainError, minimize_feedback_abscissa, search_options
 
 __all__ = [
     "design_state_feedback",
@@ -171,11 +172,6 @@ def _active_roots(sys: LinearDDE, tol: float = 1e-4) -> int:
     return int(np.sum(roots.real >= roots[0].real - tol))
 
 
-def _into_ball(gain: np.ndarray, limit: float) -> np.ndarray:
-    """``gain`` scaled down, if needed, to the admissible norm ``limit`` (a start must lie inside)."""
-    return gain * min(1.0, limit / float(np.linalg.norm(gain)))
-
-
 # ---------------------------------------------------------------------------------------------
 # The state-feedback methods
 # ---------------------------------------------------------------------------------------------
@@ -272,7 +268,7 @@ def _spectral(
     the loop on that string (the gain on the bit's and the top drive's states, the starts the
     one-mode model's)."""
     latency = check_real("latency", latency, nonnegative=True)
-    options = _spectral_starts(problem.model, search, start_from_lmi, DEFAULT_STARTS)
+    options = _spectral_starts(problem.model, search, start_from_lmi, DEFAULT_STARTS, DEFAULT_F_LIMIT)
     model, picked = _on_string(problem, string)
     result = minimize_feedback_abscissa(model, input_delay=latency, feedback_states=picked, **options)
     closed = delayed_state_feedback(model, result.gain @ picked, latency)
@@ -325,7 +321,7 @@ def _robust_spectral(
 ) -> StateFeedbackDesign:
     """Minimise the worst ``alpha`` over adaptively chosen scenarios of the uncertainty set."""
     model = problem.model
-    spectral = _spectral_starts(model, search, start_from_lmi, DEFAULT_ROBUST_STARTS)
+    spectral = _spectral_starts(model, search, start_from_lmi, DEFAULT_ROBUST_STARTS, DEFAULT_F_LIMIT)
     result, report = worst_case_state_feedback(
         as_uncertainty(problem.params, problem.uncertainty),
         spectral.pop("starts"),
@@ -500,24 +496,6 @@ def _for_system(design, params, physical):
         if (given.parameters, given.physical) != (scaled, physical):  # a given design made for them stays itself
             changes["state_feedback"] = dataclasses.replace(given, **changes)
     return dataclasses.replace(design, **changes)
-
-
-def _spectral_starts(model: LinearDDE, search: dict, start_from_lmi: bool, default_count: int) -> dict:
-    """The options of :func:`minimize_feedback_abscissa` with the default bound and starts filled in."""
-    options = dict(search)
-    options.setdefault("gain_limit", DEFAULT_F_LIMIT)
-    n_starts = check_count("n_starts", options.pop("n_starts", default_count))
-    if "starts" in options:
-        return options
-    limit, seed = float(options["gain_limit"]), int(options.get("seed", 0))
-    starts = []
-    if start_from_lmi:
-        try:
-            starts.append(_into_ball(razumikhin_state_feedback(model)[0].F, limit))
-        except LMIInfeasibleError:
-            pass
-    options["starts"] = starts + random_starts((1, model.dimension), n_starts - len(starts), limit, seed)
-    return options
 
 
 def _coefficients(model: LinearDDE, strict: bool = True) -> tuple[float, float, float] | None:

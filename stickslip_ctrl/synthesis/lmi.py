@@ -41,6 +41,7 @@ __all__ = [
     "LineSearch",
     "razumikhin_matrix",
     "solve_razumikhin_lmi",
+    "RazumikhinProblem",
     "razumikhin_state_feedback",
 ]
 
@@ -275,60 +276,123 @@ def solve_razumikhin_lmi(
     (RazumikhinCertificate or None, str)
         The certificate and the solver's status.
     """
-    import cvxpy as cp
+    return RazumikhinProblem(sys, vertices=vertices, domain_direction=domain_direction).solve(
+        alpha, input_scale=input_scale, gain_bound=gain_bound
+    )
 
-    A0, A1, B_true = _single_delay(sys)
-    systems = [(A0, A1, B_true)] + [_single_delay(v) for v in vertices]
-    d, m = A0.shape[0], B_true.shape[1]
-    S = cp.Variable((d, d), symmetric=True)
-    X = cp.Variable((m, d))
-    mu = cp.Variable()
-    bound = cp.bmat([[mu * np.eye(m), X], [X.T, S]])
-    constraints = [S >> np.eye(d), 0.5 * (bound + bound.T) >> 0]
-    for Ai0, Ai1, Bi in systems:
-        Bs = Bi * input_scale
-        scale = max(1.0, float(np.linalg.norm(Ai0)), float(np.linalg.norm(Ai1)))
-        top_left = Ai0 @ S + S @ Ai0.T + Bs @ X + X.T @ Bs.T + alpha * S
-        M = cp.bmat([[top_left, Ai1 @ S], [S @ Ai1.T, -alpha * S]])
-        constraints.append(0.5 * (M + M.T) << -_MARGIN * scale * np.eye(2 * d))
-    if domain_direction is None:
-        problem = cp.Problem(cp.Minimize(mu), constraints)
-    else:
-        direction = np.asarray(domain_direction, float)
-        constraints.append(mu <= (float(gain_bound) / input_scale) ** 2)
-        problem = cp.Problem(cp.Minimize(direction @ S @ direction), constraints)
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            problem.solve(solver=cp.CLARABEL)
-    except (cp.error.SolverError, ValueError, ArithmeticError) as exc:
-        return None, f"solver error: {type(exc).__name__}: {exc}"
-    if problem.status != cp.OPTIMAL or S.value is None:
-        return None, str(problem.status)
-    S_val = 0.5 * (S.value + S.value.T)
-    X_val = np.array(X.value) * input_scale
-    F = np.linalg.solve(S_val.T, X_val.T).T
-    max_eig = max(
-        float(np.max(np.linalg.eigvalsh(0.5 * (M + M.T))))
-        for M in (razumikhin_matrix(Ai0, Ai1, Bi, S_val, X_val, alpha) for Ai0, Ai1, Bi in systems)
-    )
-    min_s = float(np.min(np.linalg.eigvalsh(S_val)))
-    if not (max_eig < 0 and min_s > 0):
-        return None, f"optimal, but the recomputed (37) fails (max eigenvalue {max_eig:.3e})"
-    cert = RazumikhinCertificate(
-        S=S_val,
-        X=X_val,
-        alpha=float(alpha),
-        F=F,
-        objective=float(math.sqrt(max(mu.value, 0.0)) * input_scale),
-        max_eigenvalue=max_eig,
-        min_eigenvalue_S=min_s,
-        A0=A0,
-        A1=A1,
-        B=B_true,
-        vertices=tuple(systems[1:]),
-    )
-    return cert, "optimal"
+
+class RazumikhinProblem:
+    """The cvxpy problem of (37) for one system (and its vertices), built once and solved for any
+    ``alpha`` and input scaling: both enter as ``cvxpy.Parameter`` (the problem is DPP), so a line
+    search re-solves it without posing and canonicalising it again.
+
+    Parameters
+    ----------
+    sys : LinearDDE
+        A single-delay design model with ``B``.
+    vertices : sequence of LinearDDE
+        Further systems at which the same ``(S, X)`` must satisfy (37).
+    domain_direction : array_like, optional
+        Minimise ``d^T S d`` under a gain bound instead of the gain bound itself
+        (:func:`solve_razumikhin_lmi`).
+    """
+
+    def __init__(self, sys: LinearDDE, *, vertices=(), domain_direction=None):
+        import cvxpy as cp
+
+        A0, A1, B_true = _single_delay(sys)
+        self.systems = [(A0, A1, B_true)] + [_single_delay(v) for v in vertices]
+        d, m = A0.shape[0], B_true.shape[1]
+        self._S = S = cp.Variable((d, d), symmetric=True)
+        self._X = X = cp.Variable((m, d))
+        self._mu = mu = cp.Variable()
+        self._alpha = alpha = cp.Parameter(nonneg=True)
+        self._scale = scale = cp.Parameter(nonneg=True)
+        bound = cp.bmat([[mu * np.eye(m), X], [X.T, S]])
+        constraints = [S >> np.eye(d), 0.5 * (bound + bound.T) >> 0]
+        for Ai0, Ai1, Bi in self.systems:
+            size = max(1.0, float(np.linalg.norm(Ai0)), float(np.linalg.norm(Ai1)))
+            BX = (scale * Bi) @ X
+            top_left = Ai0 @ S + S @ Ai0.T + BX + BX.T + alpha * S
+            M = cp.bmat([[top_left, Ai1 @ S], [S @ Ai1.T, -alpha * S]])
+            constraints.append(0.5 * (M + M.T) << -_MARGIN * size * np.eye(2 * d))
+        self._mu_cap = None
+        if domain_direction is None:
+            self._problem = cp.Problem(cp.Minimize(mu), constraints)
+        else:
+            direction = np.asarray(domain_direction, float)
+            self._mu_cap = cp.Parameter(nonneg=True)
+            constraints.append(mu <= self._mu_cap)
+            self._problem = cp.Problem(cp.Minimize(direction @ S @ direction), constraints)
+
+    def solve(
+        self, alpha: float, *, input_scale: float = 1.0, gain_bound: float | None = None
+    ) -> tuple[RazumikhinCertificate | None, str]:
+        """Solve at ``alpha`` for the input ``u / input_scale``; ``(certificate or None, status)``.
+
+        Parameters
+        ----------
+        alpha : float
+            The Razumikhin rate (> 0).
+        input_scale : float
+            ``k`` of :func:`solve_razumikhin_lmi`.
+        gain_bound : float, optional
+            The bound on ``||F||_2`` when the problem minimises the certified domain.
+
+        Returns
+        -------
+        (RazumikhinCertificate or None, str)
+            The certificate and the solver's status.
+
+        Raises
+        ------
+        ArgumentError
+            ``gain_bound`` missing for a domain problem.
+        """
+        import cvxpy as cp
+
+        self._alpha.value = float(alpha)
+        self._scale.value = float(input_scale)
+        if self._mu_cap is not None:
+            if gain_bound is None:
+                raise ArgumentError("gain_bound is needed with domain_direction")
+            self._mu_cap.value = (float(gain_bound) / input_scale) ** 2
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                self._problem.solve(solver=cp.CLARABEL)
+        except (cp.error.SolverError, ValueError, ArithmeticError) as exc:
+            return None, f"solver error: {type(exc).__name__}: {exc}"
+        if self._problem.status != cp.OPTIMAL or self._S.value is None:
+            return None, str(self._problem.status)
+        return self._certificate(float(alpha), input_scale)
+
+    def _certificate(self, alpha, input_scale):
+        S_val = 0.5 * (self._S.value + self._S.value.T)
+        X_val = np.array(self._X.value) * input_scale
+        F = np.linalg.solve(S_val.T, X_val.T).T
+        max_eig = max(
+            float(np.max(np.linalg.eigvalsh(0.5 * (M + M.T))))
+            for M in (razumikhin_matrix(Ai0, Ai1, Bi, S_val, X_val, alpha) for Ai0, Ai1, Bi in self.systems)
+        )
+        min_s = float(np.min(np.linalg.eigvalsh(S_val)))
+        if not (max_eig < 0 and min_s > 0):
+            return None, f"optimal, but the recomputed (37) fails (max eigenvalue {max_eig:.3e})"
+        A0, A1, B_true = self.systems[0]
+        cert = RazumikhinCertificate(
+            S=S_val,
+            X=X_val,
+            alpha=alpha,
+            F=F,
+            objective=float(math.sqrt(max(self._mu.value, 0.0)) * input_scale),
+            max_eigenvalue=max_eig,
+            min_eigenvalue_S=min_s,
+            A0=A0,
+            A1=A1,
+            B=B_true,
+            vertices=tuple(self.systems[1:]),
+        )
+        return cert, "optimal"
 
 
 def razumikhin_state_feedback(
@@ -401,17 +465,11 @@ def razumikhin_state_feedback(
     tried: list[tuple[float, float, str, float]] = []
     cache: dict[float, RazumikhinCertificate | None] = {}
     scale = {"k": 1.0}
+    problem = RazumikhinProblem(sys, vertices=vertices, domain_direction=domain_direction)
 
     def evaluate(log_alpha: float) -> float:
         alpha = math.exp(log_alpha)
-        cert, status = solve_razumikhin_lmi(
-            sys,
-            alpha,
-            input_scale=scale["k"],
-            vertices=vertices,
-            domain_direction=domain_direction,
-            gain_bound=gain_bound,
-        )
+        cert, status = problem.solve(alpha, input_scale=scale["k"], gain_bound=gain_bound)
         cache[log_alpha] = cert
         value = score(cert)
         tried.append((alpha, scale["k"], status, value))

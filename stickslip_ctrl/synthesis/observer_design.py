@@ -15,6 +15,7 @@ from .._checks import check_count, check_options, keyword_parameters
 from ..dde import LinearDDE, spectral_abscissa
 from ..errors import ArgumentError, ArgumentTypeError
 from ..params import split_physical
+from ._starts import _into_ball
 from .assignment import assigned_observer_gain
 from .design import (
     _SEARCH_KEYWORDS,
@@ -24,7 +25,6 @@ from .design import (
     _active_roots,
     _design_model,
     _for_system,
-    _into_ball,
     _rightmost_union,
     _search_arguments,
     design_state_feedback,

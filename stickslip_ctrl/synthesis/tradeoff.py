@@ -10,12 +10,13 @@ import numpy as np
 from .._checks import check_options
 from ..dde import LinearDDE, spectral_abscissa
 from ..errors import ArgumentError, ArgumentTypeError
+from ._starts import _spectral_starts
 from .design import (
     _SEARCH_KEYWORDS,
+    DEFAULT_F_LIMIT,
     DEFAULT_STARTS,
     _design_model,
     _search_arguments,
-    _spectral_starts,
     _time_scale_ratio,
 )
 from .observer_design import _observer_starts
@@ -116,7 +117,7 @@ def _front_options(model: LinearDDE, kind: str, limit: float, options: dict, n_s
         start_from_lmi = options.pop("start_from_lmi", True)
         if n_starts is not None:
             options["n_starts"] = n_starts
-        return _spectral_starts(model, options, start_from_lmi, DEFAULT_STARTS)
+        return _spectral_starts(model, options, start_from_lmi, DEFAULT_STARTS, DEFAULT_F_LIMIT)
     options["starts"] = _observer_starts(
         model, limit, DEFAULT_STARTS if n_starts is None else n_starts, int(options.get("seed", 0))
     )
