@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import atexit
 import multiprocessing
 import os
 
@@ -21,16 +22,43 @@ def _execute(todo, store, bar, backend, address, workers):
         _execute_pool(todo, store, bar, workers)
 
 
-def _execute_pool(todo, store, bar, workers):
-    from concurrent.futures import ProcessPoolExecutor, as_completed
+#: the process pools kept between sweeps, by worker count (see :func:`_pool`)
+_POOLS: dict = {}
 
-    # spawn, not fork: the parent may already run numba's threads
-    pool = ProcessPoolExecutor(
-        max_workers=workers,
-        mp_context=multiprocessing.get_context("spawn"),
-        initializer=_worker_init,
-        initargs=(os.getpid(),),
-    )
+
+def _pool(workers: int):
+    """A process pool of ``workers``, kept for the next sweep of this process.
+
+    Starting a pool costs seconds (each spawned worker imports the package and loads the compiled
+    kernels), which a frontier of a dozen sweeps would pay a dozen times. A pool that broke or was
+    stopped is replaced; the pools are shut down when this process exits.
+    """
+    from concurrent.futures import ProcessPoolExecutor
+
+    pool = _POOLS.get(workers)
+    if pool is None or getattr(pool, "_broken", False) or getattr(pool, "_shutdown_thread", False):
+        if not _POOLS:
+            atexit.register(_shutdown_pools)
+        # spawn, not fork: the parent may already run numba's threads
+        pool = _POOLS[workers] = ProcessPoolExecutor(
+            max_workers=workers,
+            mp_context=multiprocessing.get_context("spawn"),
+            initializer=_worker_init,
+            initargs=(os.getpid(),),
+        )
+    return pool
+
+
+def _shutdown_pools():
+    for pool in _POOLS.values():
+        pool.shutdown(wait=True, cancel_futures=True)
+    _POOLS.clear()
+
+
+def _execute_pool(todo, store, bar, workers):
+    from concurrent.futures import as_completed
+
+    pool = _pool(workers)
     try:
         futures = {pool.submit(run_chunk, task): task for task in todo}
         for future in as_completed(futures):
@@ -38,11 +66,11 @@ def _execute_pool(todo, store, bar, workers):
             bar.update(1)
     except BaseException:
         # Ctrl-C or a failed chunk: stop the workers now instead of letting them finish their chunks
+        _POOLS.pop(workers, None)
         for process in list(getattr(pool, "_processes", {}).values()):
             process.terminate()
         pool.shutdown(wait=True, cancel_futures=True)
         raise
-    pool.shutdown(wait=True)
 
 
 def _execute_dask(todo, store, bar, address, workers):
@@ -60,7 +88,7 @@ def _execute_dask(todo, store, bar, address, workers):
     else:
         client = Client(address)
     try:
-        futures = client.map(run_chunk, todo, pure=False)
+        futures = client.map(_run_chunk_on_one_thread, todo, pure=False)
         index = {f.key: t for f, t in zip(futures, todo, strict=False)}
         for future in as_completed(futures):
             store(index[future.key], future.result())
@@ -69,6 +97,19 @@ def _execute_dask(todo, store, bar, address, workers):
         client.close()
         if cluster is not None:
             cluster.close()
+
+
+def _run_chunk_on_one_thread(task):
+    """``run_chunk`` on one numba thread, as in a pool worker.
+
+    A Dask worker runs its tasks in threads of its own, and numba's thread count is set per calling
+    thread: each task sets it, else every worker's kernel would spread over all the machine's cores
+    and the workers would contend for them.
+    """
+    import numba
+
+    numba.set_num_threads(1)
+    return run_chunk(task)
 
 
 def _worker_init(parent_pid: int) -> None:
