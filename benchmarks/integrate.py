@@ -1,12 +1,14 @@
-"""Benchmark: solve_linear_dde against jitcdde on the 4-state closed loop (issue target in brackets).
+"""Benchmark: solve_linear_dde against jitcdde on the 4-state closed loop, at equal accuracy
+(issue target in brackets).
 
 The design model (34) with the paper's state feedback (-F_opt of (50), alpha = -1.30), t in
 [0, 100], a smooth history that is C1 at 0 (the same cubic Hermite curve for both solvers).
-Accuracy: the largest absolute error on the output grid (every 0.1) against a reference run of
-our solver at a much smaller step (its own convergence is printed). jitcdde runs at rtol = atol
-= 1e-9; our step is the largest in a ladder whose error is no larger than jitcdde's, and our time
-per trajectory is that of a batch of histories, the best of five runs timed in turn with jitcdde's
-[>= 5x faster].
+Accuracy: the largest absolute error on the output grid (every 0.1) against an independent
+reference, the method of steps with scipy's DOP853 at rtol 1e-13 (each delay interval integrated
+with the previous interval's dense output as its delayed term; its own convergence, against rtol
+1e-12, is printed). For each jitcdde tolerance (rtol = atol = 1e-6 and 1e-9) our step is the
+largest in a ladder whose error is no larger than jitcdde's, and the times are the best of five
+runs timed in turn: one trajectory against one, and ours per trajectory in a batch of histories.
 
 Run: python benchmarks/integrate.py   (jitcdde comes with the `bench` extra)
 """
@@ -52,45 +54,86 @@ def jitcdde_model(sys):
     return CompiledJitcdde(f, max_delay=tau)
 
 
+def method_of_steps(sys, history, rtol):
+    """The solution on T_OUT by the method of steps with DOP853: on ``[k tau, (k + 1) tau]`` the
+    delayed term is the dense output of the interval before (the history for the first)."""
+    from scipy.integrate import solve_ivp
+
+    ((A1, tau),) = sys.delays
+    previous, start, pieces = history, 0.0, []
+    while start < T_END:
+        stop = min(start + tau, T_END)
+        delayed = previous
+
+        def rhs(t, x, delayed=delayed):
+            return sys.A0 @ x + A1 @ delayed(t - tau)
+
+        x0 = history(0.0) if not pieces else pieces[-1][2](start)
+        run = solve_ivp(rhs, (start, stop), x0, method="DOP853", rtol=rtol, atol=rtol, dense_output=True)
+        pieces.append((start, stop, run.sol))
+        previous, start = run.sol, stop
+    out = np.empty((T_OUT.size, sys.dimension))
+    for i, t in enumerate(T_OUT):
+        k = min(int(t // tau), len(pieces) - 1)
+        out[i] = pieces[k][2](t)
+    return out
+
+
+STEP_LADDER = (5, 8, 10, 15, 20, 30, 40, 50, 60, 65, 70, 75, 80, 90, 100, 120, 160, 200, 320, 640)
+
+
+def compare_at(sys, theirs_model, reference, rtol):
+    """jitcdde at ``rtol`` against our largest step no less accurate; prints both errors and times."""
+    tau = sys.delays[0][1]
+    history = history_of(sys)
+    past = list(zip(*past_points(sys), strict=True))  # C1 at 0 by construction
+    theirs, _ = theirs_model.run(past, T_OUT, rtol=rtol)
+    jit_error = np.max(np.abs(theirs - reference))
+    for n in STEP_LADDER:
+        ours_error = np.max(np.abs(solve_linear_dde(sys, T_END, history, step=tau / n)(T_OUT) - reference))
+        if ours_error <= jit_error:
+            break
+    else:
+        print(f"rtol {rtol:g}: no step down to tau/{n} is as accurate as jitcdde ({jit_error:.1e})")
+        return
+    batch = 256
+    histories = [history_of(sys, 1.0 + k / batch) for k in range(batch)]
+    jit_times = []
+    batch_wall, single, _ = interleaved_best(
+        5,
+        lambda: solve_linear_dde(sys, T_END, histories, step=tau / n),
+        lambda: solve_linear_dde(sys, T_END, history, step=tau / n),
+        lambda: jit_times.append(theirs_model.run(past, T_OUT, rtol=rtol)[1]),
+    )
+    jit_wall, ours_per = min(jit_times), batch_wall / batch
+    print(
+        f"jitcdde rtol {rtol:g}: error {jit_error:.1e}, {jit_wall * 1e3:.1f} ms; ours step tau/{n}: error "
+        f"{ours_error:.1e}, {single * 1e3:.1f} ms alone ({jit_wall / single:.1f}x), {ours_per * 1e3:.2f} ms per "
+        f"trajectory in a batch of {batch} ({jit_wall / ours_per:.1f}x) [>= 5x]"
+    )
+
+
 def main():
     model = design_model_from_coefficients(-2.625, 10.0, 2 * math.pi / 24)
     sys = model.with_state_feedback(paper_gains()["F_spectral"])
-    tau = sys.delays[0][1]
     history = history_of(sys)
-    fine, finer = (solve_linear_dde(sys, T_END, history, step=tau / n) for n in (640, 1280))
-    reference = fine(T_OUT)
-    print(f"reference (step tau/640) against tau/1280: {np.max(np.abs(reference - finer(T_OUT))):.1e}")
+    reference = method_of_steps(sys, history, 1e-13)
+    coarser = method_of_steps(sys, history, 1e-12)
+    ours_fine = solve_linear_dde(sys, T_END, history, step=sys.delays[0][1] / 640)(T_OUT)
+    print(
+        f"reference: DOP853 method of steps at rtol 1e-13; against rtol 1e-12 "
+        f"{np.max(np.abs(reference - coarser)):.1e}; our solver at step tau/640 against it "
+        f"{np.max(np.abs(ours_fine - reference)):.1e}"
+    )
     try:
         import jitcdde  # noqa: F401
     except ImportError:
         print("jitcdde comparison skipped: jitcdde is not installed (pip install -e '.[bench]')")
         return
-    past = list(zip(*past_points(sys), strict=True))  # C1 at 0 by construction
+    print(f"4-state closed loop, t in [0, {T_END:g}], errors against the reference, best of 5 interleaved:")
     with jitcdde_model(sys) as theirs_model:
-        theirs, _ = theirs_model.run(past, T_OUT, rtol=1e-9)
-        jit_error = np.max(np.abs(theirs - reference))
-        for n in (10, 15, 20, 30, 40, 50, 60, 65, 70, 75, 80, 90, 100):
-            ours = solve_linear_dde(sys, T_END, history, step=tau / n)
-            ours_error = np.max(np.abs(ours(T_OUT) - reference))
-            if ours_error <= jit_error:
-                break
-        batch = 256
-        histories = [history_of(sys, 1.0 + k / batch) for k in range(batch)]
-        # the batch, one trajectory and jitcdde's trajectory, timed in turn (jitcdde's integration alone)
-        jit_times = []
-        batch_wall, single, _ = interleaved_best(
-            5,
-            lambda: solve_linear_dde(sys, T_END, histories, step=tau / n),
-            lambda: solve_linear_dde(sys, T_END, history, step=tau / n),
-            lambda: jit_times.append(theirs_model.run(past, T_OUT, rtol=1e-9)[1]),
-        )
-    jit_wall = min(jit_times)
-    ours_per = batch_wall / batch
-    print(
-        f"4-state closed loop, t in [0, {T_END:g}]: error ours {ours_error:.1e} (step tau/{n}), jitcdde (rtol 1e-9) "
-        f"{jit_error:.1e}; jitcdde {jit_wall * 1e3:.1f} ms per trajectory, ours {ours_per * 1e3:.2f} ms per "
-        f"trajectory in a batch of {batch} ({single * 1e3:.0f} ms alone): {jit_wall / ours_per:.1f}x [>= 5x]"
-    )
+        for rtol in (1e-6, 1e-9):
+            compare_at(sys, theirs_model, reference, rtol)
 
 
 if __name__ == "__main__":

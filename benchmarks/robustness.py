@@ -2,9 +2,11 @@
 operating-point grid (omega0, v0), default backend (target: <= 15 minutes on 2 cores); and a
 Monte Carlo sweep of 1,000 samples over all eight continuous parameters (+-20 %), LMI and spectral
 designs, linear and full-model verdicts (target: <= 3 minutes on 2 cores), run again on a Dask
-LocalCluster to check that it gives the same table.
+LocalCluster to check that it gives the same table; and the parallel efficiency of two workers
+against one, for the process pool and for Dask (target: >= 0.9 for Dask).
 
 Run: python benchmarks/robustness.py [--size N] [--samples N] [--skip-grid] [--skip-dask]
+     [--efficiency-samples N] [--skip-efficiency]
 """
 
 import argparse
@@ -22,8 +24,12 @@ def main():
     parser.add_argument("--samples", type=int, default=1000, help="Monte Carlo samples (default 1000)")
     parser.add_argument("--skip-grid", action="store_true", help="only the Monte Carlo sweep")
     parser.add_argument("--skip-dask", action="store_true", help="no Dask rerun of the Monte Carlo sweep")
+    parser.add_argument("--efficiency-samples", type=int, default=600, help="samples per efficiency run")
+    parser.add_argument("--skip-efficiency", action="store_true", help="no 1- against 2-worker runs")
     args = parser.parse_args()
     params = besselink2016()
+    if not args.skip_efficiency:
+        efficiency(params, args.efficiency_samples, dask=not args.skip_dask)
     monte_carlo(params, args.samples, dask=not args.skip_dask)
     if not args.skip_grid:
         grid_sweep(params, args.size)
@@ -58,6 +64,46 @@ def monte_carlo(params, count, dask=True):
         print(
             f"  the same sweep on a Dask LocalCluster: {time.perf_counter() - start:.1f} s; same table: {same}"
             + ("" if same else f" (columns differing: {[c for c in a if not a[c].equals(b[c])]})")
+        )
+
+
+def efficiency(params, count, dask=True):
+    """Wall time of one sweep on 1 and on 2 workers, per backend, interleaved; efficiency
+    ``t1 / (2 t2)`` (1 = two workers do twice the work). Each worker runs one numba thread; the
+    one-worker pool run is in this process, so it is held to one thread too. Walls include starting
+    the workers (a spawned pool or a ``LocalCluster``)."""
+    import numba
+
+    designs = {"lmi": design_state_feedback(params, "lmi")}
+    bounds = {f: (0.8 * getattr(params, f), 1.2 * getattr(params, f)) for f in CONTINUOUS}
+    backends = ("embedded", "dask") if dask else ("embedded",)
+    walls = {(b, w): [] for b in backends for w in (1, 2)}
+    threads = numba.get_num_threads()
+    for _ in range(2):  # two interleaved rounds, the best of each kept
+        for backend in backends:
+            for workers in (1, 2):
+                numba.set_num_threads(1)
+                start = time.perf_counter()
+                sweep(
+                    designs,
+                    params=params,
+                    samples=count,
+                    bounds=bounds,
+                    seed=11,
+                    t_end=60.0,
+                    chunk_size=25,
+                    progress=False,
+                    backend=backend,
+                    workers=workers,
+                )
+                walls[backend, workers].append(time.perf_counter() - start)
+                numba.set_num_threads(threads)
+    for backend in backends:
+        one, two = min(walls[backend, 1]), min(walls[backend, 2])
+        target = " [>= 0.9]" if backend == "dask" else ""
+        print(
+            f"{backend}: {count} samples, 1 worker {one:.1f} s, 2 workers {two:.1f} s: "
+            f"efficiency {one / (2 * two):.2f}{target}"
         )
 
 
