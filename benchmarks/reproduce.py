@@ -1,4 +1,4 @@
-"""Benchmark: wall time of `stickslip-ctrl reproduce` (targets: full <= 10 min, --quick <= 2 min).
+"""Benchmark: wall time of `stickslip-ctrl reproduce` (targets: full <= 30 s warm, --quick <= 2 min).
 
 Run: python benchmarks/reproduce.py
 """
@@ -27,7 +27,7 @@ def main():
     quick = run(["--quick"])
     print(f"stickslip-ctrl reproduce --quick: {quick:.1f} s [<= 120 s]")
     full = run([])
-    print(f"stickslip-ctrl reproduce:         {full:.1f} s [<= 600 s]")
+    print(f"stickslip-ctrl reproduce:         {full:.1f} s [<= 30 s, warm: the kernels compiled by the --quick run]")
 
 
 if __name__ == "__main__":

@@ -10,6 +10,7 @@ Run: python benchmarks/robustness.py [--size N] [--samples N] [--skip-grid] [--s
 """
 
 import argparse
+import math
 import time
 
 import numpy as np
@@ -67,43 +68,47 @@ def monte_carlo(params, count, dask=True):
         )
 
 
-def efficiency(params, count, dask=True):
-    """Wall time of one sweep on 1 and on 2 workers, per backend, interleaved; efficiency
-    ``t1 / (2 t2)`` (1 = two workers do twice the work). Each worker runs one numba thread; the
-    one-worker pool run is in this process, so it is held to one thread too. Walls include starting
-    the workers (a spawned pool or a ``LocalCluster``)."""
+def efficiency(params, count, dask=True, rounds=3):
+    """Throughput of one sweep on 1 and on 2 workers, per backend: efficiency ``t1 / (2 t2)``
+    (1 = two workers do twice the work). Each worker runs one numba thread (the one-worker pool
+    run is in this process, held to one thread too). The workers are started and warmed by a
+    small sweep first (the kept process pools; a ``LocalCluster`` of each size, whose address the
+    sweeps are given), so the walls are the sweeps' work, not the workers' start-up. The machine is
+    shared and noisy: the four runs are timed in turn, ``rounds`` times, and the best of each kept."""
+    import contextlib
+
     import numba
 
     designs = {"lmi": design_state_feedback(params, "lmi")}
     bounds = {f: (0.8 * getattr(params, f), 1.2 * getattr(params, f)) for f in CONTINUOUS}
-    backends = ("embedded", "dask") if dask else ("embedded",)
-    walls = {(b, w): [] for b in backends for w in (1, 2)}
+    common = dict(params=params, bounds=bounds, t_end=60.0, chunk_size=25, progress=False)
     threads = numba.get_num_threads()
-    for _ in range(2):  # two interleaved rounds, the best of each kept
-        for backend in backends:
-            for workers in (1, 2):
-                numba.set_num_threads(1)
-                start = time.perf_counter()
-                sweep(
-                    designs,
-                    params=params,
-                    samples=count,
-                    bounds=bounds,
-                    seed=11,
-                    t_end=60.0,
-                    chunk_size=25,
-                    progress=False,
-                    backend=backend,
-                    workers=workers,
+    numba.set_num_threads(1)
+    with contextlib.ExitStack() as stack:
+        runs = {("process pool", w): {"workers": w} for w in (1, 2)}
+        if dask:
+            from dask.distributed import LocalCluster
+
+            for w in (1, 2):
+                cluster = stack.enter_context(
+                    LocalCluster(n_workers=w, threads_per_worker=1, processes=True, dashboard_address=None)
                 )
-                walls[backend, workers].append(time.perf_counter() - start)
-                numba.set_num_threads(threads)
-    for backend in backends:
-        one, two = min(walls[backend, 1]), min(walls[backend, 2])
-        target = " [>= 0.9]" if backend == "dask" else ""
+                runs["Dask LocalCluster", w] = {"backend": "dask", "address": cluster.scheduler_address}
+        for where in runs.values():  # start and warm every pool and cluster: load the kernels
+            sweep(designs, samples=4, seed=1, **where, **common)
+        walls = {key: math.inf for key in runs}
+        for _ in range(rounds):
+            for key, where in runs.items():
+                start = time.perf_counter()
+                sweep(designs, samples=count, seed=11, **where, **common)
+                walls[key] = min(walls[key], time.perf_counter() - start)
+    numba.set_num_threads(threads)
+    for backend in dict.fromkeys(b for b, _ in runs):
+        one, two = walls[backend, 1], walls[backend, 2]
+        target = " [>= 0.9]" if backend.startswith("Dask") else ""
         print(
             f"{backend}: {count} samples, 1 worker {one:.1f} s, 2 workers {two:.1f} s: "
-            f"efficiency {one / (2 * two):.2f}{target}"
+            f"efficiency {one / (2 * two):.2f}{target} (best of {rounds} interleaved rounds)"
         )
 
 

@@ -8,8 +8,8 @@ Prints, for the issue's targets:
       the argument principle; every root re-checked by numpy's SVD of Delta(s) (a second evaluation,
       independent of the compiled Newton), the number found against the count; time per call
       (target <= 50 ms for up to 5 states);
-  (b) the 4-state design model: spectral_abscissa (target <= 0.35 ms) and all roots with Re s >= -25
-      (target <= 5 ms);
+  (b) the 4-state design model: spectral_abscissa (target <= 0.2 ms) and all roots with Re s >= -25
+      (target <= 0.5 ms);
   (c) the optimisers' path (complete=False) and a clustered optimum.
 """
 
@@ -150,12 +150,12 @@ def main():
             f"  spectral_abscissa, {name:20s} alpha = {roots.abscissa:+.10f}  N = {roots.nodes:3d}  "
             f"certified: {roots.count_certificate.count} roots right of {roots.count_certificate.real_min:.4f}  "
             f"median {median_ms(lambda sys=sys: spectral_abscissa(sys), inner=200):.3f} ms/call "
-            "(target <= 0.35 ms)"
+            "(target <= 0.2 ms)"
         )
     left = characteristic_roots(model, real_min=-25.0)
     print(
         f"  all roots with Re s >= -25: {left.roots.size} roots, N = {left.nodes}, "
-        f"median {median_ms(lambda: characteristic_roots(model, real_min=-25.0)):.2f} ms/call (target <= 5 ms)"
+        f"median {median_ms(lambda: characteristic_roots(model, real_min=-25.0)):.2f} ms/call (target <= 0.5 ms)"
     )
 
     averaged = torsional_design_model(besselink2016()).system

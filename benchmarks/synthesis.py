@@ -32,7 +32,7 @@ def main(seeds=10):
     start = time.perf_counter()
     lmi = design_state_feedback(params, "lmi")
     print(
-        f"LMI (Theorem 1): {time.perf_counter() - start:.2f} s [<= 10 s]; alpha* = {lmi.certificate.alpha:.4f}, "
+        f"LMI (Theorem 1): {time.perf_counter() - start:.2f} s [<= 1 s]; alpha* = {lmi.certificate.alpha:.4f}, "
         f"||F|| bound {lmi.certificate.objective:.1f} (||F|| = {np.linalg.norm(lmi.F):.1f}), "
         f"max eig of (37) {lmi.certificate.max_eigenvalue:.2e}, alpha(F) = {lmi.alpha:.4f}; "
         f"{_convergence(lmi)}"
@@ -58,11 +58,11 @@ def main(seeds=10):
         )
     print(
         f"spectral state feedback over {seeds} seeds: alpha in [{min(alphas):.4f}, {max(alphas):.4f}], spread "
-        f"{max(alphas) - min(alphas):.4f} [<= 0.02; each <= -1.93]; median time {np.median(f_times):.1f} s [<= 3 s]"
+        f"{max(alphas) - min(alphas):.4f} [<= 0.02; each <= -1.93]; median time {np.median(f_times):.2f} s [<= 1.5 s]"
     )
     print(
         f"observer over {seeds} seeds: beta in [{min(betas):.4f}, {max(betas):.4f}], spread "
-        f"{max(betas) - min(betas):.4f} [<= 0.02; each <= -3.5]; median time {np.median(g_times):.1f} s [<= 3 s]"
+        f"{max(betas) - min(betas):.4f} [<= 0.02; each <= -3.5]; median time {np.median(g_times):.2f} s [<= 1.5 s]"
     )
 
     gains = paper_gains()

@@ -8,6 +8,7 @@ and ``report.md``.
 from __future__ import annotations
 
 import json
+import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -16,6 +17,7 @@ from types import SimpleNamespace
 
 import numpy as np
 
+from .._pool import kept_pool, stop_pool
 from ..analysis import axial_limit_cycle, torsional_design_model
 from ..analysis.figures import (
     fig4_stability_chart,
@@ -106,16 +108,22 @@ def reproduce(
         ``rig`` is not a :class:`~stickslip_ctrl.rig.Rig`.
     """
     job = _Job.of(out, quick, log, format, rig)
-    cycle = _axial_stage(job)
-    analysis = _model_stage(job)
-    designs = _design_stage(job, analysis.model)
-    front = _front_stage(job, analysis.model, designs)
-    robust = _robust_stage(job, designs)
-    runs = _scenario_stage(job, analysis.model, designs, robust, cycle)
-    comparison = _compare_stage(job, designs, robust)
-    frontier = frontier_stage(job, comparison)
-    latency = latency_stage(job, comparison)
-    spill = spillover_stage(job, comparison)
+    pending_front = _start_front(job)
+    try:
+        cycle = _axial_stage(job)
+        analysis = _model_stage(job)
+        designs = _design_stage(job, analysis.model)
+        robust = _robust_stage(job, designs)
+        runs = _scenario_stage(job, analysis.model, designs, robust, cycle)
+        comparison = _compare_stage(job, designs, robust)
+        front = _front_stage(job, analysis.model, designs, pending_front)  # computed meanwhile
+        frontier = frontier_stage(job, comparison)
+        latency = latency_stage(job, comparison)
+        spill = spillover_stage(job, comparison)
+    except BaseException:  # Ctrl-C or a failure: the front's worker stops too
+        if pending_front is not None:
+            stop_pool(_FRONT_WORKERS)
+        raise
     params, rig, paper, gains = job.params, job.rig, job.paper, designs.gains
     lmi, spectral, output, convergence = designs.lmi, designs.spectral, designs.output, designs.convergence
     model, spectrum, rigid, drift = analysis.model, analysis.spectrum, analysis.rigid, analysis.drift
@@ -326,12 +334,39 @@ def _design_stage(job: _Job, model) -> SimpleNamespace:
     )
 
 
-def _front_stage(job: _Job, model, designs: SimpleNamespace):
-    """The decay-rate/gain front (Fig. 13) and the spectral gain's margins (Fig. 14)."""
-    params, quick, rig, save = job.params, job.quick, job.rig, job.save
+#: the pool the trade-off front runs in beside the main process (the sweeps' pool, kept for them)
+_FRONT_WORKERS = os.cpu_count() or 1
+
+
+def _front_limits(quick: bool) -> tuple[tuple[float, ...], dict]:
+    """The gain limits of the trade-off front (Fig. 13) and its search options."""
+    if quick:
+        return (500.0, 1500.0, DEFAULT_F_LIMIT), {"max_evaluations": 300, "n_starts": 3}
+    return (250.0, 500.0, 1000.0, 2000.0, DEFAULT_F_LIMIT, 6000.0, 1e4), {}
+
+
+def _start_front(job: _Job):
+    """The trade-off front started in a worker process (a future), or None on one core.
+
+    It needs the parameters alone and is the longest of the design stages, so it runs on the
+    second core while this process runs the others; the same call, so the same front.
+    """
+    if _FRONT_WORKERS < 2:
+        return None
+    limits, options = _front_limits(job.quick)
+    return kept_pool(_FRONT_WORKERS).submit(tradeoff, job.params, limits, **options)
+
+
+def _front_stage(job: _Job, model, designs: SimpleNamespace, pending=None):
+    """The decay-rate/gain front (Fig. 13; from ``pending``, the future of :func:`_start_front`, if
+    given) and the spectral gain's margins (Fig. 14)."""
+    params, rig, save = job.params, job.rig, job.save
     lmi, spectral, gains, paper_alpha = designs.lmi, designs.spectral, designs.gains, designs.paper_alpha
-    limits = (500.0, 1500.0, DEFAULT_F_LIMIT) if quick else (250.0, 500.0, 1000.0, 2000.0, DEFAULT_F_LIMIT, 6000.0, 1e4)
-    front = tradeoff(params, limits, **({"max_evaluations": 300, "n_starts": 3} if quick else {}))
+    if pending is None:
+        limits, options = _front_limits(job.quick)
+        front = tradeoff(params, limits, **options)
+    else:
+        front = pending.result()
     marks = {"Theorem 1 (LMI)": (float(np.linalg.norm(lmi.F)), lmi.alpha)}
     if rig is None:  # the paper's printed gain means something on the paper's rig only
         marks["the paper's -F_opt of (50)"] = (float(np.linalg.norm(gains["F_spectral"])), paper_alpha)

@@ -2,10 +2,7 @@
 
 from __future__ import annotations
 
-import atexit
-import multiprocessing
-import os
-
+from .._pool import kept_pool, stop_pool
 from .evaluate import run_chunk
 
 __all__ = []
@@ -22,43 +19,10 @@ def _execute(todo, store, bar, backend, address, workers):
         _execute_pool(todo, store, bar, workers)
 
 
-#: the process pools kept between sweeps, by worker count (see :func:`_pool`)
-_POOLS: dict = {}
-
-
-def _pool(workers: int):
-    """A process pool of ``workers``, kept for the next sweep of this process.
-
-    Starting a pool costs seconds (each spawned worker imports the package and loads the compiled
-    kernels), which a frontier of a dozen sweeps would pay a dozen times. A pool that broke or was
-    stopped is replaced; the pools are shut down when this process exits.
-    """
-    from concurrent.futures import ProcessPoolExecutor
-
-    pool = _POOLS.get(workers)
-    if pool is None or getattr(pool, "_broken", False) or getattr(pool, "_shutdown_thread", False):
-        if not _POOLS:
-            atexit.register(_shutdown_pools)
-        # spawn, not fork: the parent may already run numba's threads
-        pool = _POOLS[workers] = ProcessPoolExecutor(
-            max_workers=workers,
-            mp_context=multiprocessing.get_context("spawn"),
-            initializer=_worker_init,
-            initargs=(os.getpid(),),
-        )
-    return pool
-
-
-def _shutdown_pools():
-    for pool in _POOLS.values():
-        pool.shutdown(wait=True, cancel_futures=True)
-    _POOLS.clear()
-
-
 def _execute_pool(todo, store, bar, workers):
     from concurrent.futures import as_completed
 
-    pool = _pool(workers)
+    pool = kept_pool(workers)
     try:
         futures = {pool.submit(run_chunk, task): task for task in todo}
         for future in as_completed(futures):
@@ -66,10 +30,7 @@ def _execute_pool(todo, store, bar, workers):
             bar.update(1)
     except BaseException:
         # Ctrl-C or a failed chunk: stop the workers now instead of letting them finish their chunks
-        _POOLS.pop(workers, None)
-        for process in list(getattr(pool, "_processes", {}).values()):
-            process.terminate()
-        pool.shutdown(wait=True, cancel_futures=True)
+        stop_pool(workers)
         raise
 
 
@@ -110,26 +71,6 @@ def _run_chunk_on_one_thread(task):
 
     numba.set_num_threads(1)
     return run_chunk(task)
-
-
-def _worker_init(parent_pid: int) -> None:
-    """In each pool worker: one numba thread, Ctrl-C left to the parent, and exit when the parent is gone."""
-    import signal
-    import threading
-    import time
-
-    import numba
-
-    numba.set_num_threads(1)
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-    def watch():
-        while True:
-            if os.getppid() != parent_pid:
-                os._exit(1)
-            time.sleep(0.5)
-
-    threading.Thread(target=watch, daemon=True, name="parent-watch").start()
 
 
 def _progress(total, initial, enabled):
