@@ -446,3 +446,22 @@ def test_an_ill_conditioned_pair_at_a_spectral_optimum_converges_at_a_low_degree
     assert fast.nodes <= 27 and counted.count_certificate is not None
     assert np.allclose(np.sort_complex(fast.roots), np.sort_complex(counted.roots), rtol=1e-6, atol=0)
     assert abs(fast.roots[0].imag) < 1e-3 and fast.roots[0].real == pytest.approx(-3.8276, abs=1e-4)
+
+
+def test_a_merged_root_keeps_the_best_residual_and_is_resolved_if_any_member_is():
+    from stickslip_ctrl.dde._confirm import merged
+
+    root = -0.5 + 2.0j
+    # a resolved member, then an unresolved one at the same root with a smaller residual, then a
+    # spurious eigenvalue whose refinement failed (infinite residual)
+    eigs = np.array([root + 1e-3, root - 1e-3, 3.0 + 0j])
+    s = np.array([root, root * (1 + 1e-9), np.nan + 0j])
+    residual = np.array([1e-12, 1e-14, np.inf])
+    vectors = np.eye(3, dtype=complex)
+    roots, residuals, mult, right, _, errors, resolved, discarded = merged(
+        eigs, s, residual, vectors, vectors, np.array([True, False, False]), 1e-10, 1e-6
+    )
+    assert roots.size == 1 and mult[0] == 2 and resolved[0]
+    assert residuals[0] == 1e-14 and np.array_equal(right[0], vectors[1])
+    assert errors[0] == pytest.approx(min(abs(s[k] - eigs[k]) / (1 + abs(s[k])) for k in (0, 1)))
+    assert np.array_equal(discarded, eigs[2:])

@@ -235,3 +235,17 @@ def test_no_progress_bar_means_no_tqdm_import(monkeypatch, lmi_design):
         monkeypatch.delitem(sys.modules, name)
     result = sweep({"lmi": lmi_design}, grid={"omega0": [6.0]}, t_end=T_END, workers=1, progress=False)
     assert len(result.table) == 1 and "tqdm.auto" not in sys.modules
+
+
+def test_a_kept_pool_serves_the_next_caller_and_a_stopped_one_is_replaced():
+    import os
+
+    from stickslip_ctrl._pool import kept_pool, stop_pool
+
+    pool = kept_pool(2)
+    assert kept_pool(2) is pool  # the next sweep of this process finds its workers started
+    workers = {pool.submit(os.getpid).result() for _ in range(4)}
+    assert os.getpid() not in workers and 1 <= len(workers) <= 2
+    stop_pool(2)  # what Ctrl-C or a failed chunk does
+    fresh = kept_pool(2)
+    assert fresh is not pool and fresh.submit(os.getpid).result() not in workers
