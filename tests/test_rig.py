@@ -2,6 +2,7 @@
 
 import json
 import math
+import re
 
 import numpy as np
 import pytest
@@ -174,6 +175,11 @@ def test_design_cli_on_the_example_rig(tmp_path, capsys):
     assert f"| top_drive | {drive} | {drive} |" in report
     assert "| stick_slip_eliminated | False | False |" in report
     assert "| verdict_reason | stick | stick |" in report
+    # the string section: the one-element string is the design model itself (its loop through the
+    # string code has the design's own abscissa), and on the pipe's 20 elements the gain is unstable
+    rows = dict(re.findall(r"^\| (one mode \(the design model\)|\d+ elements) \| ([-+0-9.e]+) \|$", report, re.M))
+    assert float(rows["one mode (the design model)"]) == pytest.approx(design.alpha, abs=5e-4)
+    assert float(rows["20 elements"]) > 0
 
 
 def test_design_cli_refuses_a_bad_rig_file(tmp_path, capsys):

@@ -136,7 +136,7 @@ def _report(rig: Rig, method: str, design, closed: ValidationResult, opened: Val
         "",
     ]
     lines += _parameters(rig) + _gains(design) + _spectrum(rig, design) + _latency(rig, design)
-    lines += _checks(rig, closed, opened)
+    lines += _string(rig, design) + _checks(rig, closed, opened)
     return "\n".join(lines) + "\n"
 
 
@@ -182,7 +182,8 @@ def _gains(design) -> list[str]:
                 f"G in SI (row: d x_i/dt per rad and per rad/s of the measurement): "
                 f"`{np.array2string(design.G_si.si, precision=6, separator=', ')}`"
             ]
-    return lines + [""]
+    note = "A positive abscissa on a longer string: the design drives a mode the one-mode model lacks."
+    return lines + ["", note, ""]
 
 
 def _spectrum(rig: Rig, design) -> list[str]:
@@ -253,6 +254,43 @@ def _latency(rig: Rig, design) -> list[str]:
             + "."
         )
     return lines + [""]
+
+
+#: the element counts of the string section of a design report (the second and third torsional modes
+#: are within 0.2 % and 0.5 % of the distributed string's at 20 elements)
+REPORT_STRING_ELEMENTS = (10, 20)
+
+
+def _string(rig: Rig, design) -> list[str]:
+    """For a rig with a ``[string]`` table: the string's first torsional modes, and the abscissa of
+    the design's loop on the multi-element strings beside the one-mode model (spillover: a design
+    fast on one mode can drive the next ones, which the one-mode model cannot show)."""
+    if rig.string is None:
+        return []
+    from ..spillover import _linear
+    from ..string import string_chain, string_modes
+
+    model = torsional_design_model(rig.params)
+    law = design.law(model)
+    first = string_modes(rig, max(REPORT_STRING_ELEMENTS)).torsional[:3]
+    lines = [
+        "## The string's modes",
+        "",
+        f"First torsional modes of the {max(REPORT_STRING_ELEMENTS)}-element string (`string_modes`): "
+        + ", ".join(f"{w:.4g} rad/s ({w / first[0]:.3g} x the first)" for w in first),
+        "",
+        "| string | loop abscissa (rotation left out) |",
+        "|---|---|",
+    ]
+    for elements in (1, *REPORT_STRING_ELEMENTS):
+        abscissa, status, _ = _linear(model, law, string_chain(rig, elements), 1)
+        name = "one mode (the design model)" if elements == 1 else f"{elements} elements"
+        lines.append(f"| {name} | {abscissa:+.4g} |" if status == "ok" else f"| {name} | {status} |")
+    return lines + [
+        "",
+        "A positive abscissa on a longer string: the design drives a mode the one-mode model lacks.",
+        "",
+    ]
 
 
 def _checks(rig: Rig, closed: ValidationResult, opened: ValidationResult) -> list[str]:
