@@ -92,3 +92,22 @@ def test_the_spectral_design_on_the_string(rig, model):
     assert design.alpha < 0 and design.alpha == pytest.approx(neutral_free_abscissa(loop, rotation).abscissa, rel=1e-6)
     assert design.string_elements == 10
     assert StateFeedbackDesign.from_json(design.to_json()).string_elements == 10
+
+
+def test_the_robust_spectral_design_on_the_string(rig, model):
+    """With ``uncertainty=`` and ``string=`` every scenario's loop is on the string: the nominal
+    ``alpha`` is the abscissa of the loop built the other way (:func:`loop_on_string`), and the
+    reported worst case is the largest such abscissa over the check grid, recomputed point by point."""
+    p, chain = rig.params, string_chain(rig, 3)
+    box = {"omega0": (5.0, 7.0)}
+    design = design_state_feedback(
+        p, "spectral", uncertainty=box, string=chain, gain_limit=100.0, max_evaluations=150, check_points=2
+    )
+    loop, rotation = loop_on_string(model, design.law(model), chain)
+    assert design.alpha == pytest.approx(neutral_free_abscissa(loop, rotation).abscissa, rel=1e-6)
+    assert design.string_elements == 3
+    worst = max(
+        neutral_free_abscissa(*loop_on_string(point, design.law(point), chain)).abscissa
+        for point in (torsional_design_model(dataclasses.replace(p, omega0=w)) for w in (5.0, 7.0))
+    )
+    assert design.robustness.check_worst_abscissa == pytest.approx(worst, rel=1e-6)

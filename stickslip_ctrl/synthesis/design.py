@@ -317,17 +317,21 @@ def _robust_spectral(
     check_points: int = DEFAULT_CHECK_POINTS,
     check_tol: float = DEFAULT_CHECK_TOL,
     max_rounds: int = DEFAULT_MAX_ROUNDS,
+    string=None,
     **search,
 ) -> StateFeedbackDesign:
-    """Minimise the worst ``alpha`` over adaptively chosen scenarios of the uncertainty set."""
+    """Minimise the worst ``alpha`` over adaptively chosen scenarios of the uncertainty set (on
+    ``string``, each scenario's loop on that string: the starts are the one-mode model's)."""
     model = problem.model
     spectral = _spectral_starts(model, search, start_from_lmi, DEFAULT_ROBUST_STARTS, DEFAULT_F_LIMIT)
+    on_string, picked = _on_string(problem, string)
     result, report = worst_case_state_feedback(
         as_uncertainty(problem.params, problem.uncertainty),
         spectral.pop("starts"),
         check_points=check_points,
         check_tol=check_tol,
         max_rounds=max_rounds,
+        string=string,
         **spectral,
     )
     if not report.check_worst_abscissa < 0:
@@ -351,7 +355,8 @@ def _robust_spectral(
         evaluations=result.evaluations,
         message=report.message,
         robustness=report,
-        active_roots=_active_roots(model.with_state_feedback(result.gain)),
+        active_roots=_active_roots(on_string.with_state_feedback(result.gain @ picked)),
+        string_elements=1 if string is None else string.elements,
     )
 
 
@@ -419,7 +424,8 @@ def design_state_feedback(
         ``max_rounds``; default :data:`DEFAULT_ROBUST_STARTS` starts); ``"lmi"``: the polytopic
         Theorem 1, one ``(S, X)`` satisfying (37) at every vertex of the scenarios' ``(c, rho)``
         box, so one certificate covers the set. ``robustness`` reports the worst case; the
-        controller's feedforward stays that of the nominal point.
+        controller's feedforward stays that of the nominal point. A robust spectral design takes
+        ``string=`` too: every scenario's loop on that string.
     gain_limit : float, optional
         Spectral: the bound on ``||F||_2``, default :data:`DEFAULT_F_LIMIT` (the paper's gain norm).
     starts : sequence of arrays (1, 4), optional

@@ -252,18 +252,33 @@ def coupled_observer_abscissa(
 
 
 class _Models:
-    """Each scenario's design model (32)-(35), built once."""
+    """Each scenario's design model (32)-(35), built once; with ``string`` (a ``StringChain`` or
+    ``ScaledString``), the model on that string, and :attr:`picked` the map from its states to those
+    of (32) on which the gain acts (the identity on the one-mode model)."""
 
-    def __init__(self):
+    def __init__(self, string=None):
         self._models: dict[str, LinearDDE] = {}
+        self._string = string
+        self.picked = np.eye(4)
 
     def __call__(self, p: DrillingParameters) -> LinearDDE:
         from ..analysis.torsional import torsional_design_model
 
         key = repr(p.as_dict())
         if key not in self._models:
-            self._models[key] = torsional_design_model(p).system
+            model = torsional_design_model(p)
+            if self._string is None:
+                self._models[key] = model.system
+            else:
+                from ..analysis.string_model import string_design_model
+
+                on_string = string_design_model(model, self._string)
+                self._models[key], self.picked = on_string.system, on_string.bit_state
         return self._models[key]
+
+    def loop(self, p: DrillingParameters, F) -> LinearDDE:
+        """The loop of the gain ``F`` (on the states of (32)) at ``p``."""
+        return self(p).with_state_feedback(np.asarray(F) @ self.picked)
 
 
 def _adaptive(uncertainty: Uncertainty, design_round, check, *, check_points, check_tol, max_rounds):
@@ -317,9 +332,13 @@ def worst_case_state_feedback(
     check_points: int = DEFAULT_CHECK_POINTS,
     check_tol: float = DEFAULT_CHECK_TOL,
     max_rounds: int = DEFAULT_MAX_ROUNDS,
+    string=None,
     **options,
 ) -> tuple[SpectralDesign, RobustReport]:
     """``F`` minimising ``max_i alpha_i(F)`` over the scenarios under ``||F|| <= gain_limit`` (module docstring).
+
+    With ``string``, each scenario's loop is on that multi-element string (the gain, of shape (1, 4),
+    on the bit's and the top drive's states, as ``design_state_feedback(..., string=)`` puts it).
 
     Parameters
     ----------
@@ -342,6 +361,8 @@ def worst_case_state_feedback(
         The check grid's tolerance on the objective.
     max_rounds : int
         Rounds of adding the check grid's worst point.
+    string : StringChain or ScaledString, optional
+        The string the loops are on (default the one-mode model).
     **options
         Passed to the nonsmooth minimiser.
 
@@ -349,11 +370,21 @@ def worst_case_state_feedback(
     -------
     (SpectralDesign, RobustReport)
     """
-    model_of = _Models()
+    model_of = _Models(string)
+
+    def evaluator(sys):
+        if string is None:
+            return lambda F, t: state_feedback_abscissa(sys, F, tol=t, complete=False)
+        picked = model_of.picked
+
+        def on_string(F, t):
+            result = state_feedback_abscissa(sys, F @ picked, tol=t, complete=False)
+            return _Gradient(abscissa=result.abscissa, gradient=result.gradient @ picked.T)
+
+        return on_string
 
     def design_round(scenarios, start):
-        systems = [model_of(p) for p in scenarios]
-        evaluators = [lambda F, t, sys=sys: state_feedback_abscissa(sys, F, tol=t, complete=False) for sys in systems]
+        evaluators = [evaluator(model_of(p)) for p in scenarios]
         first = [start] if start is not None else []
         return _minimize(
             lambda F, t: _worst(evaluators, F, t),
@@ -368,7 +399,7 @@ def worst_case_state_feedback(
         )
 
     def check(p, F):
-        return spectral_abscissa(model_of(p).with_state_feedback(F))
+        return spectral_abscissa(model_of.loop(p, F))
 
     return _adaptive(
         uncertainty, design_round, check, check_points=check_points, check_tol=check_tol, max_rounds=max_rounds
