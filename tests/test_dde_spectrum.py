@@ -465,3 +465,30 @@ def test_a_merged_root_keeps_the_best_residual_and_is_resolved_if_any_member_is(
     assert residuals[0] == 1e-14 and np.array_equal(right[0], vectors[1])
     assert errors[0] == pytest.approx(min(abs(s[k] - eigs[k]) / (1 + abs(s[k])) for k in (0, 1)))
     assert np.array_equal(discarded, eigs[2:])
+
+
+def test_the_compiled_first_degree_path_returns_what_the_whole_search_returns():
+    """An optimiser's evaluation (``complete=False``) takes one compiled step where the search would
+    return at its first degree: there its root and null vectors are those of the whole search, bit
+    for bit, on random systems and on design-model loops with gains over four decades."""
+    from stickslip_ctrl.analysis import design_model_from_coefficients
+    from stickslip_ctrl.dde.spectrum import _settled_at_first_degree
+
+    rng = np.random.default_rng(3)
+    model = design_model_from_coefficients(-2.625, 10.0, 2 * math.pi / 24)
+    settled = 0
+    for k in range(200):
+        if k % 2:
+            sys = model.with_state_feedback(rng.normal(size=(1, 4)) * 10 ** rng.uniform(0, 4))
+        else:
+            d = int(rng.integers(2, 7))
+            sys = LinearDDE(rng.normal(size=(d, d)), [(rng.normal(size=(d, d)), float(rng.uniform(0.1, 2.0)))])
+        fast = _settled_at_first_degree(sys, 1e-10)
+        if fast is None:
+            continue
+        settled += 1
+        whole = characteristic_roots(sys, count=2, complete=False)
+        nodes, s, v, w = fast
+        assert nodes == whole.nodes and s == whole.roots[0]
+        assert np.array_equal(v, whole.right_vectors[0]) and np.array_equal(w, whole.left_vectors[0])
+    assert settled >= 150  # the common case is the fast one

@@ -186,6 +186,29 @@ class _Prepared:
             _NEWTON_REACH,
         )
 
+    def rightmost_at_first_degree(
+        self, eigs: np.ndarray, size: float, count: int, tol: float, merge_tol, move_tol, cluster_radius
+    ):
+        """``(ok, roots, v, w)``: :func:`._confirm.rightmost_at_first_degree` on this system."""
+        return _confirm.rightmost_at_first_degree(
+            eigs,
+            size,
+            count,
+            self.A0,
+            self.mats,
+            self.taus,
+            self.norm_A0,
+            self.norms,
+            tol,
+            merge_tol,
+            move_tol,
+            cluster_radius,
+            _NEWTON_MAX_ITER,
+            _LINEAR_RATE,
+            _STAGNATION_STEP,
+            _NEWTON_REACH,
+        )
+
     def vectors(self, s: np.ndarray):
         """(relative residual, right and left unit null vectors) at given points."""
         s = np.ascontiguousarray(s, dtype=complex)

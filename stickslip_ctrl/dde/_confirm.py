@@ -125,3 +125,79 @@ def merged(eigs, s, residual, v, w, resolved, tol, merge_tol):
     idx = keep[:count]
     rows = source[idx]
     return roots[idx], residual[rows], mult[:count], v[rows], w[rows], error[:count], alive[:count], discarded
+
+
+@nb.njit(cache=True)
+def rightmost_at_first_degree(
+    eigs,
+    size,
+    count,
+    A0,
+    mats,
+    taus,
+    norm_A0,
+    norms,
+    tol,
+    merge_tol,
+    move_tol,
+    cluster_radius,
+    max_iter,
+    linear_rate,
+    stagnation_step,
+    reach,
+):
+    """The ``count`` rightmost roots from one collocation's eigenvalues, when that degree settles them
+    at once; else ``ok = False`` (the caller then runs the whole search).
+
+    The steps of ``characteristic_roots(..., count=count, complete=False)`` at its first degree: the
+    ``count + 4`` rightmost eigenvalues refined (:func:`refined_and_mirrored`) and merged
+    (:func:`merged`), the first ``count`` kept. It settles them when every candidate on which Newton
+    converged only linearly is isolated (no cluster to resolve: :func:`_slow_ones_isolated`), no two
+    merged (no multiplicity to check), at least
+    ``count`` were confirmed, and each kept root's collocation error is below ``move_tol`` or the
+    rounding level ``1e3 eps size / (1 + |s|)`` (``size``: the collocation matrix's 1-norm). Those
+    are exactly the cases in which the whole search returns at its first degree, with these roots.
+
+    Returns ``(ok, roots, right vectors, left vectors)``.
+    """
+    order = np.argsort(-eigs.real, kind="mergesort")
+    candidates = eigs[order[: count + 4]]
+    upper = candidates[candidates.imag >= 0.0]
+    d = A0.shape[0]
+    empty = np.zeros((0, d), np.complex128)
+    eigs_all, s, residual, status, v, w = refined_and_mirrored(
+        upper, A0, mats, taus, norm_A0, norms, max_iter, linear_rate, stagnation_step, reach
+    )
+    if not _slow_ones_isolated(eigs_all, s, status, cluster_radius):
+        return False, np.zeros(0, np.complex128), empty, empty
+    resolved = status == _newton.CONVERGED
+    roots, _, mult, v, w, errors, _, _ = merged(eigs_all, s, residual, v, w, resolved, tol, merge_tol)
+    if roots.size < count:
+        return False, roots, empty, empty
+    for k in range(roots.size):
+        if mult[k] > 1:
+            return False, roots, empty, empty
+    eps = np.finfo(np.float64).eps
+    for k in range(count):
+        if errors[k] > max(move_tol, 1e3 * eps * size / (1.0 + abs(roots[k]))):
+            return False, roots, empty, empty
+    return True, roots[:count], v[:count], w[:count]
+
+
+@nb.njit(cache=True)
+def _slow_ones_isolated(eigs, s, status, cluster_radius):
+    """Whether each upper-half candidate on which Newton converged only linearly (stagnated or ran
+    out of iterations) is alone within its reach ``cluster_radius (1 + |eig|) + 4 |s - eig|`` (in
+    the eigenvalues and in the Newton values): the test by which ``_clusters._refine_clusters``
+    leaves such a root as Newton left it."""
+    for i in range(eigs.size):
+        if eigs[i].imag < 0.0 or not (status[i] == _newton.STAGNATED or status[i] == _newton.UNFINISHED):
+            continue
+        reach = cluster_radius * (1.0 + abs(eigs[i])) + 4.0 * abs(s[i] - eigs[i])
+        near = 0
+        for j in range(eigs.size):
+            if abs(eigs[j] - eigs[i]) <= reach or abs(s[j] - s[i]) <= reach:
+                near += 1
+        if near >= 2:
+            return False
+    return True

@@ -31,6 +31,7 @@ from . import counting
 from ._clusters import _CLUSTER_RADIUS, _confirmed, _count_inside, _same_clusters, _with_cluster_mates
 from ._collocation import _candidates, _just_left_of, _Prepared
 from ._roots import (
+    _MERGE_TOL,
     AbscissaGradient,
     CharacteristicRoots,
     SpectrumConvergenceError,
@@ -459,13 +460,34 @@ def spectral_abscissa(sys: LinearDDE, *, tol: float = 1e-10, complete: bool = Tr
     return characteristic_roots(sys, count=1, tol=tol, complete=complete).abscissa
 
 
-def _rightmost(
-    sys: LinearDDE, tol: float, complete: bool
-) -> tuple[CharacteristicRoots, complex, np.ndarray, np.ndarray, complex]:
-    result = characteristic_roots(sys, count=2, tol=tol, complete=complete)
-    s, v, w = result.roots[0], result.right_vectors[0], result.left_vectors[0]
+def _rightmost(sys: LinearDDE, tol: float, complete: bool) -> tuple[int, complex, np.ndarray, np.ndarray, complex]:
+    """``(degree, s, v, w, w^H Delta'(s) v)`` of the rightmost root (of ``count=2``, as a conjugate
+    pair needs). Without the count (an optimiser's evaluation) the common case, settled at the first
+    degree, takes one compiled step (:func:`_settled_at_first_degree`); the same roots and vectors."""
+    settled = None if complete else _settled_at_first_degree(sys, tol)
+    if settled is None:
+        result = characteristic_roots(sys, count=2, tol=tol, complete=complete)
+        nodes, s, v, w = result.nodes, result.roots[0], result.right_vectors[0], result.left_vectors[0]
+    else:
+        nodes, s, v, w = settled
     denominator = w.conj() @ sys.characteristic_matrix_derivative(s) @ v
-    return result, s, v, w, denominator
+    return nodes, s, v, w, denominator
+
+
+def _settled_at_first_degree(sys: LinearDDE, tol: float):
+    """``(degree, s, v, w)`` of the rightmost root when ``characteristic_roots(sys, count=2,
+    complete=False)`` would return at its first degree (``._confirm.rightmost_at_first_degree`` states
+    when), else None."""
+    if not isinstance(sys, LinearDDE):
+        raise ArgumentTypeError(f"sys must be a LinearDDE, got {type(sys).__name__}")
+    tol = _check_options(None, 2, tol, _DEFAULT_INITIAL_NODES, None)[2]
+    prep = _Prepared(sys)
+    if not prep.terms:
+        return None
+    with single_threaded_blas():
+        eigs, size = prep.eigenvalues(_DEFAULT_INITIAL_NODES)
+    ok, roots, v, w = prep.rightmost_at_first_degree(eigs, size, 2, tol, _MERGE_TOL, _MOVE_TOL, _CLUSTER_RADIUS)
+    return (_DEFAULT_INITIAL_NODES, complex(roots[0]), v[0], w[0]) if ok else None
 
 
 def state_feedback_abscissa(
@@ -499,9 +521,9 @@ def state_feedback_abscissa(
         The rightmost roots could not be resolved.
     """
     closed = delayed_state_feedback(sys, F, input_delay)
-    result, s, v, w, den = _rightmost(closed, tol, complete)
+    nodes, s, v, w, den = _rightmost(closed, tol, complete)
     grad = np.real(np.exp(-s * input_delay) * np.outer(w.conj() @ closed.B, v) / den)
-    return AbscissaGradient(abscissa=float(s.real), gradient=grad, root=complex(s), nodes=result.nodes)
+    return AbscissaGradient(abscissa=float(s.real), gradient=grad, root=complex(s), nodes=nodes)
 
 
 def delayed_state_feedback(sys: LinearDDE, F, input_delay: float = 0.0) -> LinearDDE:
@@ -559,6 +581,6 @@ def observer_abscissa(sys: LinearDDE, G, *, tol: float = 1e-10, complete: bool =
         The rightmost roots could not be resolved.
     """
     error = sys.observer_error(G)
-    result, s, v, w, den = _rightmost(error, tol, complete)
+    nodes, s, v, w, den = _rightmost(error, tol, complete)
     grad = np.real(-np.outer(w.conj(), error.C @ v) / den)
-    return AbscissaGradient(abscissa=float(s.real), gradient=grad, root=complex(s), nodes=result.nodes)
+    return AbscissaGradient(abscissa=float(s.real), gradient=grad, root=complex(s), nodes=nodes)

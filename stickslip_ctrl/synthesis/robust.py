@@ -29,7 +29,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._checks import check_count, check_real
-from ..dde import LinearDDE, characteristic_roots, spectral_abscissa, state_feedback_abscissa
+from ..dde import LinearDDE, spectral_abscissa, state_feedback_abscissa
+from ..dde.spectrum import _rightmost
 from ..dde.system import observer_based_loop
 from ..errors import ArgumentError, ArgumentTypeError
 from ..params import DrillingParameters
@@ -241,11 +242,9 @@ def coupled_observer_abscissa(
         ``abscissa`` and ``gradient`` in ``G``.
     """
     loop = observer_based_loop(plant, observer, F, G)
-    result = characteristic_roots(loop, count=2, tol=tol, complete=complete)
-    s, v, w = result.roots[0], result.right_vectors[0], result.left_vectors[0]
+    _, s, v, w, denominator = _rightmost(loop, tol, complete)
     d = plant.dimension
     vx, ve, we = v[:d], v[d:], w[d:]
-    denominator = w.conj() @ loop.characteristic_matrix_derivative(s) @ v
     measured = (observer.C - plant.C) @ vx + observer.C @ ve
     gradient = np.real(-np.outer(we.conj(), measured) / denominator)
     return _Gradient(abscissa=float(s.real), gradient=gradient)
