@@ -74,7 +74,9 @@ def efficiency(params, count, dask=True, rounds=3):
     run is in this process, held to one thread too). The workers are started and warmed by a
     small sweep first (the kept process pools; a ``LocalCluster`` of each size, whose address the
     sweeps are given), so the walls are the sweeps' work, not the workers' start-up. The machine is
-    shared and noisy: the four runs are timed in turn, ``rounds`` times, and the best of each kept."""
+    shared and noisy: the four runs are timed in turn, ``rounds`` times, and the best of each kept;
+    each round draws new samples (the averaging analysis caches its results per parameter set, in
+    each process: a repeated sample would be cheaper in the process that saw it before)."""
     import contextlib
 
     import numba
@@ -97,10 +99,10 @@ def efficiency(params, count, dask=True, rounds=3):
         for where in runs.values():  # start and warm every pool and cluster: load the kernels
             sweep(designs, samples=4, seed=1, **where, **common)
         walls = {key: math.inf for key in runs}
-        for _ in range(rounds):
+        for round_ in range(rounds):  # fresh samples each round: no run finds them in a warm cache
             for key, where in runs.items():
                 start = time.perf_counter()
-                sweep(designs, samples=count, seed=11, **where, **common)
+                sweep(designs, samples=count, seed=11 + round_, **where, **common)
                 walls[key] = min(walls[key], time.perf_counter() - start)
     numba.set_num_threads(threads)
     for backend in dict.fromkeys(b for b, _ in runs):
