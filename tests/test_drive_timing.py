@@ -254,6 +254,30 @@ def test_a_design_that_knows_its_latency_beats_one_that_does_not_there(params, m
         design_state_feedback(params, "spectral", latency=-0.01)
 
 
+def test_a_robust_design_that_knows_its_latency(params):
+    """``uncertainty=`` with ``latency=``: every scenario's loop has the feedback that much late; the
+    nominal ``alpha`` is that of the delayed loop written out by hand (the one-mode loop plus the
+    term ``B F x(t - h)``), and the worst case that of the check grid's delayed loops."""
+    from stickslip_ctrl import design_state_feedback
+    from stickslip_ctrl.analysis import torsional_design_model
+    from stickslip_ctrl.dde import LinearDDE, spectral_abscissa
+
+    latency = 0.08
+
+    def by_hand(p, F):
+        sys = torsional_design_model(p).system
+        return LinearDDE(sys.A0, [*sys.delays, (sys.B @ F, latency)])
+
+    box = {"omega0": (5.0, 7.0)}
+    design = design_state_feedback(
+        params, "spectral", uncertainty=box, latency=latency, max_evaluations=200, check_points=2
+    )
+    assert design.latency == latency
+    assert design.alpha == pytest.approx(spectral_abscissa(by_hand(params, design.F)), rel=1e-9)
+    worst = max(spectral_abscissa(by_hand(dataclasses.replace(params, omega0=w), design.F)) for w in (5.0, 7.0))
+    assert design.robustness.check_worst_abscissa == pytest.approx(worst, rel=1e-9)
+
+
 def test_the_latency_frontier_follows_the_latency_margin(params, model):
     """At the nominal point, from the Fig. 3 state, the paper's spectral gain ends stick-slip under
     latencies within its margin (about 71 ms on the example rig, less the hold's 5 ms) and not

@@ -318,10 +318,13 @@ def _robust_spectral(
     check_tol: float = DEFAULT_CHECK_TOL,
     max_rounds: int = DEFAULT_MAX_ROUNDS,
     string=None,
+    latency: float = 0.0,
     **search,
 ) -> StateFeedbackDesign:
     """Minimise the worst ``alpha`` over adaptively chosen scenarios of the uncertainty set (on
-    ``string``, each scenario's loop on that string: the starts are the one-mode model's)."""
+    ``string``, each scenario's loop on that string: the starts are the one-mode model's; with a
+    ``latency``, each loop's feedback acting that much late)."""
+    latency = check_real("latency", latency, nonnegative=True)
     model = problem.model
     spectral = _spectral_starts(model, search, start_from_lmi, DEFAULT_ROBUST_STARTS, DEFAULT_F_LIMIT)
     on_string, picked = _on_string(problem, string)
@@ -332,6 +335,7 @@ def _robust_spectral(
         check_tol=check_tol,
         max_rounds=max_rounds,
         string=string,
+        input_delay=latency,
         **spectral,
     )
     if not report.check_worst_abscissa < 0:
@@ -355,7 +359,8 @@ def _robust_spectral(
         evaluations=result.evaluations,
         message=report.message,
         robustness=report,
-        active_roots=_active_roots(on_string.with_state_feedback(result.gain @ picked)),
+        active_roots=_active_roots(delayed_state_feedback(on_string, result.gain @ picked, latency)),
+        latency=latency,
         string_elements=1 if string is None else string.elements,
     )
 
@@ -425,7 +430,8 @@ def design_state_feedback(
         Theorem 1, one ``(S, X)`` satisfying (37) at every vertex of the scenarios' ``(c, rho)``
         box, so one certificate covers the set. ``robustness`` reports the worst case; the
         controller's feedforward stays that of the nominal point. A robust spectral design takes
-        ``string=`` too: every scenario's loop on that string.
+        ``string=`` and ``latency=`` too: every scenario's loop on that string, its feedback that
+        much late.
     gain_limit : float, optional
         Spectral: the bound on ``||F||_2``, default :data:`DEFAULT_F_LIMIT` (the paper's gain norm).
     starts : sequence of arrays (1, 4), optional

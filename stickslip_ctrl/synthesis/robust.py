@@ -30,7 +30,7 @@ import numpy as np
 
 from .._checks import check_count, check_real
 from ..dde import LinearDDE, spectral_abscissa, state_feedback_abscissa
-from ..dde.spectrum import _rightmost
+from ..dde.spectrum import _rightmost, delayed_state_feedback
 from ..dde.system import observer_based_loop
 from ..errors import ArgumentError, ArgumentTypeError
 from ..params import DrillingParameters
@@ -275,9 +275,9 @@ class _Models:
                 self._models[key], self.picked = on_string.system, on_string.bit_state
         return self._models[key]
 
-    def loop(self, p: DrillingParameters, F) -> LinearDDE:
-        """The loop of the gain ``F`` (on the states of (32)) at ``p``."""
-        return self(p).with_state_feedback(np.asarray(F) @ self.picked)
+    def loop(self, p: DrillingParameters, F, input_delay: float = 0.0) -> LinearDDE:
+        """The loop of the gain ``F`` (on the states of (32)) at ``p``, acting ``input_delay`` late."""
+        return delayed_state_feedback(self(p), np.asarray(F) @ self.picked, input_delay)
 
 
 def _adaptive(uncertainty: Uncertainty, design_round, check, *, check_points, check_tol, max_rounds):
@@ -332,12 +332,14 @@ def worst_case_state_feedback(
     check_tol: float = DEFAULT_CHECK_TOL,
     max_rounds: int = DEFAULT_MAX_ROUNDS,
     string=None,
+    input_delay: float = 0.0,
     **options,
 ) -> tuple[SpectralDesign, RobustReport]:
     """``F`` minimising ``max_i alpha_i(F)`` over the scenarios under ``||F|| <= gain_limit`` (module docstring).
 
     With ``string``, each scenario's loop is on that multi-element string (the gain, of shape (1, 4),
-    on the bit's and the top drive's states, as ``design_state_feedback(..., string=)`` puts it).
+    on the bit's and the top drive's states, as ``design_state_feedback(..., string=)`` puts it);
+    with ``input_delay`` ``h``, each loop's feedback acts ``h`` late (a drive's latency).
 
     Parameters
     ----------
@@ -362,6 +364,8 @@ def worst_case_state_feedback(
         Rounds of adding the check grid's worst point.
     string : StringChain or ScaledString, optional
         The string the loops are on (default the one-mode model).
+    input_delay : float
+        The latency ``h >= 0`` of the feedback.
     **options
         Passed to the nonsmooth minimiser.
 
@@ -372,15 +376,13 @@ def worst_case_state_feedback(
     model_of = _Models(string)
 
     def evaluator(sys):
-        if string is None:
-            return lambda F, t: state_feedback_abscissa(sys, F, tol=t, complete=False)
         picked = model_of.picked
 
-        def on_string(F, t):
-            result = state_feedback_abscissa(sys, F @ picked, tol=t, complete=False)
+        def evaluate(F, t):
+            result = state_feedback_abscissa(sys, F @ picked, tol=t, complete=False, input_delay=input_delay)
             return _Gradient(abscissa=result.abscissa, gradient=result.gradient @ picked.T)
 
-        return on_string
+        return evaluate
 
     def design_round(scenarios, start):
         evaluators = [evaluator(model_of(p)) for p in scenarios]
@@ -398,7 +400,7 @@ def worst_case_state_feedback(
         )
 
     def check(p, F):
-        return spectral_abscissa(model_of.loop(p, F))
+        return spectral_abscissa(model_of.loop(p, F, input_delay))
 
     return _adaptive(
         uncertainty, design_round, check, check_points=check_points, check_tol=check_tol, max_rounds=max_rounds
