@@ -107,5 +107,9 @@ def test_a_rig_with_a_sampled_drive_writes_the_exported_law_into_design_json(tmp
     expected = result.design.law(torsional_design_model(rig.params)).discrete(0.01, system=rig.physical)
     assert read_back.dt == pytest.approx(0.01) and np.allclose(read_back.D, expected.D, rtol=1e-12, atol=0.0)
     assert StateFeedbackDesign.from_json(saved).F.shape == (1, 4)  # the record does not stop a reading back
+    # the latency beyond this drive: the loop's own margin less the drive's 20 ms and the hold's 5 ms
+    # (the lag's 5 ms is a state, not a delay: it eats a little more)
+    margin = json.loads(saved)["latency_margin"]
+    assert 0 < margin["margin_beyond_drive_ms"] < margin["margin_ms"] - 25.0
     with pytest.raises(ArgumentError, match="no discrete law"):
         discrete_from_record({"discrete": None, "note": "the observer reads its own past"})

@@ -180,6 +180,11 @@ def test_design_cli_on_the_example_rig(tmp_path, capsys):
     rows = dict(re.findall(r"^\| (one mode \(the design model\)|\d+ elements) \| ([-+0-9.e]+) \|$", report, re.M))
     assert float(rows["one mode (the design model)"]) == pytest.approx(design.alpha, abs=5e-4)
     assert float(rows["20 elements"]) > 0
+    # design.json carries the latency margin the report states, in scaled time and in ms
+    record = json.loads((tmp_path / "design.json").read_text())["latency_margin"]
+    assert f"{record['margin']:.4g} ({record['margin_ms']:.4g} ms)" in report
+    assert record["margin_ms"] == pytest.approx(1e3 * example_rig().physical.time_scale * record["margin"])
+    assert record["largest_sample_period"] == pytest.approx(2 * record["margin"])
 
 
 def test_design_cli_refuses_a_bad_rig_file(tmp_path, capsys):

@@ -102,8 +102,9 @@ def design_rig(rig: Rig | None, method: str, out, *, log: Callable[[str], None] 
     log(f"checking on the full model (scenario {scenario.name}, {scenario.top_drive.name}) and the open loop ...")
     closed = validate(target, design, scenario)
     opened = validate(target, None, as_scenario("fig3").with_top_drive(scenario.top_drive))
-    (out / "design.json").write_text(_design_json(rig, design) + "\n", encoding="utf-8")
-    (out / "report.md").write_text(_report(rig, method, design, closed, opened), encoding="utf-8")
+    margins = _margins(rig, design)
+    (out / "design.json").write_text(_design_json(rig, design, margins) + "\n", encoding="utf-8")
+    (out / "report.md").write_text(_report(rig, method, design, closed, opened, margins), encoding="utf-8")
     files = (out / "design.json", out / "report.md")
     log(
         f"  stick-slip eliminated: {closed.stick_slip_eliminated} (open loop: {opened.stick_slip_eliminated}); "
@@ -112,22 +113,61 @@ def design_rig(rig: Rig | None, method: str, out, *, log: Callable[[str], None] 
     return RigDesign(rig=rig, method=method, design=design, closed_loop=closed, open_loop=opened, files=files)
 
 
-def _design_json(rig: Rig, design) -> str:
-    """The design's JSON, with the rig's sampled drive and the law exported for it
-    (:func:`~stickslip_ctrl.simulate.export.drive_record`) where the rig has one."""
+def _design_json(rig: Rig, design, margins) -> str:
+    """The design's JSON, with its latency margins (key ``latency_margin``, :func:`_latency_record`)
+    and, where the rig has a sampled drive, that drive and the law exported for it
+    (:func:`~stickslip_ctrl.simulate.export.drive_record`)."""
     import json
 
-    drive = rig.top_drive
-    if drive is None or drive.sample_period is None or rig.physical is None:
-        return design.to_json()
-    from ..simulate.export import drive_record
-
     data = json.loads(design.to_json())
-    data["drive"] = drive_record(design.law(torsional_design_model(rig.params)), drive, rig.physical)
+    data["latency_margin"] = _latency_record(rig, margins)
+    drive = rig.top_drive
+    if drive is not None and drive.sample_period is not None and rig.physical is not None:
+        from ..simulate.export import drive_record
+
+        data["drive"] = drive_record(design.law(torsional_design_model(rig.params)), drive, rig.physical)
     return json.dumps(data, indent=1)
 
 
-def _report(rig: Rig, method: str, design, closed: ValidationResult, opened: ValidationResult) -> str:
+def _margins(rig: Rig, design):
+    """``(own, timed)``: the latency margin of the design's loop alone and beyond the rig's sampled
+    drive (None without one) (:func:`~stickslip_ctrl.drive_loop.latency_margin`)."""
+    from ..drive_loop import latency_margin
+
+    model = torsional_design_model(rig.params)
+    law = design.law(model)
+    own = latency_margin(model, law)
+    drive = rig.top_drive
+    timed = None
+    if own.abscissa < 0 and drive is not None and drive.sample_period is not None:
+        timed = latency_margin(model, law, drive)
+    return own, timed
+
+
+def _latency_record(rig: Rig, margins) -> dict:
+    """The latency margins for ``design.json``: in scaled time, and in ms for an SI rig; ``null``
+    where the loop is not stable (``abscissa`` says how far)."""
+    own, timed = margins
+    scale = None if rig.physical is None else 1e3 * rig.physical.time_scale
+
+    def entry(name, value):
+        stable = value is not None and math.isfinite(value)
+        out = {name: value if stable else None}
+        if scale is not None:
+            out[f"{name}_ms"] = value * scale if stable else None
+        return out
+
+    stable = own.abscissa < 0
+    record = {"abscissa": float(own.abscissa)}
+    record |= entry("margin", float(own.margin) if stable else None)
+    record |= entry("largest_sample_period", 2.0 * float(own.margin) if stable else None)  # a ZOH delays h/2
+    if timed is not None:
+        record["drive_abscissa"] = float(timed.abscissa)
+        record |= entry("margin_beyond_drive", float(timed.margin) if timed.abscissa < 0 else None)
+    return record
+
+
+def _report(rig: Rig, method: str, design, closed: ValidationResult, opened: ValidationResult, margins) -> str:
     lines = [
         f"# Design `{method}` for {rig.name}",
         "",
@@ -135,7 +175,7 @@ def _report(rig: Rig, method: str, design, closed: ValidationResult, opened: Val
         "design state of (32) (the torque added to the feedforward (35)).",
         "",
     ]
-    lines += _parameters(rig) + _gains(design) + _spectrum(rig, design) + _latency(rig, design)
+    lines += _parameters(rig) + _gains(design) + _spectrum(rig, design) + _latency(rig, margins)
     lines += _string(rig, design) + _checks(rig, closed, opened)
     return "\n".join(lines) + "\n"
 
@@ -221,19 +261,15 @@ def _spectrum(rig: Rig, design) -> list[str]:
     return lines
 
 
-def _latency(rig: Rig, design) -> list[str]:
+def _latency(rig: Rig, margins) -> list[str]:
     """The measurement latency the design's loop bears (:func:`~stickslip_ctrl.drive_loop.latency_margin`),
     alone and beyond the rig's sampled drive, with the largest control period its linear loop bears."""
-    from ..drive_loop import latency_margin
-
-    model = torsional_design_model(rig.params)
-    law = design.law(model)
     scale = None if rig.physical is None else rig.physical.time_scale
 
     def text(value: float) -> str:
         return f"{value:.4g}" + ("" if scale is None else f" ({1e3 * value * scale:.4g} ms)")
 
-    own = latency_margin(model, law)
+    own, timed = margins
     lines = ["## Latency", ""]
     if not own.abscissa < 0:
         return lines + [f"The loop is not stable on the design model (abscissa {own.abscissa:+.4g}).", ""]
@@ -242,8 +278,7 @@ def _latency(rig: Rig, design) -> list[str]:
         f"of a drive without latency, whose zero-order hold delays by h / 2: {text(2 * own.margin)}."
     ]
     drive = rig.top_drive
-    if drive is not None and drive.sample_period is not None:
-        timed = latency_margin(model, law, drive)
+    if timed is not None:
         lines.append(
             f"Beyond the rig's drive ({drive.name}): "
             + (

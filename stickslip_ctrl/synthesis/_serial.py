@@ -105,7 +105,18 @@ def _check_keys(data: dict, spec: dict, where: str = "") -> None:
 
 #: keys a file written before they existed lacks (read as None)
 ABSENT_ALLOWED = frozenset(
-    {"parameters", "physical", "F_si", "F_si_units", "G_si", "G_si_units", "latency", "drive", "string_elements"}
+    {
+        "parameters",
+        "physical",
+        "F_si",
+        "F_si_units",
+        "G_si",
+        "G_si_units",
+        "latency",
+        "drive",
+        "latency_margin",
+        "string_elements",
+    }
 )
 _HEADER = {
     "schema": _text_check,
@@ -154,6 +165,7 @@ STATE_FEEDBACK_KEYS = {
     "F_si": _matrix_check((1, 4)),
     "F_si_units": _list_check,
     "drive": _optional(_system_check),
+    "latency_margin": _optional(_system_check),
 }
 #: the keys of a saved output-feedback design and their checks (its ``state_feedback`` is checked
 #: as a state-feedback design)
@@ -175,6 +187,7 @@ OUTPUT_FEEDBACK_KEYS = {
     "G_si": _matrix_check((4, 2)),
     "G_si_units": _list_check,
     "drive": _optional(_system_check),
+    "latency_margin": _optional(_system_check),
 }
 
 
