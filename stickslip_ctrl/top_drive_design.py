@@ -111,7 +111,7 @@ class ScheduledDesign:
         return self.law().gain_at(params)
 
 
-def _scheduled_design(nominal, box, nodes, limit, limits, seed, memo=None) -> ScheduledDesign:
+def _scheduled_design(nominal, box, nodes, limit, limits, seed, memo=None, latency=0.0) -> ScheduledDesign:
     """The spectral design at every node of a ``nodes``-per-field grid of ``box`` under ``limit``
     (the next larger bound of ``limits`` at a node no gain within it stabilises). ``memo`` keeps
     each node's outcome per bound across the candidates (a seeded design is the same every time)."""
@@ -128,7 +128,9 @@ def _scheduled_design(nominal, box, nodes, limit, limits, seed, memo=None) -> Sc
         for bound in [v for v in limits if v >= limit]:
             if (index, bound) not in memo:
                 try:
-                    memo[(index, bound)] = design_state_feedback(point, "spectral", gain_limit=bound, seed=seed)
+                    memo[(index, bound)] = design_state_feedback(
+                        point, "spectral", gain_limit=bound, seed=seed, latency=latency
+                    )
                 except NoStabilizingGainError as exc:
                     memo[(index, bound)] = exc
             design = memo[(index, bound)]
@@ -140,13 +142,15 @@ def _scheduled_design(nominal, box, nodes, limit, limits, seed, memo=None) -> Sc
     return ScheduledDesign(fields, axes, gains, alphas, used, nominal)
 
 
-def _worst_scheduled(checked, design: ScheduledDesign, points: int) -> float:
-    """The worst abscissa of the scheduled loop over the check grid (each point's own gain)."""
+def _worst_scheduled(checked, design: ScheduledDesign, points: int, latency: float = 0.0) -> float:
+    """The worst abscissa of the scheduled loop over the check grid (each point's own gain, acting
+    ``latency`` late)."""
     from .analysis import torsional_design_model
     from .dde import spectral_abscissa
+    from .dde.spectrum import delayed_state_feedback
 
     return max(
-        spectral_abscissa(torsional_design_model(p).system.with_state_feedback(design.gain_at(p)))
+        spectral_abscissa(delayed_state_feedback(torsional_design_model(p).system, design.gain_at(p), latency))
         for p in checked.check_grid(points)
     )
 
@@ -175,6 +179,8 @@ class TopDriveDesign:
         Wall time.
     gains : LoopGains or None
         The kept design's nominal loop gains.
+    latency : float
+        The delay through which the candidates' feedback acted in their design and checks.
     """
 
     design: object
@@ -185,6 +191,7 @@ class TopDriveDesign:
     candidates: object = field(repr=False)
     seconds: float = math.nan
     gains: object = None
+    latency: float = 0.0
 
     def law(self, model, *, switch_on: float = 0.0, baseline_speed_gain: float | None = None):
         """The kept design's law on ``model`` (see :meth:`StateFeedbackDesign.law`).
@@ -219,6 +226,7 @@ def design_for_top_drive(
     stuck_bit: str = "settling",
     schedule: int | None = None,
     max_bit_torque_gain: float | None = None,
+    latency: float | None = None,
 ) -> TopDriveDesign:
     """The state feedback for ``top_drive``: the gain bound whose law ends stick-slip most often.
 
@@ -251,6 +259,11 @@ def design_for_top_drive(
         Keep only candidates whose nominal loop passes at most this multiple of a torque at the
         bit on to the top drive (the H-infinity norm ``bit_torque_gain``; it is at least 1, the
         static balance of the string); the others are not run.
+    latency : float, optional
+        The delay ``h >= 0`` through which the candidates' feedback acts in their design and
+        linear checks (``design_state_feedback(..., latency=h)``). Default the drive's own: its
+        measurement latency plus half its control period (the zero-order hold's mean delay), zero
+        for a continuous drive. The drive's torque lag is a state of the runs, not a delay here.
 
     Returns
     -------
@@ -291,6 +304,7 @@ def design_for_top_drive(
             )
     if schedule is not None:
         schedule = check_count("schedule", schedule, minimum=2)
+    latency = _drive_delay(top_drive) if latency is None else check_real("latency", latency, nonnegative=True)
     nominal, _ = split_physical(params)
     if not isinstance(nominal, DrillingParameters):
         raise ArgumentTypeError(
@@ -304,7 +318,9 @@ def design_for_top_drive(
     rows, designs, nodes = [], {}, {}  # nodes: a schedule's node designs, shared by the candidates
     for limit in limits:
         try:
-            design, alpha, worst = _candidate(params, checked, box, uncertainty, schedule, limit, limits, seed, nodes)
+            design, alpha, worst = _candidate(
+                params, checked, box, uncertainty, schedule, limit, limits, seed, nodes, latency
+            )
         except NoStabilizingGainError as exc:  # no gain this small stabilises every scenario
             rows.append(
                 {
@@ -369,20 +385,29 @@ def design_for_top_drive(
         candidates=candidates,
         seconds=time.perf_counter() - started,
         gains=loop_gains(model, kept.law(model)),
+        latency=latency,
     )
 
 
-def _candidate(params, checked, box, uncertainty, schedule, limit, limits, seed, nodes):
+def _drive_delay(top_drive: TopDrive) -> float:
+    """The delay of the drive's feedback in its linear loop: its latency plus half its period."""
+    if top_drive.sample_period is None:
+        return 0.0
+    return float(top_drive.latency) + 0.5 * float(top_drive.sample_period)
+
+
+def _candidate(params, checked, box, uncertainty, schedule, limit, limits, seed, nodes, latency):
     """One candidate under the gain bound ``limit``: ``(design, alpha, worst abscissa over the box)``
-    (a schedule's alpha is its worst node's; ``nodes`` memoises its node designs across candidates)."""
+    (a schedule's alpha is its worst node's; ``nodes`` memoises its node designs across candidates);
+    the feedback acts ``latency`` late throughout."""
     from .synthesis import design_state_feedback
     from .synthesis.robust import DEFAULT_CHECK_POINTS, check_over
 
     if schedule is not None:
-        design = _scheduled_design(checked.nominal, box, schedule, limit, limits, seed, nodes)
-        return design, float(np.max(design.alphas)), _worst_scheduled(checked, design, DEFAULT_CHECK_POINTS)
-    options = {"gain_limit": limit, "seed": seed}
+        design = _scheduled_design(checked.nominal, box, schedule, limit, limits, seed, nodes, latency)
+        return design, float(np.max(design.alphas)), _worst_scheduled(checked, design, DEFAULT_CHECK_POINTS, latency)
+    options = {"gain_limit": limit, "seed": seed, "latency": latency}
     if uncertainty is not None:
         options["uncertainty"] = uncertainty
     design = design_state_feedback(params, "spectral", **options)
-    return design, design.alpha, check_over(checked, design.F)[0]
+    return design, design.alpha, check_over(checked, design.F, input_delay=latency)[0]

@@ -75,3 +75,22 @@ def test_a_bound_on_the_bit_torque_gain_keeps_only_candidates_within_it(top_driv
         design_for_top_drive(params, drive, max_bit_torque_gain=1.0, workers=1, **one)
     with pytest.raises(ValueError, match=">= 1"):
         design_for_top_drive(params, drive, max_bit_torque_gain=0.5, workers=1, **options)
+
+
+def test_a_design_for_a_sampled_late_drive_knows_the_drive_s_delay(params):
+    """By default the candidates' feedback acts as late as the drive's: its latency plus half its
+    control period; each candidate's alpha is then the abscissa of that delayed loop, written out by
+    hand (the one-mode loop plus the term ``B F x(t - h)``), and ``latency=`` overrides it."""
+    from stickslip_ctrl.analysis import torsional_design_model
+    from stickslip_ctrl.dde import LinearDDE, spectral_abscissa
+    from stickslip_ctrl.top_drive_design import design_for_top_drive
+
+    drive = TopDrive(torque_range=(0.0, 5.0 * params.nominal_torque), sample_period=0.01, latency=0.02)
+    kept = design_for_top_drive(params, drive, gain_limits=(100.0,), points=2, t_end=120.0, workers=1)
+    assert kept.latency == pytest.approx(0.025)
+    sys = torsional_design_model(params).system
+    late = LinearDDE(sys.A0, [*sys.delays, (sys.B @ kept.design.F, 0.025)])
+    assert kept.candidates.alpha.iloc[0] == pytest.approx(spectral_abscissa(late), rel=1e-9)
+    assert kept.design.latency == pytest.approx(0.025)
+    with pytest.raises(ValueError, match="latency"):
+        design_for_top_drive(params, drive, gain_limits=(100.0,), points=2, latency=-1.0)

@@ -522,7 +522,9 @@ def coefficient_polytope(
     return vertices, ranges
 
 
-def check_over(uncertainty: Uncertainty, F, check_points: int = DEFAULT_CHECK_POINTS) -> tuple[float, dict, float]:
+def check_over(
+    uncertainty: Uncertainty, F, check_points: int = DEFAULT_CHECK_POINTS, *, input_delay: float = 0.0
+) -> tuple[float, dict, float]:
     """(worst alpha of (44) over the check grid, where, alpha at the nominal point) for a gain ``F``.
 
     Parameters
@@ -531,6 +533,8 @@ def check_over(uncertainty: Uncertainty, F, check_points: int = DEFAULT_CHECK_PO
     F : array_like, shape (1, 4)
     check_points : int
         Points per field.
+    input_delay : float
+        The delay ``h >= 0`` through which the feedback acts.
 
     Returns
     -------
@@ -538,10 +542,10 @@ def check_over(uncertainty: Uncertainty, F, check_points: int = DEFAULT_CHECK_PO
     """
     model_of = _Models()
     grid = uncertainty.check_grid(check_points)
-    values = [spectral_abscissa(model_of(p).with_state_feedback(F)) for p in grid]
+    values = [spectral_abscissa(model_of.loop(p, F, input_delay)) for p in grid]
     worst = int(np.argmax(values))
     return (
         float(values[worst]),
         uncertainty.describe(grid[worst]),
-        spectral_abscissa(model_of(uncertainty.nominal).with_state_feedback(F)),
+        spectral_abscissa(model_of.loop(uncertainty.nominal, F, input_delay)),
     )
