@@ -111,7 +111,7 @@ class ScheduledDesign:
         return self.law().gain_at(params)
 
 
-def _scheduled_design(nominal, box, nodes, limit, limits, seed, memo=None, latency=0.0) -> ScheduledDesign:
+def _scheduled_design(nominal, box, nodes, limit, limits, seed, memo=None, latency=0.0, string=None) -> ScheduledDesign:
     """The spectral design at every node of a ``nodes``-per-field grid of ``box`` under ``limit``
     (the next larger bound of ``limits`` at a node no gain within it stabilises). ``memo`` keeps
     each node's outcome per bound across the candidates (a seeded design is the same every time)."""
@@ -129,7 +129,7 @@ def _scheduled_design(nominal, box, nodes, limit, limits, seed, memo=None, laten
             if (index, bound) not in memo:
                 try:
                     memo[(index, bound)] = design_state_feedback(
-                        point, "spectral", gain_limit=bound, seed=seed, latency=latency
+                        point, "spectral", gain_limit=bound, seed=seed, latency=latency, string=string
                     )
                 except NoStabilizingGainError as exc:
                     memo[(index, bound)] = exc
@@ -142,17 +142,14 @@ def _scheduled_design(nominal, box, nodes, limit, limits, seed, memo=None, laten
     return ScheduledDesign(fields, axes, gains, alphas, used, nominal)
 
 
-def _worst_scheduled(checked, design: ScheduledDesign, points: int, latency: float = 0.0) -> float:
+def _worst_scheduled(checked, design: ScheduledDesign, points: int, latency: float = 0.0, string=None) -> float:
     """The worst abscissa of the scheduled loop over the check grid (each point's own gain, acting
-    ``latency`` late)."""
-    from .analysis import torsional_design_model
+    ``latency`` late, on ``string`` if given)."""
     from .dde import spectral_abscissa
-    from .dde.spectrum import delayed_state_feedback
+    from .synthesis.robust import _Models
 
-    return max(
-        spectral_abscissa(delayed_state_feedback(torsional_design_model(p).system, design.gain_at(p), latency))
-        for p in checked.check_grid(points)
-    )
+    loops = _Models(string)
+    return max(spectral_abscissa(loops.loop(p, design.gain_at(p), latency)) for p in checked.check_grid(points))
 
 
 @dataclass(frozen=True)
@@ -227,6 +224,7 @@ def design_for_top_drive(
     schedule: int | None = None,
     max_bit_torque_gain: float | None = None,
     latency: float | None = None,
+    string=None,
 ) -> TopDriveDesign:
     """The state feedback for ``top_drive``: the gain bound whose law ends stick-slip most often.
 
@@ -264,6 +262,10 @@ def design_for_top_drive(
         linear checks (``design_state_feedback(..., latency=h)``). Default the drive's own: its
         measurement latency plus half its control period (the zero-order hold's mean delay), zero
         for a continuous drive. The drive's torque lag is a state of the runs, not a delay here.
+    string : StringChain or ScaledString, optional
+        A multi-element string (:func:`~stickslip_ctrl.string.string_chain`): the candidates are
+        designed and checked on its loop (``design_state_feedback(..., string=)``) and run on it.
+        The loop gains stay the one-mode model's.
 
     Returns
     -------
@@ -313,13 +315,13 @@ def design_for_top_drive(
     box = benchmark_box(nominal) if uncertainty is None else uncertainty
     checked = as_uncertainty(nominal, box)
     grid = {name: np.linspace(low, high, points) for name, (low, high) in box.items()}
-    scenario = Scenario("fig3 under the top drive", top_drive=top_drive, stuck_bit=stuck_bit)
+    scenario = Scenario("fig3 under the top drive", top_drive=top_drive, stuck_bit=stuck_bit, string=string)
     model = torsional_design_model(nominal)
     rows, designs, nodes = [], {}, {}  # nodes: a schedule's node designs, shared by the candidates
     for limit in limits:
         try:
             design, alpha, worst = _candidate(
-                params, checked, box, uncertainty, schedule, limit, limits, seed, nodes, latency
+                params, checked, box, uncertainty, schedule, limit, limits, seed, nodes, latency, string
             )
         except NoStabilizingGainError as exc:  # no gain this small stabilises every scenario
             rows.append(
@@ -396,18 +398,19 @@ def _drive_delay(top_drive: TopDrive) -> float:
     return float(top_drive.latency) + 0.5 * float(top_drive.sample_period)
 
 
-def _candidate(params, checked, box, uncertainty, schedule, limit, limits, seed, nodes, latency):
+def _candidate(params, checked, box, uncertainty, schedule, limit, limits, seed, nodes, latency, string=None):
     """One candidate under the gain bound ``limit``: ``(design, alpha, worst abscissa over the box)``
     (a schedule's alpha is its worst node's; ``nodes`` memoises its node designs across candidates);
-    the feedback acts ``latency`` late throughout."""
+    the feedback acts ``latency`` late throughout, on ``string`` if given."""
     from .synthesis import design_state_feedback
     from .synthesis.robust import DEFAULT_CHECK_POINTS, check_over
 
     if schedule is not None:
-        design = _scheduled_design(checked.nominal, box, schedule, limit, limits, seed, nodes, latency)
-        return design, float(np.max(design.alphas)), _worst_scheduled(checked, design, DEFAULT_CHECK_POINTS, latency)
-    options = {"gain_limit": limit, "seed": seed, "latency": latency}
+        design = _scheduled_design(checked.nominal, box, schedule, limit, limits, seed, nodes, latency, string)
+        worst = _worst_scheduled(checked, design, DEFAULT_CHECK_POINTS, latency, string)
+        return design, float(np.max(design.alphas)), worst
+    options = {"gain_limit": limit, "seed": seed, "latency": latency, "string": string}
     if uncertainty is not None:
         options["uncertainty"] = uncertainty
     design = design_state_feedback(params, "spectral", **options)
-    return design, design.alpha, check_over(checked, design.F, input_delay=latency)[0]
+    return design, design.alpha, check_over(checked, design.F, input_delay=latency, string=string)[0]

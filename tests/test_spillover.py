@@ -111,3 +111,17 @@ def test_the_robust_spectral_design_on_the_string(rig, model):
         for point in (torsional_design_model(dataclasses.replace(p, omega0=w)) for w in (5.0, 7.0))
     )
     assert design.robustness.check_worst_abscissa == pytest.approx(worst, rel=1e-6)
+
+
+def test_a_design_for_a_top_drive_on_the_string(rig, model):
+    """``design_for_top_drive(string=)``: the candidates are designed on the string's loop (alpha is
+    that loop's abscissa built the other way, :func:`loop_on_string`) and run on the string."""
+    from stickslip_ctrl.top_drive_design import design_for_top_drive
+
+    chain = string_chain(rig, 2)
+    kept = design_for_top_drive(
+        rig.params, rig.top_drive, gain_limits=(100.0,), points=2, t_end=120.0, workers=1, string=chain
+    )
+    loop, rotation = loop_on_string(model, kept.design.law(model), chain)
+    assert kept.candidates.alpha.iloc[0] == pytest.approx(neutral_free_abscissa(loop, rotation).abscissa, rel=1e-6)
+    assert kept.design.string_elements == 2 and 0.0 <= kept.eliminated <= 1.0

@@ -523,7 +523,7 @@ def coefficient_polytope(
 
 
 def check_over(
-    uncertainty: Uncertainty, F, check_points: int = DEFAULT_CHECK_POINTS, *, input_delay: float = 0.0
+    uncertainty: Uncertainty, F, check_points: int = DEFAULT_CHECK_POINTS, *, input_delay: float = 0.0, string=None
 ) -> tuple[float, dict, float]:
     """(worst alpha of (44) over the check grid, where, alpha at the nominal point) for a gain ``F``.
 
@@ -535,12 +535,14 @@ def check_over(
         Points per field.
     input_delay : float
         The delay ``h >= 0`` through which the feedback acts.
+    string : StringChain or ScaledString, optional
+        The loops on that string, the gain on the bit's and the top drive's states.
 
     Returns
     -------
     (float, dict, float)
     """
-    model_of = _Models()
+    model_of = _Models(string)
     grid = uncertainty.check_grid(check_points)
     values = [spectral_abscissa(model_of.loop(p, F, input_delay)) for p in grid]
     worst = int(np.argmax(values))
