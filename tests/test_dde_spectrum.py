@@ -492,3 +492,20 @@ def test_the_compiled_first_degree_path_returns_what_the_whole_search_returns():
         assert nodes == whole.nodes and s == whole.roots[0]
         assert np.array_equal(v, whole.right_vectors[0]) and np.array_equal(w, whole.left_vectors[0])
     assert settled >= 150  # the common case is the fast one
+
+
+def test_a_count_query_certifies_many_roots_on_one_vertical_line():
+    """Four oscillator pairs with the same decay rate ``sigma`` (exact roots ``sigma +- i omega_k``)
+    beside a scalar delay equation far to the left: the rightmost root's count certifies all eight
+    roots on the line, more than the ``count + 4`` candidates a ``count=1`` query refines at first (a
+    designed loop on a multi-element string has such a line)."""
+    from scipy.linalg import block_diag
+
+    sigma, omegas = -0.2, (1.0, 2.5, 4.0, 6.0)
+    A0 = block_diag(*(np.array([[sigma, w], [-w, sigma]]) for w in omegas), np.array([[-5.0]]))
+    A1 = np.zeros((9, 9))
+    A1[8, 8] = 0.1
+    result = characteristic_roots(LinearDDE(A0, [(A1, 1.0)]), count=1)
+    assert result.abscissa == pytest.approx(sigma, abs=1e-12)
+    assert result.count_certificate.count == 8
+    assert spectral_abscissa(LinearDDE(A0, [(A1, 1.0)])) == pytest.approx(sigma, abs=1e-12)

@@ -29,7 +29,7 @@ from .._checks import check_count, check_real
 from ..errors import ArgumentError, ArgumentTypeError
 from . import counting
 from ._clusters import _CLUSTER_RADIUS, _confirmed, _count_inside, _same_clusters, _with_cluster_mates
-from ._collocation import _candidates, _just_left_of, _Prepared
+from ._collocation import _among, _candidates, _just_left_of, _Prepared
 from ._roots import (
     _MERGE_TOL,
     AbscissaGradient,
@@ -242,10 +242,10 @@ def _characteristic_roots(prep: _Prepared, real_min, count, tol, max_nodes, init
     region = _count(prep, real_min, None) if (complete and real_min is not None) else None
     window = region.real_min if region is not None else real_min
     N = initial_nodes or _DEFAULT_INITIAL_NODES
-    previous, why, windows_tried = None, [], False
+    previous, why, windows_tried, counted_edge = None, [], False, None
     while True:
         eigs, size = prep.eigenvalues(N)
-        confirmed = _confirmed(prep, _candidates(eigs, window, count), tol, N, eigs)
+        confirmed = _confirmed(prep, _with_counted(eigs, _candidates(eigs, window, count), counted_edge), tol, N, eigs)
         result = _restrict(confirmed, real_min, count)
         near = _with_cluster_mates(confirmed, result)
         growth = _NODE_GROWTH
@@ -257,6 +257,10 @@ def _characteristic_roots(prep: _Prepared, real_min, count, tol, max_nodes, init
             if not why:
                 certificate = region or _count(prep, _edge_left_of(result, confirmed), result)
                 found = _found(confirmed, certificate)
+                if region is None and found < certificate.count:
+                    # more roots share the count's region than a count query refines (count + 4
+                    # candidates: several pairs on one vertical line): refine every one right of it
+                    counted_edge = certificate.real_min
                 # a root that Newton left on rounding noise is trusted only once the degree has
                 # stopped moving it (the convergence test of complete=False)
                 noisy = [] if np.all(result.resolved) else _unconverged(result, near, previous, size)
@@ -295,6 +299,15 @@ def _characteristic_roots(prep: _Prepared, real_min, count, tol, max_nodes, init
                 result,
             )
         N = next_N
+
+
+def _with_counted(eigs: np.ndarray, candidates: np.ndarray, edge: float | None) -> np.ndarray:
+    """``candidates`` and every other collocation eigenvalue right of a count's ``edge`` (None: the
+    candidates alone)."""
+    if edge is None:
+        return candidates
+    wider = eigs[eigs.real >= _just_left_of(edge)]
+    return np.concatenate([candidates, wider[~_among(wider, candidates)]])
 
 
 def _completed_by_windows(
