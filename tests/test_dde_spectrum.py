@@ -472,7 +472,8 @@ def test_the_compiled_first_degree_path_returns_what_the_whole_search_returns():
     return at its first degree: there its root and null vectors are those of the whole search, bit
     for bit, on random systems and on design-model loops with gains over four decades."""
     from stickslip_ctrl.analysis import design_model_from_coefficients
-    from stickslip_ctrl.dde.spectrum import _settled_at_first_degree
+    from stickslip_ctrl.dde._collocation import _Prepared
+    from stickslip_ctrl.dde.spectrum import _settled_at_first_degree, single_threaded_blas
 
     rng = np.random.default_rng(3)
     model = design_model_from_coefficients(-2.625, 10.0, 2 * math.pi / 24)
@@ -483,7 +484,9 @@ def test_the_compiled_first_degree_path_returns_what_the_whole_search_returns():
         else:
             d = int(rng.integers(2, 7))
             sys = LinearDDE(rng.normal(size=(d, d)), [(rng.normal(size=(d, d)), float(rng.uniform(0.1, 2.0)))])
-        fast = _settled_at_first_degree(sys, 1e-10)
+        prep = _Prepared(sys)
+        with single_threaded_blas():  # as every root search runs
+            fast = _settled_at_first_degree(prep, prep.eigenvalues(12), 1e-10)
         if fast is None:
             continue
         settled += 1

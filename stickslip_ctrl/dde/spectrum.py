@@ -53,6 +53,7 @@ __all__ = [
 ]
 
 _DEFAULT_INITIAL_NODES = 12
+_DEFAULT_MAX_NODES = 600
 _NODE_GROWTH = 1.5
 _MAX_GROWTH = 4.0  # largest jump in degree when aiming at a counted number of roots
 # A selected root counts as resolved once its collocation eigenvalue lies this close
@@ -140,7 +141,7 @@ def characteristic_roots(
     real_min: float | None = None,
     count: int | None = None,
     tol: float = 1e-10,
-    max_nodes: int = 600,
+    max_nodes: int = _DEFAULT_MAX_NODES,
     initial_nodes: int | None = None,
     complete: bool = True,
 ) -> CharacteristicRoots:
@@ -234,7 +235,9 @@ def characteristic_roots(
         return _characteristic_roots(prep, real_min, count, tol, max_nodes, initial_nodes, complete)
 
 
-def _characteristic_roots(prep: _Prepared, real_min, count, tol, max_nodes, initial_nodes, complete):
+def _characteristic_roots(prep: _Prepared, real_min, count, tol, max_nodes, initial_nodes, complete, first=None):
+    """The search of :func:`characteristic_roots`; ``first``: the ``(eigenvalues, size)`` of its first
+    degree where the caller has them already."""
     if not prep.terms:
         eigs = _candidates(prep.eigenvalues(0)[0], real_min, count)
         return _restrict(_confirmed(prep, eigs, tol, 0), real_min, count)
@@ -244,7 +247,8 @@ def _characteristic_roots(prep: _Prepared, real_min, count, tol, max_nodes, init
     N = initial_nodes or _DEFAULT_INITIAL_NODES
     previous, why, windows_tried, counted_edge = None, [], False, None
     while True:
-        eigs, size = prep.eigenvalues(N)
+        eigs, size = prep.eigenvalues(N) if first is None else first
+        first = None
         confirmed = _confirmed(prep, _with_counted(eigs, _candidates(eigs, window, count), counted_edge), tol, N, eigs)
         result = _restrict(confirmed, real_min, count)
         near = _with_cluster_mates(confirmed, result)
@@ -475,30 +479,38 @@ def spectral_abscissa(sys: LinearDDE, *, tol: float = 1e-10, complete: bool = Tr
 
 def _rightmost(sys: LinearDDE, tol: float, complete: bool) -> tuple[int, complex, np.ndarray, np.ndarray, complex]:
     """``(degree, s, v, w, w^H Delta'(s) v)`` of the rightmost root (of ``count=2``, as a conjugate
-    pair needs). Without the count (an optimiser's evaluation) the common case, settled at the first
-    degree, takes one compiled step (:func:`_settled_at_first_degree`); the same roots and vectors."""
-    settled = None if complete else _settled_at_first_degree(sys, tol)
-    if settled is None:
-        result = characteristic_roots(sys, count=2, tol=tol, complete=complete)
+    pair needs); without the count, an optimiser's evaluation (:func:`_optimisers_rightmost`)."""
+    if complete:
+        result = characteristic_roots(sys, count=2, tol=tol, complete=True)
         nodes, s, v, w = result.nodes, result.roots[0], result.right_vectors[0], result.left_vectors[0]
     else:
-        nodes, s, v, w = settled
+        nodes, s, v, w = _optimisers_rightmost(sys, tol)
     denominator = w.conj() @ sys.characteristic_matrix_derivative(s) @ v
     return nodes, s, v, w, denominator
 
 
-def _settled_at_first_degree(sys: LinearDDE, tol: float):
-    """``(degree, s, v, w)`` of the rightmost root when ``characteristic_roots(sys, count=2,
-    complete=False)`` would return at its first degree (``._confirm.rightmost_at_first_degree`` states
-    when), else None."""
+def _optimisers_rightmost(sys: LinearDDE, tol: float) -> tuple[int, complex, np.ndarray, np.ndarray]:
+    """``(degree, s, v, w)`` of the rightmost root as ``characteristic_roots(sys, count=2,
+    complete=False)`` finds it: the common case, settled at the first degree, in one compiled step
+    (:func:`_settled_at_first_degree`); otherwise the whole search, from that degree's eigenvalues."""
     if not isinstance(sys, LinearDDE):
         raise ArgumentTypeError(f"sys must be a LinearDDE, got {type(sys).__name__}")
-    tol = _check_options(None, 2, tol, _DEFAULT_INITIAL_NODES, None)[2]
+    tol = _check_options(None, 2, tol, _DEFAULT_MAX_NODES, None)[2]
     prep = _Prepared(sys)
-    if not prep.terms:
-        return None
     with single_threaded_blas():
-        eigs, size = prep.eigenvalues(_DEFAULT_INITIAL_NODES)
+        first = prep.eigenvalues(_DEFAULT_INITIAL_NODES) if prep.terms else None
+        settled = None if first is None else _settled_at_first_degree(prep, first, tol)
+        if settled is not None:
+            return settled
+        result = _characteristic_roots(prep, None, 2, tol, _DEFAULT_MAX_NODES, None, False, first)
+    return result.nodes, result.roots[0], result.right_vectors[0], result.left_vectors[0]
+
+
+def _settled_at_first_degree(prep: _Prepared, first: tuple[np.ndarray, float], tol: float):
+    """``(degree, s, v, w)`` of the rightmost root when ``characteristic_roots(..., count=2,
+    complete=False)`` would return at its first degree, from that degree's ``(eigenvalues, size)``
+    (``._confirm.rightmost_at_first_degree`` states when), else None."""
+    eigs, size = first
     ok, roots, v, w = prep.rightmost_at_first_degree(eigs, size, 2, tol, _MERGE_TOL, _MOVE_TOL, _CLUSTER_RADIUS)
     return (_DEFAULT_INITIAL_NODES, complex(roots[0]), v[0], w[0]) if ok else None
 
