@@ -28,6 +28,7 @@ import numpy as np
 
 from ._checks import check_count, check_real
 from .analysis import torsional_design_model
+from .drive_loop import measurement_delay
 from .errors import ArgumentError, ArgumentTypeError
 from .loop_gains import loop_gains
 from .params import DrillingParameters, split_physical
@@ -306,7 +307,7 @@ def design_for_top_drive(
             )
     if schedule is not None:
         schedule = check_count("schedule", schedule, minimum=2)
-    latency = _drive_delay(top_drive) if latency is None else check_real("latency", latency, nonnegative=True)
+    latency = measurement_delay(top_drive) if latency is None else check_real("latency", latency, nonnegative=True)
     nominal, _ = split_physical(params)
     if not isinstance(nominal, DrillingParameters):
         raise ArgumentTypeError(
@@ -389,13 +390,6 @@ def design_for_top_drive(
         gains=loop_gains(model, kept.law(model)),
         latency=latency,
     )
-
-
-def _drive_delay(top_drive: TopDrive) -> float:
-    """The delay of the drive's feedback in its linear loop: its latency plus half its period."""
-    if top_drive.sample_period is None:
-        return 0.0
-    return float(top_drive.latency) + 0.5 * float(top_drive.sample_period)
 
 
 def _candidate(params, checked, box, uncertainty, schedule, limit, limits, seed, nodes, latency, string=None):

@@ -40,6 +40,7 @@ from .robust import (
     DEFAULT_CHECK_TOL,
     DEFAULT_MAX_ROUNDS,
     RobustReport,
+    _Models,
     as_uncertainty,
     check_over,
     coefficient_polytope,
@@ -301,13 +302,10 @@ def _on_string(problem: _Problem, string) -> tuple[LinearDDE, np.ndarray]:
     """The design model on ``string`` (None: the one-mode model) and the map to the states of (32)."""
     if string is None:
         return problem.model, np.eye(4)
-    from ..analysis.string_model import string_design_model
-    from ..analysis.torsional import torsional_design_model
-
     if not isinstance(problem.params, DrillingParameters):
         raise ArgumentError("string= needs a parameter set (or an SI system), not a LinearDDE design model")
-    on_string = string_design_model(torsional_design_model(problem.params), string)
-    return on_string.system, on_string.bit_state
+    models = _Models(string)
+    return models(problem.params), models.picked
 
 
 def _robust_spectral(

@@ -29,12 +29,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._checks import check_count, check_real
-from ..dde import LinearDDE, spectral_abscissa, state_feedback_abscissa
+from ..dde import LinearDDE, spectral_abscissa
 from ..dde.spectrum import _rightmost, delayed_state_feedback
 from ..dde.system import observer_based_loop
 from ..errors import ArgumentError, ArgumentTypeError
 from ..params import DrillingParameters
-from .spectral import SpectralDesign, _minimize
+from .spectral import SpectralDesign, _feedback_evaluator, _minimize
 
 __all__ = [
     "Uncertainty",
@@ -376,13 +376,7 @@ def worst_case_state_feedback(
     model_of = _Models(string)
 
     def evaluator(sys):
-        picked = model_of.picked
-
-        def evaluate(F, t):
-            result = state_feedback_abscissa(sys, F @ picked, tol=t, complete=False, input_delay=input_delay)
-            return _Gradient(abscissa=result.abscissa, gradient=result.gradient @ picked.T)
-
-        return evaluate
+        return _feedback_evaluator(sys, None if string is None else model_of.picked, input_delay)
 
     def design_round(scenarios, start):
         evaluators = [evaluator(model_of(p)) for p in scenarios]

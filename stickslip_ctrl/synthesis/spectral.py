@@ -242,6 +242,33 @@ def random_starts(shape, count: int, gain_limit: float, seed: int) -> list[np.nd
     return out
 
 
+def _feedback_evaluator(sys: LinearDDE, picked=None, input_delay: float = 0.0):
+    """``(F, tol) -> AbscissaGradient`` of the loop ``u = F P x`` acting ``input_delay`` late, for the
+    searches: without ``picked`` (``P``) the full state feedback; with it the gradient in ``F`` is the
+    full one times ``P^T``.
+
+    Parameters
+    ----------
+    sys : LinearDDE
+        A system with ``B``.
+    picked : numpy.ndarray, optional
+        ``P`` (``k x d``).
+    input_delay : float
+
+    Returns
+    -------
+    callable
+    """
+    if picked is None:
+        return lambda F, t: state_feedback_abscissa(sys, F, tol=t, complete=False, input_delay=input_delay)
+
+    def evaluate(F, t):
+        result = state_feedback_abscissa(sys, F @ picked, tol=t, complete=False, input_delay=input_delay)
+        return dataclasses.replace(result, gradient=result.gradient @ picked.T)
+
+    return evaluate
+
+
 def minimize_feedback_abscissa(
     sys: LinearDDE,
     *,
@@ -301,12 +328,8 @@ def minimize_feedback_abscissa(
     if starts is None:
         starts = random_starts(shape, check_count("n_starts", n_starts), gain_limit, seed)
 
-    def evaluate(F, t):
-        result = state_feedback_abscissa(sys, F @ picked, tol=t, complete=False, input_delay=input_delay)
-        return dataclasses.replace(result, gradient=result.gradient @ picked.T)
-
     return _minimize(
-        evaluate,
+        _feedback_evaluator(sys, None if feedback_states is None else picked, input_delay),
         shape,
         _shaped_starts(starts, shape),
         seed=seed,
