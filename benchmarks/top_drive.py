@@ -5,8 +5,9 @@ fraction of the benchmark box (``omega0`` in [3, 9], ``v0`` in [0.5, 1.5] x nomi
 stick-slip ends from the Fig. 3 state and where it stays away from the averaged equilibrium, for
 top drives of 1.5, 2, 3, 5 and 10 ``R0`` and unlimited, with the example rig's rate limit (scaled);
 how the failing points fail; the top-drive design (one gain, and scheduled on the operating
-point over a 3 x 3 grid of nodes) and its wall time; and the static output feedback on the three
-surface measurements tuned by ``design_fixed_order``.
+point over a 3 x 3 grid of nodes) and its wall time; the static output feedback on the three
+surface measurements tuned by ``design_fixed_order``; and the saturation-aware Theorem 1 (its
+certified share of the Fig. 3 state printed).
 
     python benchmarks/top_drive.py              # the 20 x 20 grid of the acceptance
     python benchmarks/top_drive.py --points 7   # a 7 x 7 grid
@@ -57,6 +58,7 @@ def main() -> None:
         "top-drive design (5 R0)": lambda: _top_drive_design(params, drive, args),
         "top-drive design, scheduled (5 R0)": lambda: _top_drive_design(params, drive, args, schedule=3),
         "static output feedback on angle, speed, torque": lambda: _surface_law(params),
+        "saturation-aware Theorem 1 (5 R0)": lambda: _saturated_design(params, drive),
     }
     laws = _default_laws(params)
     names = [*laws, *makers]
@@ -101,6 +103,20 @@ def _top_drive_design(params, drive, args, schedule=None):
     )
     print(designed.candidates.drop(columns="note").to_string(index=False))
     return designed.design
+
+
+def _saturated_design(params, drive):
+    """Route (b): Theorem 1 with the generalized sector condition for the drive's torque range,
+    its certified domain maximised along the Fig. 3 state; its certificate printed."""
+    from stickslip_ctrl.saturated_design import design_saturated_theorem1
+
+    design = design_saturated_theorem1(params, drive)
+    print(
+        f"saturation-aware Theorem 1: {design.seconds:.2f} s, certifies {design.fraction:.4f} x the Fig. 3 state "
+        f"under u0 = {design.saturation_level:.4g} (scaled); the Fig. 3 state needs u0 = "
+        f"{design.torque_to_certify / params.nominal_torque:.1f} R0; gain {design.F.round(1)}"
+    )
+    return design
 
 
 def _surface_law(params):

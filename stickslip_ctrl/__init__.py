@@ -9,6 +9,7 @@ __version__ = "0.1.0"
 
 from .dde import LinearDDE, characteristic_roots, spectral_abscissa
 from .params import DrillingParameters, PhysicalDrillingSystem, besselink2016
+from .saturated_design import design_saturated_theorem1
 from .synthesis import design_output_feedback, design_state_feedback
 from .top_drive_design import design_for_top_drive
 
@@ -23,4 +24,5 @@ __all__ = [
     "design_state_feedback",
     "design_output_feedback",
     "design_for_top_drive",
+    "design_saturated_theorem1",
 ]

@@ -357,12 +357,9 @@ class RazumikhinProblem:
             if gain_bound is None:
                 raise ArgumentError("gain_bound is needed with domain_direction")
             self._mu_cap.value = (float(gain_bound) / input_scale) ** 2
-        try:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")
-                self._problem.solve(solver=cp.CLARABEL)
-        except (cp.error.SolverError, ValueError, ArithmeticError) as exc:
-            return None, f"solver error: {type(exc).__name__}: {exc}"
+        failure = _solved_with_clarabel(self._problem)
+        if failure:
+            return None, failure
         if self._problem.status != cp.OPTIMAL or self._S.value is None:
             return None, str(self._problem.status)
         return self._certificate(float(alpha), input_scale)
@@ -393,6 +390,23 @@ class RazumikhinProblem:
             vertices=tuple(self.systems[1:]),
         )
         return cert, "optimal"
+
+
+def _solved_with_clarabel(problem) -> str:
+    """Solve a cvxpy problem with Clarabel, its warnings silenced; ``""``, or the solver's error as text.
+
+    Any solver exception counts as a failed solve (the caller reports it as the status), so a line
+    search treats that point as infeasible instead of stopping.
+    """
+    import cvxpy as cp
+
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            problem.solve(solver=cp.CLARABEL)
+    except (cp.error.SolverError, ValueError, ArithmeticError) as exc:
+        return f"solver error: {type(exc).__name__}: {exc}"
+    return ""
 
 
 def razumikhin_state_feedback(

@@ -12,7 +12,10 @@ user, before building the CLI's parser) is offered everywhere. The package regis
 * ``"robust"``: the worst-case spectral state feedback over an uncertainty box (default the
   benchmark box, ``omega0`` in [3, 9], ``v0`` in [0.5, 1.5] x nominal);
 * ``"top-drive"``: :func:`~stickslip_ctrl.top_drive_design.design_for_top_drive` for the rig's top
-  drive (``top_drive=``; default ``0 <= R <= 5 R0``).
+  drive (``top_drive=``; default ``0 <= R <= 5 R0``);
+* ``"saturated-lmi"``: Theorem 1 for the input saturated by the rig's top drive, its certified
+  domain maximised along the Fig. 3 state
+  (:func:`~stickslip_ctrl.saturated_design.design_saturated_theorem1`; same default drive).
 
 A method's ``build(target, **options)`` takes the plant (``DrillingParameters`` or
 ``PhysicalDrillingSystem``) and returns a design with ``law(model, ...)``
@@ -254,4 +257,40 @@ register_design_method(
     takes_top_drive=True,
     description="the low-gain spectral state feedback that ends stick-slip most often under the rig's top drive "
     "(default 0 <= R <= 5 R0), chosen by simulation on a 3 x 3 grid of the benchmark box",
+)
+
+
+def _saturated_lmi(target, top_drive=None):
+    from ..analysis import torsional_design_model
+    from ..dde import spectral_abscissa
+    from ..params import PhysicalDrillingSystem, split_physical
+    from ..saturated_design import design_saturated_theorem1
+    from ..simulate import TopDrive
+    from .results import StateFeedbackDesign
+
+    params = split_physical(target)[0]
+    drive = TopDrive.with_capacity(params, 5.0) if top_drive is None else top_drive
+    saturated = design_saturated_theorem1(target, drive)
+    return StateFeedbackDesign(
+        F=saturated.F,
+        method="saturated-lmi",
+        alpha=spectral_abscissa(torsional_design_model(params).system.with_state_feedback(saturated.F)),
+        seconds=saturated.seconds,
+        converged=saturated.record.converged,
+        evaluations=len(saturated.record.trials),
+        message=(
+            f"{saturated.record.message}; certifies {saturated.fraction:.4g} x the Fig. 3 state under "
+            f"{drive.name!r} (saturation level {saturated.saturation_level:.4g})"
+        ),
+        parameters=params,
+        physical=target if isinstance(target, PhysicalDrillingSystem) else None,
+    )
+
+
+register_design_method(
+    "saturated-lmi",
+    _saturated_lmi,
+    takes_top_drive=True,
+    description="Theorem 1 for the input saturated by the rig's top drive (default 0 <= R <= 5 R0), "
+    "the certified domain maximised along the Fig. 3 state",
 )
