@@ -219,7 +219,8 @@ def latency_margin(
     from .verdict import neutral_free_abscissa
 
     def abscissa(extra):  # without a rotation-neutral law's root at s = 0
-        return neutral_free_abscissa(drive_loop(model, law, top_drive, extra_delay=extra)).abscissa
+        loop = drive_loop(model, law, top_drive, extra_delay=extra)
+        return neutral_free_abscissa(_in_error_coordinates(loop, law, model.system.dimension)).abscissa
 
     start = abscissa(0.0)
     if not start < 0:
@@ -234,3 +235,19 @@ def latency_margin(
             return LatencyMargin(low, start, max_delay)
         stable = float(extra)
     return LatencyMargin(math.inf, start, max_delay)
+
+
+def _in_error_coordinates(loop: LinearDDE, law: TorqueLaw, d: int) -> LinearDDE:
+    """An observer's loop on ``[x; x - x_hat]`` instead of ``[x; x_hat]`` (further states kept).
+
+    A similarity, so the spectrum is the same; but with large observer gains the ``[x; x_hat]``
+    matrices are far from normal and the collocation of a near-multiple root of the designed loop
+    does not converge there, while in the error coordinates the loop without delay is block
+    triangular (the separation principle) and its roots are found.
+    """
+    if not law.estimates_state or loop.dimension < 2 * d:
+        return loop
+    T = np.eye(loop.dimension)
+    T[d : 2 * d, :d] = np.eye(d)
+    T[d : 2 * d, d : 2 * d] = -np.eye(d)  # T is its own inverse
+    return LinearDDE(T @ loop.A0 @ T, [(T @ Ak @ T, tau) for Ak, tau in loop.delays])

@@ -29,6 +29,8 @@ __all__ = [
     "LATENCY_RATE_HZ",
     "QUICK_LATENCIES_MS",
     "QUICK_RATES_HZ",
+    "SamplePeriodLimit",
+    "largest_sample_period",
 ]
 
 #: the latencies of the first sweep, in ms, at :data:`LATENCY_RATE_HZ`
@@ -218,3 +220,138 @@ def _rows(result, sweep: str, latency_ms: float, rate_hz: float) -> list[dict]:
         {"law": law, "sweep": sweep, "latency_ms": latency_ms, "rate_hz": rate_hz, **verdict_counts(group)}
         for law, group in result.table.groupby("design", sort=False)
     ]
+
+
+@dataclass(frozen=True)
+class SamplePeriodLimit:
+    """The outcome of :func:`largest_sample_period`.
+
+    Attributes
+    ----------
+    period : float
+        The largest control period found at which the run still ends stick-slip (scaled time; 0:
+        not even the continuous law does).
+    failed_period : float
+        The shortest period tried at which it does not (``inf``: none up to ``max_period``); the
+        limit lies between the two, to ``rel_tol``.
+    linear_estimate : float
+        Twice the loop's latency margin (:func:`~stickslip_ctrl.drive_loop.latency_margin`): the
+        period whose zero-order hold's mean delay ``h / 2`` the linear loop just bears (NaN for a
+        law whose loop is not stable).
+    runs : int
+        Full-model runs made.
+    scenario : str
+        The scenario judged.
+    """
+
+    period: float
+    failed_period: float
+    linear_estimate: float
+    runs: int
+    scenario: str
+
+
+def largest_sample_period(
+    params,
+    design,
+    *,
+    scenario="fig8",
+    top_drive: TopDrive | None = None,
+    max_period: float = 2.0,
+    min_period: float = 1e-3,
+    rel_tol: float = 0.02,
+    t_end: float | None = None,
+) -> SamplePeriodLimit:
+    """The largest control period of a zero-order-hold drive at which ``design`` still ends stick-slip.
+
+    Each trial runs ``scenario`` on the full model (:func:`~stickslip_ctrl.validation.validate`)
+    under ``top_drive`` sampled at the trial period, without latency or noise (its torque range,
+    rate and power limits and torque lag kept), and asks its verdict. The search starts at the
+    linear estimate (twice the latency margin), doubles or halves to bracket the change of verdict,
+    then bisects in ``log h`` until the bracket is ``rel_tol`` wide. A verdict need not change only
+    once with ``h``; the result is the bracket the search found.
+
+    Parameters
+    ----------
+    params : DrillingParameters or PhysicalDrillingSystem
+        The plant.
+    design : object
+        A design (with ``law(model)``) or a law.
+    scenario : Scenario or str
+        The scenario of the runs (default the state-feedback check, ``"fig8"``).
+    top_drive : TopDrive, optional
+        The drive's limits (default: unlimited).
+    max_period : float
+        The longest period tried (scaled time, > 0).
+    min_period : float
+        The shortest period tried (scaled time, in (0, max_period)): a law that fails even there
+        gets ``period = 0`` and ``failed_period = min_period`` (a drive's steps divide its period,
+        so much shorter periods cost many steps).
+    rel_tol : float
+        The bracket's relative width (in (0, 1)).
+    t_end : float, optional
+        The runs' horizon (default the scenario's, as :func:`~stickslip_ctrl.validation.validate`).
+
+    Returns
+    -------
+    SamplePeriodLimit
+
+    Raises
+    ------
+    ArgumentError
+        ``max_period``, ``min_period`` or ``rel_tol`` out of range.
+    """
+    from .analysis import torsional_design_model
+    from .drive_loop import latency_margin
+    from .params import split_physical
+    from .simulate import as_law, as_scenario
+    from .validation import validate
+
+    if not (math.isfinite(max_period) and max_period > 0):
+        raise ArgumentError(f"max_period must be a finite positive time, got {max_period!r}")
+    if not (math.isfinite(min_period) and 0 < min_period < max_period):
+        raise ArgumentError(f"min_period must be in (0, max_period = {max_period!r}), got {min_period!r}")
+    if not 0 < rel_tol < 1:
+        raise ArgumentError(f"rel_tol must be in (0, 1), got {rel_tol!r}")
+    scenario = as_scenario(scenario)
+    base = top_drive if top_drive is not None else TopDrive()
+    model = torsional_design_model(split_physical(params)[0])
+    margin = latency_margin(model, as_law(design, model))
+    estimate = 2.0 * margin.margin if margin.abscissa < 0 and math.isfinite(margin.margin) else math.nan
+    runs = 0
+
+    def ends(period):
+        nonlocal runs
+        runs += 1
+        drive = base if period is None else dataclasses.replace(base, sample_period=period, latency=0.0, noise=None)
+        return bool(validate(params, design, scenario.with_top_drive(drive), t_end=t_end).stick_slip_eliminated)
+
+    if not ends(None):
+        return SamplePeriodLimit(0.0, 0.0, estimate, runs, scenario.name)
+    start = min(max(estimate if estimate > 0 else 0.05, min_period), max_period)
+    low, high = _bracket(ends, start, max_period, min_period)
+    while math.isfinite(high) and low > 0 and high / low - 1.0 > rel_tol:
+        mid = math.sqrt(low * high)
+        low, high = (mid, high) if ends(mid) else (low, mid)
+    return SamplePeriodLimit(low, high, estimate, runs, scenario.name)
+
+
+def _bracket(ends, start: float, max_period: float, shortest: float) -> tuple[float, float]:
+    """``(ends, fails)``: periods on either side of the change of verdict, by doubling or halving
+    from ``start`` (``(max_period, inf)`` if it ends at ``max_period``; ``(0, shortest)`` if it fails
+    even there)."""
+    if ends(start):
+        low = start
+        while low < max_period:
+            trial = min(2.0 * low, max_period)
+            if not ends(trial):
+                return low, trial
+            low = trial
+        return max_period, math.inf
+    high = start
+    while high > shortest:
+        trial = max(0.5 * high, shortest)
+        if ends(trial):
+            return trial, high
+        high = trial
+    return 0.0, high

@@ -12,7 +12,7 @@ A ``[physical]`` rig may add a ``[top_drive]`` table: ``torque_range = [R_min, R
 ``rate_limit`` [kN m/s] and ``power_limit`` [kW] (both optional; the motor's ``|R Omega| <= P``),
 and how the drive runs the law (all optional, :class:`~stickslip_ctrl.simulate.TopDrive`):
 ``sample_period``, ``latency`` and ``torque_lag`` [ms], ``noise = [angle, speed, torque]``
-[rad, rpm, kN m] and ``noise_seed``,
+[rad, rpm, kN m], ``noise_seed`` and ``encoder_counts`` [per revolution],
 read as :attr:`Rig.top_drive` (:class:`~stickslip_ctrl.simulate.TopDrive`, scaled by (16)).
 
 A ``[physical]`` rig may also describe its string, read as :attr:`Rig.string`
@@ -185,6 +185,7 @@ TOP_DRIVE_KEYS = {
     "torque_lag": "ms",
     "noise": "rad, rpm, kN m",
     "noise_seed": "-",
+    "encoder_counts": "per revolution",
 }
 
 
@@ -227,7 +228,7 @@ def _top_drive(data: dict, system: PhysicalDrillingSystem, source: str) -> TopDr
     except StickSlipError as exc:
         raise RigFileError(
             f"{source}: [top_drive] {exc} (torque_range in kN m, rate_limit in kN m/s, power_limit in kW, "
-            "sample_period, latency and torque_lag in ms, noise as [rad, rpm, kN m])"
+            "sample_period, latency and torque_lag in ms, noise as [rad, rpm, kN m], encoder_counts per revolution)"
         ) from None
 
 
@@ -247,8 +248,9 @@ def _drive_timing(table: dict) -> dict:
         if not isinstance(noise, list) or len(noise) != 3:
             raise ArgumentError(f"noise must be [angle rad, speed rpm, torque kN m], got {noise!r}")
         timing["noise"] = tuple(_si_number(v, "noise") for v in noise)
-    if "noise_seed" in table:
-        timing["noise_seed"] = table["noise_seed"]
+    for key in ("noise_seed", "encoder_counts"):
+        if key in table:
+            timing[key] = table[key]
     return timing
 
 

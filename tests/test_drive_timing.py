@@ -201,7 +201,7 @@ def test_a_rig_file_gives_its_drive_s_timing_in_ms():
     from stickslip_ctrl.rig import RigFileError, example_rig_path, read_rig
 
     text = example_rig_path().read_text(encoding="utf-8")
-    for key in ("sample_period = 10.0", "latency = 20.0", "torque_lag = 5.0", "noise = [1e-3"):
+    for key in ("sample_period = 10.0", "latency = 20.0", "torque_lag = 5.0", "noise = [1e-3", "encoder_counts = 6000"):
         assert f"# {key}" in text
         text = text.replace(f"# {key}", key)
     rig = read_rig(text)
@@ -216,6 +216,9 @@ def test_a_rig_file_gives_its_drive_s_timing_in_ms():
         expected.noise,
     )
     assert drive.torque_range is not None and "10 ms period" in drive.name
+    assert drive.encoder_resolution == pytest.approx(2 * math.pi / 6000)
+    with pytest.raises(RigFileError, match="encoder_counts"):
+        read_rig(text.replace("encoder_counts = 6000", "encoder_counts = 0.5"))
     with pytest.raises(RigFileError, match="latency = 25 ms must be a whole number of control periods of 10 ms"):
         read_rig(text.replace("latency = 20.0", "latency = 25.0"))
     with pytest.raises(RigFileError, match=r"noise must be \[angle rad, speed rpm, torque kN m\]"):
@@ -305,3 +308,51 @@ def test_the_latency_frontier_follows_the_latency_margin(params, model):
     assert "| spectral | 100% | 100% | 0% |" in frontier.markdown()
     with pytest.raises(ArgumentError, match="whole number of control periods"):
         latency_frontier(params, {"spectral": law}, time_scale=t_star, latencies_ms=(15.0,), rates_hz=())
+
+
+def test_the_longest_control_period_is_bracketed_by_its_own_runs(params):
+    from stickslip_ctrl.latency_frontier import largest_sample_period
+    from stickslip_ctrl.simulate import as_scenario
+    from stickslip_ctrl.validation import validate
+
+    gain = paper_gains()["F_spectral"]
+    limit = largest_sample_period(params, gain, scenario="fig8", rel_tol=0.05)
+    assert 0 < limit.period < limit.failed_period <= limit.period * 1.05
+    # the bracket re-run by hand: a zero-order-hold drive at each end, no latency
+    for period, ends in ((limit.period, True), (limit.failed_period, False)):
+        scenario = as_scenario("fig8").with_top_drive(TopDrive(sample_period=period))
+        assert validate(params, gain, scenario).stick_slip_eliminated is ends
+    # the linear loop's estimate (its mean hold delay h / 2 at the latency margin) is of the same order
+    assert 0.5 < limit.linear_estimate / limit.period < 2.0
+    with pytest.raises(ArgumentError, match="rel_tol"):
+        largest_sample_period(params, gain, rel_tol=1.5)
+    with pytest.raises(ArgumentError, match="min_period"):
+        largest_sample_period(params, gain, min_period=5.0)
+
+
+def test_the_encoder_reads_the_absolute_angle_in_whole_steps(params, model):
+    step, gain, h = 0.05, 5.0, 0.1
+    law = StateFeedback(F=np.array([[0.0, 0.0, -gain, 0.0]]), feedforward=model.feedforward, twist_offset=0.0)
+    drive = TopDrive(sample_period=h, encoder_resolution=step)
+    run = simulate(params, controller=law, t_end=20.0, output_step=h / 2, top_drive=drive)
+    k = np.arange(1, 199)
+    read = -(run.torque[2 * k + 1] - law.feedforward) / gain  # the held command's angle, sample k
+    absolute = params.omega0 * k * h + read
+    assert np.max(np.abs(absolute / step - np.round(absolute / step))) < 1e-6  # whole steps
+    assert np.max(np.abs(read - run.theta[2 * k])) <= step / 2 + 1e-9  # the nearest one
+    assert np.any(np.abs(read - run.theta[2 * k]) > step / 10)  # and it did round
+    exact = simulate(params, controller=law, t_end=20.0, output_step=h / 2, top_drive=TopDrive(sample_period=h))
+    assert not np.array_equal(exact.torque, run.torque)
+    with pytest.raises(ArgumentError, match="encoder act at the drive's samples"):
+        TopDrive(encoder_resolution=step)
+    with pytest.raises(ArgumentError, match="encoder_resolution"):
+        TopDrive(sample_period=h, encoder_resolution=-1.0)
+
+
+def test_an_encoder_in_counts_per_revolution():
+    from stickslip_ctrl.rig import example_rig
+
+    drive = TopDrive.from_si(example_rig().physical, sample_period=0.01, encoder_counts=6000)
+    assert drive.encoder_resolution == pytest.approx(2 * math.pi / 6000)
+    with pytest.raises(ArgumentError, match="encoder_counts"):
+        TopDrive.from_si(example_rig().physical, sample_period=0.01, encoder_counts=0)

@@ -184,7 +184,10 @@ def test_design_cli_on_the_example_rig(tmp_path, capsys):
     record = json.loads((tmp_path / "design.json").read_text())["latency_margin"]
     assert f"{record['margin']:.4g} ({record['margin_ms']:.4g} ms)" in report
     assert record["margin_ms"] == pytest.approx(1e3 * example_rig().physical.time_scale * record["margin"])
-    assert record["largest_sample_period"] == pytest.approx(2 * record["margin"])
+    assert record["largest_sample_period_linear"] == pytest.approx(2 * record["margin"])
+    # the rig's drive cannot hold the gain even in continuous time, so no control period ends it
+    assert record["largest_sample_period"] == 0 and record["sample_period_failed"] == 0
+    assert "does not end stick-slip even in continuous time" in report
 
 
 def test_design_cli_refuses_a_bad_rig_file(tmp_path, capsys):

@@ -249,3 +249,24 @@ def test_a_kept_pool_serves_the_next_caller_and_a_stopped_one_is_replaced():
     stop_pool(2)  # what Ctrl-C or a failed chunk does
     fresh = kept_pool(2)
     assert fresh is not pool and fresh.submit(os.getpid).result() not in workers
+
+
+def test_a_sweep_under_another_drive_timing_is_a_different_sweep(tmp_path):
+    from stickslip_ctrl.simulate import Scenario, TopDrive
+
+    def run(drive):
+        scenario = Scenario("sampled", top_drive=drive)
+        return sweep(
+            {"open": None},
+            grid={"omega0": [6.0]},
+            t_end=T_END,
+            workers=1,
+            out=tmp_path,
+            progress=False,
+            scenario=scenario,
+        )
+
+    run(TopDrive(sample_period=0.01))
+    run(TopDrive(sample_period=0.01))  # the same drive resumes
+    with pytest.raises(ValueError, match="different sweep"):
+        run(TopDrive(sample_period=0.02))

@@ -85,6 +85,10 @@ _WINDOW_OVERLAP = 1.15
 # For a count= query the argument principle counts the roots right of an edge this far (relative)
 # left of the leftmost root returned, or halfway to the next root if that is nearer.
 _EDGE_GAP = 1e-2
+# Confirmed roots this close (relative) to the left of the counted ones join the counted region:
+# an edge halfway into a narrower gap lies so near a root that the count and the root's computed
+# position (a near-double root's is good to about the square root of its residual) can disagree.
+_EDGE_NEIGHBOURS = 1e-4
 
 
 def _check_options(real_min, count, tol, max_nodes, initial_nodes):
@@ -427,14 +431,20 @@ def _unconverged(result: CharacteristicRoots, near, previous, size: float) -> li
 
 
 def _edge_left_of(result: CharacteristicRoots, confirmed: CharacteristicRoots) -> float:
-    """A left edge for the count just left of the roots returned: halfway to the next confirmed
-    root (not in the same place), at most ``_EDGE_GAP`` (relative) away."""
+    """A left edge for the count just left of the roots returned (and of the confirmed roots within
+    ``_EDGE_NEIGHBOURS`` of them): halfway to the next confirmed root, at most ``_EDGE_GAP``
+    (relative) away."""
     if result.roots.size == 0:
         return float(confirmed.roots.real.max()) if confirmed.roots.size else 0.0
     leftmost = float(result.roots.real.min())
+    reals = confirmed.roots.real
+    while True:  # absorb the confirmed roots just left of the counted ones (_EDGE_NEIGHBOURS), in a chain
+        near = reals[(reals < leftmost) & (reals >= leftmost - _EDGE_NEIGHBOURS * (1.0 + abs(leftmost)))]
+        if near.size == 0:
+            break
+        leftmost = float(near.min())
     gap = _EDGE_GAP * (1.0 + abs(leftmost))
-    # roots within rounding noise of the leftmost one (members of its cluster) count as the same place
-    others = confirmed.roots.real[confirmed.roots.real < leftmost - 1e-7 * (1.0 + abs(leftmost))]
+    others = reals[reals < leftmost]
     if others.size:
         gap = min(gap, 0.5 * (leftmost - float(others.max())))
     return leftmost - gap

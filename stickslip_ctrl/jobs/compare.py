@@ -24,6 +24,12 @@ number of its table is read off the trajectories:
   (:func:`~stickslip_ctrl.loop_gains.loop_gains`); NaN where not computed, why in ``gains_status``.
 * ``latency_margin``: the measurement latency that loop bears
   (:func:`~stickslip_ctrl.drive_loop.latency_margin`; scaled time, 0 for an unstable loop).
+* ``largest_sample_period``, ``sample_period_failed`` (with ``compare(..., sample_periods=True)``,
+  as ``stickslip-ctrl compare`` runs it; NaN otherwise): the bracket of the longest control period
+  of a zero-order-hold drive at which the controller still ends stick-slip in the same scenario
+  under that row's top drive (:func:`~stickslip_ctrl.latency_frontier.largest_sample_period`,
+  which judges by :func:`~stickslip_ctrl.validation.validate`; 0 where even the continuous run
+  does not end it).
 
 Nothing is tuned here: the baselines follow their published rules, the designs the package's defaults.
 """
@@ -92,6 +98,8 @@ COLUMNS = (
     "noise_gain",
     "gains_status",
     "latency_margin",
+    "largest_sample_period",
+    "sample_period_failed",
 )
 
 
@@ -226,6 +234,17 @@ def _row(run, k, p, law, window, linear, peak: float, gains, latency: float) -> 
     }
 
 
+def _sample_period(params, law, scenario, drive, t_end, wanted: bool, log) -> dict:
+    """The row's ``largest_sample_period`` and ``sample_period_failed`` (NaN unless ``wanted``)."""
+    if not wanted:
+        return {"largest_sample_period": math.nan, "sample_period_failed": math.nan}
+    from ..latency_frontier import largest_sample_period
+
+    limit = largest_sample_period(params, law, scenario=scenario, top_drive=drive, t_end=t_end)
+    log(f"  {drive.name}: longest control period {limit.period:.4g} ({limit.runs} runs)")
+    return {"largest_sample_period": limit.period, "sample_period_failed": limit.failed_period}
+
+
 #: the window columns of a row without a verdict window
 _NO_WINDOW = dict.fromkeys(
     ("window_start", "stick_fraction", "bit_speed_min", "bit_speed_max", "mean_bit_speed", "rms_torque_over_R0"),
@@ -240,6 +259,7 @@ def compare(
     t_end: float | None = None,
     scenario: Scenario | str | None = None,
     top_drives=None,
+    sample_periods: bool = False,
     log: Callable[[str], None] = lambda message: None,
 ) -> Comparison:
     """Every baseline and design in one scenario, under each of several top drives (module docstring).
@@ -257,6 +277,9 @@ def compare(
         drive holds every run besides each of ``top_drives``.
     top_drives : sequence of TopDrive, optional
         The machines each controller runs under (default :func:`default_top_drives`).
+    sample_periods : bool
+        Also find each row's longest control period (about ten more runs per controller and top
+        drive under which it ends stick-slip; module docstring).
     log : callable
         Progress messages.
 
@@ -292,6 +315,7 @@ def compare(
                 "kind": kind,
                 "torque_range": drive.name,
                 **_row(run, k, params, law, window, linear[name], peaks[k], gains[name], latency[name]),
+                **_sample_period(params, law, scenario, drive, t_end, sample_periods, log),
             }
         )
     table = pd.DataFrame.from_records(rows, columns=list(COLUMNS))
@@ -452,7 +476,7 @@ def write_comparison(
     target = params if rig is None else rig.design_target
     si_torque = rig.physical.nominal_torque if rig is not None and rig.physical is not None else None
     drives = default_top_drives(params) + (() if rig is None or rig.top_drive is None else (rig.top_drive,))
-    result = compare(params, designs=default_designs(target, log), top_drives=drives, log=log)
+    result = compare(params, designs=default_designs(target, log), top_drives=drives, sample_periods=True, log=log)
     result.table.to_csv(out / "compare.csv", index=False)
     comparison_figure(result).savefig(out / "compare.png", dpi=110)
     lines = [

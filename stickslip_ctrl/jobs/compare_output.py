@@ -72,7 +72,7 @@ def comparison_markdown(table, si_torque: float | None = None, time_scale: float
     head = (
         "| controller | torque range | eliminated | stick fraction | bit speed (min - max) | mean bit speed "
         "| peak R/R0 | RMS feedback /R0 | time saturated | linear abscissa | bit torque gain | noise gain "
-        "| latency margin |"
+        "| latency margin | longest control period |"
     )
     lines = [head, "|" + "---|" * (head.count("|") - 1)]
     for row in table.itertuples():
@@ -87,9 +87,20 @@ def comparison_markdown(table, si_torque: float | None = None, time_scale: float
             f"| {low:.3g} - {high:.3g} | {row.mean_bit_speed:.4g} | {peak} "
             f"| {row.rms_torque_over_R0:.3g} | {row.saturated_time:.4g} "
             f"| {row.linear_abscissa:+.4f}{neutral} | {row.bit_torque_gain:.3g} | {row.noise_gain:.3g} "
-            f"| {_latency(row, time_scale)} |"
+            f"| {_latency(row, time_scale)} | {_period(row, time_scale)} |"
         )
     return lines
+
+
+def _period(row, time_scale) -> str:
+    """The longest control period found, scaled (and in ms); "-" where it was not searched."""
+    period = getattr(row, "largest_sample_period", math.nan)  # a summary saved before the column existed
+    if not math.isfinite(period):
+        return "-"
+    at_least = "" if math.isfinite(getattr(row, "sample_period_failed", math.nan)) else ">= "
+    if time_scale is None:
+        return f"{at_least}{period:.3g}"
+    return f"{at_least}{period:.3g} ({1e3 * period * time_scale:.3g} ms)"
 
 
 def _latency(row, time_scale) -> str:

@@ -15,6 +15,7 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -102,7 +103,8 @@ def design_rig(rig: Rig | None, method: str, out, *, log: Callable[[str], None] 
     log(f"checking on the full model (scenario {scenario.name}, {scenario.top_drive.name}) and the open loop ...")
     closed = validate(target, design, scenario)
     opened = validate(target, None, as_scenario("fig3").with_top_drive(scenario.top_drive))
-    margins = _margins(rig, design)
+    log("finding the longest control period at which the check still ends stick-slip ...")
+    margins = _margins(rig, design, scenario)
     (out / "design.json").write_text(_design_json(rig, design, margins) + "\n", encoding="utf-8")
     (out / "report.md").write_text(_report(rig, method, design, closed, opened, margins), encoding="utf-8")
     files = (out / "design.json", out / "report.md")
@@ -129,10 +131,19 @@ def _design_json(rig: Rig, design, margins) -> str:
     return json.dumps(data, indent=1)
 
 
-def _margins(rig: Rig, design):
-    """``(own, timed)``: the latency margin of the design's loop alone and beyond the rig's sampled
-    drive (None without one) (:func:`~stickslip_ctrl.drive_loop.latency_margin`)."""
+class _Margins(NamedTuple):
+    own: object  # LatencyMargin of the design's loop alone
+    timed: object  # LatencyMargin beyond the rig's sampled drive, or None
+    sampled: object  # SamplePeriodLimit of the check scenario
+
+
+def _margins(rig: Rig, design, scenario) -> _Margins:
+    """The latency margin of the design's loop alone and beyond the rig's sampled drive (None
+    without one) (:func:`~stickslip_ctrl.drive_loop.latency_margin`), and the longest control
+    period at which the check ``scenario`` still ends stick-slip
+    (:func:`~stickslip_ctrl.latency_frontier.largest_sample_period`, under the scenario's drive)."""
     from ..drive_loop import latency_margin
+    from ..latency_frontier import largest_sample_period
 
     model = torsional_design_model(rig.params)
     law = design.law(model)
@@ -141,13 +152,15 @@ def _margins(rig: Rig, design):
     timed = None
     if own.abscissa < 0 and drive is not None and drive.sample_period is not None:
         timed = latency_margin(model, law, drive)
-    return own, timed
+    target = rig.physical if rig.physical is not None else rig.params
+    sampled = largest_sample_period(target, design, scenario=scenario, top_drive=scenario.top_drive)
+    return _Margins(own, timed, sampled)
 
 
 def _latency_record(rig: Rig, margins) -> dict:
     """The latency margins for ``design.json``: in scaled time, and in ms for an SI rig; ``null``
     where the loop is not stable (``abscissa`` says how far)."""
-    own, timed = margins
+    own, timed, sampled = margins
     scale = None if rig.physical is None else 1e3 * rig.physical.time_scale
 
     def entry(name, value):
@@ -160,7 +173,10 @@ def _latency_record(rig: Rig, margins) -> dict:
     stable = own.abscissa < 0
     record = {"abscissa": float(own.abscissa)}
     record |= entry("margin", float(own.margin) if stable else None)
-    record |= entry("largest_sample_period", 2.0 * float(own.margin) if stable else None)  # a ZOH delays h/2
+    record |= entry("largest_sample_period_linear", 2.0 * float(own.margin) if stable else None)  # ZOH: h/2
+    record |= entry("largest_sample_period", float(sampled.period))
+    record |= entry("sample_period_failed", float(sampled.failed_period))
+    record["sample_period_scenario"] = sampled.scenario
     if timed is not None:
         record["drive_abscissa"] = float(timed.abscissa)
         record |= entry("margin_beyond_drive", float(timed.margin) if timed.abscissa < 0 else None)
@@ -222,8 +238,7 @@ def _gains(design) -> list[str]:
                 f"G in SI (row: d x_i/dt per rad and per rad/s of the measurement): "
                 f"`{np.array2string(design.G_si.si, precision=6, separator=', ')}`"
             ]
-    note = "A positive abscissa on a longer string: the design drives a mode the one-mode model lacks."
-    return lines + ["", note, ""]
+    return lines + [""]
 
 
 def _spectrum(rig: Rig, design) -> list[str]:
@@ -269,13 +284,14 @@ def _latency(rig: Rig, margins) -> list[str]:
     def text(value: float) -> str:
         return f"{value:.4g}" + ("" if scale is None else f" ({1e3 * value * scale:.4g} ms)")
 
-    own, timed = margins
-    lines = ["## Latency", ""]
+    own, timed, sampled = margins
+    lines = ["## Latency", "", _sampled_text(sampled, text), ""]
     if not own.abscissa < 0:
         return lines + [f"The loop is not stable on the design model (abscissa {own.abscissa:+.4g}).", ""]
     lines += [
         f"Measurement latency the loop bears (scaled time): {text(own.margin)}; the largest control period "
-        f"of a drive without latency, whose zero-order hold delays by h / 2: {text(2 * own.margin)}."
+        f"of a drive without latency by the linear loop, whose zero-order hold delays by h / 2: "
+        f"{text(2 * own.margin)}."
     ]
     drive = rig.top_drive
     if timed is not None:
@@ -289,6 +305,21 @@ def _latency(rig: Rig, margins) -> list[str]:
             + "."
         )
     return lines + [""]
+
+
+def _sampled_text(sampled, text) -> str:
+    """The simulated control-period limit as a sentence."""
+    where = f"the {sampled.scenario} check on the full model (a zero-order-hold drive without latency)"
+    if sampled.period == 0 and sampled.failed_period == 0:
+        return f"Control period: {where} does not end stick-slip even in continuous time."
+    if sampled.period == 0:
+        return f"Control period: {where} fails already at the shortest period tried, {text(sampled.failed_period)}."
+    if not math.isfinite(sampled.failed_period):
+        return f"Control period: {where} still ends stick-slip at the longest period tried, {text(sampled.period)}."
+    return (
+        f"Control period: {where} ends stick-slip up to {text(sampled.period)} and not at "
+        f"{text(sampled.failed_period)} ({sampled.runs} runs)."
+    )
 
 
 #: the element counts of the string section of a design report (the second and third torsional modes

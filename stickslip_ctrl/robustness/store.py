@@ -91,8 +91,9 @@ def _sample_fingerprint(plan: SweepPlan) -> str:
 
 def _design_fingerprint(laws: dict, start) -> str:
     """What fixes the runs besides the samples: each law as the kernel runs it under the top drive,
-    the initial conditions, the step budget, the stuck-bit rule, the top drive's power limit and
-    a string of more than one element."""
+    the initial conditions, the step budget, the stuck-bit rule, the top drive's power limit, how a
+    sampled or lagged drive runs the law (period, latency, lag, noise and its seed, encoder) and a
+    string of more than one element."""
     initial, top_drive, max_steps, stuck_bit, string = start
     h = hashlib.sha256()
     for name, law in laws.items():
@@ -106,6 +107,9 @@ def _design_fingerprint(laws: dict, start) -> str:
             + [top_drive.power_limit]
         ).encode()
     )
+    if top_drive.sample_period is not None or top_drive.torque_lag > 0.0:  # how the drive runs the law
+        timing = [top_drive.sample_period, top_drive.latency, top_drive.torque_lag, top_drive.noise]
+        h.update(json.dumps([*timing, top_drive.noise_seed, top_drive.encoder_resolution]).encode())
     if string is not None and string.elements > 1:
         for array in (*string.arrays, np.float64(string.top_inertia)):
             h.update(np.ascontiguousarray(array).tobytes())

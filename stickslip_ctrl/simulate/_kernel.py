@@ -100,12 +100,14 @@ N_FIELDS = len(FIELDS)
  P_TAU_CRIT, P_R0, P_STUCK_BIT, P_POWER, P_STEP_BUDGET, P_PERIOD, P_LATENCY, P_LAG, P_NOISE_ANGLE, P_NOISE_SPEED,
  P_NOISE_TORQUE, P_NOISE_SEED) = range(24)
 #: ``par`` beyond its fixed part: the string (:class:`~stickslip_ctrl.string.ScaledString`): its
-#: element count ``E``, the top node's added inertia (over ``I1``), then ``E`` values of each
+#: element count ``E``, the top node's added inertia (over ``I1``), the top drive's encoder step
+#: (rad; 0: an exact angle; here so that a one-element run's noise seed, which hashes the fixed
+#: part, is what it was before the encoder), then ``E`` values of each
 #: ``S_*`` block: the torsional nodes below the top (the bit last) over ``I1``, the elements'
 #: stiffnesses over ``C`` and dashpots over ``C t*``, the axial nodes below the hook over ``M``,
 #: the elements' stiffnesses over ``K`` and dashpots over ``M / t*``. The paper's one-mode string
 #: is ``E = 1`` with ones and zeros (:func:`~stickslip_ctrl.simulate.core`'s default).
-P_ELEMENTS, P_TOP_INERTIA, P_STRING = 24, 25, 26
+P_ELEMENTS, P_TOP_INERTIA, P_ENCODER, P_STRING = 24, 25, 26, 27
 N_PAR = P_STRING
 S_INERTIA, S_STIFFNESS, S_DAMPING, S_MASS, S_AXIAL_STIFFNESS, S_AXIAL_DAMPING = range(6)
 N_STRING_BLOCKS = 6
@@ -1254,10 +1256,12 @@ def _sample(y, par, ctrl, act):
     before there is one): the measurements it holds for the linear controller's states, its
     command from them and the controller's present states. Noise: the top-drive angle and speed and
     the string torque, each ``par[P_NOISE_*]`` times a standard normal number (:func:`_gauss`); a
-    state feedback reads the bit's angle and speed with the angle's and the speed's levels."""
+    state feedback reads the bit's angle and speed with the angle's and the speed's levels. The
+    encoder's rounding (:func:`_encoder_error`) joins the top-drive angle's noise (and, for a law
+    reading the string torque, which is measured apart, the bit angle seen through it)."""
     k = int(act[ACT_NEXT_SAMPLE])
     seed = par[P_NOISE_SEED]
-    n_angle = par[P_NOISE_ANGLE] * _gauss(seed, k, NOISE_ANGLE)
+    n_angle = par[P_NOISE_ANGLE] * _gauss(seed, k, NOISE_ANGLE) + _encoder_error(y[Y_THETA], k, par)
     n_torque = par[P_NOISE_TORQUE] * _gauss(seed, k, NOISE_TORQUE)
     theta, theta_dot = y[Y_THETA] + n_angle, y[Y_THETA_DOT] + par[P_NOISE_SPEED] * _gauss(seed, k, NOISE_SPEED)
     if int(ctrl[C_KIND]) == KIND_STATE:
@@ -1276,6 +1280,18 @@ def _sample(y, par, ctrl, act):
     act[ACT_M + M_TORQUE] = theta - phi - ctrl[C_FEEDFORWARD]
     act[ACT_NEXT_SAMPLE] = k + 1
     return _commanded_torque(ctrl, act[ACT_LAW_ON] > 0.0, phi, phi_dot, theta, theta_dot, y, Y_XC)
+
+
+@nb.njit(cache=True)
+def _encoder_error(theta, k, par):
+    """What the encoder adds to the top-drive angle ``theta`` at sample ``k``: the absolute angle
+    ``omega0 k h + theta`` rounded to a whole number of steps ``par[P_ENCODER]``, less itself (0
+    without an encoder)."""
+    step = par[P_ENCODER]
+    if step == 0.0:
+        return 0.0
+    absolute = par[P_OMEGA0] * k * par[P_PERIOD] + theta
+    return step * math.floor(absolute / step + 0.5) - absolute
 
 
 @nb.njit(cache=True, inline="always")

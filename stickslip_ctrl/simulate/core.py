@@ -473,6 +473,8 @@ def _noise_seed(packed: _Packed, b: int, seed: int) -> float:
     digest.update(np.int64(seed).tobytes())
     one_element = packed.PAR[b, K.P_ELEMENTS] == 1.0  # hashed as before strings had elements
     par = packed.PAR[b, : K.P_ELEMENTS] if one_element else packed.PAR[b]
+    if not one_element and packed.PAR[b, K.P_ENCODER] == 0.0:  # hashed as before the encoder
+        par = np.delete(par, K.P_ENCODER)
     for array in (par, packed.CTRL[b], packed.Y0[b], packed.HT[b], packed.HV[b], packed.HD[b]):
         digest.update(np.ascontiguousarray(array).tobytes())
     return float(int.from_bytes(digest.digest(), "little") & ((1 << 52) - 1))
@@ -483,7 +485,7 @@ def _packed_parameters(
 ) -> np.ndarray:
     """``par`` of the kernel (``P_*``) for ``p``, the dynamics (the averaged model's ``A``,
     ``tau_crit``), the stuck-bit rule and the top drive's power limit, control period, latency (in
-    periods), lag and noise levels (the seed is the trajectory's own, :func:`_noise_seed`)."""
+    periods), lag, noise levels and encoder step (the seed is the trajectory's own, :func:`_noise_seed`)."""
     par = np.zeros(K.par_width(string.elements))
     par[K.P_ELEMENTS], par[K.P_TOP_INERTIA] = string.elements, string.top_inertia
     par[K.P_STRING :] = np.concatenate(string.arrays)
@@ -496,6 +498,7 @@ def _packed_parameters(
         par[K.P_PERIOD] = 0.0 if drive.sample_period is None else drive.sample_period
         par[K.P_LATENCY], par[K.P_LAG] = drive.latency_samples, drive.torque_lag
         par[K.P_NOISE_ANGLE : K.P_NOISE_TORQUE + 1] = (0.0, 0.0, 0.0) if drive.noise is None else drive.noise
+        par[K.P_ENCODER] = drive.encoder_resolution
     if dynamics == "averaged":
         averaged = averaged_coefficients(p)  # what the design model reads, without building it
         par[K.P_MODEL], par[K.P_A], par[K.P_TAU_CRIT] = K.MODEL_AVERAGED, averaged.A, averaged.tau_crit

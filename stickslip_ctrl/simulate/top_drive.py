@@ -15,7 +15,7 @@ import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from .._checks import check_real, check_seed
+from .._checks import check_count, check_real, check_seed
 from ..errors import ArgumentError, ArgumentTypeError
 
 #: rad/s per rpm
@@ -66,13 +66,21 @@ class TopDrive:
     noise_seed : int
         Seeds the noise (>= 0). Each trajectory's noise depends on the seed and on the trajectory
         itself (its parameters, law and start), never on the batch it runs in.
+    encoder_resolution : float
+        The top-drive encoder's angle step (rad, >= 0; angles are not scaled): each sample reads
+        the absolute top-drive angle ``omega0 t + theta`` rounded to a whole number of steps
+        (``2 pi / counts`` for an encoder of ``counts`` per revolution), before the noise. 0: an
+        exact angle. The string torque is measured apart (motor current) and is not quantised.
+        Needs ``sample_period``; the linear verdicts (:func:`~stickslip_ctrl.drive_loop.drive_loop`)
+        leave it out (an error of at most half a step).
 
     Raises
     ------
     ArgumentError
         An empty range, a non-positive rate or power limit, a non-positive sample period, a
-        negative lag or noise level, a latency that is not a whole number of control periods (or
-        longer than ``MAX_LATENCY_SAMPLES`` of them), a latency or noise without a sample period.
+        negative lag, noise level or encoder resolution, a latency that is not a whole number of
+        control periods (or longer than ``MAX_LATENCY_SAMPLES`` of them), a latency, noise or
+        encoder without a sample period.
     ArgumentTypeError
         A range that is not a pair of numbers, noise that is not three numbers, a seed that is not
         an integer.
@@ -87,6 +95,7 @@ class TopDrive:
     torque_lag: float = 0.0
     noise: tuple[float, float, float] | None = None
     noise_seed: int = 0
+    encoder_resolution: float = 0.0
 
     def __post_init__(self):
         object.__setattr__(self, "torque_range", checked_torque_range(self.torque_range))
@@ -124,10 +133,13 @@ class TopDrive:
             names = ("noise[0] (angle)", "noise[1] (speed)", "noise[2] (torque)")
             levels = tuple(check_real(n, v, nonnegative=True) for n, v in zip(names, levels, strict=True))
             object.__setattr__(self, "noise", levels)
-        if self.sample_period is None and (self.latency > 0.0 or self.noise is not None):
+        object.__setattr__(
+            self, "encoder_resolution", check_real("encoder_resolution", self.encoder_resolution, nonnegative=True)
+        )
+        if self.sample_period is None and (self.latency > 0.0 or self.noise is not None or self.encoder_resolution):
             raise ArgumentError(
-                "latency and noise act at the drive's samples: give a sample_period with them "
-                f"(got latency={self.latency!r}, noise={self.noise!r})"
+                "latency, noise and the encoder act at the drive's samples: give a sample_period with them "
+                f"(got latency={self.latency!r}, noise={self.noise!r}, encoder_resolution={self.encoder_resolution!r})"
             )
         if self.sample_period is not None:
             periods = self.latency / self.sample_period
@@ -170,6 +182,8 @@ class TopDrive:
             parts.append(f"lag {self.torque_lag:.4g}")
         if self.noise is not None:
             parts.append("noise ({:.3g}, {:.3g}, {:.3g})".format(*self.noise))
+        if self.encoder_resolution > 0.0:
+            parts.append(f"encoder {self.encoder_resolution:.3g} rad")
         return ", ".join(parts)
 
     @property
@@ -218,6 +232,7 @@ class TopDrive:
         torque_lag=0.0,
         noise=None,
         noise_seed: int = 0,
+        encoder_counts: int | None = None,
     ) -> TopDrive:
         """A top drive given in SI units for a rig, scaled by (16).
 
@@ -240,10 +255,21 @@ class TopDrive:
             and the string torque in kN m.
         noise_seed : int
             Seeds the noise.
+        encoder_counts : int, optional
+            The top-drive encoder's counts per revolution (>= 1): the angle is read in steps of
+            ``2 pi / encoder_counts`` rad. Default: an exact angle.
 
         Returns
         -------
         TopDrive
+
+        Raises
+        ------
+        ArgumentTypeError
+            ``system`` is not a :class:`~stickslip_ctrl.params.PhysicalDrillingSystem`, noise that
+            is not three numbers.
+        ArgumentError
+            A value out of its range (named with its SI unit).
         """
         from ..params import PhysicalDrillingSystem
 
@@ -271,7 +297,12 @@ class TopDrive:
             except (TypeError, ValueError):
                 raise ArgumentTypeError(f"noise must be (rad, rpm, kN m) standard deviations, got {noise!r}") from None
             noise = (angle, rpm * RAD_PER_S_PER_RPM * system.time_scale, knm * 1e3 / system.C)
-        return cls(scaled, rate, name, power, noise=noise, noise_seed=noise_seed, **seconds)
+        resolution = 0.0
+        if encoder_counts is not None:
+            resolution = 2.0 * math.pi / check_count("encoder_counts (per revolution)", encoder_counts, minimum=1)
+        return cls(
+            scaled, rate, name, power, noise=noise, noise_seed=noise_seed, encoder_resolution=resolution, **seconds
+        )
 
 
 def checked_torque_range(value, name: str = "torque_range"):
