@@ -51,6 +51,32 @@ def test_the_gradient_is_the_central_difference():
         assert gradient[j] == pytest.approx(central, rel=1e-5, abs=1e-8)
 
 
+def test_the_gradient_through_both_delays_and_a_feedthrough_is_the_central_difference():
+    # every block of the loop moves: a first-order controller with a direct term on a plant with a
+    # state delay, an input and an output delay and a feedthrough D (so M = (I - Dc D)^-1 moves too)
+    plant = DelayPlant(
+        [[-0.5, 1.0], [-1.0, -0.3]],
+        [[0.0], [1.0]],
+        [[1.0, 0.0], [0.0, 1.0]],
+        [[0.1], [-0.2]],
+        delays=[([[0.0, 0.0], [0.3, 0.0]], 0.4)],
+        input_delay=0.2,
+        output_delay=0.1,
+    )
+    structure, size = full_structure(1, 1, 2)
+    theta = np.random.default_rng(5).normal(scale=0.4, size=size)
+    value, gradient = abscissa_gradient(plant, structure, theta)
+    assert value == pytest.approx(spectral_abscissa(plant.closed_loop(structure(theta))), abs=1e-9)
+    for j in range(size):
+        step = np.zeros(size)
+        step[j] = 1e-6
+        central = (
+            spectral_abscissa(plant.closed_loop(structure(theta + step)))
+            - spectral_abscissa(plant.closed_loop(structure(theta - step)))
+        ) / 2e-6
+        assert gradient[j] == pytest.approx(central, rel=1e-5, abs=1e-7)
+
+
 def test_a_robust_design_is_the_worst_plant_and_beats_no_plant_alone():
     plants = [_lag(1.0), _lag(0.5)]
     robust = design_fixed_order(plants[0], 0, plants=plants[1:], seed=1)

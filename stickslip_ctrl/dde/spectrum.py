@@ -87,8 +87,9 @@ _WINDOW_OVERLAP = 1.15
 _EDGE_GAP = 1e-2
 # Confirmed roots this close (relative) to the left of the counted ones join the counted region:
 # an edge halfway into a narrower gap lies so near a root that the count and the root's computed
-# position (a near-double root's is good to about the square root of its residual) can disagree.
-_EDGE_NEIGHBOURS = 1e-4
+# position (a near-double root's is good to about the square root of its residual) can disagree
+# (a gap of 2e-6 did; gaps of 6e-5 are counted across as they were).
+_EDGE_NEIGHBOURS = 1e-5
 
 
 def _check_options(real_min, count, tol, max_nodes, initial_nodes):

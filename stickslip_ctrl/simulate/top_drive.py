@@ -291,18 +291,22 @@ class TopDrive:
             key: None if value is None else check_real(f"{key} (s)", value, nonnegative=True) / system.time_scale
             for key, value in (("sample_period", sample_period), ("latency", latency), ("torque_lag", torque_lag))
         }
-        if noise is not None:
-            try:
-                angle, rpm, knm = (float(v) for v in noise)
-            except (TypeError, ValueError):
-                raise ArgumentTypeError(f"noise must be (rad, rpm, kN m) standard deviations, got {noise!r}") from None
-            noise = (angle, rpm * RAD_PER_S_PER_RPM * system.time_scale, knm * 1e3 / system.C)
+        noise = None if noise is None else _scaled_noise(noise, system)
         resolution = 0.0
         if encoder_counts is not None:
             resolution = 2.0 * math.pi / check_count("encoder_counts (per revolution)", encoder_counts, minimum=1)
         return cls(
             scaled, rate, name, power, noise=noise, noise_seed=noise_seed, encoder_resolution=resolution, **seconds
         )
+
+
+def _scaled_noise(noise, system) -> tuple[float, float, float]:
+    """Noise levels in (rad, rpm, kN m) scaled by (16) (angles are not scaled)."""
+    try:
+        angle, rpm, knm = (float(v) for v in noise)
+    except (TypeError, ValueError):
+        raise ArgumentTypeError(f"noise must be (rad, rpm, kN m) standard deviations, got {noise!r}") from None
+    return angle, rpm * RAD_PER_S_PER_RPM * system.time_scale, knm * 1e3 / system.C
 
 
 def checked_torque_range(value, name: str = "torque_range"):
