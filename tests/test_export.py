@@ -1,7 +1,8 @@
 """A law exported for the drive: the discrete ``control.StateSpace`` at the control period.
 
 References: the simulator's own sampled run (python-control's ``forced_response`` of the export on
-the run's measurement record gives the command the simulator held), ``units.state_feedback_in_si``
+the run's measurement record gives the command the simulator held; for the observer, whose delay
+line reads the delayed state at whole samples, to first order in the period), ``units.state_feedback_in_si``
 for the SI gains, and the bilinear integrator ``(h / 2) (z + 1) / (z - 1)`` for ``"tustin"``.
 """
 
@@ -54,13 +55,51 @@ def test_tustin_is_the_bilinear_integrator(z_torque):
     assert speed_column == pytest.approx(c * h / 2 * (z + 1) / (z - 1) + d[1], rel=1e-12)
 
 
-def test_what_cannot_be_exported_is_refused_by_name(model, z_torque):
-    F, G = paper_gains()["F_spectral"], paper_gains()["G_spectral"]
-    observer = ObserverFeedback(
-        F=F, G=G, observer=model.system, feedforward=model.feedforward, twist_offset=model.twist_offset
+def test_the_observer_s_export_with_its_delay_line_converges_at_first_order(params, model):
+    # an observer (42) whose sampled loop is stable at these periods: a moderate state feedback and
+    # the placed observer gain (the paper's observer-based design bears no period of a drive)
+    from stickslip_ctrl.simulate.export import delay_line_length
+    from stickslip_ctrl.simulate.initial import fig3_initial_conditions
+    from stickslip_ctrl.synthesis import placed_observer_gain
+
+    F = np.array([[12.55, 9.846, -12.81, -21.94]])
+    law = ObserverFeedback(
+        F=F,
+        G=placed_observer_gain(model.system),
+        observer=model.system,
+        feedforward=model.feedforward,
+        twist_offset=model.twist_offset,
     )
-    with pytest.raises(ArgumentError, match="delay line"):
-        observer.discrete(0.01)
+    errors = []
+    for parts in (10, 20, 40):
+        h = model.tau_n0 / parts
+        run = simulate(
+            params,
+            controller=law,
+            t_end=5.0,
+            output_step=h / 2,
+            top_drive=TopDrive(sample_period=h),
+            initial=fig3_initial_conditions(params, model),
+        )
+        k = np.arange(int(4.5 / h))
+        record = np.vstack(
+            [run.theta[2 * k], run.theta_dot[2 * k], run.theta[2 * k] - run.phi[2 * k] - law.feedforward]
+        )
+        exported = law.discrete(h)
+        line = delay_line_length(model.tau_n0, h)
+        assert line == parts and exported.nstates == 4 + line  # the delayed matrix reads x_c1 alone
+        assert exported.state_labels[4:6] == ["x_c1(k-1)", "x_c1(k-2)"]
+        # the estimate's history is constant (the Fig. 3 start): its x_c1 fills the line
+        start = np.concatenate([run.xhat[:, 0], np.repeat(run.xhat[0, 0], line)])
+        replay = np.asarray(control.forced_response(exported, T=k * h, U=record, X0=start).outputs).reshape(-1)
+        held = run.torque[2 * k + 1] - law.feedforward
+        errors.append(np.max(np.abs(replay - held)) / np.max(np.abs(held)))
+    assert errors[-1] < 5e-3
+    for coarse, fine in zip(errors, errors[1:], strict=False):
+        assert 1.6 < coarse / fine < 2.6  # first order in h
+
+
+def test_what_cannot_be_exported_is_refused_by_name(model, z_torque):
     with pytest.raises(ArgumentError, match="method"):
         z_torque.discrete(0.01, method="euler")
     with pytest.raises(ArgumentError, match="sample_period"):
@@ -112,4 +151,4 @@ def test_a_rig_with_a_sampled_drive_writes_the_exported_law_into_design_json(tmp
     margin = json.loads(saved)["latency_margin"]
     assert 0 < margin["margin_beyond_drive_ms"] < margin["margin_ms"] - 25.0
     with pytest.raises(ArgumentError, match="no discrete law"):
-        discrete_from_record({"discrete": None, "note": "the observer reads its own past"})
+        discrete_from_record({"discrete": None, "note": "a law of another kind"})

@@ -11,9 +11,12 @@ python-control system:
 * a law on the surface measurements (:class:`~stickslip_ctrl.simulate.LinearController`, a
   baseline, a fixed-order design): its states, inputs the top-drive angle, speed and the string
   torque (``theta - phi - R_ff``) as deviations from the operating point. A law fed the torque it
-  applies (``E``) is fed the command it computes (the drive unsaturated); a law that reads its own
-  past through a delay (the observer (42)) needs a delay line the export does not build and is
-  refused.
+  applies (``E``) is fed the command it computes (the drive unsaturated). A law that reads its own
+  past through a delay (the observer (42): ``A_delayed x_c(t - tau)``) gets a delay line: the
+  states the delayed matrix reads, at the sample ``d = round(tau / h)`` periods back (at least
+  one) and held over the period, are further states ``x_c{i}(k-{j})`` (:func:`delay_line_length`),
+  to be started from the law's history. The simulator's sampled law reads the exact delayed state,
+  so the export differs from it to first order in ``h``.
 
 The output is the feedback torque ``R_fb`` (the drive adds ``R0 + R_ff``). With a rig's
 ``system`` the system is in SI: the period in s, the measurements in rad, rad/s and N m (the
@@ -30,6 +33,7 @@ __all__ = [
     "discrete_law",
     "drive_record",
     "discrete_from_record",
+    "delay_line_length",
     "DISCRETE_METHODS",
     "MEASUREMENT_NAMES",
     "STATE_INPUT_NAMES",
@@ -65,7 +69,7 @@ def discrete_law(law, sample_period: float, method: str = "zoh", *, system=None)
     Raises
     ------
     ArgumentError
-        A non-positive period, an unknown method, a law that reads its own past through a delay.
+        A non-positive period or an unknown method.
     ArgumentTypeError
         A law of another kind, or a ``system`` that is not a rig.
     """
@@ -79,32 +83,98 @@ def discrete_law(law, sample_period: float, method: str = "zoh", *, system=None)
     if isinstance(sample_period, bool) or not (np.isscalar(sample_period) and sample_period > 0):
         raise ArgumentError(f"sample_period must be a number > 0, got {sample_period!r}")
     to_scaled, period, dt = _scales(system, sample_period)
+    gain = to_scaled["torque_out"]
     if isinstance(law, StateFeedback):
-        inputs, names = to_scaled["state"], STATE_INPUT_NAMES
-        A, B, C, D, states = np.zeros((0, 0)), np.zeros((0, 4)), np.zeros((1, 0)), np.atleast_2d(law.F), []
+        names, states = STATE_INPUT_NAMES, []
+        matrices = (
+            np.zeros((0, 0)),
+            np.zeros((0, 4)),
+            np.zeros((1, 0)),
+            gain * np.atleast_2d(law.F) @ to_scaled["state"],
+        )
     elif isinstance(law, MeasurementLaw):
-        lin = law.as_linear()
-        if np.any(lin.A_delayed):
-            raise ArgumentError(
-                f"{lin.name} reads its own past through a delay of {lin.delay:.4g}: exporting it needs a delay "
-                "line the discrete export does not build"
-            )
-        inputs, names = to_scaled["measurements"], MEASUREMENT_NAMES
-        fed = lin.E[:, None]  # the torque it applies: the command it computes
-        A, B, C, D = lin.A + fed @ lin.C, lin.B + fed @ lin.D, lin.C, lin.D
-        states = [f"x_c{i + 1}" for i in range(lin.states)]
+        names, (matrices, states) = (
+            MEASUREMENT_NAMES,
+            _sampled_measurement_law(law.as_linear(), period, method, to_scaled),
+        )
     else:
         raise ArgumentTypeError(
             f"discrete_law exports state feedback and laws on the measurements, got {type(law).__name__}"
         )
-    gain = to_scaled["torque_out"]
     labels = {"inputs": list(names), "outputs": ["R_fb"], **({"states": states} if states else {})}
-    sampled = control.ss(A, B @ inputs, gain * C, gain * D @ inputs, **labels).sample(
+    line = len(states) - (law.as_linear().states if states else 0)
+    suffix = f", delay line of {line}" if line else ""
+    return control.ss(*matrices, dt, name=f"{_name(law)} (sampled{suffix})".replace(".", ""), **labels)
+
+
+def delay_line_length(delay: float, period: float) -> int:
+    """The samples of a law's delay line: ``delay / period`` rounded, at least one.
+
+    Parameters
+    ----------
+    delay, period : float
+        The law's own delay and the control period, in the same (scaled) time.
+
+    Returns
+    -------
+    int
+    """
+    return max(1, int(round(delay / period)))
+
+
+def _sampled_measurement_law(lin, period: float, method: str, to_scaled):
+    """``((A, B, C, D), state names)`` of a law on the measurements at the period (module docstring).
+
+    ``x_c' = A x_c + U V^T x_c(t - tau) + B m + E r``, ``R_fb = C x_c + D m``. With ``"zoh"`` the drive
+    holds its command, so ``r`` is the command of the sample, held over the period: discretised as
+    an input and then closed, ``r[k] = C x_c[k] + D m[k]`` (what the simulator's sampled law does);
+    the bilinear rule is fed the command as it computes it (``A + E C``). The states the delayed
+    matrix reads enter as an input held over the period, from a line of their ``d`` past samples
+    (:func:`delay_line_length`), states ``x_c{i}(k-{j})`` after the law's own.
+    """
+    import control
+
+    inputs, gain = to_scaled["measurements"], to_scaled["torque_out"]
+    held = method == "zoh"
+    fed = lin.E[:, None]
+    A = lin.A if held else lin.A + fed @ lin.C
+    B, C, D = (lin.B if held else lin.B + fed @ lin.D) @ inputs, lin.C, lin.D @ inputs
+    U, V, read = _factors(lin.A_delayed)
+    n, p, rank = lin.states, B.shape[1], U.shape[1]
+    columns = np.hstack([B, fed if held else np.zeros((n, 1)), U])
+    sampled = control.ss(A, columns, C, np.hstack([D, np.zeros((1, 1 + rank))])).sample(
         period, method=DISCRETE_METHODS[method]
     )
-    return control.ss(
-        sampled.A, sampled.B, sampled.C, sampled.D, dt, name=f"{_name(law)} (sampled)".replace(".", ""), **labels
-    )
+    Bm, Br, Bz = sampled.B[:, :p], sampled.B[:, p : p + 1], sampled.B[:, p + 1 :]
+    Dm, Dr, Dz = sampled.D[:, :p], sampled.D[:, p : p + 1], sampled.D[:, p + 1 :]
+    Ad, Bd, Cd, Dd = sampled.A + Br @ C, Bm + Br @ D, sampled.C + Dr @ C, Dm + Dr @ D  # r = C x + D m
+    states = [f"x_c{i + 1}" for i in range(n)]
+    if rank:
+        d = delay_line_length(lin.delay, period)
+        Ad, Bd, Cd = _with_line(Ad, Bd, Cd, Bz, Dz, V, d)
+        states += [f"x_c{i + 1}(k-{j + 1})" for j in range(d) for i in read]
+    return (Ad, Bd, gain * Cd, gain * Dd), states
+
+
+def _factors(delayed: np.ndarray):
+    """``(U, V, read)`` with ``delayed = U V^T``: ``read`` the states the delayed matrix reads (its
+    nonzero columns), ``V`` their unit vectors, ``U`` those columns."""
+    read = np.flatnonzero(np.any(delayed != 0.0, axis=0))
+    return delayed[:, read], np.eye(delayed.shape[1])[:, read], read
+
+
+def _with_line(Ad, Bd, Cd, Bz, Dz, V, d: int):
+    """The discrete law with its delay line: ``V^T x_c[k - j]`` for ``j = 1 .. d``, the oldest fed in."""
+    n, rank = Ad.shape[0], V.shape[1]
+    size = n + rank * d
+    A, B, C = np.zeros((size, size)), np.zeros((size, Bd.shape[1])), np.zeros((Cd.shape[0], size))
+    oldest = slice(n + rank * (d - 1), size)
+    A[:n, :n], A[:n, oldest], A[n : n + rank, :n] = Ad, Bz, V.T
+    for j in range(1, d):  # the line shifts by one sample per period
+        A[n + rank * j : n + rank * (j + 1), n + rank * (j - 1) : n + rank * j] = np.eye(rank)
+    B[:n] = Bd
+    C[:, :n], C[:, oldest] = Cd, Dz
+    return A, B, C
 
 
 def drive_record(law, top_drive, system) -> dict:
