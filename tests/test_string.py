@@ -174,6 +174,24 @@ def test_multi_element_runs_the_same_laws(rig):
     assert simulate(p, t_end=20.0, string=string_chain(rig, 10), controller=law, top_drive=noisy).status == "ok"
 
 
+def test_the_inner_nodes_are_recorded_on_the_output_grid(rig):
+    p, chain, dt = rig.params, string_chain(rig, 6), 0.002  # fine enough for the axial nodes' rates
+    plain = simulate(p, t_end=20.0, string=chain, output_step=dt)
+    recorded = simulate([p, p], t_end=20.0, string=chain, output_step=dt, record_string=True)
+    # recording changes nothing else, and its last row is the state the run ended in
+    assert np.array_equal(recorded.data[1, :, : plain.data.shape[2]], plain.data[0], equal_nan=True)
+    nodes = recorded.string_nodes[1]
+    assert nodes.shape == (plain.t.size, 5, 4)
+    assert np.array_equal(nodes[-1], plain.final_string_state)
+    # each node's recorded speed is the rate of its recorded angle (central differences, O(dt^2))
+    for field, rate in ((0, 1), (2, 3)):
+        central = (nodes[2:, :, field] - nodes[:-2, :, field]) / (2 * dt)
+        assert np.abs(central - nodes[1:-1, :, rate]).max() <= 1e-3 * np.abs(nodes[:, :, rate]).max()
+    with pytest.raises(ArgumentError, match="record_string=True"):
+        _ = plain.string_nodes
+    assert simulate(p, t_end=1.0, record_string=True).string_nodes.shape == (101, 0, 4)  # one element: none
+
+
 def test_string_errors(rig):
     with pytest.raises(ArgumentError, match="elements"):
         string_chain(rig, 0)

@@ -860,7 +860,8 @@ def _scratch(y0):
 @nb.njit(cache=True)
 def run_one(par, ctrl, hist_t, hist_v, hist_d, y0, ax0, to0, t_end, h, event_tol, t_out, out, ev_t, ev_c, info,
             y_end):
-    """Advance one trajectory from t = 0 to ``t_end``; fills ``out`` (len(t_out) x N_FIELDS). Each step: its
+    """Advance one trajectory from t = 0 to ``t_end``; fills ``out`` (len(t_out) x N_FIELDS, and the
+    string's inner nodes after them if ``out`` is wider). Each step: its
     size, the RK4 step, its first event (:func:`_first_event`; the step is cut there), its outputs, the
     mode switch (:func:`_switch_modes`, :func:`_switch_on`), the history sample and the modes it implies."""
     history, count, cap, owned = _initial_history(hist_t, hist_v, hist_d, t_end, h)
@@ -1390,7 +1391,7 @@ def _finish(status, t, t_end, steps, k_out, out, info, y, y_end):
     info[INFO_T_STOP] = t
     if status != STATUS_OK and k_out < out.shape[0]:
         for k in range(k_out, out.shape[0]):
-            for c in range(N_FIELDS):
+            for c in range(out.shape[1]):
                 out[k, c] = 0.0
     info[INFO_STEPS] = steps
     for c in range(y.shape[0]):
@@ -1399,7 +1400,8 @@ def _finish(status, t, t_end, steps, k_out, out, info, y, y_end):
 
 @_without_refcounts
 def _record(out, k, ya, fa, yb, fb, auxa, auxb, ta, tb, s, ctrl, par, act):
-    """Output at time s in [ta, tb] by cubic Hermite (state) and linear (algebraic) interpolation;
+    """Output at time s in [ta, tb] by cubic Hermite (state; a string's inner nodes too in the columns
+    after ``N_FIELDS`` when ``out`` has them) and linear (algebraic) interpolation;
     the top-drive torque from the interpolated state by :func:`_commanded_torque` (the law of the
     step, ``act``; a sampled law's held command) and :func:`_applied_torque`, or through the lag
     its interpolated state."""
@@ -1413,6 +1415,9 @@ def _record(out, k, ya, fa, yb, fb, auxa, auxb, ta, tb, s, ctrl, par, act):
         out[k, O_U + q] = c0 * ya[Y_U + q] + c1 * fa[Y_U + q] + c2 * yb[Y_U + q] + c3 * fb[Y_U + q]
     for q in range(MAX_CONTROLLER_STATES):
         out[k, O_XC + q] = c0 * ya[Y_XC + q] + c1 * fa[Y_XC + q] + c2 * yb[Y_XC + q] + c3 * fb[Y_XC + q]
+    for q in range(out.shape[1] - N_FIELDS):  # a string's inner nodes, where they are recorded
+        out[k, N_FIELDS + q] = (c0 * ya[Y_STRING + q] + c1 * fa[Y_STRING + q] + c2 * yb[Y_STRING + q]
+                                + c3 * fb[Y_STRING + q])
     out[k, O_G] = (1.0 - r) * auxa[A_G] + r * auxb[A_G]
     out[k, O_TAU_N] = (1.0 - r) * auxa[A_TAU] + r * auxb[A_TAU]
     out[k, O_DEPTH] = (1.0 - r) * auxa[A_DEPTH] + r * auxb[A_DEPTH]

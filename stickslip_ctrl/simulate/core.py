@@ -167,6 +167,7 @@ def simulate(
     model: str | None = None,
     stuck_bit: str = "settling",
     string=None,
+    record_string: bool = False,
 ) -> SimulationResult:
     """Integrate the full model (12)-(15), (18) with axial and torsional stick (module docstring).
 
@@ -179,12 +180,10 @@ def simulate(
         ``open_loop(torsional_design_model(p))`` (feedforward and top-drive speed loop, :mod:`.controllers`).
     initial : InitialConditions, one or one per parameter set. Default:
         ``fig3_initial_conditions(p)`` (both defaults need each sample's design model, cached).
-    step : RK4 step in slow time; default the smaller of the model's (``DEFAULT_FAST_STEP/sqrt(n psi)``,
-        about 120 steps per axial cycle, or ``tau_n0/AVERAGED_STEPS_PER_DELAY`` for the averaged
-        model) and ``1/(1 + law.rate(rho))`` (:meth:`TorqueLaw.rate`).
+    step : RK4 step in slow time; default the smaller of the model's (``DEFAULT_FAST_STEP/sqrt(n psi)``, about 120
+        steps per axial cycle, or ``tau_n0/AVERAGED_STEPS_PER_DELAY`` averaged) and ``1/(1 + law.rate(rho))``.
     output_step : spacing of the output grid.
-    max_events : initial capacity of the event log per trajectory (default from ``t_end``); never a
-        limit: a trajectory with more events runs again with room for all of them.
+    max_events : first capacity of each event log (default from ``t_end``); a run that needs more reruns with room.
     dynamics : ``"full"`` (12)-(15), (18) with the stick rules; ``"averaged"``: (30)-(31) with the
         delay (15), no axial state and no switching (the run stops if the bit stops); ``"axial"``: (12)
         with (18) alone, the bit at exactly the nominal speed (the constant delay of (19); ``phi_dot0 = 0``).
@@ -196,6 +195,7 @@ def simulate(
     stuck_bit : ``"settling"`` (default) or ``"held"``: what a stuck bit does axially (module docstring).
     string : StringChain or ScaledString, optional
         An ``N``-element string (:func:`~stickslip_ctrl.string.string_chain`); default the paper's.
+    record_string : also record the string's inner nodes on the output grid (:attr:`SimulationResult.string_nodes`).
 
     Returns
     -------
@@ -229,14 +229,20 @@ def simulate(
     controllers = _laws(plist, controller, top_drive)
     H = _step_sizes(plist, controllers, step, t_end, max_steps, batched, dynamics, top_drive, string)
     packed = _Packed.of(plist, controllers, _initial_list(plist, initial), (dynamics, stuck_bit, top_drive, string))
-    return _run(packed, t_end, H, event_tol, output_step, max_events, max_steps, plist, batched, controllers)
+    options = (max_events, max_steps, bool(record_string))
+    return _run(packed, t_end, H, event_tol, output_step, options, plist, batched, controllers)
 
 
-def _run(packed, t_end, H, event_tol, output_step, max_events, max_steps, plist, batched, controllers):
-    """The packed batch through the kernel, on the output grid, as a :class:`SimulationResult`."""
+def _run(packed, t_end, H, event_tol, output_step, options, plist, batched, controllers):
+    """The packed batch through the kernel, on the output grid, as a :class:`SimulationResult`;
+    ``options``: the event log's first capacity (None: from ``t_end``), the step budget and whether
+    the string's inner nodes are recorded."""
+    max_events, max_steps, record_string = options
     t_out = np.arange(int(math.floor(t_end / output_step + 1e-9)) + 1) * output_step
     capacity = _event_capacity(plist, t_end) if max_events is None else max_events
-    OUT, logs, INFO, YEND = _run_kernel(*packed.arrays(), t_end, H, event_tol, t_out, capacity, max_steps)
+    arrays = packed.arrays()
+    inner = arrays[5].shape[1] - K.Y_STRING if record_string else 0  # Y0's inner-node states
+    OUT, logs, INFO, YEND = _run_kernel(*arrays, t_end, H, event_tol, t_out, capacity, max_steps, inner)
     return _result(t_out, OUT, logs, INFO, YEND, H, plist, batched, controllers)
 
 
@@ -548,7 +554,7 @@ def _notes(codes: np.ndarray, laws) -> tuple[str, ...]:
     return tuple(notes)
 
 
-def _run_kernel(PAR, CTRL, HT, HV, HD, Y0, AX0, TO0, t_end, H, event_tol, t_out, capacity, max_steps):
+def _run_kernel(PAR, CTRL, HT, HV, HD, Y0, AX0, TO0, t_end, H, event_tol, t_out, capacity, max_steps, inner=0):
     """Run the batch; a trajectory whose events outgrew the log runs again alone with room for all of them.
 
     Every trajectory is independent of the others (and deterministic), so the second run of an
@@ -566,7 +572,7 @@ def _run_kernel(PAR, CTRL, HT, HV, HD, Y0, AX0, TO0, t_end, H, event_tol, t_out,
     PAR[:, K.P_STEP_BUDGET] = np.minimum(
         max_steps, STEP_BUDGET_FACTOR * (np.ceil(t_end / H) + samples) + STEP_BUDGET_SLACK
     )
-    OUT = np.zeros((B, t_out.size, K.N_FIELDS))
+    OUT = np.zeros((B, t_out.size, K.N_FIELDS + inner))  # ``inner``: a string's recorded inner-node states
     EVT = np.zeros((B, capacity))
     EVC = np.zeros((B, capacity), dtype=np.int64)
     INFO = np.zeros((B, K.N_INFO))
@@ -580,7 +586,9 @@ def _run_kernel(PAR, CTRL, HT, HV, HD, Y0, AX0, TO0, t_end, H, event_tol, t_out,
     logs = [(EVT[b, : counts[b]].copy(), EVC[b, : counts[b]].copy()) for b in range(B)]
     for b in np.flatnonzero(INFO[:, K.INFO_EVENT_OVERFLOW] > 0):
         one = [a[b : b + 1] for a in (PAR, CTRL, HT, HV, HD, Y0, AX0, TO0)]
-        out, log, info, yend = _run_kernel(*one, t_end, H[b : b + 1], event_tol, t_out, int(counts[b]), max_steps)
+        out, log, info, yend = _run_kernel(
+            *one, t_end, H[b : b + 1], event_tol, t_out, int(counts[b]), max_steps, inner
+        )
         OUT[b], logs[b], INFO[b], YEND[b] = out[0], log[0], info[0], yend[0]
     return OUT, logs, INFO, YEND
 

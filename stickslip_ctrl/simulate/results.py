@@ -150,7 +150,7 @@ class SimulationResult:
     """
 
     t: np.ndarray
-    data: np.ndarray  # (batch, len(t), N_FIELDS)
+    data: np.ndarray  # (batch, len(t), N_FIELDS), then a string's inner nodes where recorded
     _status: tuple[str, ...]
     _stop_time: np.ndarray
     _final_state: np.ndarray  # (batch, 10)
@@ -259,6 +259,27 @@ class SimulationResult:
         out = np.full(phi_dot.shape[0], np.nan)
         out[reached] = np.nanmax(phi_dot[reached], axis=1) - np.nanmin(phi_dot[reached], axis=1)
         return out if self.batched else float(out[0])
+
+    @property
+    def string_nodes(self) -> np.ndarray:
+        """The inner nodes of an ``N``-element string on the output grid, shape ``(batch, len(t), N - 1, 4)``
+        (no batch axis for one parameter set): each node's torsional angle and speed and axial
+        displacement and speed, top first (the layout of :attr:`final_string_state`). Recorded by
+        ``simulate(..., record_string=True)``; a one-element string has none (``N - 1 = 0``).
+
+        Raises
+        ------
+        ArgumentError
+            The run has inner nodes but did not record them.
+        """
+        inner = self._final_string_state.shape[1]
+        recorded = self.data[:, :, K.N_FIELDS :]
+        if recorded.shape[2] != K.NODE_WIDTH * inner:
+            raise ArgumentError(
+                f"this run's {inner} inner nodes were not recorded: simulate(..., record_string=True) records them"
+            )
+        nodes = recorded.reshape(*recorded.shape[:2], inner, K.NODE_WIDTH)
+        return nodes if self.batched else nodes[0]
 
     def peak_torque(self) -> np.ndarray | float:
         """The largest top-drive torque ``|R|`` (scaled absolute) each trajectory reached (NaN: none recorded).
