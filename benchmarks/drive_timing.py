@@ -1,10 +1,10 @@
 """Benchmark: the law as the rig runs it, sampled, late, lagged and noisy (issue targets in brackets).
 
-The drive: the example rig's time scale, 100 Hz, 20 ms latency, a 5 ms torque lag and sensor noise
-of 1e-3 rad on the top-drive angle, 0.5 rpm on its speed and 0.5 kN m on the string torque. The
-noise levels are assumed, not measured on a rig: an encoder of some 6,000 counts per turn, a speed
-read to half an rpm, and 1 % of a 50 kN m drive's rated torque for a torque estimated from the
-motor current.
+The drive: the example rig's time scale, 100 Hz, 20 ms latency, a 5 ms torque lag, an encoder of
+6,000 counts per turn (the angle read in whole steps) and sensor noise of 1e-3 rad on the top-drive
+angle, 0.5 rpm on its speed and 0.5 kN m on the string torque. The levels are assumed, not measured
+on a rig: an encoder of some 6,000 counts per turn, a speed read to half an rpm, and 1 % of a
+50 kN m drive's rated torque for a torque estimated from the motor current.
 
 (a) cost: one Fig. 3 trajectory under the paper's spectral state feedback, tau in [0, 100],
     continuous and under the drive, timed in turn, best of 7                      [<= 1.5 x]
@@ -30,6 +30,7 @@ import numpy as np
 #: the drive of the acceptance, in SI
 PERIOD_S, LATENCY_S, LAG_S = 0.01, 0.02, 0.005
 NOISE_SI = (1e-3, 0.5, 0.5)  # rad, rpm, kN m
+ENCODER_COUNTS = 6000  # per revolution: the angle read in steps of 1.05e-3 rad
 
 
 def rig_drive(capacity=None):
@@ -40,7 +41,13 @@ def rig_drive(capacity=None):
 
     rig = example_rig()
     timing = TopDrive.from_si(
-        rig.physical, sample_period=PERIOD_S, latency=LATENCY_S, torque_lag=LAG_S, noise=NOISE_SI, noise_seed=1
+        rig.physical,
+        sample_period=PERIOD_S,
+        latency=LATENCY_S,
+        torque_lag=LAG_S,
+        noise=NOISE_SI,
+        noise_seed=1,
+        encoder_counts=ENCODER_COUNTS,
     )
     if capacity is None:
         return timing, rig
@@ -54,6 +61,7 @@ def rig_drive(capacity=None):
             torque_lag=timing.torque_lag,
             noise=timing.noise,
             noise_seed=1,
+            encoder_resolution=timing.encoder_resolution,
         ),
         rig,
     )
