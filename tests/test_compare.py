@@ -75,3 +75,18 @@ def test_compare_cli_writes_its_files(tmp_path):
     assert {"Theorem 1 (LMI)", "robust state feedback", "Z-Torque"} <= set(table.controller)
     maps = pd.read_csv(tmp_path / "maps.csv", index_col=0)
     assert len(maps) == len(table) // 2 and (maps.samples == 12).all()
+
+
+def test_the_longest_control_period_reads_as_what_the_search_found():
+    from types import SimpleNamespace
+
+    from stickslip_ctrl.jobs.compare_output import _period
+
+    def row(period, failed):
+        return SimpleNamespace(largest_sample_period=period, sample_period_failed=failed)
+
+    assert _period(row(0.1, 0.101), 0.956) == "0.1 (95.6 ms)"
+    assert _period(row(2.0, float("inf")), None) == ">= 2"  # ends it at the longest period tried
+    assert _period(row(0.0, 0.001), None) == "< 0.001"  # fails at the shortest period tried
+    assert _period(row(0.0, 0.0), None) == "none"  # not even the continuous law ends it
+    assert _period(row(float("nan"), float("nan")), None) == "-"  # not searched

@@ -93,14 +93,19 @@ def comparison_markdown(table, si_torque: float | None = None, time_scale: float
 
 
 def _period(row, time_scale) -> str:
-    """The longest control period found, scaled (and in ms); "-" where it was not searched."""
+    """The longest control period found, scaled (and in ms): "-" where it was not searched, "none"
+    where not even the continuous law ends stick-slip, "< h" where it fails at the shortest tried."""
     period = getattr(row, "largest_sample_period", math.nan)  # a summary saved before the column existed
+    failed = getattr(row, "sample_period_failed", math.nan)
     if not math.isfinite(period):
         return "-"
-    at_least = "" if math.isfinite(getattr(row, "sample_period_failed", math.nan)) else ">= "
-    if time_scale is None:
-        return f"{at_least}{period:.3g}"
-    return f"{at_least}{period:.3g} ({1e3 * period * time_scale:.3g} ms)"
+    if period == 0:
+        return "none" if failed == 0 else f"< {_time(failed, time_scale)}"
+    return (">= " if not math.isfinite(failed) else "") + _time(period, time_scale)
+
+
+def _time(value: float, time_scale) -> str:
+    return f"{value:.3g}" + ("" if time_scale is None else f" ({1e3 * value * time_scale:.3g} ms)")
 
 
 def _latency(row, time_scale) -> str:
