@@ -265,8 +265,9 @@ def largest_sample_period(
     """The largest control period of a zero-order-hold drive at which ``design`` still ends stick-slip.
 
     Each trial runs ``scenario`` on the full model (:func:`~stickslip_ctrl.validation.validate`)
-    under ``top_drive`` sampled at the trial period, without latency or noise (its torque range,
-    rate and power limits and torque lag kept), and asks its verdict. The search starts at the
+    under ``top_drive`` sampled at the trial period, without latency, noise or encoder (its torque
+    range, rate and power limits and torque lag kept), and asks its verdict; the first run is the
+    continuous one (no period). The search starts at the
     linear estimate (twice the latency margin), doubles or halves to bracket the change of verdict,
     then bisects in ``log h`` until the bracket is ``rel_tol`` wide. A verdict need not change only
     once with ``h``; the result is the bracket the search found.
@@ -315,6 +316,7 @@ def largest_sample_period(
         raise ArgumentError(f"rel_tol must be in (0, 1), got {rel_tol!r}")
     scenario = as_scenario(scenario)
     base = top_drive if top_drive is not None else TopDrive()
+    base = dataclasses.replace(base, sample_period=None, latency=0.0, noise=None, encoder_resolution=0.0)
     model = torsional_design_model(split_physical(params)[0])
     margin = latency_margin(model, as_law(design, model))
     estimate = 2.0 * margin.margin if margin.abscissa < 0 and math.isfinite(margin.margin) else math.nan
@@ -323,7 +325,7 @@ def largest_sample_period(
     def ends(period):
         nonlocal runs
         runs += 1
-        drive = base if period is None else dataclasses.replace(base, sample_period=period, latency=0.0, noise=None)
+        drive = base if period is None else dataclasses.replace(base, sample_period=period)
         return bool(validate(params, design, scenario.with_top_drive(drive), t_end=t_end).stick_slip_eliminated)
 
     if not ends(None):
