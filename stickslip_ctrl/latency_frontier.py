@@ -261,6 +261,7 @@ def largest_sample_period(
     min_period: float = 1e-3,
     rel_tol: float = 0.02,
     t_end: float | None = None,
+    margin=None,
 ) -> SamplePeriodLimit:
     """The largest control period of a zero-order-hold drive at which ``design`` still ends stick-slip.
 
@@ -292,6 +293,9 @@ def largest_sample_period(
         The bracket's relative width (in (0, 1)).
     t_end : float, optional
         The runs' horizon (default the scenario's, as :func:`~stickslip_ctrl.validation.validate`).
+    margin : LatencyMargin, optional
+        The law's own :func:`~stickslip_ctrl.drive_loop.latency_margin` (without a drive), where the
+        caller has it already (default: computed here).
 
     Returns
     -------
@@ -317,8 +321,9 @@ def largest_sample_period(
     scenario = as_scenario(scenario)
     base = top_drive if top_drive is not None else TopDrive()
     base = dataclasses.replace(base, sample_period=None, latency=0.0, noise=None, encoder_resolution=0.0)
-    model = torsional_design_model(split_physical(params)[0])
-    margin = latency_margin(model, as_law(design, model))
+    if margin is None:
+        model = torsional_design_model(split_physical(params)[0])
+        margin = latency_margin(model, as_law(design, model))
     estimate = 2.0 * margin.margin if margin.abscissa < 0 and math.isfinite(margin.margin) else math.nan
     runs = 0
 

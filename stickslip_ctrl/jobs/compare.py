@@ -234,13 +234,14 @@ def _row(run, k, p, law, window, linear, peak: float, gains, latency: float) -> 
     }
 
 
-def _sample_period(params, law, scenario, drive, t_end, wanted: bool, log) -> dict:
-    """The row's ``largest_sample_period`` and ``sample_period_failed`` (NaN unless ``wanted``)."""
+def _sample_period(params, law, scenario, drive, t_end, wanted: bool, log, margin) -> dict:
+    """The row's ``largest_sample_period`` and ``sample_period_failed`` (NaN unless ``wanted``);
+    ``margin``: the law's latency margin, which the search starts from."""
     if not wanted:
         return {"largest_sample_period": math.nan, "sample_period_failed": math.nan}
     from ..latency_frontier import largest_sample_period
 
-    limit = largest_sample_period(params, law, scenario=scenario, top_drive=drive, t_end=t_end)
+    limit = largest_sample_period(params, law, scenario=scenario, top_drive=drive, t_end=t_end, margin=margin)
     log(f"  {drive.name}: longest control period {limit.period:.4g} ({limit.runs} runs)")
     return {"largest_sample_period": limit.period, "sample_period_failed": limit.failed_period}
 
@@ -303,7 +304,7 @@ def compare(
     run = scenario.simulate([params] * len(cases), controllers, model=model, start=params, t_end=t_end)
     linear = {name: controller_abscissa(model, law) for name, (_, law) in laws.items()}
     gains = {name: loop_gains(model, law) for name, (_, law) in laws.items()}
-    latency = {name: latency_margin(model, law).margin for name, (_, law) in laws.items()}
+    latency = {name: latency_margin(model, law) for name, (_, law) in laws.items()}
     period = torsional_period(model)
     peaks = run.peak_torque()
     rows = []
@@ -314,8 +315,8 @@ def compare(
                 "controller": name,
                 "kind": kind,
                 "torque_range": drive.name,
-                **_row(run, k, params, law, window, linear[name], peaks[k], gains[name], latency[name]),
-                **_sample_period(params, law, scenario, drive, t_end, sample_periods, log),
+                **_row(run, k, params, law, window, linear[name], peaks[k], gains[name], latency[name].margin),
+                **_sample_period(params, law, scenario, drive, t_end, sample_periods, log, latency[name]),
             }
         )
     table = pd.DataFrame.from_records(rows, columns=list(COLUMNS))

@@ -153,7 +153,7 @@ def _margins(rig: Rig, design, scenario) -> _Margins:
     if own.abscissa < 0 and drive is not None and drive.sample_period is not None:
         timed = latency_margin(model, law, drive)
     target = rig.physical if rig.physical is not None else rig.params
-    sampled = largest_sample_period(target, design, scenario=scenario, top_drive=scenario.top_drive)
+    sampled = largest_sample_period(target, design, scenario=scenario, top_drive=scenario.top_drive, margin=own)
     return _Margins(own, timed, sampled)
 
 

@@ -84,6 +84,7 @@ def discrete_law(law, sample_period: float, method: str = "zoh", *, system=None)
         raise ArgumentError(f"sample_period must be a number > 0, got {sample_period!r}")
     to_scaled, period, dt = _scales(system, sample_period)
     gain = to_scaled["torque_out"]
+    line = 0  # the delay line's samples
     if isinstance(law, StateFeedback):
         names, states = STATE_INPUT_NAMES, []
         matrices = (
@@ -93,7 +94,7 @@ def discrete_law(law, sample_period: float, method: str = "zoh", *, system=None)
             gain * np.atleast_2d(law.F) @ to_scaled["state"],
         )
     elif isinstance(law, MeasurementLaw):
-        names, (matrices, states) = (
+        names, (matrices, states, line) = (
             MEASUREMENT_NAMES,
             _sampled_measurement_law(law.as_linear(), period, method, to_scaled),
         )
@@ -102,7 +103,6 @@ def discrete_law(law, sample_period: float, method: str = "zoh", *, system=None)
             f"discrete_law exports state feedback and laws on the measurements, got {type(law).__name__}"
         )
     labels = {"inputs": list(names), "outputs": ["R_fb"], **({"states": states} if states else {})}
-    line = len(states) - (law.as_linear().states if states else 0)
     suffix = f", delay line of {line}" if line else ""
     return control.ss(*matrices, dt, name=f"{_name(law)} (sampled{suffix})".replace(".", ""), **labels)
 
@@ -123,7 +123,8 @@ def delay_line_length(delay: float, period: float) -> int:
 
 
 def _sampled_measurement_law(lin, period: float, method: str, to_scaled):
-    """``((A, B, C, D), state names)`` of a law on the measurements at the period (module docstring).
+    """``((A, B, C, D), state names, samples of the delay line)`` of a law on the measurements at the
+    period (module docstring).
 
     ``x_c' = A x_c + U V^T x_c(t - tau) + B m + E r``, ``R_fb = C x_c + D m``. With ``"zoh"`` the drive
     holds its command, so ``r`` is the command of the sample, held over the period: discretised as
@@ -148,12 +149,12 @@ def _sampled_measurement_law(lin, period: float, method: str, to_scaled):
     Bm, Br, Bz = sampled.B[:, :p], sampled.B[:, p : p + 1], sampled.B[:, p + 1 :]
     Dm, Dr, Dz = sampled.D[:, :p], sampled.D[:, p : p + 1], sampled.D[:, p + 1 :]
     Ad, Bd, Cd, Dd = sampled.A + Br @ C, Bm + Br @ D, sampled.C + Dr @ C, Dm + Dr @ D  # r = C x + D m
-    states = [f"x_c{i + 1}" for i in range(n)]
+    states, d = [f"x_c{i + 1}" for i in range(n)], 0
     if rank:
         d = delay_line_length(lin.delay, period)
         Ad, Bd, Cd = _with_line(Ad, Bd, Cd, Bz, Dz, V, d)
         states += [f"x_c{i + 1}(k-{j + 1})" for j in range(d) for i in read]
-    return (Ad, Bd, gain * Cd, gain * Dd), states
+    return (Ad, Bd, gain * Cd, gain * Dd), states, d
 
 
 def _factors(delayed: np.ndarray):

@@ -515,11 +515,12 @@ def abscissa_gradient(plant: DelayPlant, structure: Callable, theta, *, invarian
     s, v, w = _rightmost(loop, tuple(complex(z) for z in invariant_roots), False)
     denominator = w.conj() @ loop.characteristic_matrix_derivative(s) @ v
     gradient = np.empty(theta.size)
+    loop_change = _loop_change(plant, controller, s, v, w)
     for j, up, down, step in _steps(theta):
         change = [
             (a - b) / (2 * step) for a, b in zip(_matrices(structure(up)), _matrices(structure(down)), strict=True)
         ]
-        gradient[j] = float(np.real(_loop_change(plant, controller, change, s, v, w) / denominator))
+        gradient[j] = float(np.real(loop_change(*change) / denominator))
     return float(s.real), gradient
 
 
@@ -527,23 +528,27 @@ def _matrices(controller: DynamicController) -> tuple[np.ndarray, ...]:
     return controller.Ac, controller.Bc, controller.Cc, controller.Dc
 
 
-def _loop_change(plant: DelayPlant, K: DynamicController, change, s: complex, v, w) -> complex:
-    """``w^H dA(s) v``: the change of the loop's ``A0 + sum A_tau e^{-s tau}`` (:meth:`DelayPlant.loop_terms`)
-    when the controller's ``(Ac, Bc, Cc, Dc)`` change by ``change``, at the root ``s`` with its null
-    vectors; the plant's own terms do not move. With ``M = (I - Dc D)^-1``, ``dM = M dDc D M``."""
-    dAc, dBc, dCc, dDc = change
+def _loop_change(plant: DelayPlant, K: DynamicController, s: complex, v, w) -> Callable:
+    """``(dAc, dBc, dCc, dDc) -> w^H dA(s) v``: the change of the loop's ``A0 + sum A_tau e^{-s tau}``
+    (:meth:`DelayPlant.loop_terms`) when the controller's matrices change, at the root ``s`` with its
+    null vectors; the plant's own terms do not move. With ``M = (I - Dc D)^-1``, ``dM = M dDc D M``.
+    What does not depend on the change is computed once."""
     d = plant.dimension
     vx, vc, wx, wc = v[:d], v[d:], w[:d].conj(), w[d:].conj()
-    D, B, Cv = plant.D, plant.B, plant.C @ vx
-    M = np.linalg.inv(np.eye(B.shape[1]) - K.Dc @ D)
-    dM = M @ dDc @ D @ M
+    D, Cv = plant.D, plant.C @ vx
+    M = np.linalg.inv(np.eye(plant.B.shape[1]) - K.Dc @ D)
     late_in, late_out = np.exp(-s * plant.input_delay), np.exp(-s * plant.output_delay)
-    wB = wx @ B
-    change = late_in * (wB @ (dM @ K.Cc + M @ dCc) @ vc)  # x from x_c through the input
-    change += late_in * late_out * (wB @ (dM @ K.Dc + M @ dDc) @ Cv)  # x from x through the feedthrough
-    change += wc @ (dAc + dBc @ D @ M @ K.Cc + K.Bc @ D @ (dM @ K.Cc + M @ dCc)) @ vc
-    through = dBc @ (np.eye(D.shape[0]) + D @ M @ K.Dc) + K.Bc @ D @ (dM @ K.Dc + M @ dDc)
-    return complex(change + late_out * (wc @ through @ Cv))
+    wB, through_fixed = wx @ plant.B, np.eye(D.shape[0]) + D @ M @ K.Dc
+
+    def change(dAc, dBc, dCc, dDc) -> complex:
+        dM = M @ dDc @ D @ M
+        total = late_in * (wB @ (dM @ K.Cc + M @ dCc) @ vc)  # x from x_c through the input
+        total += late_in * late_out * (wB @ (dM @ K.Dc + M @ dDc) @ Cv)  # x from x through the feedthrough
+        total += wc @ (dAc + dBc @ D @ M @ K.Cc + K.Bc @ D @ (dM @ K.Cc + M @ dCc)) @ vc
+        through = dBc @ through_fixed + K.Bc @ D @ (dM @ K.Dc + M @ dDc)
+        return complex(total + late_out * (wc @ through @ Cv))
+
+    return change
 
 
 def hinf_gradient(plant: DelayPlant, structure: Callable, theta, *, disturbance="input", performance="output"):

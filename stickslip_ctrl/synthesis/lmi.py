@@ -392,6 +392,34 @@ class RazumikhinProblem:
         return cert, "optimal"
 
 
+def _alpha_grid(alpha_range, grid) -> tuple[tuple[float, float], np.ndarray]:
+    """``((low, high), log-spaced grid of log(alpha))`` of a line search, the arguments checked."""
+    grid = check_count("grid", grid, minimum=2)
+    lo, hi = (float(a) for a in alpha_range)
+    if not (0 < lo < hi and math.isfinite(hi)):
+        raise ArgumentError(f"alpha_range must be 0 < low < high < inf, got {alpha_range!r}")
+    return (lo, hi), np.linspace(math.log(lo), math.log(hi), grid)
+
+
+def _refined_in_bracket(evaluate, logs, values, iterations: int, alpha_tol: float):
+    """The bounded Brent search (golden section with parabolic steps) of ``evaluate`` on ``log(alpha)``
+    between the grid's neighbours of its best value; an infeasible ``alpha`` (+inf) counts as worse
+    than every feasible one seen on the grid. Returns scipy's result."""
+    k = int(np.argmin(values))
+    worse = 10.0 * max(abs(v) for v in values if math.isfinite(v)) + 1.0
+
+    def finite(log_alpha: float) -> float:
+        value = evaluate(float(log_alpha))
+        return value if math.isfinite(value) else worse
+
+    return minimize_scalar(
+        finite,
+        bounds=(logs[max(k - 1, 0)], logs[min(k + 1, len(logs) - 1)]),
+        method="bounded",
+        options={"xatol": 0.25 * math.log1p(float(alpha_tol)), "maxiter": max(int(iterations), 1)},
+    )
+
+
 def _solved_with_clarabel(problem) -> str:
     """Solve a cvxpy problem with Clarabel, its warnings silenced; ``""``, or the solver's error as text.
 
@@ -470,11 +498,8 @@ def razumikhin_state_feedback(
         raise ArgumentError("the domain objective needs both domain_direction and gain_bound")
     if gain_bound is not None and not (math.isfinite(gain_bound) and gain_bound > 0):
         raise ArgumentError(f"gain_bound must be finite and > 0, got {gain_bound!r}")
-    grid = check_count("grid", grid, minimum=2)
+    (lo, hi), logs = _alpha_grid(alpha_range, grid)
     golden_iterations = check_count("golden_iterations", golden_iterations, minimum=0)
-    lo, hi = (float(a) for a in alpha_range)
-    if not (0 < lo < hi and math.isfinite(hi)):
-        raise ArgumentError(f"alpha_range must be 0 < low < high < inf, got {alpha_range!r}")
     started = time.perf_counter()
     tried: list[tuple[float, float, str, float]] = []
     cache: dict[float, RazumikhinCertificate | None] = {}
@@ -497,7 +522,6 @@ def razumikhin_state_feedback(
         d = np.asarray(domain_direction, float)
         return float(d @ cert.S @ d)
 
-    logs = np.linspace(math.log(lo), math.log(hi), int(grid))
     values = [math.inf]
     for k in (1.0, 10.0, 100.0, 1e3, 1e4, 1e5):
         scale["k"] = k
@@ -518,22 +542,7 @@ def razumikhin_state_feedback(
         raise LMIInfeasibleError(
             "the LMI (37) lost feasibility after rescaling the input", [(a, s) for a, _, s, _ in tried]
         )
-    k = int(np.argmin(values))
-    a, b = logs[max(k - 1, 0)], logs[min(k + 1, len(logs) - 1)]
-    # bounded Brent search (golden section with parabolic steps) on log(alpha) inside the bracket; an
-    # infeasible alpha (+inf) counts as worse than every feasible one seen on the grid
-    worse = 10.0 * max(abs(v) for v in values if math.isfinite(v)) + 1.0
-
-    def finite(log_alpha: float) -> float:
-        value = evaluate(float(log_alpha))
-        return value if math.isfinite(value) else worse
-
-    search = minimize_scalar(
-        finite,
-        bounds=(a, b),
-        method="bounded",
-        options={"xatol": 0.25 * math.log1p(float(alpha_tol)), "maxiter": max(int(golden_iterations), 1)},
-    )
+    search = _refined_in_bracket(evaluate, logs, values, golden_iterations, alpha_tol)
     best_log = min((v for v in cache if cache[v] is not None), key=lambda v: score(cache[v]))
     # the bracket is read off the solves themselves: the nearest alphas tried on either side of the
     # best one (each with a larger objective), which hold the minimiser of a unimodal objective

@@ -242,13 +242,17 @@ register_design_method(
 
 
 def _top_drive(target, top_drive=None):
-    from ..params import split_physical
-    from ..simulate import TopDrive
     from ..top_drive_design import design_for_top_drive
 
-    params = split_physical(target)[0]
-    drive = TopDrive.with_capacity(params, 5.0) if top_drive is None else top_drive
-    return design_for_top_drive(target, drive).design
+    return design_for_top_drive(target, _drive_or_default(target, top_drive)).design
+
+
+def _drive_or_default(target, top_drive):
+    """The rig's top drive, or ``0 <= R <= 5 R0`` for a plant without one."""
+    from ..params import split_physical
+    from ..simulate import TopDrive
+
+    return TopDrive.with_capacity(split_physical(target)[0], 5.0) if top_drive is None else top_drive
 
 
 register_design_method(
@@ -265,11 +269,9 @@ def _saturated_lmi(target, top_drive=None):
     from ..dde import spectral_abscissa
     from ..params import PhysicalDrillingSystem, split_physical
     from ..saturated_design import design_saturated_theorem1
-    from ..simulate import TopDrive
     from .results import StateFeedbackDesign
 
-    params = split_physical(target)[0]
-    drive = TopDrive.with_capacity(params, 5.0) if top_drive is None else top_drive
+    params, drive = split_physical(target)[0], _drive_or_default(target, top_drive)
     saturated = design_saturated_theorem1(target, drive)
     return StateFeedbackDesign(
         F=saturated.F,

@@ -44,12 +44,19 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import minimize_scalar
 
 from .._checks import check_count, check_real
 from ..dde import LinearDDE
 from ..errors import ArgumentError
-from .lmi import LineSearch, LMIInfeasibleError, LMITrial, _single_delay, _solved_with_clarabel
+from .lmi import (
+    LineSearch,
+    LMIInfeasibleError,
+    LMITrial,
+    _alpha_grid,
+    _refined_in_bracket,
+    _single_delay,
+    _solved_with_clarabel,
+)
 
 __all__ = [
     "SaturatedCertificate",
@@ -469,11 +476,8 @@ def saturated_domain(
 
 def _largest_domain(problem, alpha_range, grid, iterations, alpha_tol):
     """The line search over ``alpha`` of the largest ``beta`` (see :func:`saturated_razumikhin_feedback`)."""
-    grid = check_count("grid", grid, minimum=2)
+    (lo, hi), logs = _alpha_grid(alpha_range, grid)
     iterations = check_count("iterations", iterations, minimum=0)
-    lo, hi = (float(a) for a in alpha_range)
-    if not (0 < lo < hi and math.isfinite(hi)):
-        raise ArgumentError(f"alpha_range must be 0 < low < high < inf, got {alpha_range!r}")
     started = time.perf_counter()
     tried: list[LMITrial] = []
     found: dict[float, SaturatedCertificate] = {}
@@ -486,23 +490,15 @@ def _largest_domain(problem, alpha_range, grid, iterations, alpha_tol):
             found[log_alpha] = certificate
         return value
 
-    logs = np.linspace(math.log(lo), math.log(hi), grid)
     values = [evaluate(v) for v in logs]
     if not found:
         raise LMIInfeasibleError(
             f"the saturated LMI (S1)-(S3) gave no verified certificate for any alpha on [{lo:g}, {hi:g}] "
-            f"({grid} log-spaced values): statuses {sorted({t.status for t in tried})}",
+            f"({logs.size} log-spaced values): statuses {sorted({t.status for t in tried})}",
             [(t.alpha, t.status) for t in tried],
         )
-    k = int(np.argmin(values))
-    worse = 10.0 * max(v for v in values if math.isfinite(v)) + 1.0
     if iterations:
-        minimize_scalar(
-            lambda v: min(evaluate(float(v)), worse),
-            bounds=(logs[max(k - 1, 0)], logs[min(k + 1, grid - 1)]),
-            method="bounded",
-            options={"xatol": 0.25 * math.log1p(float(alpha_tol)), "maxiter": iterations},
-        )
+        _refined_in_bracket(evaluate, logs, values, iterations, alpha_tol)
     best = max(found, key=lambda v: found[v].fraction)
     tolerance = math.log1p(float(alpha_tol))
     logs_tried = [math.log(t.alpha) for t in tried]
